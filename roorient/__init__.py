@@ -1,0 +1,39 @@
+"""roorient: relative orientation of stereo models from measured y-parallaxes.
+
+The library depends on numpy only.  The usual entry points are::
+
+    from roorient import adjust, read_models
+    result = adjust(x, y, z, py, base=90.0)          # arrays in, frozen result out
+    for model in read_models("samples/gruber6.csv"):  # or a parsed CSV
+        print(adjust(model).to_dict())
+
+Conventions (axes, signs, units) are documented in ``roorient.model`` and
+in the README.
+"""
+
+__version__ = "0.1.0"
+
+from roorient.api import adjust, adjust_many  # noqa: E402
+from roorient.errors import (  # noqa: E402
+    GeometryError,
+    InputError,
+    ModelError,
+    RoorientError,
+)
+from roorient.io import ParsedModel, read_models  # noqa: E402
+from roorient.result import AdjustmentResult, Element, FailedModel  # noqa: E402
+
+__all__ = [
+    "__version__",
+    "adjust",
+    "adjust_many",
+    "read_models",
+    "ParsedModel",
+    "AdjustmentResult",
+    "FailedModel",
+    "Element",
+    "RoorientError",
+    "InputError",
+    "ModelError",
+    "GeometryError",
+]

@@ -1,0 +1,3 @@
+from roorient.cli.main import main
+
+main()

@@ -1,0 +1,1 @@
+"""The roorient command line: click + rich, thin.  One module per command."""

@@ -1,0 +1,138 @@
+"""``roorient adjust``: the five elements of relative orientation from y-parallaxes."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import click
+
+from roorient.cli.options import config_option, output_options, parse_centre, resolve
+
+
+def _inputs(paths: tuple[str, ...], warnings: list[str]) -> Iterator[Any]:
+    import sys
+
+    from roorient.io import read_models
+
+    for path in paths:
+        if path == "-":
+            yield from read_models(sys.stdin.buffer, name="<stdin>", warnings=warnings)
+        else:
+            yield from read_models(path, warnings=warnings)
+
+
+@click.command()
+@click.argument("files", nargs=-1, required=True)
+@click.option("--base", type=float, default=None, help="Base b (overrides the file's '# base:').")
+@click.option("--height", type=float, default=None,
+              help="Model height z for files without a z column (flat terrain).")
+@click.option("--centre", "centre_text", default=None,
+              help="Rotation centre: diagonal (default), base, or X,Y,Z.")
+@click.option("--sigma0", type=float, default=None,
+              help="A priori standard deviation of unit weight (std then uses it, not m0).")
+@click.option("--method", type=click.Choice(["qr", "cholesky"]), default=None,
+              help="Solver for the column-scaled system (default qr).")
+@click.option("--no-residuals", is_flag=True, default=False,
+              help="Lean records: no residuals and no matrices.")
+@click.option("--fail-fast", is_flag=True, default=False, help="Stop at the first failed model.")
+@output_options
+@config_option
+def adjust(
+    files: tuple[str, ...],
+    base: float | None,
+    height: float | None,
+    centre_text: str | None,
+    sigma0: float | None,
+    method: str | None,
+    no_residuals: bool,
+    fail_fast: bool,
+    fmt: str | None,
+    output: str | None,
+    angle_unit: str | None,
+    config_path: str | None,
+) -> int:
+    """Adjust the models in FILES (CSV; '-' reads stdin) and report the elements.
+
+    Observation equation (1) of Jochmann about the diagonalising rotation
+    centre; elements db_y, db_z, dκ, dφ, dω with mean square errors, and the
+    base-centred elements of eq. (2).
+    """
+    from roorient.api import AdjustOptions, adjust_many
+    from roorient.cli.main import error
+    from roorient.cli.output import (
+        CsvWriter,
+        JsonLinesWriter,
+        JsonWriter,
+        Output,
+        choose_format,
+        console,
+    )
+    from roorient.cli.report import flatten, render_adjust
+    from roorient.config import load_config
+    from roorient.result import SCHEMA
+
+    cfg = load_config(config_path)
+    for w in cfg.warnings:
+        click.echo(f"roorient: warning: {w}", err=True)
+    centre_raw = resolve(centre_text, cfg, "centre", "diagonal")
+    if sigma0 is not None and not sigma0 > 0:
+        raise click.BadParameter(f"{sigma0}; expected a positive number", param_hint="--sigma0")
+    options = AdjustOptions(
+        base=resolve(base, cfg, "base", None),
+        height=resolve(height, cfg, "height", None),
+        centre=parse_centre(centre_raw),
+        sigma0=resolve(sigma0, cfg, "sigma0", None),
+        method=resolve(method, cfg, "method", "qr"),
+    )
+    unit = resolve(angle_unit, cfg, "angle_unit", "rad")
+    from roorient.units import ANGLE_UNITS
+
+    if unit not in ANGLE_UNITS:
+        raise click.BadParameter(f"{unit!r}; expected one of {', '.join(ANGLE_UNITS)}",
+                                 param_hint="angle_unit")
+    fmt_name = choose_format(resolve(fmt, cfg, "format", "auto"), output)
+    residuals = not no_residuals
+
+    warnings: list[str] = []
+    failed = 0
+    stream_models = adjust_many(_inputs(files, warnings), options)
+    # pull the first result before opening the output, so that an unreadable
+    # input writes nothing at all
+    first = next(stream_models, None)
+    with Output(output) as out:
+        writer: Any
+        if fmt_name == "jsonl":
+            writer = JsonLinesWriter(out)
+        elif fmt_name == "json":
+            writer = JsonWriter(out, SCHEMA)
+        elif fmt_name == "csv":
+            writer = CsvWriter(out, flatten)
+        else:
+            con = console(out)
+            writer = None
+
+        def emit(res: Any) -> bool:
+            nonlocal failed
+            rec = res.to_dict(angle_unit=unit, residuals=residuals)
+            for w in warnings:
+                click.echo(f"roorient: warning: {w}", err=True)
+            warnings.clear()
+            if rec["status"] != "ok":
+                failed += 1
+                error(f"model '{rec['model']}' failed: {rec['error']}")
+            if writer is None:
+                render_adjust(con, rec)
+            else:
+                writer.write(rec)
+            return rec["status"] == "ok" or not fail_fast
+
+        if first is not None and emit(first):
+            for res in stream_models:
+                if not emit(res):
+                    break
+        for w in warnings:
+            click.echo(f"roorient: warning: {w}", err=True)
+        if writer is not None:
+            writer.close()
+    return 1 if failed else 0
