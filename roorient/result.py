@@ -205,3 +205,13 @@ class FailedModel:
                 "units": {"angle": angle_unit},
             }
         )
+
+
+def record_schema() -> dict[str, Any]:
+    """The JSON Schema of an adjust record, shipped in the package."""
+    import json
+    from importlib import resources
+
+    text = resources.files("roorient").joinpath("schemas/adjust-record.json").read_text("utf-8")
+    schema: dict[str, Any] = json.loads(text)
+    return schema
