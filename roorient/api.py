@@ -168,16 +168,16 @@ def solve_group(
         warnings: tuple[str, ...] = ()
         if f == 0:
             warnings = ("N = 5: exact solution, no redundancy; m0 is not defined",)
-        arrays = (sol.x[i], sol.Q[i], bx[i], bq[i], sol.v[i], g.p)
-        for arr in arrays:
+        xi, qi, bxi, bqi, vi, pi = (sol.x[i], sol.Q[i], bx[i], bq[i], sol.v[i], g.p)
+        for arr in (xi, qi, bxi, bqi, vi, pi):
             arr.setflags(write=False)
         out.append(
             AdjustmentResult(
                 model=g.name, source=g.source, n=n, redundancy=f, base=g.base,
                 centre=(float(centre[i, 0]), float(centre[i, 1]), float(centre[i, 2])),
-                centre_mode=mode, x=sol.x[i], Q=sol.Q[i], base_x=bx[i], base_Q=bq[i],
-                m0=m0, sigma0=sigma0, sigma0_source=source, points=g.points, v=sol.v[i],
-                weights=g.p, weighting=g.weighting, condition=float(sol.cond[i]),
+                centre_mode=mode, x=xi, Q=qi, base_x=bxi, base_Q=bqi,
+                m0=m0, sigma0=sigma0, sigma0_source=source, points=g.points, v=vi,
+                weights=pi, weighting=g.weighting, condition=float(sol.cond[i]),
                 length_unit=g.unit, warnings=warnings, lines=g.lines,
             )
         )

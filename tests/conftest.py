@@ -1,0 +1,41 @@
+"""Shared helpers for the tests."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SAMPLES = ROOT / "samples"
+
+
+def gruber(b: float = 90.0, k: float = 80.0) -> tuple[np.ndarray, np.ndarray]:
+    """The six von Gruber positions (section 2.1)."""
+    return np.array([0.0, b, 0.0, b, 0.0, b]), np.array([0.0, 0.0, k, k, -k, -k])
+
+
+def twelve(b: float = 90.0, k: float = 80.0, e: float = 30.0) -> tuple[np.ndarray, np.ndarray]:
+    """Section 2.2: d = d' = 0, e' = e, n = 2 (points at x = 0, e, b - e, b; y = 0, +-k)."""
+    xs = np.array([0.0, e, b - e, b])
+    x = np.repeat(xs, 3)
+    y = np.tile([0.0, k, -k], 4)
+    return x, y
+
+
+def write_csv(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def parse_jsonl(text: str) -> list[dict]:
+    return [json.loads(line) for line in text.splitlines() if line.strip()]
+
+
+@pytest.fixture
+def schema() -> dict:
+    from roorient.result import record_schema
+
+    return record_schema()
