@@ -64,10 +64,12 @@ def prepare(model: ParsedModel, options: AdjustOptions) -> Prepared:
         raise ModelError(model.error, model=model.name, source=model.source, line=model.error_line)
     n = model.n
     if n < 5:
+        where = f" (lines {model.lines[0]}-{model.lines[-1]})" if model.lines else ""
         raise ModelError(
-            f"model '{model.name}' has {n} point{'s' if n != 1 else ''}; "
+            f"model '{model.name}' has {n} point{'s' if n != 1 else ''}{where}; "
             "expected at least 5 to determine the five elements",
             model=model.name, source=model.source,
+            line=model.lines[0] if model.lines else None,
         )
     base = options.base if options.base is not None else model.base
     if base is None:
@@ -155,8 +157,10 @@ def solve_group(
     out: list[AdjustmentResult | FailedModel] = []
     for i, g in enumerate(group):
         if sol.singular[i]:
-            msg = explain_singular(g.x, g.y, g.z, sol.null_vector[i], float(sol.cond[i]))
-            out.append(FailedModel(g.name, g.source, n, f"model '{g.name}': {msg}"))
+            msg = explain_singular(g.x, g.y, g.z, g.p, centre[i], float(sol.cond[i]))
+            span = f" (lines {g.lines[0]}-{g.lines[-1]})" if g.lines else ""
+            out.append(FailedModel(g.name, g.source, n, f"model '{g.name}'{span}: {msg}",
+                                   g.lines[0] if g.lines else None))
             continue
         m0 = float(np.sqrt(sol.vtpv[i] / f)) if f > 0 else None
         if options.sigma0 is not None:
@@ -225,9 +229,9 @@ def _adjust_chunk(
     for items in groups.values():
         solved = solve_group([p for _, p in items], opts)
         for (i, _), r in zip(items, solved):
-            if isinstance(r, FailedModel):
-                r = FailedModel(r.model, r.source, r.n, f"{r.source}: {r.error}"
-                                if r.source else r.error)
+            if isinstance(r, FailedModel) and r.source:
+                where = r.source if r.line is None else f"{r.source}:{r.line}"
+                r = FailedModel(r.model, r.source, r.n, f"{where}: {r.error}", r.line)
             results[i] = r
     return [r for r in results if r is not None]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roorient.model import ELEMENTS
+from roorient.model import ELEMENTS, design_matrix
 
 #: element names as printed in messages
 PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
@@ -24,24 +24,49 @@ def _collinear(x: np.ndarray, y: np.ndarray, tol: float) -> bool:
     return bool(s[-1] <= tol * max(s[0], 1e-300))
 
 
+def undetermined_elements(
+    x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray, centre: np.ndarray,
+    tol: float = 1e-5,
+) -> list[str]:
+    """Elements whose column of A is (nearly) a combination of the columns before it.
+
+    The columns are taken in the paper's order db_y, db_z, dkappa, dphi, domega,
+    weighted and scaled to unit length; a QR factorisation then shows, column by
+    column, what is new.  On points along y = const on flat terrain, db_z repeats
+    db_y, dphi repeats dkappa and domega repeats db_y: those three are named.
+    """
+    a = design_matrix(x, y, z, centre) * np.sqrt(p)[:, None]
+    norms = np.linalg.norm(a, axis=0)
+    out = [ELEMENTS[j] for j in range(5) if not norms[j] > 0]
+    safe = np.where(norms > 0, norms, 1.0)
+    if len(x) >= 5:
+        r = np.linalg.qr(a / safe, mode="r")
+        out += [ELEMENTS[j] for j in range(5)
+                if norms[j] > 0 and abs(r[j, j]) < tol and ELEMENTS[j] not in out]
+    return [e for e in ELEMENTS if e in out]
+
+
 def explain_singular(
     x: np.ndarray,
     y: np.ndarray,
     z: np.ndarray,
-    null_vector: np.ndarray,
+    p: np.ndarray,
+    centre: np.ndarray,
     cond: float,
 ) -> str:
     """One sentence: which element is not determined, and why."""
     x = np.asarray(x, float)
     y = np.asarray(y, float)
     z = np.asarray(z, float)
-    nv = np.abs(np.asarray(null_vector, float))
-    if np.all(np.isfinite(nv)) and nv.max() > 0:
-        order = [ELEMENTS[i] for i in np.argsort(-nv) if nv[i] > 0.3 * nv.max()]
-    else:
-        order = list(ELEMENTS)
-    names = " and ".join(PRETTY[e] for e in order[:2])
-    verb = "are" if len(order[:2]) > 1 else "is"
+    order = undetermined_elements(x, y, z, np.asarray(p, float), np.asarray(centre, float))
+    if not order:  # near-singular as a whole: name the weakest direction
+        a = design_matrix(x, y, z, centre) * np.sqrt(p)[:, None]
+        a = a / np.where(np.linalg.norm(a, axis=0) > 0, np.linalg.norm(a, axis=0), 1.0)
+        _, vecs = np.linalg.eigh(a.T @ a)
+        order = [ELEMENTS[int(np.argmax(np.abs(vecs[:, 0])))]]
+    pretty = [PRETTY[e] for e in order]
+    names = pretty[0] if len(pretty) == 1 else ", ".join(pretty[:-1]) + " and " + pretty[-1]
+    verb = "are" if len(pretty) > 1 else "is"
     size = max(float(np.ptp(x)), float(np.ptp(y)), float(np.abs(x).max()), 1e-300)
     tol = 1e-9 * size
     positions = {(round(float(a) / size, 9), round(float(b) / size, 9)) for a, b in zip(x, y)}

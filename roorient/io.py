@@ -45,6 +45,7 @@ ALIASES: dict[str, str] = {
 NUMERIC = ("x", "y", "z", "py", "sigma", "weight", "base")
 META_RE = re.compile(r"^#\s*([A-Za-z_][A-Za-z0-9_]*)\s*[:=]\s*(.*?)\s*$")
 MAX_LINE = 1 << 20  # characters; longer lines are refused
+MAX_MAGNITUDE = 1e12  # larger values are taken as garbage (their squares would overflow sums)
 
 
 @dataclass(frozen=True)
@@ -104,6 +105,12 @@ class _Lines:
         for number, raw in enumerate(self.stream, start=1):
             if number == 1 and raw.startswith(b"\xef\xbb\xbf"):
                 raw = raw[3:]
+            if number == 1 and raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+                raise InputError(
+                    "the file is UTF-16 text (a spreadsheet's 'Unicode text'?); expected UTF-8 "
+                    "or Latin-1: save it as 'CSV UTF-8'",
+                    source=self.source, line=1,
+                )
             if b"\x00" in raw:
                 raise InputError(
                     "found a NUL byte: this looks like a binary file; expected a CSV text file",
@@ -135,7 +142,20 @@ def _detect_delimiter(header: str) -> str:
 
 
 def _split(line: str, delim: str) -> list[str]:
-    return [f.strip().strip('"').strip() for f in line.split(delim)]
+    if '"' in line:  # quoted fields may hold the delimiter
+        import csv
+
+        return [f.strip() for f in next(csv.reader([line], delimiter=delim))]
+    return [f.strip() for f in line.split(delim)]
+
+
+def _looks_numeric(fields: list[str]) -> bool:
+    try:
+        for f in fields:
+            float(f.replace(",", "."))
+    except ValueError:
+        return False
+    return bool(fields)
 
 
 class _Builder:
@@ -228,12 +248,19 @@ def _read(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedMode
                          source=label, line=None)
     while header and header[-1] == "":
         header.pop()  # trailing delimiter
+    if _looks_numeric(header):
+        raise InputError(
+            f"the first row {stripped[:60]!r} looks like data; expected a header row naming the "
+            "columns, such as 'point,x,y,z,py'",
+            source=label, line=header_line,
+        )
     columns: dict[str, int] = {}
     for i, raw_name in enumerate(header):
         key = raw_name.lower().replace(" ", "_")
         canon = ALIASES.get(key)
         if canon is None:
-            sink.append(f"{label}:{header_line}: unknown column '{raw_name}' ignored")
+            what = f"unknown column '{raw_name}'" if raw_name else f"column {i + 1} has no name;"
+            sink.append(f"{label}:{header_line}: {what} ignored")
             continue
         if canon in columns:
             raise InputError(
@@ -295,8 +322,14 @@ def _read(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedMode
                 else:
                     seen[model_id] = number
             if len(fields) != ncols:
+                others = [d for d in (",", ";", "\t") if d != delim and d in text]
+                hint = ""
+                if others:
+                    hint = (f" (the row contains {others[0]!r} but the header is delimited by "
+                            f"{delim!r}: mixed delimiters?)")
                 current.fail(
-                    f"found {len(fields)} fields; expected {ncols} as in the header", number
+                    f"found {len(fields)} field{'s' if len(fields) != 1 else ''}; expected "
+                    f"{ncols} as in the header{hint}", number
                 )
                 continue
             values: list[Any] = []
@@ -315,10 +348,10 @@ def _read(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedMode
                     )
                     bad = True
                     break
-                if not math.isfinite(value) or abs(value) > 1e150:
+                if not math.isfinite(value) or abs(value) > MAX_MAGNITUDE:
                     current.fail(
                         f"column {col + 1} ('{header[col]}'): found {fields[col][:40]!r}; "
-                        "expected a finite number of sensible magnitude",
+                        f"expected a finite number of magnitude below {MAX_MAGNITUDE:g}",
                         number,
                     )
                     bad = True

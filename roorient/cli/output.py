@@ -42,8 +42,21 @@ class Output:
     def __enter__(self) -> IO[str]:
         if self.path is None:
             return sys.stdout
+        from roorient.errors import RoorientError
+
         folder = self.path.parent if str(self.path.parent) else Path(".")
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{self.path.name}.", suffix=".tmp")
+        if self.path.is_dir():
+            raise RoorientError("is a directory; expected a file name for -o/--output",
+                                source=str(self.path))
+        try:
+            fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{self.path.name}.", suffix=".tmp")
+        except FileNotFoundError:
+            raise RoorientError(f"cannot write: the folder {str(folder)!r} does not exist; "
+                                "expected an existing folder for -o/--output",
+                                source=str(self.path)) from None
+        except OSError as exc:
+            raise RoorientError(f"cannot write: {exc.strerror}; expected a writable folder "
+                                "for -o/--output", source=str(self.path)) from None
         self._tmp = tmp
         self.stream = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
         return self.stream
