@@ -102,7 +102,11 @@ class _Lines:
         self._latin1_warned = False
 
     def __iter__(self) -> Iterator[tuple[int, str]]:
-        for number, raw in enumerate(self.stream, start=1):
+        # a stream may number its own lines (roorient.fastcsv re-reads one chunk of a
+        # file through this careful reader and keeps the file's line numbers)
+        numbered = getattr(self.stream, "numbered", None)
+        pairs = numbered() if numbered is not None else enumerate(self.stream, start=1)
+        for number, raw in pairs:
             if number == 1 and raw.startswith(b"\xef\xbb\xbf"):
                 raw = raw[3:]
             if number == 1 and raw.startswith((b"\xff\xfe", b"\xfe\xff")):
@@ -182,12 +186,16 @@ def read_models(
     *,
     name: str | None = None,
     warnings: list[str] | None = None,
-) -> Iterator[ParsedModel]:
+    blocks: bool = False,
+) -> Iterator[Any]:
     """Yield the models of a parallax CSV, one ``ParsedModel`` each, as they are read.
 
     ``source`` is a path, ``"-"`` is not special here (the CLI opens stdin);
     a binary or text stream is read as it is.  ``warnings`` collects
     non-fatal remarks (unknown columns, Latin-1 text) when a list is given.
+    With ``blocks=True`` the clean parts of a large file come as columnar
+    ``roorient.fastcsv.ParsedBlock`` objects (many models each) and the rest as
+    ``ParsedModel``; the models are the same either way.
     """
     if isinstance(source, (str, Path)):
         label = str(source)
@@ -211,7 +219,12 @@ def read_models(
         owned = False
     sink = warnings if warnings is not None else []
     try:
-        yield from _read(stream, str(label), sink)
+        from roorient import fastcsv  # the fast chunked path; falls back to _read
+
+        if blocks:
+            yield from fastcsv.read_blocks(stream, str(label), sink)
+        else:
+            yield from fastcsv.read_models(stream, str(label), sink)
     finally:
         if owned:
             stream.close()
