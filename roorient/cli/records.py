@@ -1,0 +1,271 @@
+"""Fast JSON text of adjust records, formatted from the stacked arrays of a batch.
+
+``AdjustmentResult.to_dict()`` + ``json.dumps`` is the reference layout.  For
+a ``roorient.batch.Stack`` (many models of equal N) this module fills one
+``%``-template per stack with the numbers of each model (``%r`` of a Python
+float is what ``json.dumps`` writes), which avoids building a dict per model.
+
+The renderer checks itself: the first model of every stack is also rendered
+through the reference (``api`` on that model alone, ``to_dict``); when the two
+differ (for instance because the record gained fields this module does not
+know), it switches to the reference for the rest of the run.  A model whose
+numbers are not all finite is rendered through the reference (NaN -> null).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+from roorient.api import AdjustOptions
+from roorient.batch import Chunk, Stack
+from roorient.model import ANGLES, ELEMENTS
+from roorient.result import SCHEMA
+from roorient.units import angle_factor
+
+
+def _js(value: Any) -> str:
+    return json.dumps(value, allow_nan=False, ensure_ascii=False, separators=(",", ":"))
+
+
+class Renderer:
+    """Records of a chunk stream as JSON text (one line each), in input order."""
+
+    def __init__(self, options: AdjustOptions, angle_unit: str = "rad",
+                 residuals: bool = True, exact: bool = False) -> None:
+        self.options = options
+        self.angle_unit = angle_unit
+        self.residuals = residuals
+        self.exact = exact  # True: every record through to_dict (the reference)
+        self.mismatch: str | None = None
+
+    def records(self, chunk: Chunk) -> Iterator[tuple[str, dict[str, Any] | None]]:
+        """(json text, the record dict when it was built anyway) for each model."""
+        texts: dict[int, list[str] | list[dict[str, Any]]] = {}
+        for st in chunk.stacks:
+            texts[id(st)] = self._stack(st)
+        for e in chunk.entries:
+            if isinstance(e, tuple):
+                got = texts[id(e[0])][e[1]]
+                if isinstance(got, dict):
+                    yield _js(got), got
+                else:
+                    yield got, None
+            else:
+                rec = e.to_dict(angle_unit=self.angle_unit, residuals=self.residuals)
+                yield _js(rec), rec
+
+    def _stack(self, st: Stack) -> list[str] | list[dict[str, Any]]:
+        if not self.exact:
+            fast = self._format(st)
+            ref = st.reference(0, self.options).to_dict(angle_unit=self.angle_unit,
+                                                           residuals=self.residuals)
+            why = _differs(json.loads(fast[0]), json.loads(_js(ref)))
+            if why is None:
+                return fast
+            self.exact = True
+            self.mismatch = why
+        return [r.to_dict(angle_unit=self.angle_unit, residuals=self.residuals)
+                for r in st.results(self.options)]
+
+    # -- the templates ------------------------------------------------------------------
+    def _format(self, st: Stack) -> list[str]:
+        g = len(st)
+        f = angle_factor(self.angle_unit)
+        tpl = _Template(g)
+        d = np.sqrt(np.diagonal(st.Q, axis1=1, axis2=2))
+        bd = np.sqrt(np.diagonal(st.base_Q, axis1=1, axis2=2))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            corr = st.Q / (d[:, :, None] * d[:, None, :])
+            c = np.abs(corr)
+            idx = np.arange(5)
+            c[:, idx, idx] = 0.0
+            max_corr = np.max(c, axis=(1, 2))  # NaN rows go to the reference below
+        tpl.text('{"schema":' + _js(SCHEMA) + ',"model":')
+        tpl.strings([_js(name) for name in st.names])
+        tpl.text(',"source":' + _js(st.source)
+                 + f',"n":{st.n},"redundancy":{st.redundancy},"status":"ok","error":null,'
+                 + '"units":' + _js({
+                     "length": st.unit, "angle": self.angle_unit,
+                     "cofactor": "lengths and radians (unit weight)",
+                     "m0": st.unit if st.weighting == "unit" else "1 (ratio to sigma)",
+                 }) + ',"base":')
+        tpl.number(st.base)
+        for key, col in (("x_d", 0), ("y_d", 1), ("z_d", 2)):
+            tpl.text(("," if col else ',"centre":{') + f'"{key}":')
+            tpl.number(st.centre[:, col])
+        tpl.text(',"mode":' + _js(st.centre_mode) + '},"m0":')
+        m0_slot = tpl.number(st.m0) if st.m0 is not None else tpl.text("null")
+        tpl.text(',"sigma0":{"value":')
+        if st.sigma0 is not None:
+            tpl.number(st.sigma0, like=m0_slot)
+        else:
+            tpl.text("null")
+        tpl.text(',"source":' + _js(st.sigma0_source) + '},"weighting":' + _js(st.weighting))
+        slots: dict[tuple[int, str], int] = {}
+        for key, x, dd in ((0, st.x, d), (1, st.base_x, bd)):
+            tpl.text(',"elements":{' if key == 0 else ',"base_elements":{')
+            std = None if st.sigma0 is None else dd * st.sigma0[:, None]
+            for i, name in enumerate(ELEMENTS):
+                k = f if name in ANGLES else 1.0
+                tpl.text(("," if i else "") + _js(name) + ':{"value":')
+                slots[key, name] = tpl.number(x[:, i] * k, like=slots.get((0, name)))
+                tpl.text(',"std":')
+                if std is None:
+                    tpl.text("null")
+                else:
+                    slots[key, name + "_std"] = tpl.number(
+                        std[:, i] * k, like=slots.get((0, name + "_std")))
+                tpl.text("}")
+            tpl.text("}")
+        warnings: list[str] = []
+        if st.redundancy == 0:
+            warnings = ["N = 5: exact solution, no redundancy; m0 is not defined"]
+        tpl.text(',"condition":')
+        tpl.number(st.condition)
+        tpl.text(',"max_correlation":')
+        tpl.number(max_corr)
+        tpl.text(',"warnings":' + _js(warnings))
+        if self.residuals:
+            q_slots: dict[tuple[int, int], int] = {}
+            for key, mat, shared in (("cofactor", st.Q, None), ("base_cofactor", st.base_Q, 2),
+                                     ("correlation", corr, None)):
+                tpl.text(f',"{key}":[')
+                mine: dict[tuple[int, int], int] = {}
+                for r in range(5):
+                    tpl.text(("," if r else "") + "[")
+                    for col in range(5):
+                        if col:
+                            tpl.text(",")
+                        like = mine.get((col, r))  # symmetric
+                        if like is None and shared is not None and r >= shared and col >= shared:
+                            like = q_slots.get((r, col))  # the angle block is Q's
+                        mine[r, col] = tpl.number(mat[:, r, col], like=like)
+                    tpl.text("]")
+                tpl.text("]")
+                if key == "cofactor":
+                    q_slots = mine
+            tpl.text(',"residuals":[')
+            pj = _point_json(st.points_of(), g, st.n)
+            for j in range(st.n):
+                tpl.text(("," if j else "") + '{"point":')
+                tpl.strings(pj[:, j])
+                tpl.text(',"v":')
+                tpl.number(st.v[:, j])
+                tpl.text(',"weight":')
+                tpl.number(st.p[:, j])
+                tpl.text("}")
+            tpl.text("]")
+        tpl.text("}")
+        out = tpl.render()
+        for i in np.flatnonzero(~tpl.finite).tolist():
+            out[i] = _js(st.reference(i, self.options).to_dict(
+                angle_unit=self.angle_unit, residuals=self.residuals))
+        return out
+
+
+class _Template:
+    """A %-template with one slot per distinct column of values.
+
+    A column whose values are all equal is written into the template once; a
+    column equal to an earlier one (``like``) reuses that column's strings.
+    """
+
+    def __init__(self, g: int) -> None:
+        self.g = g
+        self.parts: list[str] = []
+        self.columns: list[Any] = []  # per slot: list of strings (g,)
+        self.slot_of_part: list[int] = []
+        self.arrays: dict[int, np.ndarray] = {}
+        self.finite = np.ones(g, dtype=bool)
+        self._text: list[str] = []
+
+    def text(self, s: str) -> int:
+        self._text.append(s.replace("%", "%%"))
+        return -1
+
+    def _flush(self) -> None:
+        self.parts.append("".join(self._text))
+        self._text = []
+
+    def strings(self, col: Any) -> int:
+        col = list(col)
+        if col and all(c == col[0] for c in col):
+            self._text.append(str(col[0]).replace("%", "%%"))
+            return -1
+        return self._slot(col)
+
+    def _slot(self, col: list[str]) -> int:
+        self._flush()
+        self.columns.append(col)
+        self.slot_of_part.append(len(self.columns) - 1)
+        return len(self.columns) - 1
+
+    def number(self, arr: np.ndarray, like: int | None = None) -> int:
+        arr = np.asarray(arr, dtype=float)
+        self.finite &= np.isfinite(arr)
+        if like is not None and like >= 0 and like in self.arrays \
+                and np.array_equal(self.arrays[like], arr):
+            self._flush()
+            self.slot_of_part.append(like)
+            return like
+        if arr.size and np.all(arr == arr[0]) and math.isfinite(float(arr[0])):
+            self._text.append(repr(float(arr[0])))
+            return -1
+        slot = self._slot(list(map(repr, arr.tolist())))
+        self.arrays[slot] = arr
+        return slot
+
+    def render(self) -> list[str]:
+        self._flush()
+        head = self.parts[0]
+        template = head + "".join("%s" + p for p in self.parts[1:])
+        if not self.slot_of_part:
+            return [template % ()] * self.g
+        cols = [self.columns[s] for s in self.slot_of_part]
+        return [template % row for row in zip(*cols)]
+
+
+def _point_json(points: np.ndarray | None, g: int, n: int) -> np.ndarray:
+    """JSON strings of the point ids, shape (g, n)."""
+    if points is None:
+        one = np.array([_js(str(i + 1)) for i in range(n)], dtype=object)
+        return np.broadcast_to(one, (g, n))
+    if points.dtype.kind == "S":
+        flat = points.ravel()
+        uniq, inv = np.unique(flat, return_inverse=True)
+        quoted = np.array([_js(u.decode("ascii")) for u in uniq.tolist()], dtype=object)
+        return quoted[inv].reshape(g, n)
+    return np.array([[_js(str(p)) for p in row] for row in points.tolist()],
+                    dtype=object).reshape(g, n)
+
+
+def _differs(a: Any, b: Any, path: str = "") -> str | None:
+    """Where two records differ beyond rounding (None when they agree)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        if list(a) != list(b):
+            return f"{path}: keys {sorted(set(a) ^ set(b))}"
+        for key in a:
+            why = _differs(a[key], b[key], f"{path}.{key}")
+            if why:
+                return why
+        return None
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return f"{path}: lengths {len(a)} and {len(b)}"
+        for i, (u, v) in enumerate(zip(a, b)):
+            why = _differs(u, v, f"{path}[{i}]")
+            if why:
+                return why
+        return None
+    if isinstance(a, float) and isinstance(b, float):
+        if math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15):
+            return None
+        return f"{path}: {a!r} and {b!r}"
+    if type(a) is not type(b) or a != b:
+        return f"{path}: {a!r} and {b!r}"
+    return None
