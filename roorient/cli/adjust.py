@@ -2,24 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from typing import Any
-
 import click
 
 from roorient.cli.options import config_option, output_options, parse_centre, resolve
-
-
-def _inputs(paths: tuple[str, ...], warnings: list[str]) -> Iterator[Any]:
-    import sys
-
-    from roorient.io import read_models
-
-    for path in paths:
-        if path == "-":
-            yield from read_models(sys.stdin.buffer, name="<stdin>", warnings=warnings)
-        else:
-            yield from read_models(path, warnings=warnings)
 
 
 @click.command()
@@ -35,7 +20,11 @@ def _inputs(paths: tuple[str, ...], warnings: list[str]) -> Iterator[Any]:
               help="Solver for the column-scaled system (default qr).")
 @click.option("--no-residuals", is_flag=True, default=False,
               help="Lean records: no residuals and no matrices.")
-@click.option("--fail-fast", is_flag=True, default=False, help="Stop at the first failed model.")
+@click.option("--fail-fast", is_flag=True, default=False,
+              help="Stop at the first failed model (the records before it are written).")
+@click.option("--summary", is_flag=True, default=False,
+              help="Write the strip summary (one row per model, the strip-wide distribution "
+              "of m0 and the elements, the models whose m0 stands out) instead of the records.")
 @output_options
 @config_option
 def adjust(
@@ -47,30 +36,24 @@ def adjust(
     method: str | None,
     no_residuals: bool,
     fail_fast: bool,
+    summary: bool,
     fmt: str | None,
     output: str | None,
     angle_unit: str | None,
     config_path: str | None,
 ) -> int:
-    """Adjust the models in FILES (CSV; '-' reads stdin) and report the elements.
+    """Adjust the models in FILES and report the elements.
+
+    FILES are parallax CSV files, directories (their *.csv files), glob
+    patterns, YAML strip manifests (.yaml/.yml) or '-' for stdin.
 
     Observation equation (1) of Jochmann about the diagonalising rotation
     centre; elements db_y, db_z, dκ, dφ, dω with mean square errors, and the
     base-centred elements of eq. (2).
     """
-    from roorient.api import AdjustOptions, adjust_many
-    from roorient.cli.main import error
-    from roorient.cli.output import (
-        CsvWriter,
-        JsonLinesWriter,
-        JsonWriter,
-        Output,
-        choose_format,
-        console,
-    )
-    from roorient.cli.report import flatten, render_adjust
+    from roorient.api import AdjustOptions
+    from roorient.cli.output import choose_format
     from roorient.config import load_config
-    from roorient.result import SCHEMA
 
     cfg = load_config(config_path)
     for w in cfg.warnings:
@@ -94,45 +77,7 @@ def adjust(
     fmt_name = choose_format(resolve(fmt, cfg, "format", "auto"), output)
     residuals = not no_residuals
 
-    warnings: list[str] = []
-    failed = 0
-    stream_models = adjust_many(_inputs(files, warnings), options)
-    # pull the first result before opening the output, so that an unreadable
-    # input writes nothing at all
-    first = next(stream_models, None)
-    with Output(output) as out:
-        writer: Any
-        if fmt_name == "jsonl":
-            writer = JsonLinesWriter(out)
-        elif fmt_name == "json":
-            writer = JsonWriter(out, SCHEMA)
-        elif fmt_name == "csv":
-            writer = CsvWriter(out, flatten)
-        else:
-            con = console(out)
-            writer = None
+    from roorient.cli.batchrun import run_batch
 
-        def emit(res: Any) -> bool:
-            nonlocal failed
-            rec = res.to_dict(angle_unit=unit, residuals=residuals)
-            for w in warnings:
-                click.echo(f"roorient: warning: {w}", err=True)
-            warnings.clear()
-            if rec["status"] != "ok":
-                failed += 1
-                error(f"model '{rec['model']}' failed: {rec['error']}")
-            if writer is None:
-                render_adjust(con, rec)
-            else:
-                writer.write(rec)
-            return rec["status"] == "ok" or not fail_fast
-
-        if first is not None and emit(first):
-            for res in stream_models:
-                if not emit(res):
-                    break
-        for w in warnings:
-            click.echo(f"roorient: warning: {w}", err=True)
-        if writer is not None:
-            writer.close()
-    return 1 if failed else 0
+    return run_batch(files, options, fmt_name=fmt_name, output=output, angle_unit=unit,
+                     residuals=residuals, fail_fast=fail_fast, summary=summary)

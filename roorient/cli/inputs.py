@@ -1,0 +1,137 @@
+"""The inputs of ``roorient adjust``: files, directories, glob patterns, '-', manifests.
+
+* ``-`` reads stdin (once);
+* an existing file is read as it is; a ``.yaml``/``.yml`` file is a strip
+  manifest (``roorient.manifest``);
+* a directory means its ``*.csv`` files (not recursive), in sorted order;
+* anything else containing ``*``, ``?`` or ``[`` is a glob pattern (``**``
+  recurses), matched in sorted order;
+* a directory without CSV files or a pattern that matches nothing is a
+  usage error (exit 2).
+
+With more than one input file, a file that cannot be read at all becomes a
+failed record (status "failed", the file name as the model) and the batch
+goes on; with a single input it is an error with exit code 2, as before.
+"""
+
+from __future__ import annotations
+
+import glob
+import sys
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from roorient.errors import InputError
+from roorient.io import ParsedModel, read_models
+from roorient.manifest import ManifestEntry, is_manifest, read_manifest
+
+GLOB_CHARS = set("*?[")
+
+
+@dataclass(frozen=True)
+class Source:
+    """One input file (or stdin), with the manifest entry that listed it."""
+
+    path: str  # "-" for stdin
+    entry: ManifestEntry | None = None
+
+
+def expand(args: tuple[str, ...]) -> list[Source]:
+    """The input files named by the command line, in order."""
+    out: list[Source] = []
+    for arg in args:
+        if arg == "-":
+            out.append(Source("-"))
+            continue
+        p = Path(arg)
+        if p.is_dir():
+            files = sorted(str(f) for f in p.iterdir()
+                           if f.is_file() and f.suffix.lower() == ".csv")
+            if not files:
+                raise click.UsageError(f"{arg}: directory holds no *.csv file; expected a "
+                                       "folder of parallax CSV files")
+            out.extend(Source(f) for f in files)
+        elif p.exists() or not (GLOB_CHARS & set(arg)):
+            if is_manifest(arg) and p.exists():
+                manifest = read_manifest(arg)
+                out.extend(Source(str(e.file), e) for e in manifest.entries)
+            else:
+                out.append(Source(arg))
+        else:
+            files = sorted(f for f in glob.glob(arg, recursive=True) if Path(f).is_file())
+            if not files:
+                raise click.UsageError(f"{arg}: no file matches this pattern")
+            out.extend(Source(f) for f in files)
+    return out
+
+
+def items(sources: list[Source], warnings: list[str]) -> Iterator[Any]:
+    """Blocks and models of every source, in order (see ``roorient.batch``)."""
+    many = len(sources) > 1
+    for src in sources:
+        try:
+            yield from _one(src, warnings)
+        except InputError as exc:
+            if not many:
+                raise
+            yield _failed(Path(src.path).stem if src.path != "-" else "<stdin>",
+                          exc.source or src.path, exc.message, exc.line)
+
+
+def _one(src: Source, warnings: list[str]) -> Iterator[Any]:
+    if src.path == "-":
+        stream = read_models(sys.stdin.buffer, name="<stdin>", warnings=warnings, blocks=True)
+    else:
+        stream = read_models(src.path, warnings=warnings, blocks=True)
+    e = src.entry
+    if e is None:
+        yield from stream
+        return
+    if e.model is None:
+        for item in stream:
+            yield _override(item, e)
+        return
+    models = [m for item in stream for m in _flat(item)]
+    chosen = [m for m in models if m.name == e.model]
+    if not chosen and len(models) == 1:
+        chosen = [replace(models[0], name=e.model)]
+    if not chosen:
+        found = ", ".join(sorted({m.name for m in models})[:5])
+        yield _failed(e.model, str(e.file), f"model '{e.model}' is not in the file (listed in "
+                      f"the manifest at line {e.line}); found {found}", None)
+        return
+    for m in chosen:
+        yield _override(m, e)
+
+
+def _flat(item: Any) -> Iterator[ParsedModel]:
+    if isinstance(item, ParsedModel):
+        yield item
+    else:
+        yield from item.models()
+
+
+def _override(item: Any, e: ManifestEntry) -> Any:
+    """The manifest's base/height take precedence over the file's."""
+    if isinstance(item, ParsedModel):
+        if e.base is not None:
+            item = replace(item, base=e.base)
+        if e.height is not None:
+            item = replace(item, height=e.height)
+        return item
+    if e.base is not None:
+        item = replace(item, base=None, base_meta=e.base)
+    if e.height is not None:
+        item = replace(item, height=e.height)
+    return item
+
+
+def _failed(name: str, source: str, message: str, line: int | None) -> ParsedModel:
+    empty = np.empty(0)
+    return ParsedModel(name=name, source=source, points=(), x=empty, y=empty, z=None,
+                       py=empty, error=message, error_line=line)

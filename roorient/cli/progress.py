@@ -1,0 +1,47 @@
+"""A progress line on stderr, only when stderr is a terminal (rich, imported lazily)."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+
+class _Quiet:
+    def advance(self, failed: bool = False) -> None:
+        pass
+
+
+class _Bar:
+    def __init__(self, prog: Any, task: Any) -> None:
+        self.prog = prog
+        self.task = task
+        self.done = 0
+        self.failed = 0
+
+    def advance(self, failed: bool = False) -> None:
+        self.done += 1
+        self.failed += failed
+        if self.done % 256 == 0 or failed:
+            self.prog.update(self.task, completed=self.done,
+                             description=f"adjusted {self.done} models, {self.failed} failed")
+
+
+@contextmanager
+def progress(enabled: bool | None = None) -> Iterator[Any]:
+    """A bar with ``advance(failed)``; a no-op unless stderr is a terminal."""
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    if not enabled:
+        yield _Quiet()
+        return
+    from rich.console import Console
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                  console=Console(stderr=True), transient=True) as prog:
+        task = prog.add_task("adjusting", total=None)
+        bar = _Bar(prog, task)
+        yield bar
+        prog.update(task, completed=bar.done)
