@@ -10,7 +10,6 @@ output is opened, so that an unreadable single input writes nothing at all.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
 from typing import Any
 
 import click
@@ -48,8 +47,8 @@ def run_batch(
 
     chunks = adjust_batches(inputs.items(sources, warnings), options)
     renderer = Renderer(options, angle_unit=angle_unit, residuals=residuals)
-    records = _records(chunks, renderer)
-    first = next(records, None)
+    batches = (renderer.chunk_records(ch) for ch in chunks)
+    first = next(batches, None)
     failed = 0
     digest = None
     if summary:
@@ -59,10 +58,8 @@ def run_batch(
     with Output(output) as out, progress() as bar:
         writer: Any = None
         con: Any = None
-        if digest is not None:
+        if digest is not None or fmt_name == "jsonl":
             pass
-        elif fmt_name == "jsonl":
-            writer = None
         elif fmt_name == "json":
             writer = JsonWriter(out, SCHEMA)
         elif fmt_name == "csv":
@@ -70,32 +67,44 @@ def run_batch(
         else:
             con = console(out)
 
-        def emit(text: str, rec: dict[str, Any] | None, status: str) -> bool:
+        def emit(batch: list[tuple[str, dict[str, Any] | None, bool]]) -> bool:
+            """Write one chunk's records; False: stop (--fail-fast)."""
             nonlocal failed
             flush_warnings()
-            if status != "ok":
-                failed += 1
-                rec = rec if rec is not None else json.loads(text)
-                error(f"model '{rec['model']}' failed: {rec['error']}")
-            bar.advance(status != "ok")
+            stop = len(batch)
+            for k, (text, rec, ok) in enumerate(batch):
+                if not ok:
+                    failed += 1
+                    rec = rec if rec is not None else json.loads(text)
+                    error(f"model '{rec['model']}' failed: {rec['error']}")
+                    if fail_fast:
+                        stop = k + 1
+                        break
+            batch = batch[:stop]
+            bar.advance(len(batch), sum(not ok for _, _, ok in batch))
             if digest is not None:
-                digest.add(rec if rec is not None else json.loads(text))
+                for text, rec, _ in batch:
+                    digest.add(rec if rec is not None else json.loads(text))
             elif fmt_name == "jsonl":
-                out.write(text)
-                out.write("\n")
+                if batch:
+                    out.write("\n".join(text for text, _, _ in batch))
+                    out.write("\n")
+                    out.flush()  # JSON Lines stream out as chunks complete
             elif fmt_name == "json":
-                _json_text(writer, text)
+                for text, _, _ in batch:
+                    _json_text(writer, text)
             else:
-                rec = rec if rec is not None else json.loads(text)
-                if writer is not None:
-                    writer.write(rec)
-                else:
-                    render_adjust(con, rec)
-            return status == "ok" or not fail_fast
+                for text, rec, _ in batch:
+                    rec = rec if rec is not None else json.loads(text)
+                    if writer is not None:
+                        writer.write(rec)
+                    else:
+                        render_adjust(con, rec)
+            return stop == len(batch) and not (fail_fast and failed)
 
-        if first is not None and emit(*first):
-            for item in records:
-                if not emit(*item):
+        if first is not None and emit(first):
+            for batch in batches:
+                if not emit(batch):
                     break
         flush_warnings()
         if digest is not None:
@@ -107,17 +116,6 @@ def run_batch(
         else:
             out.flush()
     return 1 if failed else 0
-
-
-def _records(chunks: Any, renderer: Any) -> Iterator[tuple[str, dict[str, Any] | None, str]]:
-    from roorient.batch import Stack
-
-    for ch in chunks:
-        for e, (text, rec) in zip(ch.entries, renderer.records(ch)):
-            status = "ok" if isinstance(e, tuple) and isinstance(e[0], Stack) else e.status
-            if rec is not None:
-                status = rec["status"]
-            yield text, rec, status
 
 
 def _json_text(writer: Any, text: str) -> None:

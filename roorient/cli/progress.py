@@ -9,7 +9,7 @@ from typing import Any
 
 
 class _Quiet:
-    def advance(self, failed: bool = False) -> None:
+    def advance(self, done: int, failed: int = 0) -> None:
         pass
 
 
@@ -20,17 +20,16 @@ class _Bar:
         self.done = 0
         self.failed = 0
 
-    def advance(self, failed: bool = False) -> None:
-        self.done += 1
+    def advance(self, done: int, failed: int = 0) -> None:
+        self.done += done
         self.failed += failed
-        if self.done % 256 == 0 or failed:
-            self.prog.update(self.task, completed=self.done,
+        self.prog.update(self.task, completed=self.done,
                              description=f"adjusted {self.done} models, {self.failed} failed")
 
 
 @contextmanager
 def progress(enabled: bool | None = None) -> Iterator[Any]:
-    """A bar with ``advance(failed)``; a no-op unless stderr is a terminal."""
+    """A bar with ``advance(models, failed)``; a no-op unless stderr is a terminal."""
     if enabled is None:
         enabled = sys.stderr.isatty()
     if not enabled:

@@ -43,6 +43,14 @@ class Renderer:
         self.exact = exact  # True: every record through to_dict (the reference)
         self.mismatch: str | None = None
 
+    def chunk_records(self, chunk: Chunk) -> list[tuple[str, dict[str, Any] | None, bool]]:
+        """(json text, the record dict when it was built anyway, ok) for each model."""
+        out = []
+        for e, (text, rec) in zip(chunk.entries, self.records(chunk)):
+            ok = rec["status"] == "ok" if rec is not None else isinstance(e, tuple)
+            out.append((text, rec, ok))
+        return out
+
     def records(self, chunk: Chunk) -> Iterator[tuple[str, dict[str, Any] | None]]:
         """(json text, the record dict when it was built anyway) for each model."""
         texts: dict[int, list[str] | list[dict[str, Any]]] = {}
@@ -86,7 +94,7 @@ class Renderer:
             c[:, idx, idx] = 0.0
             max_corr = np.max(c, axis=(1, 2))  # NaN rows go to the reference below
         tpl.text('{"schema":' + _js(SCHEMA) + ',"model":')
-        tpl.strings([_js(name) for name in st.names])
+        tpl.strings([_name_json(name) for name in st.names])
         tpl.text(',"source":' + _js(st.source)
                  + f',"n":{st.n},"redundancy":{st.redundancy},"status":"ok","error":null,'
                  + '"units":' + _js({
@@ -228,6 +236,14 @@ class _Template:
             return [template % ()] * self.g
         cols = [self.columns[s] for s in self.slot_of_part]
         return [template % row for row in zip(*cols)]
+
+
+_PLAIN = __import__("re").compile(r"[A-Za-z0-9_.:/+\-]*\Z")
+
+
+def _name_json(name: str) -> str:
+    """json.dumps of a model id, quickly for the usual plain ids."""
+    return f'"{name}"' if _PLAIN.match(name) else _js(name)
 
 
 def _point_json(points: np.ndarray | None, g: int, n: int) -> np.ndarray:

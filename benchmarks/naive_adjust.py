@@ -1,0 +1,105 @@
+"""The straightforward script a user would write instead of `roorient adjust` (a baseline).
+
+    python benchmarks/naive_adjust.py FILE.csv OUT.jsonl
+
+Python's csv module, numpy.linalg.lstsq per model, json.dumps per record.  It
+computes what `roorient adjust --no-residuals` writes, with the same centre
+(the diagonalising centre: x_d = mean x, y_d = 0, z_d = mean(z + y^2/z)), the
+same statistics (m0, std from the cofactor matrix, the base-centred elements
+of eq. (2), the condition number of the column-scaled normal matrix, the
+largest correlation) and the same fields.  Unit weights (the benchmark file
+has no sigma column); the base comes from the file's '# base:' line.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+
+import numpy as np
+
+ELEMENTS = ("db_y", "db_z", "dkappa", "dphi", "domega")
+
+
+def adjust_one(name, source, rows, base, unit):
+    x = np.array([r[0] for r in rows])
+    y = np.array([r[1] for r in rows])
+    z = np.array([r[2] for r in rows])
+    py = np.array([r[3] for r in rows])
+    n = len(py)
+    x_d, y_d, z_d = x.mean(), 0.0, (z + y * y / z).mean()
+    a = np.column_stack([np.ones(n), -y / z, x - x_d, y * (x - x_d) / z,
+                         (z - z_d) + y * (y - y_d) / z])
+    sol, *_ = np.linalg.lstsq(a, py, rcond=None)
+    v = a @ sol - py
+    f = n - 5
+    m0 = math.sqrt(float(v @ v) / f)
+    q = np.linalg.inv(a.T @ a)
+    scale = np.sqrt((a * a).sum(axis=0))
+    ns = (a.T @ a) / np.outer(scale, scale)
+    ev = np.linalg.eigvalsh(ns)
+    cond = float(ev[-1] / ev[0])
+    t = np.eye(5)
+    t[0, 2] = base - x_d
+    t[0, 4] = -z_d
+    t[1, 3] = -(base - x_d)
+    t[1, 4] = y_d
+    bx = t @ sol
+    bq = t @ q @ t.T
+    d = np.sqrt(np.diag(q))
+    corr = np.abs(q / np.outer(d, d))
+    np.fill_diagonal(corr, 0.0)
+    std = d * m0
+    bstd = np.sqrt(np.diag(bq)) * m0
+
+    def els(values, stds):
+        return {k: {"value": float(values[i]), "std": float(stds[i])}
+                for i, k in enumerate(ELEMENTS)}
+
+    return {
+        "schema": "roorient/adjust/1", "model": name, "source": source, "n": n,
+        "redundancy": f, "status": "ok", "error": None,
+        "units": {"length": unit, "angle": "rad",
+                  "cofactor": "lengths and radians (unit weight)", "m0": unit},
+        "base": base, "centre": {"x_d": float(x_d), "y_d": y_d, "z_d": float(z_d),
+                                 "mode": "diagonal"},
+        "m0": m0, "sigma0": {"value": m0, "source": "a posteriori"}, "weighting": "unit",
+        "elements": els(sol, std), "base_elements": els(bx, bstd),
+        "condition": cond, "max_correlation": float(corr.max()), "warnings": [],
+    }
+
+
+def main(path: str, out_path: str) -> None:
+    base, unit = None, "unspecified"
+    with open(path, newline="") as fh, open(out_path, "w") as out:
+        lines = (line for line in fh)
+        header = None
+        for line in lines:
+            if line.startswith("#"):
+                key, _, value = line[1:].partition(":")
+                if key.strip() == "base":
+                    base = float(value)
+                elif key.strip() == "unit":
+                    unit = value.strip()
+                continue
+            header = next(csv.reader([line]))
+            break
+        assert header is not None and base is not None
+        col = {h: i for i, h in enumerate(header)}
+        current, rows = None, []
+        for r in csv.reader(lines):
+            name = r[col["model"]]
+            if name != current and rows:
+                out.write(json.dumps(adjust_one(current, path, rows, base, unit)) + "\n")
+                rows = []
+            current = name
+            rows.append((float(r[col["x"]]), float(r[col["y"]]), float(r[col["z"]]),
+                         float(r[col["py"]])))
+        if rows:
+            out.write(json.dumps(adjust_one(current, path, rows, base, unit)) + "\n")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
