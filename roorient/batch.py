@@ -24,6 +24,7 @@ import numpy as np
 
 from roorient import api
 from roorient.api import AdjustOptions, Prepared
+from roorient.errors import ModelError
 from roorient.fastcsv import ParsedBlock
 from roorient.io import ParsedModel
 from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
@@ -135,16 +136,18 @@ def results(chunks: Iterable[Chunk], options: AdjustOptions) -> Iterator[Result]
 # -- single models (the careful reader's output, small files) ----------------------------
 def _models_chunk(models: list[ParsedModel], opts: AdjustOptions) -> Chunk:
     entries: list[Entry | None] = [None] * len(models)
-    groups: dict[int, list[tuple[int, Prepared]]] = {}
+    # a stack shares N, the source, the unit and the weighting (its records' constants)
+    groups: dict[tuple[int, str | None, str, str], list[tuple[int, Prepared]]] = {}
     for i, m in enumerate(models):
         try:
             prep = api.prepare(m, opts)
-        except api.ModelError:
+        except ModelError:
             entries[i] = api._adjust_chunk([m], opts)[0]
             continue
-        groups.setdefault(prep.py.shape[0], []).append((i, prep))
+        key = (prep.py.shape[0], prep.source, prep.unit, prep.weighting)
+        groups.setdefault(key, []).append((i, prep))
     stacks: list[Stack] = []
-    for n, items in groups.items():
+    for (n, *_), items in groups.items():
         idx = [i for i, _ in items]
         preps = [p for _, p in items]
         st, bad = _solve(
@@ -153,11 +156,22 @@ def _models_chunk(models: list[ParsedModel], opts: AdjustOptions) -> Chunk:
             z=np.stack([p.z for p in preps]), py=np.stack([p.py for p in preps]),
             p=np.stack([p.p for p in preps]), base=np.array([p.base for p in preps]),
             weighting=preps[0].weighting, unit=preps[0].unit, opts=opts,
-            model_of=lambda k, idx=idx: models[idx[k]],
-            points_of=lambda preps=preps: np.array([p.points for p in preps], dtype=object),
+            model_of=_picker(models, idx), points_of=_points_of(preps),
         )
-        _place(entries, idx, st, bad, stacks, lambda k, idx=idx: models[idx[k]], opts)
+        _place(entries, idx, st, bad, stacks, _picker(models, idx), opts)
     return Chunk([e for e in entries if e is not None], stacks)
+
+
+def _picker(models: list[ParsedModel], idx: list[int]) -> Callable[[int], ParsedModel]:
+    return lambda k: models[idx[k]]
+
+
+def _block_picker(block: ParsedBlock, sel: np.ndarray) -> Callable[[int], ParsedModel]:
+    return lambda k: block.model(int(sel[k]))
+
+
+def _points_of(preps: list[Prepared]) -> Callable[[], np.ndarray | None]:
+    return lambda: np.array([p.points for p in preps], dtype=object)
 
 
 def _place(
@@ -252,11 +266,9 @@ def _block_chunk(block: ParsedBlock, opts: AdjustOptions) -> Chunk:
                 names=names, source=block.source, n=n, x=block.x[rows], y=block.y[rows],
                 z=z[rows], py=block.py[rows], p=p[rows], base=base[sel], weighting=weighting,
                 unit=block.unit, opts=opts,
-                model_of=lambda k, sel=sel: block.model(int(sel[k])),
-                points_of=points_of,
+                model_of=_block_picker(block, sel), points_of=points_of,
             )
-            _place(entries, sel.tolist(), st, bad, stacks,
-                   lambda k, sel=sel: block.model(int(sel[k])), opts)
+            _place(entries, sel.tolist(), st, bad, stacks, _block_picker(block, sel), opts)
     return Chunk([e for e in entries if e is not None], stacks)
 
 

@@ -454,10 +454,10 @@ class _Chunked:
                 pkeys = got[0]
             id_span = (starts, starts + id_len)
         else:
-            sep = np.flatnonzero((a[:size] == 44) | (a[:size] == 10))
-            if sep.size != nrows * lay.ncols:
+            flat = np.flatnonzero((a[:size] == 44) | (a[:size] == 10))
+            if flat.size != nrows * lay.ncols:
                 return None
-            sep = sep.reshape(-1, lay.ncols)
+            sep = flat.reshape(-1, lay.ncols)
             if not np.array_equal(sep[:, -1], nl):
                 return None
             fstart = np.empty_like(sep)

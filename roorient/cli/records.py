@@ -115,18 +115,18 @@ class Renderer:
             tpl.text("null")
         tpl.text(',"source":' + _js(st.sigma0_source) + '},"weighting":' + _js(st.weighting))
         slots: dict[tuple[int, str], int] = {}
-        for key, x, dd in ((0, st.x, d), (1, st.base_x, bd)):
-            tpl.text(',"elements":{' if key == 0 else ',"base_elements":{')
+        for which, x, dd in ((0, st.x, d), (1, st.base_x, bd)):
+            tpl.text(',"elements":{' if which == 0 else ',"base_elements":{')
             std = None if st.sigma0 is None else dd * st.sigma0[:, None]
             for i, name in enumerate(ELEMENTS):
                 k = f if name in ANGLES else 1.0
                 tpl.text(("," if i else "") + _js(name) + ':{"value":')
-                slots[key, name] = tpl.number(x[:, i] * k, like=slots.get((0, name)))
+                slots[which, name] = tpl.number(x[:, i] * k, like=slots.get((0, name)))
                 tpl.text(',"std":')
                 if std is None:
                     tpl.text("null")
                 else:
-                    slots[key, name + "_std"] = tpl.number(
+                    slots[which, name + "_std"] = tpl.number(
                         std[:, i] * k, like=slots.get((0, name + "_std")))
                 tpl.text("}")
             tpl.text("}")

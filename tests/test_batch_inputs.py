@@ -1,0 +1,155 @@
+"""Inputs of a batch: stdin, directories, globs, several files, YAML strip manifests."""
+
+from __future__ import annotations
+
+import io
+import subprocess
+import sys
+
+import pytest
+from conftest import SAMPLES, parse_jsonl
+from test_batch import run, strip_text
+
+from roorient.errors import InputError
+from roorient.manifest import read_manifest
+
+
+@pytest.fixture
+def folder(tmp_path):
+    d = tmp_path / "strip"
+    d.mkdir()
+    text = strip_text(n_models=6, sizes=(12,))
+    lines = text.splitlines()
+    head = lines[:3]
+    for k in range(3):  # three files of two models each
+        rows = lines[3 + k * 24: 3 + (k + 1) * 24]
+        (d / f"part{k}.csv").write_text("\n".join(head + rows) + "\n")
+    (d / "notes.txt").write_text("not a CSV\n")
+    return d
+
+
+def models_of(out):
+    return [r["model"] for r in parse_jsonl(out)]
+
+
+def test_directory_means_its_csv_files_in_order(folder, capsys):
+    code, out, err = run(["adjust", str(folder), "--format", "jsonl"], capsys)
+    assert code == 0, err
+    assert models_of(out) == [f"M{k:03d}" for k in range(6)]
+    assert {r["source"] for r in parse_jsonl(out)} == {str(folder / f"part{k}.csv")
+                                                        for k in range(3)}
+
+
+def test_glob_pattern(folder, capsys):
+    code, out, _ = run(["adjust", str(folder / "part[02].csv"), "--format", "jsonl"], capsys)
+    assert code == 0 and models_of(out) == ["M000", "M001", "M004", "M005"]
+
+
+def test_several_files_and_stdin(folder, capsys, monkeypatch):
+    data = (folder / "part1.csv").read_bytes()
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(data)))
+    code, out, _ = run(["adjust", str(folder / "part0.csv"), "-", "--format", "jsonl"], capsys)
+    recs = parse_jsonl(out)
+    assert code == 0 and models_of(out) == ["M000", "M001", "M002", "M003"]
+    assert recs[2]["source"] == "<stdin>"
+
+
+def test_stdin_through_a_real_pipe():
+    data = (SAMPLES / "strip.csv").read_bytes()
+    r = subprocess.run([sys.executable, "-m", "roorient", "adjust", "-", "--no-residuals"],
+                       input=data, capture_output=True, check=False)
+    assert r.returncode == 0
+    recs = parse_jsonl(r.stdout.decode())
+    assert len(recs) == 5 and all(x["status"] == "ok" for x in recs)
+    assert r.stderr == b""  # no progress bar on a pipe
+
+
+def test_empty_directory_and_unmatched_glob_exit_2(tmp_path, capsys):
+    (tmp_path / "empty").mkdir()
+    code, out, err = run(["adjust", str(tmp_path / "empty")], capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1 and "no *.csv" in err
+    code, out, err = run(["adjust", str(tmp_path / "nothing*.csv")], capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1 and "no file matches" in err
+
+
+def test_unreadable_file_in_a_batch_is_a_failed_record(folder, capsys):
+    (folder / "part1.csv").write_text("nothing useful\n")
+    code, out, err = run(["adjust", str(folder), "--format", "jsonl"], capsys)
+    recs = parse_jsonl(out)
+    assert code == 1
+    assert [r["model"] for r in recs] == ["M000", "M001", "part1", "M004", "M005"]
+    assert recs[2]["status"] == "failed" and "part1.csv:1" in recs[2]["error"]
+
+
+def manifest(folder, body):
+    p = folder / "strip.yaml"
+    p.write_text(body)
+    return p
+
+
+def test_manifest_models_files_base_height(folder, capsys):
+    # part2 without its base line: the manifest gives it
+    text = (folder / "part2.csv").read_text().replace("# base: 90.0\n", "")
+    (folder / "part2.csv").write_text(text)
+    # a file of one model without z and without a model column: height from the manifest
+    (folder / "flat.csv").write_text("point,x,y,py\n" + "".join(
+        f"{i},{x},{y},0.01\n" for i, (x, y) in
+        enumerate([(0, 0), (90, 0), (0, 80), (90, 80), (0, -80), (90, -80)], 1)))
+    p = manifest(folder, """\
+strip: test strip
+defaults:
+  base: "8.8e1"        # a string, coerced
+models:
+  - file: part0.csv
+  - file: part1.csv
+    model: M003
+    base: 92
+  - file: part2.csv
+  - file: flat.csv
+    model: F1
+    height: 152
+""")
+    code, out, err = run(["adjust", str(p), "--format", "jsonl", "--no-residuals"], capsys)
+    assert code == 0, err
+    recs = parse_jsonl(out)
+    assert [r["model"] for r in recs] == ["M000", "M001", "M003", "M004", "M005", "F1"]
+    assert [r["base"] for r in recs] == [88.0, 88.0, 92.0, 88.0, 88.0, 88.0]
+    assert recs[-1]["n"] == 6 and recs[-1]["centre"]["z_d"] > 150
+    # --base on the command line takes precedence over the manifest
+    code, out, _ = run(["adjust", str(p), "--base", "95", "--no-residuals"], capsys)
+    assert {r["base"] for r in parse_jsonl(out)} == {95.0}
+
+
+def test_manifest_model_not_in_file_is_a_failed_record(folder, capsys):
+    p = manifest(folder, "models:\n  - file: part0.csv\n    model: M009\n")
+    code, out, _ = run(["adjust", str(p)], capsys)
+    (rec,) = parse_jsonl(out)
+    assert code == 1 and rec["status"] == "failed" and "M009" in rec["error"]
+    assert "line 2" in rec["error"]
+
+
+@pytest.mark.parametrize("body, line, words", [
+    ("models:\n  - file: a.csv\n    base: ninety\n", 3, "'base' is 'ninety'"),
+    ("models:\n  - file: a.csv\n    base: -1\n", 3, "positive"),
+    ("models:\n  - file: a.csv\n    colour: red\n", 3, "unknown key 'colour'"),
+    ("defaults:\n  base: 90\n", 1, "no 'models:'"),
+    ("models:\n  - base: 90\n", 2, "no 'file'"),
+    ("models: [a.csv\n", 2, "not valid YAML"),
+    ("strip: s\nmodels: []\n", 2, "not a list"),
+])
+def test_manifest_errors_name_file_and_line(tmp_path, capsys, body, line, words):
+    p = tmp_path / "m.yaml"
+    p.write_text(body)
+    with pytest.raises(InputError) as exc:
+        read_manifest(p)
+    assert exc.value.line == line and words in exc.value.message
+    code, out, err = run(["adjust", str(p)], capsys)
+    assert code == 2 and out == "" and f"m.yaml:{line}" in err and err.count("\n") == 1
+
+
+def test_shipped_sample_manifest(capsys):
+    code, out, err = run(["adjust", str(SAMPLES / "strip-manifest.yaml"), "--no-residuals"],
+                         capsys)
+    assert code == 0, err
+    recs = parse_jsonl(out)
+    assert len(recs) >= 3 and all(r["status"] == "ok" for r in recs)
