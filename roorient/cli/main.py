@@ -20,6 +20,8 @@ from roorient import __version__
 #: command name -> "module:attribute"
 COMMANDS: dict[str, str] = {
     "adjust": "roorient.cli.adjust:adjust",
+    "design": "roorient.cli.design:design",
+    "simulate": "roorient.cli.simulate:simulate",
 }
 
 

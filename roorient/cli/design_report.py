@@ -1,0 +1,221 @@
+"""Rendering of ``roorient design`` records: rich tables, JSON, JSON Lines, CSV."""
+
+from __future__ import annotations
+
+from typing import IO, Any
+
+from roorient.cli.output import CsvWriter, JsonLinesWriter, console, dumps
+
+PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
+COEFS = ("a_bz", "a_kappa", "a_phi", "a_omega")
+
+
+def _num(v: Any, digits: int = 6) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, str):
+        return v
+    return f"{v:.{digits}g}"
+
+
+def _json(out: IO[str], doc: dict[str, Any], fmt: str) -> bool:
+    if fmt == "json":
+        out.write(dumps(doc) + "\n")
+        return True
+    if fmt == "jsonl":
+        JsonLinesWriter(out).write(doc)
+        return True
+    return False
+
+
+def _csv(out: IO[str], rows: list[dict[str, Any]]) -> None:
+    w = CsvWriter(out, lambda r: r)
+    for r in rows:
+        w.write(r)
+    w.close()
+
+
+# ------------------------------------------------------------------ one layout
+
+def flatten_design(rec: dict[str, Any]) -> dict[str, Any]:
+    row: dict[str, Any] = {"layout": rec["layout"], "n": rec["n"], "base": rec["base"]}
+    row.update({k: rec["centre"][k] for k in ("x_d", "y_d", "z_d", "z_d_eq11")})
+    row["normal_max_correlation"] = rec["normal_max_correlation"]
+    for name, v in rec["Q"].items():
+        row[f"Q_{name}"] = v
+    for name, v in rec["base_Q"].items():
+        row[f"base_Q_{name}"] = v
+    row.update(rec["coefficients"])
+    for group in ("std", "base_std"):
+        for name, v in (rec.get(group) or {}).items():
+            row[f"{group}_{name}"] = v
+    row["angle_unit"] = rec["units"]["angle"]
+    return row
+
+
+def emit_design(out: IO[str], rec: dict[str, Any], fmt: str) -> None:
+    if _json(out, rec, fmt):
+        return
+    if fmt == "csv":
+        _csv(out, [flatten_design(rec)])
+        return
+    from rich.table import Table
+
+    con = console(out)
+    c = rec["centre"]
+    ref = rec["reference"]
+    con.print(f"[bold]{rec['layout']}[/]   N = {rec['n']}   base b = {_num(rec['base'])}   "
+              f"length unit: {rec['units']['length']}")
+    z11 = "" if c["z_d_eq11"] is None else f"   (eq. 11: z_d = {_num(c['z_d_eq11'], 10)})"
+    con.print(f"  rotation centre: x_d = {_num(c['x_d'])}, y_d = {_num(c['y_d'])}, "
+              f"z_d = {_num(c['z_d'], 10)}{z11}")
+    con.print(f"  A^T A: largest off-diagonal correlation = "
+              f"{_num(rec['normal_max_correlation'], 3)}   (0 = diagonal)   "
+              f"condition = {_num(rec['condition'], 4)}")
+    t = Table(show_edge=False, pad_edge=False)
+    t.add_column("element")
+    t.add_column("Q (centred)", justify="right")
+    t.add_column("Q (base-centred)", justify="right")
+    have_std = rec.get("std") is not None
+    if have_std:
+        from rich.markup import escape
+
+        t.add_column(escape(f"std [{rec['units']['length']} / {rec['units']['angle']}]"),
+                     justify="right")
+        t.add_column("std base", justify="right")
+    for name in rec["Q"]:
+        cells = [PRETTY[name], _num(rec["Q"][name], 4), _num(rec["base_Q"][name], 4)]
+        if have_std:
+            cells += [_num(rec["std"][name], 4), _num(rec["base_std"][name], 4)]
+        t.add_row(*cells)
+    con.print(t)
+    co = rec["coefficients"]
+    con.print(f"  eq. (20) at b = {_num(ref['b'])}, k = {_num(ref['k'])}, z = {_num(ref['z'])}: "
+              + "   ".join(f"{n} = {co[n]:.4f}" for n in COEFS))
+
+
+# ------------------------------------------------------------------ Table 1
+
+def flatten_table1(doc: dict[str, Any]) -> list[dict[str, Any]]:
+    rows = []
+    for r in doc["rows"]:
+        row: dict[str, Any] = {"n": r["n"], "case": r["case"]}
+        for src in ("computed", "printed", "closed_form"):
+            for name in COEFS:
+                row[f"{src}_{name}"] = r[src][name]
+        row["flags"] = "; ".join(r["flags"])
+        rows.append(row)
+    for case, blk in doc["asymptotic"].items():
+        row = {"n": "inf", "case": case}
+        for src in ("computed", "printed", "closed_form"):
+            for name in COEFS:
+                e = blk[src][name]
+                row[f"{src}_{name}"] = f"{e['coefficient']:.4g}/{e['denominator']}"
+        row["flags"] = "; ".join(blk["flags"])
+        rows.append(row)
+    return rows
+
+
+def emit_table1(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
+    if _json(out, doc, fmt):
+        return
+    if fmt == "csv":
+        _csv(out, flatten_table1(doc))
+        return
+    from rich.table import Table
+
+    con = console(out)
+    from rich.markup import escape
+
+    t = Table(title=escape("Table 1: computed (printed) [closed form]"), show_edge=False)
+    t.add_column("N")
+    t.add_column("case")
+    for name in COEFS:
+        t.add_column(name, justify="right")
+    for r in doc["rows"]:
+        cells = [str(r["n"]), r["case"]]
+        for name in COEFS:
+            flagged = any(f.startswith(name + ":") for f in r["flags"])
+            mark = " *" if flagged else ""
+            cells.append(f"{r['computed'][name]:.3f} ({r['printed'][name]:.2f}) "
+                         f"[{r['closed_form'][name]:.3f}]{mark}")
+        t.add_row(*cells)
+    for case, blk in doc["asymptotic"].items():
+        cells = ["∞", case]
+        for name in COEFS:
+            c, p = blk["computed"][name], blk["printed"][name]
+            cells.append(f"{c['coefficient']:.3f}/{c['denominator']} "
+                         f"({p['coefficient']:.2f}/{p['denominator']})")
+        t.add_row(*cells)
+    con.print(t)
+    con.print("* printed value differs from the computed one by more than rounding")
+    for r in doc["rows"]:
+        for f in r["flags"]:
+            con.print(f"  N={r['n']} {r['case']}: {f}")
+    for case, blk in doc["asymptotic"].items():
+        for f in blk["flags"]:
+            con.print(f"  N→∞ {case}: {f}")
+
+
+# ------------------------------------------------------------------ Figure 2
+
+def flatten_sweep(doc: dict[str, Any]) -> list[dict[str, Any]]:
+    rows = []
+    for s in doc["steps"]:
+        row = {"t": s["t"], "d": s["d"], "e": s["e"]}
+        row.update({n: s[n] for n in COEFS})
+        row.update({f"Q_{k}": v for k, v in s["Q"].items()})
+        rows.append(row)
+    return rows
+
+
+def emit_sweep(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
+    if _json(out, doc, fmt):
+        return
+    if fmt == "csv":
+        _csv(out, flatten_sweep(doc))
+        return
+    from rich.table import Table
+
+    con = console(out)
+    con.print(f"[bold]Figure 2[/]: N = {doc['n']}, b = {doc['b']:g}, k = {doc['k']:g}, "
+              f"z = {doc['z']:g};  {doc['parametrisation']}")
+    t = Table(show_edge=False)
+    for col in ("t", "d", "e", *COEFS):
+        t.add_column(col, justify="right")
+    for s in doc["steps"]:
+        t.add_row(f"{s['t']:.3f}", f"{s['d']:.3f}", f"{s['e']:.3f}",
+                  *(f"{s[n]:.4f}" for n in COEFS))
+    con.print(t)
+    for n, kind in doc["extremes"].items():
+        con.print(f"  {n}: {kind}")
+
+
+# ------------------------------------------------------------------ optimizer
+
+def emit_optimize(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
+    if _json(out, doc, fmt):
+        return
+    if fmt == "csv":
+        _csv(out, [{"point": c["point"], "x": c["x"], "y": c["y"], "z": c["z"]}
+                   for c in doc["chosen"]])
+        return
+    from rich.table import Table
+
+    con = console(out)
+    con.print(f"[bold]optimized layout[/]: N = {doc['n']} of {doc['candidates']} candidates, "
+              f"objective {doc['objective']} = {doc['value']:.5g}  ({doc['algorithm']}, "
+              f"{doc['swaps']} swaps)")
+    co = doc["design"]["coefficients"]
+    con.print("  " + "   ".join(f"{n} = {co[n]:.4f}" for n in COEFS))
+    t = Table(show_edge=False)
+    for col in ("point", "x", "y", "z"):
+        t.add_column(col, justify="right")
+    for c in doc["chosen"]:
+        t.add_row(c["point"], f"{c['x']:.3f}", f"{c['y']:.3f}", f"{c['z']:.3f}")
+    con.print(t)
+    for c in doc["comparisons"]:
+        cc = c["coefficients"]
+        con.print(f"  {c['layout']}: objective {c['objective']:.5g}   "
+                  + "   ".join(f"{n} = {cc[n]:.4f}" for n in COEFS)
+                  + f"   ({c['distinct_points']} distinct points)")
