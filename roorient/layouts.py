@@ -296,7 +296,10 @@ def read_layout(
     if not rows:
         raise InputError("the file has a header but no points; expected at least 5",
                          source=label, line=header_line)
-    xs, ys, zs, names = [], [], [], []
+    xs: list[float] = []
+    ys: list[float] = []
+    zs: list[float] = []
+    names: list[str] = []
     decimal_comma = delim in (";", "\t")
     seen: dict[str, int] = {}
     for number, fields in rows:

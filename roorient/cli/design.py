@@ -187,8 +187,8 @@ def design(
         from roorient.errors import GeometryError
 
         raise GeometryError(f"layout has {lay.n} points; expected at least 5")
-    res = weight_numbers(lay, sigma0=sigma0)
-    rec = res.to_dict(unit_a)
+    result = weight_numbers(lay, sigma0=sigma0)
+    rec = result.to_dict(unit_a)
     if rec["singular"]:
         click.echo("roorient: error: the layout leaves an element undetermined "
                    "(singular normal matrix)", err=True)
