@@ -75,7 +75,7 @@ def prepare(model: ParsedModel, options: AdjustOptions) -> Prepared:
     if base is None:
         raise InputError(
             f"model '{model.name}' has no base; give --base, a '# base: ...' line or a base column",
-            source=model.source,
+            source=model.source, line=model.lines[0] if model.lines else None,
         )
     if not np.isfinite(base) or base <= 0:
         raise ModelError(f"model '{model.name}': base is {base:g}; expected a positive length",
@@ -89,7 +89,7 @@ def prepare(model: ParsedModel, options: AdjustOptions) -> Prepared:
         raise InputError(
             f"model '{model.name}' has no z column and no height; give --height, "
             "a '# height: ...' line or a z column",
-            source=model.source,
+            source=model.source, line=model.lines[0] if model.lines else None,
         )
     bad = np.flatnonzero(~(z > 0))
     if bad.size:

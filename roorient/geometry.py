@@ -40,7 +40,7 @@ def undetermined_elements(
     out = [ELEMENTS[j] for j in range(5) if not norms[j] > 0]
     safe = np.where(norms > 0, norms, 1.0)
     if len(x) >= 5:
-        r = np.linalg.qr(a / safe, mode="r")
+        r = np.asarray(np.linalg.qr(a / safe, mode="r"))
         out += [ELEMENTS[j] for j in range(5)
                 if norms[j] > 0 and abs(r[j, j]) < tol and ELEMENTS[j] not in out]
     return [e for e in ELEMENTS if e in out]

@@ -225,8 +225,10 @@ def _read(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedMode
     header_line = 0
     delim = ","
     it = iter(lines)
+    last_line = 0
     try:
         for number, text in it:
+            last_line = number
             stripped = text.strip()
             if not stripped:
                 continue
@@ -244,8 +246,9 @@ def _read(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedMode
         sink.extend(lines.warnings)
         lines.warnings.clear()
     if header is None:
-        raise InputError("the file is empty; expected a header row such as 'point,x,y,z,py'",
-                         source=label, line=None)
+        what = "the file is empty" if last_line == 0 else "the file has only comments"
+        raise InputError(f"{what}; expected a header row such as 'point,x,y,z,py'",
+                         source=label, line=max(last_line, 1))
     while header and header[-1] == "":
         header.pop()  # trailing delimiter
     if _looks_numeric(header):

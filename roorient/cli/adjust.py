@@ -96,11 +96,13 @@ def adjust(
 
     warnings: list[str] = []
     failed = 0
+    total = 0
     stream_models = adjust_many(_inputs(files, warnings), options)
     # pull the first result before opening the output, so that an unreadable
     # input writes nothing at all
     first = next(stream_models, None)
-    with Output(output) as out:
+    out_ctx = Output(output)
+    with out_ctx as out:
         writer: Any
         if fmt_name == "jsonl":
             writer = JsonLinesWriter(out)
@@ -113,7 +115,8 @@ def adjust(
             writer = None
 
         def emit(res: Any) -> bool:
-            nonlocal failed
+            nonlocal failed, total
+            total += 1
             rec = res.to_dict(angle_unit=unit, residuals=residuals)
             for w in warnings:
                 click.echo(f"roorient: warning: {w}", err=True)
@@ -135,4 +138,7 @@ def adjust(
             click.echo(f"roorient: warning: {w}", err=True)
         if writer is not None:
             writer.close()
+        if output not in (None, "-") and failed == total:
+            out_ctx.discard = True
+            error(f"no model was adjusted; {output} left unchanged")
     return 1 if failed else 0

@@ -2,8 +2,9 @@
 
 ``Output`` is the one place that opens ``-o FILE``: it writes to a temporary
 file in the same folder and ``os.replace``s it over the target only when the
-command succeeds (exit code 0 or 1: every model has a record).  On an error,
-an exception or Ctrl-C the temporary file is removed and an existing target is
+command succeeds (exit code 0, or 1 with at least one model adjusted: every
+model then has a record).  On an error, an exception, Ctrl-C, or a run in which
+every model failed, the temporary file is removed and an existing target is
 left untouched.
 """
 
@@ -38,6 +39,9 @@ class Output:
         self.path = None if path in (None, "-") else Path(path)
         self.stream: IO[str] = sys.stdout
         self._tmp: str | None = None
+        #: set by the command when nothing useful was produced (every model failed):
+        #: the temporary file is then removed and an existing target kept
+        self.discard = False
 
     def __enter__(self) -> IO[str]:
         if self.path is None:
@@ -74,8 +78,9 @@ class Output:
                 pass
             return
         assert self._tmp is not None
-        ok = exc_type is None or (
-            exc_type is SystemExit and getattr(exc, "code", 1) in (0, 1, None)
+        ok = not self.discard and (
+            exc_type is None
+            or (exc_type is SystemExit and getattr(exc, "code", 1) in (0, 1, None))
         )
         try:
             self.stream.close()

@@ -1,0 +1,117 @@
+"""The corpus of bad inputs in tests/corpus/: one line, the file and line, the exit code,
+no traceback, and an existing output file left untouched."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from roorient.cli.main import main
+
+CORPUS = Path(__file__).parent / "corpus"
+
+# file -> (exit code, line named in the message, a fragment of what was expected)
+BAD = {
+    "empty.csv": (2, 1, "expected a header row"),
+    "comments_only.csv": (2, 2, "expected a header row"),
+    "header_only.csv": (2, 2, "no data rows"),
+    "missing_py.csv": (2, 2, "no column 'py'"),
+    "duplicate_column.csv": (2, 2, "duplicates column 1"),
+    "sigma_and_weight.csv": (2, 2, "expected one of them"),
+    "no_header.csv": (2, 2, "looks like data"),
+    "binary.csv": (2, 1, "binary"),
+    "utf16.csv": (2, 1, "UTF-16"),
+    "long_line.csv": (2, 3, "expected a CSV row of at most"),
+    "bad_metadata.csv": (2, 1, "expected a number"),
+    "no_base.csv": (2, 2, "has no base"),
+    "no_z_no_height.csv": (2, 3, "no z column and no height"),
+    "non_numeric.csv": (1, 9, "column 2 ('y'): found 'abc'; expected a number"),
+    "nan_value.csv": (1, 9, "found 'nan'; expected a finite number"),
+    "inf_value.csv": (1, 6, "found 'inf'; expected a finite number"),
+    "absurd_magnitude.csv": (1, 8, "expected a finite number of magnitude below"),
+    "mixed_delimiters.csv": (1, 7, "mixed delimiters"),
+    "ragged_row.csv": (1, 9, "found 3 fields; expected 4"),
+    "duplicate_point.csv": (1, 8, "appears twice"),
+    "too_few_points.csv": (1, 3, "expected at least 5"),
+    "collinear.csv": (1, 3, "not determined: all points lie on one line y = 40"),
+    "coincident.csv": (1, 3, "coincident points"),
+    "z_zero.csv": (1, 3, "the paper's z points to the nadir"),
+    "z_negative.csv": (1, 3, "use z = -Z"),
+    "negative_sigma.csv": (1, 8, "expected a positive number"),
+    "base_changes.csv": (1, 3, "expected one base per model"),
+}
+GOOD = [
+    "ok_semicolon_decimal_comma.csv", "ok_bom_crlf.csv", "ok_trailing_delimiters.csv",
+    "ok_latin1_names.csv", "ok_unknown_column.csv", "ok_quoted.csv", "ok_tab.csv",
+]
+
+
+def run(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+def test_every_corpus_file_is_listed():
+    listed = set(BAD) | set(GOOD) | {"model_reappears.csv"}
+    assert {p.name for p in CORPUS.glob("*.csv")} == listed
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_input(name, tmp_path, capsys):
+    code, line, fragment = BAD[name]
+    target = tmp_path / "out.jsonl"
+    target.write_text("precious\n")
+    path = CORPUS / name
+    rc, out, err = run(["adjust", str(path), "-o", str(target)], capsys)
+    assert rc == code, err
+    assert out == ""
+    assert "Traceback" not in err
+    errors = [ln for ln in err.splitlines() if ln.startswith("roorient: error:")]
+    assert errors, err
+    assert f"{path}:{line}" in errors[0] and fragment in errors[0], errors[0]
+    assert all("\n" not in e for e in errors)
+    assert target.read_text() == "precious\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.jsonl"]  # no temporary left
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_bad_input_to_stdout(name, capsys):
+    code = BAD[name][0]
+    rc, out, err = run(["adjust", str(CORPUS / name)], capsys)
+    assert rc == code and "Traceback" not in err
+    if code == 2:
+        assert out == ""  # nothing on stdout for an input that could not be read
+    else:
+        (rec,) = [json.loads(ln) for ln in out.splitlines()]
+        assert rec["status"] == "failed" and rec["error"]
+
+
+@pytest.mark.parametrize("name", GOOD)
+def test_awkward_but_legitimate(name, capsys):
+    rc, out, err = run(["adjust", str(CORPUS / name)], capsys)
+    assert rc == 0, err
+    (rec,) = [json.loads(ln) for ln in out.splitlines()]
+    assert rec["status"] == "ok" and rec["n"] == 6 and rec["base"] == 90.0
+
+
+def test_same_numbers_whatever_the_dialect(capsys):
+    values = []
+    for name in ("ok_semicolon_decimal_comma.csv", "ok_bom_crlf.csv", "ok_tab.csv",
+                 "ok_trailing_delimiters.csv"):
+        _, out, _ = run(["adjust", str(CORPUS / name)], capsys)
+        values.append(json.loads(out)["base_elements"])
+    assert all(v == values[0] for v in values)
+
+
+def test_reappearing_model_is_not_merged(tmp_path, capsys):
+    target = tmp_path / "out.jsonl"
+    rc, _, err = run(["adjust", str(CORPUS / "model_reappears.csv"), "-o", str(target)], capsys)
+    recs = [json.loads(ln) for ln in target.read_text().splitlines()]
+    assert rc == 1
+    assert [(r["model"], r["status"], r["n"]) for r in recs] == [
+        ("A", "ok", 6), ("B", "ok", 6), ("A", "failed", 1)]
+    assert "model_reappears.csv:15" in err and "not merged" in err

@@ -1,0 +1,111 @@
+"""Atomic -o files, Ctrl-C, --debug, unreadable files."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from conftest import SAMPLES
+from test_corpus import CORPUS
+
+import roorient.api
+from roorient.cli.main import main
+
+
+def run(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+def test_failure_in_the_middle_of_a_batch_keeps_the_target(tmp_path, capsys):
+    target = tmp_path / "out.jsonl"
+    target.write_text("precious\n")
+    rc, out, err = run(["adjust", str(SAMPLES / "strip.csv"), str(CORPUS / "binary.csv"),
+                        "-o", str(target)], capsys)
+    assert rc == 2 and out == "" and "binary.csv:1" in err
+    assert target.read_text() == "precious\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.jsonl"]
+
+
+def test_ctrl_c_keeps_the_target_and_removes_the_temporary(tmp_path, capsys, monkeypatch):
+    real = roorient.api.adjust_many
+
+    def interrupted(*a, **k):
+        it = real(*a, **k)
+        yield next(it)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(roorient.api, "adjust_many", interrupted)
+    target = tmp_path / "out.jsonl"
+    target.write_text("precious\n")
+    rc, _, err = run(["adjust", str(SAMPLES / "strip.csv"), "-o", str(target)], capsys)
+    assert rc == 130 and "interrupted" in err and "Traceback" not in err
+    assert target.read_text() == "precious\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.jsonl"]
+
+
+def test_new_target_written_with_normal_permissions(tmp_path, capsys):
+    target = tmp_path / "new.jsonl"
+    rc, _, _ = run(["adjust", str(SAMPLES / "strip.csv"), "-o", str(target)], capsys)
+    assert rc == 0 and len(target.read_text().splitlines()) == 5
+    assert target.stat().st_mode & 0o044  # readable by others, unlike mkstemp's 0600
+
+
+def test_some_models_failed_target_replaced_with_complete_records(tmp_path, capsys):
+    target = tmp_path / "out.jsonl"
+    target.write_text("old\n")
+    rc, _, _ = run(["adjust", str(SAMPLES / "gruber6.csv"), str(CORPUS / "too_few_points.csv"),
+                    "-o", str(target)], capsys)
+    recs = [json.loads(ln) for ln in target.read_text().splitlines()]
+    assert rc == 1 and [r["status"] for r in recs] == ["ok", "failed"]
+
+
+def test_every_model_failed_target_untouched(tmp_path, capsys):
+    target = tmp_path / "out.jsonl"
+    target.write_text("old\n")
+    rc, _, err = run(["adjust", str(CORPUS / "too_few_points.csv"), "-o", str(target)], capsys)
+    assert rc == 1 and target.read_text() == "old\n" and "left unchanged" in err
+
+
+def test_unwritable_output_folder(tmp_path, capsys):
+    rc, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), "-o",
+                        str(tmp_path / "no" / "such" / "out.json")], capsys)
+    assert rc == 2 and out == "" and err.count("\n") == 1 and "does not exist" in err
+
+
+def test_unreadable_file(tmp_path, capsys, monkeypatch):
+    import builtins
+
+    real_open = builtins.open
+    secret = tmp_path / "secret.csv"
+    secret.write_text("x,y,z,py\n")
+
+    def guarded(file, *a, **k):
+        if str(file) == str(secret):
+            raise PermissionError(13, "Permission denied")
+        return real_open(file, *a, **k)
+
+    monkeypatch.setattr(builtins, "open", guarded)
+    rc, out, err = run(["adjust", str(secret)], capsys)
+    assert rc == 2 and out == "" and "secret.csv" in err and "permission denied" in err
+
+
+def test_missing_file_and_directory(tmp_path, capsys):
+    rc, _, err = run(["adjust", str(tmp_path / "nope.csv")], capsys)
+    assert rc == 2 and "nope.csv: no such file" in err
+    rc, _, err = run(["adjust", str(tmp_path)], capsys)
+    assert rc == 2 and err.count("\n") == 1
+
+
+def test_debug_shows_the_traceback(capsys):
+    with pytest.raises(Exception) as exc:
+        main(["--debug", "adjust", str(CORPUS / "binary.csv")])
+    assert "binary" in str(exc.value)
+
+
+def test_no_nan_in_json(capsys):
+    rc, out, _ = run(["adjust", str(SAMPLES / "gruber6.csv"), "--format", "json"], capsys)
+    assert "NaN" not in out and "Infinity" not in out
+    json.loads(out, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
