@@ -25,6 +25,16 @@ def twelve(b: float = 90.0, k: float = 80.0, e: float = 30.0) -> tuple[np.ndarra
     return x, y
 
 
+def run(args, capsys):
+    """Run the CLI in-process; return (exit code, stdout, stderr)."""
+    from roorient.cli.main import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
 def write_csv(path: Path, text: str) -> Path:
     path.write_text(text, encoding="utf-8")
     return path

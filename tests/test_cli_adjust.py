@@ -8,16 +8,7 @@ import sys
 
 import jsonschema
 import pytest
-from conftest import SAMPLES, parse_jsonl, write_csv
-
-from roorient.cli.main import main
-
-
-def run(args, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
+from conftest import SAMPLES, parse_jsonl, run, write_csv
 
 
 @pytest.mark.parametrize("sample", ["gruber6.csv", "model20.csv", "strip.csv"])

@@ -3,18 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from conftest import SAMPLES, parse_jsonl
+from conftest import SAMPLES, parse_jsonl, run
 
-from roorient.cli.main import main
 from roorient.config import load_config
 from roorient.errors import ConfigError
-
-
-def run(args, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
 
 
 def test_yaml_numbers_are_coerced(tmp_path, monkeypatch):

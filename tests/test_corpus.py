@@ -7,8 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
-
-from roorient.cli.main import main
+from conftest import run
 
 CORPUS = Path(__file__).parent / "corpus"
 
@@ -46,13 +45,6 @@ GOOD = [
     "ok_semicolon_decimal_comma.csv", "ok_bom_crlf.csv", "ok_trailing_delimiters.csv",
     "ok_latin1_names.csv", "ok_unknown_column.csv", "ok_quoted.csv", "ok_tab.csv",
 ]
-
-
-def run(args, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
 
 
 def test_every_corpus_file_is_listed():

@@ -5,18 +5,11 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import SAMPLES
+from conftest import SAMPLES, run
 from test_corpus import CORPUS
 
 import roorient.api
 from roorient.cli.main import main
-
-
-def run(args, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
 
 
 def test_failure_in_the_middle_of_a_batch_keeps_the_target(tmp_path, capsys):
