@@ -64,16 +64,18 @@ def prepare(model: ParsedModel, options: AdjustOptions) -> Prepared:
         raise ModelError(model.error, model=model.name, source=model.source, line=model.error_line)
     n = model.n
     if n < 5:
+        where = f" (lines {model.lines[0]}-{model.lines[-1]})" if model.lines else ""
         raise ModelError(
-            f"model '{model.name}' has {n} point{'s' if n != 1 else ''}; "
+            f"model '{model.name}' has {n} point{'s' if n != 1 else ''}{where}; "
             "expected at least 5 to determine the five elements",
             model=model.name, source=model.source,
+            line=model.lines[0] if model.lines else None,
         )
     base = options.base if options.base is not None else model.base
     if base is None:
         raise InputError(
             f"model '{model.name}' has no base; give --base, a '# base: ...' line or a base column",
-            source=model.source,
+            source=model.source, line=model.lines[0] if model.lines else None,
         )
     if not np.isfinite(base) or base <= 0:
         raise ModelError(f"model '{model.name}': base is {base:g}; expected a positive length",
@@ -87,7 +89,7 @@ def prepare(model: ParsedModel, options: AdjustOptions) -> Prepared:
         raise InputError(
             f"model '{model.name}' has no z column and no height; give --height, "
             "a '# height: ...' line or a z column",
-            source=model.source,
+            source=model.source, line=model.lines[0] if model.lines else None,
         )
     bad = np.flatnonzero(~(z > 0))
     if bad.size:
@@ -155,8 +157,10 @@ def solve_group(
     out: list[AdjustmentResult | FailedModel] = []
     for i, g in enumerate(group):
         if sol.singular[i]:
-            msg = explain_singular(g.x, g.y, g.z, sol.null_vector[i], float(sol.cond[i]))
-            out.append(FailedModel(g.name, g.source, n, f"model '{g.name}': {msg}"))
+            msg = explain_singular(g.x, g.y, g.z, g.p, centre[i], float(sol.cond[i]))
+            span = f" (lines {g.lines[0]}-{g.lines[-1]})" if g.lines else ""
+            out.append(FailedModel(g.name, g.source, n, f"model '{g.name}'{span}: {msg}",
+                                   g.lines[0] if g.lines else None))
             continue
         m0 = float(np.sqrt(sol.vtpv[i] / f)) if f > 0 else None
         if options.sigma0 is not None:
@@ -168,16 +172,16 @@ def solve_group(
         warnings: tuple[str, ...] = ()
         if f == 0:
             warnings = ("N = 5: exact solution, no redundancy; m0 is not defined",)
-        arrays = (sol.x[i], sol.Q[i], bx[i], bq[i], sol.v[i], g.p)
-        for arr in arrays:
+        xi, qi, bxi, bqi, vi, pi = (sol.x[i], sol.Q[i], bx[i], bq[i], sol.v[i], g.p)
+        for arr in (xi, qi, bxi, bqi, vi, pi):
             arr.setflags(write=False)
         out.append(
             AdjustmentResult(
                 model=g.name, source=g.source, n=n, redundancy=f, base=g.base,
                 centre=(float(centre[i, 0]), float(centre[i, 1]), float(centre[i, 2])),
-                centre_mode=mode, x=sol.x[i], Q=sol.Q[i], base_x=bx[i], base_Q=bq[i],
-                m0=m0, sigma0=sigma0, sigma0_source=source, points=g.points, v=sol.v[i],
-                weights=g.p, weighting=g.weighting, condition=float(sol.cond[i]),
+                centre_mode=mode, x=xi, Q=qi, base_x=bxi, base_Q=bqi,
+                m0=m0, sigma0=sigma0, sigma0_source=source, points=g.points, v=vi,
+                weights=pi, weighting=g.weighting, condition=float(sol.cond[i]),
                 length_unit=g.unit, warnings=warnings, lines=g.lines,
             )
         )
@@ -225,9 +229,9 @@ def _adjust_chunk(
     for items in groups.values():
         solved = solve_group([p for _, p in items], opts)
         for (i, _), r in zip(items, solved):
-            if isinstance(r, FailedModel):
-                r = FailedModel(r.model, r.source, r.n, f"{r.source}: {r.error}"
-                                if r.source else r.error)
+            if isinstance(r, FailedModel) and r.source:
+                where = r.source if r.line is None else f"{r.source}:{r.line}"
+                r = FailedModel(r.model, r.source, r.n, f"{where}: {r.error}", r.line)
             results[i] = r
     return [r for r in results if r is not None]
 
