@@ -60,6 +60,7 @@ class Simulation:
     frame: str
     truth: dict[str, float]
     meta: dict[str, str] = field(default_factory=dict)
+    sigma_per_point: bool = False
 
     def metadata(self) -> dict[str, str]:
         """'# key: value' lines for the CSV (the reader keeps unknown keys)."""
@@ -69,7 +70,8 @@ class Simulation:
             "unit": self.layout.unit,
             "generator": SCHEMA,
             "layout": self.layout.name,
-            "sigma": f"{self.sigma:.10g}",
+            "sigma": f"{self.sigma:.10g}" + (" (rms of per-point sigmas)"
+                                              if self.sigma_per_point else ""),
             "seed": "none" if self.seed is None else str(self.seed),
             "relief": f"{self.relief:.10g}",
             "models": str(len(self.models)),
@@ -140,15 +142,24 @@ def simulate(
     truth: Mapping[str, float],
     *,
     frame: str = "base",
-    sigma: float = 0.003,
+    sigma: float | np.ndarray = 0.003,
     relief: float = 0.0,
     seed: int | None = None,
     models: int = 1,
+    rng: np.random.Generator | None = None,
 ) -> Simulation:
-    """Simulate ``models`` models of ``layout`` (module docstring)."""
+    """Simulate ``models`` models of ``layout`` (module docstring).
+
+    ``sigma`` is one std for every reading or one per point; the noise is
+    ``rng.standard_normal(N) * sigma``.  ``rng`` (a numpy Generator) replaces
+    ``seed`` when a caller draws its own numbers from the same stream.
+    """
     if frame not in ("centre", "base"):
         raise ValueError(f"frame {frame!r}; expected 'centre' or 'base'")
-    if not sigma >= 0:
+    sig = np.asarray(sigma, dtype=float)
+    if sig.ndim > 1 or (sig.ndim == 1 and sig.shape[0] != layout.n):
+        raise ValueError(f"sigma has shape {sig.shape}; expected a number or one per point")
+    if not np.all(sig >= 0):
         raise ValueError(f"sigma = {sigma}; expected sigma >= 0")
     if models < 1:
         raise ValueError(f"models = {models}; expected at least 1")
@@ -158,7 +169,8 @@ def simulate(
     if unknown:
         raise ValueError(f"unknown elements {sorted(unknown)}; expected {', '.join(ELEMENTS)}")
     t = np.array([float(truth.get(name, 0.0)) for name in ELEMENTS])
-    rng = np.random.default_rng(seed)
+    if rng is None:
+        rng = np.random.default_rng(seed)
     k = float(np.max(np.abs(layout.y))) if layout.n else 1.0
     out = []
     width = max(3, len(str(models)))
@@ -178,16 +190,18 @@ def simulate(
             t_centre = t
             t_base = tm @ t
         py = predicted_parallax(t_centre, layout.x, layout.y, z, centre)
-        if sigma > 0:
-            py = py + rng.normal(0.0, sigma, size=py.shape)
+        if np.any(sig > 0):
+            py = py + rng.standard_normal(py.shape) * sig
         for arr in (z, py, t_centre, t_base):
             arr.setflags(write=False)
         name = f"m{i + 1:0{width}d}" if models > 1 else layout.name.replace(" ", "_")
         out.append(SimulatedModel(name, layout.points, layout.x, layout.y, z, py,
                                   (float(centre[0]), float(centre[1]), float(centre[2])),
                                   t_centre, t_base))
-    return Simulation(layout, tuple(out), float(sigma), seed, float(relief), frame,
-                      {name: float(v) for name, v in zip(ELEMENTS, t)})
+    sigma_meta = float(sig) if sig.ndim == 0 else float(np.sqrt(np.mean(sig**2)))
+    return Simulation(layout, tuple(out), sigma_meta, seed, float(relief), frame,
+                      {name: float(v) for name, v in zip(ELEMENTS, t)},
+                      sigma_per_point=bool(sig.ndim == 1))
 
 
 def summary(sim: Simulation) -> dict[str, Any]:

@@ -7,6 +7,10 @@ Magnitudes are those of an analytical-plotter model at about image scale
 projection distance z around 152 mm, y-parallaxes of some um to tens of um,
 reading noise 2-4 um.  The true elements are base-centred (rotation about the
 right projection centre, the usual elements) and written into the metadata.
+The parallaxes and their noise come from ``roorient.simulate`` (eq. 1 about the
+diagonalising centre, the base-centred truth converted by eq. 2); the script
+keeps its own layouts, relief, per-point sigmas and seeds, so the files are
+byte-identical to the earlier direct computation.
 """
 
 from __future__ import annotations
@@ -15,7 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from roorient.model import ELEMENTS, base_centre, predicted_parallax
+from roorient.layouts import Layout
+from roorient.model import ELEMENTS
+from roorient.simulate import simulate
 
 HERE = Path(__file__).resolve().parent.parent / "samples"
 
@@ -44,6 +50,16 @@ def twenty(b: float, k: float) -> tuple[np.ndarray, np.ndarray, list[str]]:
     return np.array(xs), np.array(ys), names
 
 
+def parallaxes(
+    x: np.ndarray, y: np.ndarray, z: np.ndarray, b: float, truth: np.ndarray,
+    sigma: float | np.ndarray, rng: np.random.Generator,
+) -> np.ndarray:
+    """y-parallaxes of eq. (1) for base-centred ``truth`` plus noise, by roorient.simulate."""
+    lay = Layout("sample", x, y, z, b, tuple(str(i) for i in range(len(x))))
+    sim = simulate(lay, dict(zip(ELEMENTS, truth)), frame="base", sigma=sigma, rng=rng)
+    return np.asarray(sim.models[0].py)
+
+
 def write(path: Path, meta: dict[str, object], header: list[str], rows: list[list[object]]) -> None:
     with path.open("w", encoding="utf-8", newline="\n") as f:
         for k, v in meta.items():
@@ -66,7 +82,7 @@ def main() -> None:
     rng = np.random.default_rng(6)
     x, y, names = gruber6(b, k)
     z = np.full(6, c)
-    py = predicted_parallax(tvec, x, y, z, base_centre(b)) + rng.normal(0, 0.003, 6)
+    py = parallaxes(x, y, z, b, tvec, 0.003, rng)
     meta = {"description": "six von Gruber points, flat terrain, reading noise 3 um",
             "base": b, "height": c, "unit": "mm", **truth_meta(TRUTH), "truth_frame": "base",
             "noise_sigma": 0.003}
@@ -78,7 +94,7 @@ def main() -> None:
     x, y, names = twenty(b, k)
     z = c + rng.uniform(-8.0, 8.0, x.size)  # +-8 mm relief at model scale
     sigma = np.where(np.abs(y) > 0.9 * k, 0.004, 0.002)  # corners read less well
-    py = predicted_parallax(tvec, x, y, z, base_centre(b)) + rng.normal(0, 1, x.size) * sigma
+    py = parallaxes(x, y, z, b, tvec, sigma, rng)
     meta = {"description": "20-point layout of section 2.3 (case M), terrain relief +-8 mm, "
             "per-point sigma", "base": b, "unit": "mm", **truth_meta(TRUTH),
             "truth_frame": "base"}
@@ -95,7 +111,7 @@ def main() -> None:
         xs = np.array([0, bm / 3, 2 * bm / 3, bm] * 3, dtype=float)
         ys = np.repeat([k, 0.0, -k], 4)
         zs = c + rng.uniform(-5.0, 5.0, 12)
-        py = predicted_parallax(truth, xs, ys, zs, base_centre(bm)) + rng.normal(0, 0.003, 12)
+        py = parallaxes(xs, ys, zs, bm, truth, 0.003, rng)
         for i in range(12):
             rows.append([f"M{m + 1:02d}", f"{m + 1:02d}{i + 1:02d}", float(xs[i]), float(ys[i]),
                          float(zs[i]), round(float(py[i]), 4), bm])
