@@ -82,6 +82,9 @@ class Simulation:
             meta[f"truth_{name}"] = f"{m0.truth_base[i]:.10g}"
         for i, name in enumerate(ELEMENTS):
             meta[f"truth_centre_{name}"] = f"{m0.truth_centre[i]:.10g}"
+        if len(self.models) > 1:
+            # with relief every model has its own centre, hence its own centred truth
+            meta["truth_centre_of"] = m0.name
         if len(self.models) == 1:
             x_d, y_d, z_d = m0.centre
             meta["centre"] = f"{x_d:.10g},{y_d:.10g},{z_d:.10g}"
