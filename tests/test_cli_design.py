@@ -127,3 +127,16 @@ def test_simulate_strip_and_errors(capsys):
     assert code == 2 and "unknown element" in err
     code, _, err = run(["simulate", "--relief", "500"], capsys)
     assert code == 2 and "relief" in err
+
+
+def test_optimize_from_candidate_file(tmp_path, capsys):
+    rows = "".join(f"c{i}{j},{x},{y},152\n" for i, x in enumerate((0, 30, 60, 90))
+                   for j, y in enumerate((-80, -40, 0, 40, 80)))
+    p = write_csv(tmp_path / "cand.csv", "# base: 90\npoint,x,y,z\n" + rows)
+    code, out, err = run(["design", str(p), "--optimize", "6", "--objective", "det",
+                          "--format", "json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    got = sorted((c["x"], c["y"]) for c in doc["chosen"])
+    assert got == sorted([(0.0, 0.0), (90.0, 0.0), (0.0, 80.0), (90.0, 80.0),
+                          (0.0, -80.0), (90.0, -80.0)])
