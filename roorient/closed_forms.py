@@ -31,6 +31,8 @@ the numeric weight numbers in tests/test_design_closed_forms.py):
 (19) z_d: printed z + 2nk(k-d) / ((2n + sqrt(n)) z); (11) with d' -> 0 and
      cols = sqrt(n) gives z + 2n (k(k-d) + d^2/3) / ((2n + sqrt(n)) z): the
      print drops the d^2/3 term (the paper calls it approximate).
+(20) the scan lost the square roots: the left sides are sqrt(Q_ii) ("the
+     radicals of the weight numbers"), as the N = 6 row of Table 1 confirms.
 """
 
 from __future__ import annotations
