@@ -145,7 +145,10 @@ def _split(line: str, delim: str) -> list[str]:
     if '"' in line:  # quoted fields may hold the delimiter
         import csv
 
-        return [f.strip() for f in next(csv.reader([line], delimiter=delim))]
+        try:
+            return [f.strip() for f in next(csv.reader([line], delimiter=delim))]
+        except (csv.Error, StopIteration):
+            pass  # not valid CSV quoting (e.g. a stray quote or NUL): split plainly
     return [f.strip() for f in line.split(delim)]
 
 

@@ -8,7 +8,7 @@ import json
 
 import pytest
 from conftest import SAMPLES
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from roorient.api import adjust_many
@@ -56,6 +56,8 @@ def exercise(data: bytes) -> None:
 
 @FUZZ
 @given(st.binary(max_size=2000))
+@example(b'\x01\r"')  # once made the csv module raise inside the reader
+@example(b'x,y,py\n\x01\r"')
 def test_random_bytes(data):
     exercise(data)
 
