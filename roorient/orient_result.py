@@ -1,0 +1,169 @@
+"""The frozen result of ``roorient.orient``; ``to_dict()`` gives the JSON record.
+
+Record layout (schema ``roorient/orient/1``)::
+
+    {"schema", "model", "source", "status", "error", "n", "redundancy",
+     "units", "convention",
+     "elements": {"by"|"bz"|"omega"|"phi"|"kappa": {"value", "std"}},
+     "bx", "focal", "iterations", "converged", "tolerance", "max_iter",
+     "m0", "sigma0": {"value", "source"}, "weighting", "correlation",
+     "history": [...], "points": [{"point", "X", "Y", "Z", "py", "v", ...}],
+     "residuals": [...], "adjustment": {... the final roorient/adjust/1 record}}
+
+Lengths (by, bz, bx, X, Y, Z, py, v) are in the unit of the image
+coordinates at model scale; angles in ``angle_unit``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from roorient.model import ANGLES
+from roorient.result import AdjustmentResult, clean, correlation_of
+from roorient.units import angle_factor
+
+if TYPE_CHECKING:
+    from roorient.orient import Intersection, _Pair
+
+SCHEMA = "roorient/orient/1"
+TOTALS: tuple[str, ...] = ("by", "bz", "omega", "phi", "kappa")
+ANGLE_TOTALS = frozenset({"omega", "phi", "kappa"})
+CONVENTION = {
+    "image": "right-handed, reduced to the principal point, image plane at z = -c",
+    "rotation": "M = M_kappa M_phi M_omega (object to image; omega about x, phi about y, "
+                "kappa about z), Wolf & Dewitt / Kraus",
+    "orientation": "dependent: left image fixed (M1 = I at the origin), right centre at "
+                   "(bx, by, bz) with M2(omega, phi, kappa); bx fixed",
+    "model": "Kraus model system: X along bx, Z up, Y right-handed (points below the "
+             "cameras have Z < 0)",
+    "py": "the paper's y-parallax p_y = -(Y_right - Y_left) (paper system x=X, y=-Y, z=-Z)",
+}
+
+
+@dataclass(frozen=True)
+class OrientResult:
+    """A relative orientation.  Angles in radians; lengths in the image unit (model scale)."""
+
+    model: str
+    source: str | None
+    n: int
+    focal: float
+    bx: float
+    unit: str
+    totals: np.ndarray  # (by, bz, omega, phi, kappa)
+    cov_cofactor: np.ndarray | None  # K Q_base K^T (unit weight)
+    jacobian: np.ndarray | None  # K: paper differential elements -> totals
+    converged: bool
+    iterations: int
+    tolerance: float
+    max_iter: int
+    history: tuple[dict[str, Any], ...]
+    error: str | None
+    points: tuple[str, ...]
+    lines: tuple[int, ...]
+    X: np.ndarray
+    Y: np.ndarray
+    Z: np.ndarray
+    py: np.ndarray  # the paper's p_y at the final orientation
+    adjustment: AdjustmentResult  # the final differential adjustment (eq. 1)
+
+    @classmethod
+    def build(cls, pair: _Pair, theta: np.ndarray, res: AdjustmentResult,
+              inter: Intersection, k_mat: np.ndarray | None, converged: bool,
+              iterations: int, tol: float, max_iter: int,
+              history: tuple[dict[str, Any], ...], error: str | None) -> OrientResult:
+        cof = None if k_mat is None else k_mat @ res.base_Q @ k_mat.T
+        return cls(pair.name, pair.source, len(pair.points), pair.c, pair.bx, pair.unit,
+                   np.asarray(theta, float), cof, k_mat, converged, iterations, tol, max_iter,
+                   history, error, pair.points, pair.lines, inter.X, inter.Y, inter.Z,
+                   -inter.pY, res)
+
+    @property
+    def status(self) -> str:
+        return "ok" if self.converged and self.error is None else "failed"
+
+    @property
+    def m0(self) -> float | None:
+        return self.adjustment.m0
+
+    @property
+    def sigma0(self) -> float | None:
+        return self.adjustment.sigma0
+
+    @property
+    def std(self) -> np.ndarray | None:
+        if self.cov_cofactor is None or self.sigma0 is None:
+            return None
+        return np.sqrt(np.diag(self.cov_cofactor)) * self.sigma0
+
+    @property
+    def elements(self) -> dict[str, tuple[float, float | None]]:
+        s = self.std
+        return {name: (float(self.totals[i]), None if s is None else float(s[i]))
+                for i, name in enumerate(TOTALS)}
+
+    def to_dict(self, angle_unit: str = "rad", residuals: bool = True) -> dict[str, Any]:
+        f = angle_factor(angle_unit)
+        adj = self.adjustment
+        std = self.std
+        elements = {}
+        for i, name in enumerate(TOTALS):
+            k = f if name in ANGLE_TOTALS else 1.0
+            elements[name] = {"value": self.totals[i] * k,
+                              "std": None if std is None else std[i] * k}
+        history = []
+        for h in self.history:
+            corr = {n: (v * f if n in ANGLES else v) for n, v in h["corrections"].items()}
+            tot = {n: (v * f if n in ANGLE_TOTALS else v) for n, v in h["totals"].items()}
+            history.append({**h, "corrections": corr, "totals": tot})
+        adj_rec = adj.to_dict(angle_unit=angle_unit, residuals=residuals)
+        rec: dict[str, Any] = {
+            "schema": SCHEMA,
+            "model": self.model,
+            "source": self.source,
+            "status": self.status,
+            "error": self.error,
+            "n": self.n,
+            "redundancy": self.n - 5,
+            "units": {
+                "image": self.unit,
+                "length": f"{self.unit} (image unit at model scale)",
+                "angle": angle_unit,
+                "m0": (f"{self.unit} (y-parallax at model scale)" if adj.weighting == "unit"
+                       else "1 (ratio to the image-coordinate sigma)"),
+                "tolerance": "dimensionless: max(|db_y|/bx, |db_z|/bx, |dkappa|, |dphi|, "
+                             "|domega| in rad)",
+            },
+            "convention": CONVENTION,
+            "elements": elements,
+            "bx": self.bx,
+            "focal": self.focal,
+            "iterations": self.iterations,
+            "converged": self.converged,
+            "tolerance": self.tolerance,
+            "max_iter": self.max_iter,
+            "m0": self.m0,
+            "sigma0": {"value": adj.sigma0, "source": adj.sigma0_source},
+            "weighting": adj.weighting,
+            "correlation": (None if self.cov_cofactor is None
+                            else correlation_of(self.cov_cofactor)),
+            "history": history,
+        }
+        if residuals:
+            per_point = adj_rec.get("residuals") or []
+            pts = []
+            for i, p in enumerate(self.points):
+                row: dict[str, Any] = {"point": p, "X": self.X[i], "Y": self.Y[i],
+                                       "Z": self.Z[i], "py": self.py[i]}
+                if i < len(per_point):
+                    row.update({k: v for k, v in per_point[i].items() if k != "point"})
+                if self.lines:
+                    row["line"] = self.lines[i]
+                pts.append(row)
+            rec["points"] = pts
+            rec["residuals"] = per_point
+        rec["adjustment"] = adj_rec
+        return clean(rec)
