@@ -103,7 +103,7 @@ def intersect(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c:
 
 
 @dataclass(frozen=True)
-class _Pair:
+class CheckedPair:
     """Checked input of one orientation."""
 
     name: str
@@ -126,7 +126,7 @@ class _Pair:
         return f"{src}: point {self.points[i]}"
 
 
-def _check_front(pair: _Pair, inter: Intersection, theta: np.ndarray) -> None:
+def _check_front(pair: CheckedPair, inter: Intersection, theta: np.ndarray) -> None:
     bad = np.flatnonzero(~((inter.lam1 > 0) & (inter.lam2 > 0)))
     if bad.size:
         i = int(bad[0])
@@ -141,7 +141,7 @@ def _check_front(pair: _Pair, inter: Intersection, theta: np.ndarray) -> None:
         )
 
 
-def _sigma_py(pair: _Pair, theta: np.ndarray) -> np.ndarray:
+def _sigma_py(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
     """Std of p_Y from the image sigma: sigma * |d p_Y / d(x1, y1, x2, y2)| (numerically)."""
     assert pair.sigma is not None
     coords = [pair.x1, pair.y1, pair.x2, pair.y2]
@@ -158,10 +158,16 @@ def _sigma_py(pair: _Pair, theta: np.ndarray) -> np.ndarray:
     return pair.sigma * np.sqrt(g2)
 
 
-def _differential(pair: _Pair, theta: np.ndarray, options: AdjustOptions,
+def differential(pair: CheckedPair, theta: np.ndarray, options: AdjustOptions,
                   sigma_py: np.ndarray | None = None
                   ) -> tuple[AdjustmentResult, Intersection, np.ndarray | None]:
-    """Steps 1-2: intersect, then adjust eq. (1) in the paper's system with the adjust code."""
+    """Steps 1-2 at the totals ``theta``: intersect the rays, then adjust eq. (1) in the
+    paper's system (x = X, y = -Y, z = -Z, p_y = -pY) with the adjust code.
+
+    Returns the adjustment (its ``base_x`` are the base-centred differential
+    elements: the departure of ``theta`` from the parallax-free orientation),
+    the intersection and the y-parallax sigmas used (None: unit weights).
+    """
     inter = intersect(pair.x1, pair.y1, pair.x2, pair.y2, pair.c, pair.bx, theta)
     _check_front(pair, inter, theta)
     if pair.sigma is not None and sigma_py is None:
@@ -203,7 +209,7 @@ def _max_correction(x_base: np.ndarray, bx: float) -> float:
     return float(max(abs(x_base[0]) / bx, abs(x_base[1]) / bx, *np.abs(x_base[2:])))
 
 
-def total_jacobian(pair: _Pair, theta: np.ndarray, options: AdjustOptions,
+def total_jacobian(pair: CheckedPair, theta: np.ndarray, options: AdjustOptions,
                    sigma_py: np.ndarray | None) -> np.ndarray:
     """K = (d x_base / d theta)^-1: from the paper's differential elements to the totals.
 
@@ -217,13 +223,13 @@ def total_jacobian(pair: _Pair, theta: np.ndarray, options: AdjustOptions,
         up, dn = theta.copy(), theta.copy()
         up[j] += steps[j]
         dn[j] -= steps[j]
-        xu = _differential(pair, up, options, sigma_py)[0].base_x
-        xd = _differential(pair, dn, options, sigma_py)[0].base_x
+        xu = differential(pair, up, options, sigma_py)[0].base_x
+        xd = differential(pair, dn, options, sigma_py)[0].base_x
         dxdt[:, j] = (xu - xd) / (2 * steps[j])
     return np.linalg.inv(dxdt)
 
 
-def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = None) -> _Pair:
+def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = None) -> CheckedPair:
     """Validate an ``ImagePair`` and fix c and bx; raises InputError/ModelError."""
     if pair.error is not None:
         raise ModelError(pair.error, model=pair.name, source=pair.source, line=pair.error_line)
@@ -246,7 +252,7 @@ def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = N
         raise ModelError(f"{what} is {base:g}; expected a positive base: the right image must "
                          "be the second (x2, y2), taken in +X from the left one",
                          model=pair.name, source=pair.source)
-    return _Pair(pair.name, pair.source, pair.points, pair.lines,
+    return CheckedPair(pair.name, pair.source, pair.points, pair.lines,
                  np.asarray(pair.x1, float), np.asarray(pair.y1, float),
                  np.asarray(pair.x2, float), np.asarray(pair.y2, float),
                  None if pair.sigma is None else np.asarray(pair.sigma, float),
@@ -273,7 +279,7 @@ def orient_pair(
     history: list[dict[str, Any]] = []
     error: str | None = None
     converged = False
-    res, inter, sig = _differential(p, theta, options)
+    res, inter, sig = differential(p, theta, options)
     for k in range(1, max_iter + 1):
         x_base = res.base_x
         corr = _max_correction(x_base, p.bx)
@@ -286,7 +292,7 @@ def orient_pair(
             error = f"the iteration diverged at iteration {k} (non-finite elements)"
             break
         try:
-            res, inter, sig = _differential(p, theta, options)
+            res, inter, sig = differential(p, theta, options)
         except ModelError as exc:
             error = f"iteration {k} failed: {exc.message}"
             break

@@ -26,7 +26,7 @@ from roorient.result import AdjustmentResult, clean, correlation_of
 from roorient.units import angle_factor
 
 if TYPE_CHECKING:
-    from roorient.orient import Intersection, _Pair
+    from roorient.orient import Intersection, CheckedPair
 
 SCHEMA = "roorient/orient/1"
 TOTALS: tuple[str, ...] = ("by", "bz", "omega", "phi", "kappa")
@@ -71,7 +71,7 @@ class OrientResult:
     adjustment: AdjustmentResult  # the final differential adjustment (eq. 1)
 
     @classmethod
-    def build(cls, pair: _Pair, theta: np.ndarray, res: AdjustmentResult,
+    def build(cls, pair: CheckedPair, theta: np.ndarray, res: AdjustmentResult,
               inter: Intersection, k_mat: np.ndarray | None, converged: bool,
               iterations: int, tol: float, max_iter: int,
               history: tuple[dict[str, Any], ...], error: str | None) -> OrientResult:

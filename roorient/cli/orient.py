@@ -1,0 +1,181 @@
+"""``roorient orient``: relative orientation of a stereo pair from image coordinates."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from roorient.cli.options import config_option, output_options, resolve
+
+PRETTY = {"by": "by", "bz": "bz", "omega": "ω", "phi": "φ", "kappa": "κ"}
+
+
+def _num(v: Any, digits: int = 6) -> str:
+    if v is None:
+        return "—"
+    return f"{v:.{digits}g}"
+
+
+def flatten(rec: dict[str, Any]) -> dict[str, Any]:
+    """One CSV row per pair."""
+    row: dict[str, Any] = {"model": rec.get("model"), "status": rec.get("status"),
+                           "n": rec.get("n"), "redundancy": rec.get("redundancy"),
+                           "focal": rec.get("focal"), "bx": rec.get("bx")}
+    els = rec.get("elements") or {}
+    for name in PRETTY:
+        e = els.get(name) or {}
+        row[name] = e.get("value")
+        row[name + "_std"] = e.get("std")
+    for key in ("m0", "iterations", "converged", "tolerance"):
+        row[key] = rec.get(key)
+    row["angle_unit"] = (rec.get("units") or {}).get("angle")
+    row["error"] = rec.get("error")
+    return row
+
+
+def render(con: Any, rec: dict[str, Any]) -> None:
+    """The human-readable report of one orientation."""
+    from rich.table import Table
+
+    title = f"pair {rec.get('model')}"
+    if rec.get("source"):
+        title += f"  ({rec['source']})"
+    if "elements" not in rec:
+        con.print(f"[bold red]{title}: FAILED[/]  {rec.get('error')}")
+        return
+    units = rec["units"]
+    state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
+    con.print(f"[bold]{title}[/]  {state}")
+    con.print(f"  N = {rec['n']}   redundancy = {rec['redundancy']}   focal c = "
+              f"{_num(rec['focal'])}   bx = {_num(rec['bx'])} (fixed)   unit: {units['image']}")
+    s0 = rec.get("sigma0") or {}
+    con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']})   tolerance = "
+              f"{_num(rec['tolerance'], 3)} (largest |db_y|/bx, |db_z|/bx, |dκ|, |dφ|, |dω| rad)")
+    con.print(f"  m0 = {_num(rec.get('m0'))} [{units['m0']}]   sigma0 used = "
+              f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
+    con.print("  convention: image plane z = -c; M = Mκ·Mφ·Mω (object to image); left image "
+              "fixed; model X along bx, Z up")
+    t = Table(show_edge=False, pad_edge=False)
+    for col, justify in (("element", "left"), ("unit", "left"), ("value", "right"),
+                         ("std", "right")):
+        t.add_column(col, justify=justify)  # type: ignore[arg-type]
+    for name, label in PRETTY.items():
+        e = rec["elements"][name]
+        unit = units["angle"] if name in ("omega", "phi", "kappa") else units["image"]
+        t.add_row(label, unit, _num(e["value"], 8), _num(e["std"], 3))
+    con.print(t)
+    h = Table(title="iterations", show_edge=False, pad_edge=False)
+    for col in ("k", "largest correction", "rms p_y", "m0"):
+        h.add_column(col, justify="right")
+    for row in rec.get("history") or []:
+        h.add_row(str(row["iteration"]), _num(row["max_correction"], 3),
+                  _num(row["rms_py"], 4), _num(row.get("m0"), 4))
+    con.print(h)
+    if rec.get("points"):
+        p = Table(title="model points (Kraus system: X along bx, Z up) and final residuals",
+                  show_edge=False, pad_edge=False)
+        p.add_column("point")
+        for col in ("X", "Y", "Z", "p_y", "v"):
+            p.add_column(col, justify="right")
+        for row in rec["points"]:
+            p.add_row(str(row["point"]), _num(row["X"], 7), _num(row["Y"], 7),
+                      _num(row["Z"], 7), _num(row["py"], 4), _num(row.get("v"), 4))
+        con.print(p)
+    if rec.get("error"):
+        con.print(f"  [bold red]error:[/] {rec['error']}")
+    con.print()
+
+
+@click.command()
+@click.argument("file")
+@click.option("--focal", "-c", type=float, default=None,
+              help="Principal distance c, in the unit of the image coordinates "
+              "(overrides the file's '# focal:').")
+@click.option("--bx", type=float, default=None,
+              help="Base component bx (default: the mean x-parallax mean(x1 - x2)).")
+@click.option("--sigma0", type=float, default=None,
+              help="A priori standard deviation of unit weight (std then uses it, not m0).")
+@click.option("--tol", type=float, default=None,
+              help="Stop when every correction is below TOL: |db_y|/bx, |db_z|/bx and the "
+              "angles in rad (default 1e-10).")
+@click.option("--max-iter", type=int, default=None, help="Most iterations (default 50).")
+@click.option("--no-residuals", is_flag=True, default=False,
+              help="Lean record: no points, no residuals, no matrices.")
+@output_options
+@config_option
+def orient(
+    file: str, focal: float | None, bx: float | None, sigma0: float | None,
+    tol: float | None, max_iter: int | None, no_residuals: bool, fmt: str | None,
+    output: str | None, angle_unit: str | None, config_path: str | None,
+) -> int:
+    """Relative orientation of the stereo pair in FILE from image coordinates.
+
+    FILE is a CSV with columns point, x1, y1, x2, y2 (left and right image,
+    reduced to the principal point, in the unit of c) and optionally sigma
+    (the std of each image coordinate); '-' reads stdin.  Dependent relative
+    orientation (by, bz, ω, φ, κ; bx fixed) by iterating Jochmann's
+    eq. (1) about the diagonalising centre until the model is free of
+    y-parallax.
+    """
+    import sys
+
+    from roorient.cli.main import error
+    from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, choose_format, console
+    from roorient.cli.output import dumps as json_dumps
+    from roorient.config import load_config
+    from roorient.errors import ModelError
+    from roorient.io_images import read_image_pair
+    from roorient.orient import MAX_ITER, TOL, orient_pair
+    from roorient.orient_result import SCHEMA
+    from roorient.units import ANGLE_UNITS
+
+    cfg = load_config(config_path)
+    for w in cfg.warnings:
+        click.echo(f"roorient: warning: {w}", err=True)
+    for value, name in ((focal, "--focal"), (sigma0, "--sigma0"), (tol, "--tol"), (bx, "--bx")):
+        if value is not None and not value > 0:
+            raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
+    if max_iter is not None and max_iter < 1:
+        raise click.BadParameter(f"{max_iter}; expected at least 1", param_hint="--max-iter")
+    unit = resolve(angle_unit, cfg, "angle_unit", "rad")
+    if unit not in ANGLE_UNITS:
+        raise click.BadParameter(f"{unit!r}; expected one of {', '.join(ANGLE_UNITS)}",
+                                 param_hint="angle_unit")
+    fmt_name = choose_format(resolve(fmt, cfg, "format", "auto"), output)
+    warnings: list[str] = []
+    if file == "-":
+        pair = read_image_pair(sys.stdin.buffer, name="<stdin>", warnings=warnings)
+    else:
+        pair = read_image_pair(file, warnings=warnings)
+    for w in warnings:
+        click.echo(f"roorient: warning: {w}", err=True)
+    rec: dict[str, Any]
+    try:
+        result = orient_pair(pair, focal=focal, bx=bx,
+                             sigma0=resolve(sigma0, cfg, "sigma0", None),
+                             tol=tol if tol is not None else TOL,
+                             max_iter=max_iter if max_iter is not None else MAX_ITER)
+        rec = result.to_dict(angle_unit=unit, residuals=not no_residuals)
+        if no_residuals:
+            rec.pop("adjustment", None)
+    except ModelError as exc:
+        rec = {"schema": SCHEMA, "model": pair.name, "source": pair.source,
+               "status": "failed", "error": str(exc), "line": exc.line, "n": pair.n,
+               "units": {"angle": unit}}
+    if rec["status"] != "ok":
+        error(f"pair '{rec['model']}' failed: {rec['error']}")
+    with Output(output) as out:
+        if fmt_name == "json":
+            out.write(json_dumps(rec) + "\n")
+        elif fmt_name == "jsonl":
+            writer: Any = JsonLinesWriter(out)
+            writer.write(rec)
+            writer.close()
+        elif fmt_name == "csv":
+            writer = CsvWriter(out, flatten)
+            writer.write(rec)
+            writer.close()
+        else:
+            render(console(out), rec)
+    return 0 if rec["status"] == "ok" else 1
