@@ -84,14 +84,14 @@ def solve_coplanarity(
     converged = False
     k = 0
     for k in range(1, max_iter + 1):  # noqa: B007
-        f, jac, norm = _terms(*a, focal, bx, t, sig)
+        f, jac, norm = _terms(a[0], a[1], a[2], a[3], focal, bx, t, sig)
         step = np.linalg.lstsq(jac / norm[:, None], -f / norm, rcond=None)[0]
         t = t + step
         scaled = max(abs(step[0]) / bx, abs(step[1]) / bx, *np.abs(step[2:]))
         if scaled < tol:
             converged = True
             break
-    f, jac, norm = _terms(*a, focal, bx, t, sig)
+    f, jac, norm = _terms(a[0], a[1], a[2], a[3], focal, bx, t, sig)
     jn = jac / norm[:, None]
     q = np.linalg.inv(jn.T @ jn)
     r = f / norm

@@ -218,11 +218,11 @@ def _read(lines: _Lines, label: str, sink: list[str]) -> ImagePair:
         raise InputError("the file has a header but no data rows; expected at least 5 rows "
                          "of image coordinates", source=label, line=header_line)
     data = np.array(rows, dtype=float).reshape(len(rows), len(numeric))
-    col = {c: data[:, i] for i, (c, _) in enumerate(numeric)}
+    cols = {c: data[:, j] for j, (c, _) in enumerate(numeric)}
     default = Path(label).stem if label not in ("<stream>", "<stdin>") else "pair"
     return ImagePair(
         name=meta.get("pair", meta.get("model", default)), source=label, points=tuple(points),
-        x1=col["x1"], y1=col["y1"], x2=col["x2"], y2=col["y2"], sigma=col.get("sigma"),
+        x1=cols["x1"], y1=cols["y1"], x2=cols["x2"], y2=cols["y2"], sigma=cols.get("sigma"),
         focal=focal, bx=bx, unit=meta.get("unit", "unspecified"), lines=tuple(numbers),
         meta=dict(meta), error=error, error_line=error_line,
     )

@@ -152,8 +152,8 @@ def _sigma_py(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
         dn = [a.copy() for a in coords]
         up[k] += h
         dn[k] -= h
-        d = (intersect(*up, pair.c, pair.bx, theta).pY
-             - intersect(*dn, pair.c, pair.bx, theta).pY) / (2 * h)
+        d = (intersect(up[0], up[1], up[2], up[3], pair.c, pair.bx, theta).pY
+             - intersect(dn[0], dn[1], dn[2], dn[3], pair.c, pair.bx, theta).pY) / (2 * h)
         g2 += d * d
     return pair.sigma * np.sqrt(g2)
 

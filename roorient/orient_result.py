@@ -26,7 +26,7 @@ from roorient.result import AdjustmentResult, clean, correlation_of
 from roorient.units import angle_factor
 
 if TYPE_CHECKING:
-    from roorient.orient import Intersection, CheckedPair
+    from roorient.orient import CheckedPair, Intersection
 
 SCHEMA = "roorient/orient/1"
 TOTALS: tuple[str, ...] = ("by", "bz", "omega", "phi", "kappa")
