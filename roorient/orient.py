@@ -141,21 +141,32 @@ def _check_front(pair: CheckedPair, inter: Intersection, theta: np.ndarray) -> N
         )
 
 
+def parallax_gradient(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
+    """d p_Y / d(x1, y1, x2, y2) for every point, shape (N, 4) (analytic).
+
+    p_Y = f / D with f = B . (r1 x r2) and D = (r1 x r2)_Y (the intersection in X
+    and Z solved by Cramer's rule), so d p_Y = (d f - p_Y d D) / D with
+    d f / d r1 = r2 x B, d D / d r1 = r2 x e_Y, d f / d r2 = B x r1,
+    d D / d r2 = e_Y x r1, and d / d u2 = M2 d / d r2.
+    """
+    r1, r2 = rays(pair.x1, pair.y1, pair.x2, pair.y2, pair.c, theta)
+    b = np.array([pair.bx, theta[0], theta[1]])
+    e_y = np.array([0.0, 1.0, 0.0])
+    cross = np.cross(r1, r2)
+    d = cross[:, 1]
+    py = (cross @ b) / d
+    g1 = (np.cross(r2, b) - py[:, None] * np.cross(r2, e_y)) / d[:, None]
+    g2 = (np.cross(b, r1) - py[:, None] * np.cross(e_y, r1)) / d[:, None]
+    m2 = rotation_matrix(theta[2], theta[3], theta[4])
+    g2 = g2 @ m2.T  # rows: (M2 g)^T
+    return np.column_stack([g1[:, :2], g2[:, :2]])
+
+
 def _sigma_py(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
-    """Std of p_Y from the image sigma: sigma * |d p_Y / d(x1, y1, x2, y2)| (numerically)."""
+    """Std of p_Y from the image sigma: sigma * |d p_Y / d(x1, y1, x2, y2)|."""
     assert pair.sigma is not None
-    coords = [pair.x1, pair.y1, pair.x2, pair.y2]
-    h = 1e-6 * pair.c
-    g2 = np.zeros_like(pair.x1)
-    for k in range(4):
-        up = [a.copy() for a in coords]
-        dn = [a.copy() for a in coords]
-        up[k] += h
-        dn[k] -= h
-        d = (intersect(up[0], up[1], up[2], up[3], pair.c, pair.bx, theta).pY
-             - intersect(dn[0], dn[1], dn[2], dn[3], pair.c, pair.bx, theta).pY) / (2 * h)
-        g2 += d * d
-    return pair.sigma * np.sqrt(g2)
+    g = parallax_gradient(pair, theta)
+    return pair.sigma * np.sqrt((g * g).sum(axis=1))
 
 
 def differential(pair: CheckedPair, theta: np.ndarray, options: AdjustOptions,
