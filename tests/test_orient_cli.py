@@ -8,19 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 from _orient_data import BX, FOCAL, images, layout, totals
+from conftest import run
 
-from roorient.cli.main import main
 from roorient.errors import InputError
 from roorient.io_images import read_image_pair
 
 TRUTH = totals(4.0, -3.0, 3.0, -4.0, 5.0)
-
-
-def run(args, capsys):
-    with pytest.raises(SystemExit) as info:
-        main(args)
-    out, err = capsys.readouterr()
-    return info.value.code, out, err
 
 
 def write_pair(path: Path, truth=TRUTH, n=15, header="point,x1,y1,x2,y2", focal=True,
@@ -178,3 +171,15 @@ def test_sample_file_runs(capsys):
     for k, v in truth.items():
         e = rec["elements"][k]
         assert abs(e["value"] - v) < 3.5 * e["std"], (k, e, v)
+
+
+def test_reader_refuses_unsplittable_lines_cleanly(tmp_path):
+    f = tmp_path / "p.csv"
+    f.write_bytes(b'point,x1,y1,x2,y2\na,1,2,3,4\x01\r"\n')
+    pair = read_image_pair(f)
+    assert pair.error is not None and "cannot be split" in pair.error
+    assert pair.error_line == 2
+    g = tmp_path / "q.csv"
+    g.write_bytes(b'\x01\r"\n')
+    with pytest.raises(InputError):
+        read_image_pair(g)
