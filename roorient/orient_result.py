@@ -43,6 +43,16 @@ CONVENTION = {
 }
 
 
+def record_schema() -> dict[str, Any]:
+    """The JSON Schema of an orient record, shipped in the package."""
+    import json
+    from importlib import resources
+
+    text = resources.files("roorient").joinpath("schemas/orient-record.json").read_text("utf-8")
+    schema: dict[str, Any] = json.loads(text)
+    return schema
+
+
 @dataclass(frozen=True)
 class OrientResult:
     """A relative orientation.  Angles in radians; lengths in the image unit (model scale)."""

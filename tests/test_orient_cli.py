@@ -183,3 +183,22 @@ def test_reader_refuses_unsplittable_lines_cleanly(tmp_path):
     g.write_bytes(b'\x01\r"\n')
     with pytest.raises(InputError):
         read_image_pair(g)
+
+
+@pytest.mark.parametrize("extra_args,n,status", [
+    ([], 15, "ok"), (["--max-iter", "1"], 15, "failed"), ([], 4, "failed"),
+    (["--no-residuals"], 15, "ok"),
+])
+def test_records_match_the_json_schema(tmp_path, capsys, extra_args, n, status):
+    import jsonschema
+
+    from roorient.orient_result import record_schema
+    from roorient.result import record_schema as adjust_schema
+
+    f = write_pair(tmp_path / "pair.csv", n=n)
+    code, out, _ = run(["orient", str(f), "--format", "jsonl", *extra_args], capsys)
+    rec = json.loads(out)
+    assert rec["status"] == status and code == (0 if status == "ok" else 1)
+    jsonschema.validate(rec, record_schema())
+    if "adjustment" in rec:
+        jsonschema.validate(rec["adjustment"], adjust_schema())

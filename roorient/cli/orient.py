@@ -162,7 +162,7 @@ def orient(
     except ModelError as exc:
         rec = {"schema": SCHEMA, "model": pair.name, "source": pair.source,
                "status": "failed", "error": str(exc), "line": exc.line, "n": pair.n,
-               "units": {"angle": unit}}
+               "redundancy": max(pair.n - 5, 0), "units": {"angle": unit}}
     if rec["status"] != "ok":
         error(f"pair '{rec['model']}' failed: {rec['error']}")
     with Output(output) as out:
