@@ -7,7 +7,9 @@ Record layout (schema ``roorient/orient/1``)::
      "elements": {"by"|"bz"|"omega"|"phi"|"kappa": {"value", "std"}},
      "bx", "focal", "iterations", "converged", "tolerance", "max_iter",
      "m0", "sigma0": {"value", "source"}, "weighting", "correlation",
-     "history": [...], "points": [{"point", "X", "Y", "Z", "py", "v", ...}],
+     "history": [...],  # per iteration: the corrections solved from the parallaxes
+                        # left by the previous one, their rms and m0, the new totals
+     "points": [{"point", "X", "Y", "Z", "py", "v", ...}],
      "residuals": [...], "adjustment": {... the final roorient/adjust/1 record}}
 
 Lengths (by, bz, bx, X, Y, Z, py, v) are in the unit of the image

@@ -242,3 +242,21 @@ def test_parallax_gradient_matches_finite_differences():
         dn[k] -= h
         fd = (intersect(*up, FOCAL, BX, theta).pY - intersect(*dn, FOCAL, BX, theta).pY) / (2 * h)
         assert np.allclose(g[:, k], fd, rtol=1e-6, atol=1e-9)
+
+
+def test_each_iteration_solves_eq1_with_the_adjust_code(monkeypatch):
+    import roorient.orient as mod
+
+    calls = []
+    real = mod.solve_group
+
+    def counting(group, options):
+        calls.append(options.centre)
+        return real(group, options)
+
+    monkeypatch.setattr(mod, "solve_group", counting)
+    x1, y1, x2, y2 = images(CASES[0], seed=3)
+    res = orient(x1, y1, x2, y2, focal=FOCAL, bx=BX, std=False)
+    # one solve at the start and one after every correction, about the diagonal centre
+    assert len(calls) == res.iterations + 1 and set(calls) == {"diagonal"}
+    assert res.adjustment.centre_mode == "diagonal"
