@@ -264,10 +264,10 @@ def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = N
                          "be the second (x2, y2), taken in +X from the left one",
                          model=pair.name, source=pair.source)
     return CheckedPair(pair.name, pair.source, pair.points, pair.lines,
-                 np.asarray(pair.x1, float), np.asarray(pair.y1, float),
-                 np.asarray(pair.x2, float), np.asarray(pair.y2, float),
-                 None if pair.sigma is None else np.asarray(pair.sigma, float),
-                 float(c), float(base), pair.unit)
+                       np.asarray(pair.x1, float), np.asarray(pair.y1, float),
+                       np.asarray(pair.x2, float), np.asarray(pair.y2, float),
+                       None if pair.sigma is None else np.asarray(pair.sigma, float),
+                       float(c), float(base), pair.unit)
 
 
 def orient_pair(
