@@ -22,6 +22,7 @@ COMMANDS: dict[str, str] = {
     "adjust": "roorient.cli.adjust:adjust",
     "design": "roorient.cli.design:design",
     "simulate": "roorient.cli.simulate:simulate",
+    "orient": "roorient.cli.orient:orient",
 }
 
 
