@@ -69,16 +69,6 @@ class ImagePair:
         return len(self.x1)
 
 
-def _fields(line: str, delim: str) -> list[str] | None:
-    """``roorient.io``'s field splitter; None when the csv module refuses the line."""
-    import csv
-
-    try:
-        return _split(line, delim)
-    except csv.Error:
-        return None
-
-
 def read_image_pair(
     source: str | Path | IO[bytes] | IO[str],
     *,
@@ -132,12 +122,8 @@ def _read(lines: _Lines, label: str, sink: list[str]) -> ImagePair:
                 meta_lines[m.group(1).lower()] = number
             continue
         delim = _detect_delimiter(stripped)
-        header = _fields(stripped, delim)
+        header = _split(stripped, delim)
         header_line = number
-        if header is None:
-            raise InputError("the header row cannot be split into fields (a stray quote or "
-                             "carriage return?); expected 'point,x1,y1,x2,y2'",
-                             source=label, line=number)
         break
     if header is None:
         sink.extend(lines.warnings)
@@ -192,11 +178,7 @@ def _read(lines: _Lines, label: str, sink: list[str]) -> ImagePair:
         stripped = text.strip()
         if not stripped or stripped.startswith("#"):
             continue
-        fields = _fields(text, delim)
-        if fields is None:
-            fail("the row cannot be split into fields (a stray quote or carriage return?); "
-                 f"expected {ncols} fields as in the header", number)
-            continue
+        fields = _split(text, delim)
         while len(fields) > ncols and fields[-1] == "":
             fields.pop()
         if len(fields) != ncols:

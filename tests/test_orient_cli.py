@@ -177,7 +177,7 @@ def test_reader_refuses_unsplittable_lines_cleanly(tmp_path):
     f = tmp_path / "p.csv"
     f.write_bytes(b'point,x1,y1,x2,y2\na,1,2,3,4\x01\r"\n')
     pair = read_image_pair(f)
-    assert pair.error is not None and "cannot be split" in pair.error
+    assert pair.error is not None and "expected a number" in pair.error
     assert pair.error_line == 2
     g = tmp_path / "q.csv"
     g.write_bytes(b'\x01\r"\n')
