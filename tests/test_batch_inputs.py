@@ -72,13 +72,12 @@ def test_empty_directory_and_unmatched_glob_exit_2(tmp_path, capsys):
     assert code == 2 and out == "" and err.count("\n") == 1 and "no file matches" in err
 
 
-def test_unreadable_file_in_a_batch_is_a_failed_record(folder, capsys):
+def test_unreadable_file_in_a_batch_stops_it_with_exit_2(folder, capsys):
     (folder / "part1.csv").write_text("nothing useful\n")
-    code, out, err = run(["adjust", str(folder), "--format", "jsonl"], capsys)
-    recs = parse_jsonl(out)
-    assert code == 1
-    assert [r["model"] for r in recs] == ["M000", "M001", "part1", "M004", "M005"]
-    assert recs[2]["status"] == "failed" and "part1.csv:1" in recs[2]["error"]
+    target = folder.parent / "out.jsonl"
+    code, out, err = run(["adjust", str(folder), "-o", str(target)], capsys)
+    assert code == 2 and not target.exists() and "part1.csv:1" in err
+    assert err.count("\n") == 1
 
 
 def manifest(folder, body):

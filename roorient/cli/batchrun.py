@@ -50,12 +50,14 @@ def run_batch(
     batches = (renderer.chunk_records(ch) for ch in chunks)
     first = next(batches, None)
     failed = 0
+    total = 0
     digest = None
     if summary:
         from roorient.summary import Summary
 
         digest = Summary(angle_unit=angle_unit)
-    with Output(output) as out, progress() as bar:
+    out_ctx = Output(output)
+    with out_ctx as out, progress() as bar:
         writer: Any = None
         con: Any = None
         if digest is not None or fmt_name == "jsonl":
@@ -69,7 +71,7 @@ def run_batch(
 
         def emit(batch: list[tuple[str, dict[str, Any] | None, bool]]) -> bool:
             """Write one chunk's records; False: stop (--fail-fast)."""
-            nonlocal failed
+            nonlocal failed, total
             flush_warnings()
             stop = len(batch)
             for k, (text, rec, ok) in enumerate(batch):
@@ -81,6 +83,7 @@ def run_batch(
                         stop = k + 1
                         break
             batch = batch[:stop]
+            total += len(batch)
             bar.advance(len(batch), sum(not ok for _, _, ok in batch))
             if digest is not None:
                 for text, rec, _ in batch:
@@ -115,6 +118,9 @@ def run_batch(
             writer.close()
         else:
             out.flush()
+        if output not in (None, "-") and failed == total:
+            out_ctx.discard = True
+            error(f"no model was adjusted; {output} left unchanged")
     return 1 if failed else 0
 
 

@@ -9,9 +9,9 @@
 * a directory without CSV files or a pattern that matches nothing is a
   usage error (exit 2).
 
-With more than one input file, a file that cannot be read at all becomes a
-failed record (status "failed", the file name as the model) and the batch
-goes on; with a single input it is an error with exit code 2, as before.
+A file that cannot be read at all (no header, binary, missing) stops the
+batch with exit code 2 and leaves an ``-o`` target untouched, as for a single
+file (the contract of "Exit codes"); a bad *model* only fails that model.
 """
 
 from __future__ import annotations
@@ -26,7 +26,6 @@ from typing import Any
 import click
 import numpy as np
 
-from roorient.errors import InputError
 from roorient.io import ParsedModel, read_models
 from roorient.manifest import ManifestEntry, is_manifest, read_manifest
 
@@ -72,15 +71,8 @@ def expand(args: tuple[str, ...]) -> list[Source]:
 
 def items(sources: list[Source], warnings: list[str]) -> Iterator[Any]:
     """Blocks and models of every source, in order (see ``roorient.batch``)."""
-    many = len(sources) > 1
     for src in sources:
-        try:
-            yield from _one(src, warnings)
-        except InputError as exc:
-            if not many:
-                raise
-            yield _failed(Path(src.path).stem if src.path != "-" else "<stdin>",
-                          exc.source or src.path, exc.message, exc.line)
+        yield from _one(src, warnings)
 
 
 def _one(src: Source, warnings: list[str]) -> Iterator[Any]:
