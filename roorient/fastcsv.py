@@ -17,7 +17,7 @@ How a file is read:
   chunk), so no model straddles two chunks; a model larger than a chunk
   makes that chunk larger;
 * a chunk is "clean" when it is ASCII, holds no quote, ``#``, blank line,
-  carriage return, space or tab, every row has exactly the header's number
+  space or control character other than the newline, every row has exactly the header's number
   of commas, the ids are short (<= ``MAX_ID`` bytes) and non-empty, every
   number parses and is finite and below ``io.MAX_MAGNITUDE`` in magnitude,
   sigma/weight are positive, a base column is constant within each model,
@@ -424,9 +424,12 @@ class _Chunked:
             return None
         lay = self.layout
         size = len(chunk)
-        a = np.frombuffer(chunk + bytes(8), dtype=np.uint8)
+        a = np.frombuffer(chunk + bytes(_PAD), dtype=np.uint8)
         nl = np.flatnonzero(a[:size] == 10)
         nrows = nl.size
+        if np.count_nonzero(a[:size] < 32) != nrows:
+            return None  # a control character other than the newline (the careful reader
+            # strips some of them from fields)
         lengths = np.diff(nl, prepend=-1)
         if np.any(lengths == 1) or int(lengths.max()) > rio.MAX_LINE:
             return None  # a blank line, or a line too long
@@ -516,28 +519,37 @@ class _Chunked:
         )
 
 
-_FORBIDDEN = (b"\x00", b'"', b"#", b"\r", b" ", b"\t")
-_MASKS = np.array([(1 << (8 * k)) - 1 for k in range(8)], dtype=np.uint64)
+_FORBIDDEN = (b'"', b"#", b" ")
+_PAD = 64  # padding bytes after a chunk, for the id windows (ids up to 63 bytes)
 
 
 def _word(a: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """The field at ``start`` (ending at the next comma) as one uint64 and its length.
+    """The field at ``start`` (ending at the next comma) as a comparable key, and its length.
 
-    None when a field is empty, longer than 7 bytes, or ends at a newline.
-    ``a`` must have 8 padding bytes at its end.
+    Keys are uint64 for fields of up to 7 bytes, else fixed-width bytes of up to
+    ``_PAD - 1``.  None when a field is empty, longer, or ends at a newline.
+    ``a`` must have ``_PAD`` padding bytes at its end.
     """
     from numpy.lib.stride_tricks import as_strided
 
-    window = as_strided(a, shape=(a.size - 7, 8), strides=(1, 1), writeable=False)[start]
-    is_comma = window == 44
-    length = np.argmax(is_comma, axis=1)
-    if not np.all(is_comma[np.arange(length.size), length]) or np.any(length == 0):
-        return None  # no comma within 8 bytes, or an empty field
-    before = np.arange(8) < length[:, None]
-    if np.any((window == 10) & before):
+    for width in (8, 16, 32, _PAD):
+        window = as_strided(a, shape=(a.size - width + 1, width), strides=(1, 1),
+                            writeable=False)[start]
+        is_comma = window == 44
+        length = np.argmax(is_comma, axis=1)
+        if np.all(is_comma[np.arange(length.size), length]):
+            break
+    else:
+        return None  # no comma within _PAD bytes
+    if np.any(length == 0):
+        return None  # an empty field
+    outside = np.arange(width) >= length[:, None]
+    if np.any((window == 10) & ~outside):
         return None
-    words = np.ascontiguousarray(window).view("<u8").ravel() & _MASKS[length]
-    return words, length
+    window = np.where(outside, np.uint8(0), window)
+    if width == 8:
+        return window.view("<u8").ravel(), length
+    return np.ascontiguousarray(window).view(f"S{width}").ravel(), length
 
 
 def _first_line(m: ParsedModel) -> int | None:

@@ -83,6 +83,7 @@ def test_fast_reader_equals_careful_reader(tmp_path, monkeypatch, chunk, kind):
         lines[150] = lines[150].split(",")[0] + ",P1" + lines[150][lines[150].index(",", 5):]
         lines[200] = lines[200].rsplit(",", 1)[0] + ",nan"
         lines[260] = lines[260].replace("M0", "M\u00e9", 1)  # not ASCII
+        lines[300] = lines[300].replace(",", "\x0b,", 1)  # a control character
         text = "\n".join(lines) + "\n"
     path = tmp_path / "s.csv"
     path.write_text(text, encoding="utf-8")
@@ -94,6 +95,40 @@ def test_fast_reader_equals_careful_reader(tmp_path, monkeypatch, chunk, kind):
     if chunk < 1 << 20 and kind != "corrupt":
         kinds = {type(i).__name__ for i in rio.read_models(path, blocks=True)}
         assert "ParsedBlock" in kinds  # the fast path was taken
+
+
+@pytest.mark.parametrize("edit", [
+    lambda ln: ln.replace(",", "\x0b,", 1),     # a control character after the model id
+    lambda ln: ln.replace(",", " ,", 1),         # a space after the model id
+    lambda ln: ln + ",",                          # a trailing delimiter
+    lambda ln: ln.rsplit(",", 1)[0] + ",1e13",    # a number beyond MAX_MAGNITUDE
+    lambda ln: ln.rsplit(",", 1)[0] + ",",        # an empty number
+    lambda ln: '"' + ln.replace(",", '",', 1),    # a quoted id
+    lambda ln: ln + "\r",                         # a carriage return
+])
+@pytest.mark.parametrize("row", [300, 303])  # inside a model, the first row of a model
+def test_one_anomaly_in_a_fast_chunk(tmp_path, small_chunks, edit, row):
+    lines = strip_text(n_models=40, sizes=(12,)).splitlines()
+    lines[row] = edit(lines[row])
+    path = tmp_path / "s.csv"
+    path.write_text("\n".join(lines) + "\n")
+    w: list[str] = []
+    fast = list(rio.read_models(path, warnings=w))
+    ref, w_ref = careful(path)
+    same_models(fast, ref)
+    assert w == w_ref
+
+
+@pytest.mark.parametrize("prefix", ["", "strip-07/", "block A strip 7 model ", "x" * 40,
+                                    "y" * 70])
+def test_long_model_and_point_ids(tmp_path, small_chunks, prefix):
+    text = strip_text(n_models=30, sizes=(12,))
+    text = text.replace("\nM0", f"\n{prefix}M0").replace(",P", f",{prefix[:20]}P")
+    path = tmp_path / "s.csv"
+    path.write_text(text)
+    same_models(list(rio.read_models(path)), careful(path)[0])
+    kinds = {type(i).__name__ for i in rio.read_models(path, blocks=True)}
+    assert ("ParsedBlock" in kinds) == (" " not in prefix and len(prefix) < 59)
 
 
 def test_model_larger_than_a_chunk(tmp_path, monkeypatch):
