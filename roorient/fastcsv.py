@@ -532,6 +532,18 @@ def _word(a: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray] | N
     """
     from numpy.lib.stride_tricks import as_strided
 
+    # the usual case: every field of this column has the length of the first one
+    first = int(start[0])
+    n0 = int(np.argmax(a[first:first + _PAD] == 44))
+    if 0 < n0 < _PAD and a[first + n0] == 44:
+        window = as_strided(a, shape=(a.size - n0, n0 + 1), strides=(1, 1),
+                            writeable=False)[start]
+        if np.all(window[:, n0] == 44) and not np.any(window[:, :n0] < 48):
+            # bytes below '0' include ',' and '\n' (and no field holds them here); ids
+            # made of other characters take the general path below
+            keys = np.ascontiguousarray(window[:, :n0]).view(f"S{n0}").ravel()
+            return keys, np.full(start.size, n0)
+
     for width in (8, 16, 32, _PAD):
         window = as_strided(a, shape=(a.size - width + 1, width), strides=(1, 1),
                             writeable=False)[start]
