@@ -290,7 +290,7 @@ class _Chunked:
         self.header_line = len(preamble)
         self.pending = rest
         self.size = size
-        self.seen: dict[str, int] = {}
+        self.seen = SeenIds()
         self.latin1_warned = False
         self.meta: dict[str, Any] | None = None  # base/height/unit/meta from the careful read
         self._same_upto = 0  # pending[:this] is known to hold one model only
@@ -392,16 +392,17 @@ class _Chunked:
         source = _Numbered(self.preamble, chunk, line0)
         for m in rio._read(source, self.label, local):  # type: ignore[arg-type]
             start = _first_line(m)
-            if m.name in self.seen and not first:
+            before = self.seen.get(m.name)
+            if before is not None and not first:
                 m = replace(
                     m, error=(
                         f"model '{m.name}' appears again after other models (its first rows "
-                        f"start at line {self.seen[m.name]}); expected the rows of a model to "
+                        f"start at line {before}); expected the rows of a model to "
                         "be contiguous, so this block is not merged"
                     ), error_line=start,
                 )
-            elif m.name not in self.seen and start is not None:
-                self.seen[m.name] = start
+            elif before is None and start is not None:
+                self.seen.add(m.name, start)
             if self.meta is None:
                 self.meta = {"base": m.base if "base" not in dict(self.layout.numeric) else None,
                              "height": m.height, "unit": m.unit, "meta": m.meta}
@@ -483,7 +484,7 @@ class _Chunked:
         s0, e0 = id_span[0][first].tolist(), id_span[1][first].tolist()
         names = [chunk[s:e].decode("ascii") for s, e in zip(s0, e0)]
         seen = self.seen
-        if len(set(names)) != len(names) or any(n in seen for n in names):
+        if len(set(names)) != len(names) or seen.any_of(ids[first]):
             return None
         if pspan is not None and pkeys is not None and _duplicates(pkeys, offsets):
             return None
@@ -506,8 +507,7 @@ class _Chunked:
             if np.any(b != np.repeat(b[first], np.diff(offsets))):
                 return None
             base = b[first].copy()
-        for n, start in zip(names, first.tolist()):
-            seen[n] = line0 + start
+        seen.add_many(ids[first], line0 + first)
         meta = self.meta
         return ParsedBlock(
             source=self.label, names=names, offsets=offsets, line0=line0,
@@ -562,6 +562,86 @@ def _word(a: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray] | N
     if width == 8:
         return window.view("<u8").ravel(), length
     return np.ascontiguousarray(window).view(f"S{width}").ravel(), length
+
+
+class SeenIds:
+    """The model ids met so far and the line where each began, compactly.
+
+    Ids are kept as sorted fixed-width byte arrays with their lines (about
+    16-30 bytes per model instead of ~150 for a dict of str), so that the check
+    "this model appears again" costs little memory on files of millions of
+    models.  Ids from the fast path arrive as byte arrays; others are encoded
+    as UTF-8.  New ids collect in a small dict that is merged into the arrays.
+    """
+
+    def __init__(self) -> None:
+        self.runs: list[tuple[np.ndarray, np.ndarray]] = []  # (sorted ids, lines)
+        self.recent: dict[bytes, int] = {}
+
+    @staticmethod
+    def _key(name: str) -> bytes:
+        return name.encode("utf-8")
+
+    def get(self, name: str) -> int | None:
+        key = self._key(name)
+        if key in self.recent:
+            return self.recent[key]
+        probe = np.array([key])
+        for ids, lines in self.runs:
+            i = int(np.searchsorted(ids, probe)[0])
+            if i < ids.size and ids[i] == key:
+                return int(lines[i])
+        return None
+
+    def add(self, name: str, line: int) -> None:
+        self.recent[self._key(name)] = line
+        if len(self.recent) >= 4096:
+            self._flush()
+
+    def any_of(self, ids: np.ndarray) -> bool:
+        """Whether any of these ids (a bytes array or uint64 words) was seen."""
+        keys = _as_bytes(ids)
+        if self.recent and any(k in self.recent for k in keys.tolist()):
+            return True
+        for run, _ in self.runs:
+            i = np.searchsorted(run, keys)
+            i[i >= run.size] = run.size - 1
+            if np.any(run[i] == keys):
+                return True
+        return False
+
+    def add_many(self, ids: np.ndarray, lines: np.ndarray) -> None:
+        self._flush()
+        keys = _as_bytes(ids)
+        order = np.argsort(keys, kind="stable")
+        self.runs.append((keys[order], np.asarray(lines, dtype=np.int64)[order]))
+        self._merge()
+
+    def _flush(self) -> None:
+        if self.recent:
+            keys = np.array(list(self.recent))
+            lines = np.fromiter(self.recent.values(), dtype=np.int64, count=len(self.recent))
+            self.recent = {}
+            order = np.argsort(keys, kind="stable")
+            self.runs.append((keys[order], lines[order]))
+            self._merge()
+
+    def _merge(self) -> None:
+        # keep few runs: merge the two last while the last is not much smaller
+        while len(self.runs) > 1 and self.runs[-1][0].size * 2 >= self.runs[-2][0].size:
+            (a, la), (b, lb) = self.runs[-2], self.runs[-1]
+            width = max(a.dtype.itemsize, b.dtype.itemsize)
+            keys = np.concatenate([a.astype(f"S{width}"), b.astype(f"S{width}")])
+            lines = np.concatenate([la, lb])
+            order = np.argsort(keys, kind="stable")
+            self.runs[-2:] = [(keys[order], lines[order])]
+
+
+def _as_bytes(ids: np.ndarray) -> np.ndarray:
+    """uint64 words of the word path (little-endian, NUL-padded) as a bytes array."""
+    if ids.dtype.kind == "S":
+        return ids
+    return np.ascontiguousarray(ids).astype("<u8").view("S8")
 
 
 def _first_line(m: ParsedModel) -> int | None:
