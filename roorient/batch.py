@@ -25,7 +25,7 @@ import numpy as np
 from roorient import api
 from roorient.api import AdjustOptions, Prepared
 from roorient.errors import ModelError
-from roorient.fastcsv import ParsedBlock
+from roorient.fastcsv import CHUNK_END, ChunkEnd, ParsedBlock
 from roorient.io import ParsedModel
 from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
 from roorient.result import AdjustmentResult, FailedModel
@@ -96,7 +96,7 @@ class Chunk:
 
 
 def adjust_batches(
-    items: Iterable[ParsedBlock | ParsedModel],
+    items: Iterable[ParsedBlock | ParsedModel | ChunkEnd],
     options: AdjustOptions | None = None,
     *,
     chunk: int = 4096,
@@ -108,7 +108,11 @@ def adjust_batches(
     opts = options or AdjustOptions()
     buffer: list[ParsedModel] = []
     for item in items:
-        if isinstance(item, ParsedBlock):
+        if item is CHUNK_END or isinstance(item, ChunkEnd):
+            if buffer:  # the reader finished a chunk: do not wait for more input
+                yield _models_chunk(buffer, opts)
+                buffer = []
+        elif isinstance(item, ParsedBlock):
             if buffer:
                 yield _models_chunk(buffer, opts)
                 buffer = []

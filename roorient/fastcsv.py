@@ -124,6 +124,17 @@ class ParsedBlock:
             yield self.model(i)
 
 
+class ChunkEnd:
+    """Marks the end of the models of one carefully read chunk (``read_blocks`` only),
+    so that a consumer can process them without waiting for more input."""
+
+    def __repr__(self) -> str:
+        return "CHUNK_END"
+
+
+CHUNK_END = ChunkEnd()
+
+
 class _Numbered:
     """Lines for the careful reader: the preamble, then one chunk, with file line numbers."""
 
@@ -246,14 +257,15 @@ def read_models(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[Pars
     for item in read_blocks(stream, label, sink):
         if isinstance(item, ParsedBlock):
             yield from item.models()
-        else:
+        elif not isinstance(item, ChunkEnd):
             yield item
 
 
 def read_blocks(
     stream: IO[bytes], label: str, sink: list[str], *, chunk_bytes: int | None = None
-) -> Iterator[ParsedBlock | ParsedModel]:
-    """Yield ``ParsedBlock`` (clean chunks) and ``ParsedModel`` (the rest), in file order."""
+) -> Iterator[ParsedBlock | ParsedModel | ChunkEnd]:
+    """Yield ``ParsedBlock`` (clean chunks) and ``ParsedModel`` (the rest), in file order,
+    with ``CHUNK_END`` after the models of each carefully read chunk."""
     size = chunk_bytes or CHUNK_BYTES
     read = getattr(stream, "read", None)
     if read is None:
@@ -341,7 +353,7 @@ class _Chunked:
         self._same_upto, self._same_id = end, last
         return None
 
-    def run(self) -> Iterator[ParsedBlock | ParsedModel]:
+    def run(self) -> Iterator[ParsedBlock | ParsedModel | ChunkEnd]:
         line0 = self.header_line + 1
         first = True
         eof = False
@@ -367,6 +379,7 @@ class _Chunked:
                 block = None if first else self._fast(chunk, line0)
                 if block is None:
                     yield from self._careful(chunk, line0)
+                    yield CHUNK_END
                     line0 += chunk.count(b"\n")
                 else:
                     yield block

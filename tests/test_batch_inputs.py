@@ -152,3 +152,48 @@ def test_shipped_sample_manifest(capsys):
     assert code == 0, err
     recs = parse_jsonl(out)
     assert len(recs) >= 3 and all(r["status"] == "ok" for r in recs)
+
+
+def test_jsonl_streams_out_before_the_input_ends():
+    """The first records arrive on stdout while stdin is still open."""
+    import select
+
+    text = strip_text(n_models=2000, sizes=(12,)).encode()
+    assert len(text) > 3 * 65536
+    proc = subprocess.Popen([sys.executable, "-m", "roorient", "adjust", "-", "--no-residuals",
+                             "--format", "jsonl"], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        assert proc.stdin is not None and proc.stdout is not None
+        proc.stdin.write(text[: 3 * 65536])
+        proc.stdin.flush()
+        ready, _, _ = select.select([proc.stdout], [], [], 60)
+        assert ready, "no record came out while the input was open"
+        first = proc.stdout.readline()
+        assert b'"status":"ok"' in first
+        import threading
+
+        def feed() -> None:  # in a thread: the child's stdout must be drained meanwhile
+            assert proc.stdin is not None
+            proc.stdin.write(text[3 * 65536:])
+            proc.stdin.close()
+
+        feeder = threading.Thread(target=feed)
+        feeder.start()
+        rest = proc.stdout.read()
+        feeder.join()
+        assert proc.wait(60) == 0
+    finally:
+        proc.kill()
+    assert len(parse_jsonl((first + rest).decode())) == 2000
+
+
+def test_progress_bar_draws_only_when_asked(capsys):
+    from roorient.cli.progress import progress
+
+    with progress() as bar:  # stderr is not a terminal here
+        bar.advance(10, 1)
+    assert capsys.readouterr().err == ""
+    with progress(enabled=True) as bar:
+        bar.advance(10, 1)
+        assert bar.done == 10 and bar.failed == 1

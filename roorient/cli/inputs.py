@@ -26,6 +26,7 @@ from typing import Any
 import click
 import numpy as np
 
+from roorient.fastcsv import ParsedBlock
 from roorient.io import ParsedModel, read_models
 from roorient.manifest import ManifestEntry, is_manifest, read_manifest
 
@@ -104,12 +105,14 @@ def _one(src: Source, warnings: list[str]) -> Iterator[Any]:
 def _flat(item: Any) -> Iterator[ParsedModel]:
     if isinstance(item, ParsedModel):
         yield item
-    else:
+    elif isinstance(item, ParsedBlock):
         yield from item.models()
 
 
 def _override(item: Any, e: ManifestEntry) -> Any:
     """The manifest's base/height take precedence over the file's."""
+    if not isinstance(item, (ParsedModel, ParsedBlock)):
+        return item  # the reader's CHUNK_END marker
     if isinstance(item, ParsedModel):
         if e.base is not None:
             item = replace(item, base=e.base)
