@@ -20,6 +20,7 @@ from roorient import __version__
 #: command name -> "module:attribute"
 COMMANDS: dict[str, str] = {
     "adjust": "roorient.cli.adjust:adjust",
+    "plot": "roorient.cli.plot:plot",
 }
 
 

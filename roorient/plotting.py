@@ -1,0 +1,553 @@
+"""Pictures: residuals over the model, a layout with its reliability, Figure 2.
+
+This is the only module of roorient that imports matplotlib, and it does so
+inside the functions that draw (``_mpl``), so ``import roorient.plotting``
+costs nothing and works without matplotlib.  The figures are built on the Agg
+canvas (no display, no pyplot state) and returned as ``matplotlib.figure.Figure``
+objects; saving them is the caller's business (the CLI writes them atomically).
+
+Plot orientation (the model seen from above, as on the photographs):
+roorient's model axes have x along the base (the flight direction), z toward
+the nadir and y to the right of the flight direction (``roorient.model``).
+Looking down from the cameras with x to the right on the page, +z points into
+the page, and a right-handed y then points *down* the page.  The y axis is
+therefore drawn increasing downwards: the picture is the plan view of the
+model, not a mirror image of it.  Both axes have the same scale.
+
+Residual arrows: v = A x - p_y (the correction that makes the reading fit) is
+a y-parallax, so it is drawn as an arrow along y from the point, v times a
+stated arrow scale (e.g. "1 µm = 5 mm": one micrometre of residual is five
+millimetres of model).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from roorient.errors import InputError, RoorientError
+from roorient.model import design_matrix, diagonal_centre
+
+#: figure size in inches and resolution of the pictures (PNG: size * dpi pixels)
+FIGSIZE: tuple[float, float] = (7.0, 7.5)
+DPI: float = 100.0
+INSTALL_HINT = "plotting needs matplotlib: pip install 'roorient[plot]'"
+
+#: defaults of the reliability (Baarda): alpha0 two-sided, power beta
+ALPHA0 = 0.001
+BETA = 0.80
+
+
+class PlottingUnavailable(RoorientError):
+    """matplotlib is not installed (exit code 2, one line)."""
+
+    exit_code = 2
+
+
+def _mpl() -> Any:
+    """Import matplotlib on the Agg backend, or raise PlottingUnavailable."""
+    try:
+        import matplotlib
+    except ImportError:
+        raise PlottingUnavailable(INSTALL_HINT) from None
+    matplotlib.use("Agg", force=False)
+    return matplotlib
+
+
+def new_figure(figsize: tuple[float, float] = FIGSIZE, dpi: float = DPI) -> Any:
+    """A Figure on its own Agg canvas (no pyplot), with constrained layout."""
+    _mpl()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+# ----------------------------------------------------------------- the data
+
+
+@dataclass(frozen=True)
+class ModelView:
+    """What the pictures need of one model: plain arrays, no matplotlib.
+
+    ``v`` is None for a planned layout (nothing measured).  ``r``, ``w``,
+    ``mdb``, ``outlier``, ``weak`` come from the statistics of the record
+    (issue 4) when it has them, else they are None and nothing is marked.
+    """
+
+    model: str
+    source: str | None
+    unit: str
+    base: float
+    centre: tuple[float, float, float]
+    points: tuple[str, ...]
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    p: np.ndarray
+    v: np.ndarray | None = None
+    Q: np.ndarray | None = None
+    m0: float | None = None
+    sigma0: float | None = None
+    sigma0_source: str | None = None
+    weighting: str = "unit"
+    r: np.ndarray | None = None
+    w: np.ndarray | None = None
+    test: str | None = None
+    mdb: np.ndarray | None = None
+    outlier: np.ndarray | None = None
+    weak: np.ndarray | None = None
+    measured: bool = True
+
+    @property
+    def n(self) -> int:
+        return len(self.points)
+
+
+def _markers(entry: Mapping[str, Any]) -> list[str]:
+    m = entry.get("markers")
+    if m is None:
+        return []
+    if isinstance(m, str):
+        return [m]
+    return [str(s) for s in m]
+
+
+def _is_weak(entry: Mapping[str, Any]) -> bool:
+    return any(("weak" in s.lower() or "uncontrolled" in s.lower()) for s in _markers(entry))
+
+
+def _optional(entries: Sequence[Mapping[str, Any]], key: str) -> np.ndarray | None:
+    if not entries or not all(key in e for e in entries):
+        return None
+    return np.array([np.nan if e[key] is None else float(e[key]) for e in entries])
+
+
+def view_from_record(
+    rec: Mapping[str, Any],
+    coords: Mapping[str, tuple[float, float, float]] | None = None,
+    *,
+    where: str | None = None,
+) -> ModelView:
+    """A ``ModelView`` from an adjust record (schema roorient/adjust/1).
+
+    The record carries residuals but (so far) no coordinates: a residual
+    entry's own ``x``, ``y``, ``z`` are used when present, else ``coords``
+    (point id -> (x, y, z), from the CSV that was adjusted).  Raises
+    ``InputError`` when a point has no coordinates or the record has no
+    residuals (written with --no-residuals).
+    """
+    label = where or str(rec.get("source") or rec.get("model"))
+    name = str(rec.get("model"))
+    if rec.get("status") != "ok":
+        raise InputError(f"model '{name}' failed in adjust ({rec.get('error')}); nothing to draw",
+                         source=label)
+    entries = rec.get("residuals")
+    if not entries:
+        raise InputError(f"model '{name}' has no residuals (written with --no-residuals?); "
+                         "expected records with residuals", source=label)
+    pts = tuple(str(e["point"]) for e in entries)
+    xyz = np.empty((len(pts), 3))
+    for i, (e, pid) in enumerate(zip(entries, pts)):
+        if all(k in e and e[k] is not None for k in ("x", "y", "z")):
+            xyz[i] = (e["x"], e["y"], e["z"])
+        elif coords is not None and pid in coords:
+            xyz[i] = coords[pid]
+        else:
+            raise InputError(
+                f"model '{name}': no coordinates for point '{pid}'; expected them in the "
+                "record or in the CSV that was adjusted (give --coords FILE.csv)", source=label)
+    c = rec["centre"]
+    s0 = rec.get("sigma0") or {}
+    q = rec.get("cofactor")
+    outlier = None
+    if all("outlier" in e for e in entries):
+        outlier = np.array([e["outlier"] is True for e in entries])
+    weak = None
+    if all("markers" in e for e in entries):
+        weak = np.array([_is_weak(e) for e in entries])
+    tests = {e.get("test") for e in entries if e.get("test")}
+    return ModelView(
+        model=name, source=rec.get("source"),
+        unit=str((rec.get("units") or {}).get("length") or "unspecified"),
+        base=float(rec["base"]),
+        centre=(float(c["x_d"]), float(c["y_d"]), float(c["z_d"])),
+        points=pts, x=xyz[:, 0].copy(), y=xyz[:, 1].copy(), z=xyz[:, 2].copy(),
+        p=np.array([float(e.get("weight", 1.0) or 1.0) for e in entries]),
+        v=np.array([float(e["v"]) for e in entries]),
+        Q=None if q is None else np.array(q, dtype=float),
+        m0=rec.get("m0"), sigma0=s0.get("value"), sigma0_source=s0.get("source"),
+        weighting=str(rec.get("weighting") or "unit"),
+        r=_optional(entries, "r"), w=_optional(entries, "w"),
+        test=", ".join(sorted(tests)) if tests else None,
+        mdb=_optional(entries, "mdb"), outlier=outlier, weak=weak,
+    )
+
+
+def layout_view(
+    name: str,
+    x: np.ndarray,
+    y: np.ndarray,
+    z: np.ndarray,
+    base: float,
+    points: Sequence[str] | None = None,
+    p: np.ndarray | None = None,
+    *,
+    unit: str = "unspecified",
+    source: str | None = None,
+    sigma0: float | None = None,
+) -> ModelView:
+    """A planned layout (nothing measured): the diagonalising centre and Q = (AᵀPA)⁻¹."""
+    from roorient.solve import solve_stack
+
+    x, y, z = (np.asarray(a, dtype=float) for a in (x, y, z))
+    pw = np.ones_like(x) if p is None else np.asarray(p, dtype=float)
+    centre = diagonal_centre(x, y, z, pw)
+    a = design_matrix(x, y, z, centre)
+    sol = solve_stack(a, np.zeros_like(x), pw)
+    if bool(sol.singular[0]):
+        raise InputError(f"layout '{name}' leaves an element undetermined (condition "
+                         f"{float(sol.cond[0]):.3g}); expected at least 5 well spread points",
+                         source=source)
+    pts = tuple(points) if points is not None else tuple(str(i + 1) for i in range(len(x)))
+    return ModelView(
+        model=name, source=source, unit=unit, base=float(base),
+        centre=(float(centre[0]), float(centre[1]), float(centre[2])), points=pts,
+        x=x, y=y, z=z, p=pw, Q=sol.Q[0], sigma0=sigma0,
+        sigma0_source=None if sigma0 is None else "a priori", measured=False,
+    )
+
+
+def delta0(alpha0: float = ALPHA0, beta: float = BETA) -> float:
+    """Baarda's non-centrality: δ0 = Φ⁻¹(1 − α0/2) + Φ⁻¹(β) (4.13 for 0.001, 0.80)."""
+    from statistics import NormalDist
+
+    phi_inv = NormalDist().inv_cdf
+    return phi_inv(1.0 - alpha0 / 2.0) + phi_inv(beta)
+
+
+def redundancy_numbers(view: ModelView) -> np.ndarray:
+    """r_i = 1 − p_i a_i Q a_iᵀ, the diagonal of Q_vv P (they sum to f = N − 5).
+
+    Taken from the record's statistics when present; else computed from
+    eq. (1) (``roorient.model.design_matrix``) about the view's centre and
+    its cofactor Q = (AᵀPA)⁻¹ about the same centre.
+    """
+    if view.r is not None and np.all(np.isfinite(view.r)):
+        return view.r
+    if view.Q is None:
+        raise InputError(f"model '{view.model}' has no cofactor matrix; expected a record "
+                         "written with residuals", source=view.source)
+    a = design_matrix(view.x, view.y, view.z, np.asarray(view.centre))
+    h = np.einsum("nk,kl,nl->n", a, view.Q, a) * view.p
+    return np.clip(1.0 - h, 0.0, 1.0)
+
+
+def minimal_detectable_bias(
+    view: ModelView, alpha0: float = ALPHA0, beta: float = BETA
+) -> tuple[np.ndarray, float, bool]:
+    """MDB_i = δ0 σ0 / sqrt(p_i r_i); returns (mdb, δ0, in_sigma0_units).
+
+    Taken from the record when it has them (and the defaults are asked
+    for).  σ0 is the view's (a priori or a posteriori); without one the MDB
+    is in units of σ0 (the third value is then True).  r ≈ 0 gives inf.
+    """
+    d0 = delta0(alpha0, beta)
+    if (view.mdb is not None and alpha0 == ALPHA0 and beta == BETA
+            and np.all(np.isfinite(view.mdb))):
+        return view.mdb, d0, False
+    r = redundancy_numbers(view)
+    s0 = view.sigma0
+    with np.errstate(divide="ignore"):
+        mdb = d0 * (1.0 if s0 is None else s0) / np.sqrt(view.p * r)
+    return mdb, d0, s0 is None
+
+
+# ------------------------------------------------------------- the drawing
+
+
+def residual_unit(unit: str) -> tuple[str, float]:
+    """The unit residuals are shown in and its factor from the length unit."""
+    u = unit.lower()
+    if u == "mm":
+        return "µm", 1e3
+    if u == "m":
+        return "mm", 1e3
+    if u in ("µm", "um"):
+        return "µm", 1.0
+    return unit, 1.0
+
+
+def _nice(value: float) -> float:
+    """The largest 1, 2 or 5 × 10^k not above value."""
+    if not value > 0 or not math.isfinite(value):
+        return 1.0
+    e = math.floor(math.log10(value))
+    for m in (5.0, 2.0, 1.0):
+        if m * 10.0**e <= value * (1 + 1e-12):
+            return m * 10.0**e
+    return 10.0**e
+
+
+def _fmt(v: float | None, digits: int = 4) -> str:
+    return "—" if v is None or not math.isfinite(v) else f"{v:.{digits}g}"
+
+
+def arrow_scale(view: ModelView, fraction: float = 0.2) -> float:
+    """Model length per length of residual: the largest |v| becomes about
+    ``fraction`` of the model's extent, rounded down to a 1-2-5 number of
+    model units per residual unit."""
+    assert view.v is not None
+    ru, f = residual_unit(view.unit)
+    extent = max(view.base, float(np.ptp(np.append(view.y, 0.0))), 1e-300)
+    vmax = float(np.max(np.abs(view.v))) if view.v.size else 0.0
+    if not vmax > 0:
+        return 1.0 * f
+    per_res_unit = _nice(fraction * extent / (vmax * f))  # model units per residual unit
+    return per_res_unit * f
+
+
+def _unit_label(unit: str) -> str:
+    return "" if unit == "unspecified" else f" [{unit}]"
+
+
+def _frame(ax: Any, view: ModelView) -> None:
+    """Base, projection centres, rotation centre, axes, plan orientation."""
+    b = view.base
+    u = _unit_label(view.unit)
+    ax.plot([0.0, b], [0.0, 0.0], color="0.35", lw=2.5, zorder=1, solid_capstyle="butt",
+            label=f"base b = {_fmt(b)}{u}")
+    ax.plot([0.0, b], [0.0, 0.0], ls="none", marker="^", ms=11, mfc="none", mec="black",
+            mew=1.5, zorder=4, label="projection centres O′ (0, 0), O″ (b, 0)", gid="centres")
+    ax.annotate("O′", (0.0, 0.0), xytext=(-16, 6), textcoords="offset points", fontsize=9)
+    ax.annotate("O″", (b, 0.0), xytext=(7, 6), textcoords="offset points", fontsize=9)
+    x_d, y_d, z_d = view.centre
+    ax.plot([x_d], [y_d], ls="none", marker="P", ms=11, color="tab:red", mec="white",
+            zorder=5, gid="rotation-centre",
+            label=f"rotation centre x_d = {_fmt(x_d)}, y_d = {_fmt(y_d)} (z_d = {_fmt(z_d)})")
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel(f"x{u}  along the base, flight direction →")
+    ax.set_ylabel(f"y{u}  (+y downwards = right of the flight)")
+    ax.grid(True, color="0.9", lw=0.6, zorder=0)
+    ax.set_axisbelow(True)
+    ymin = min(float(np.min(view.y)), 0.0)
+    ymax = max(float(np.max(view.y)), 0.0)
+    xmin = min(float(np.min(view.x)), 0.0)
+    xmax = max(float(np.max(view.x)), b)
+    pad = 0.12 * max(xmax - xmin, ymax - ymin, 1e-300)
+    ax.set_xlim(xmin - pad, xmax + pad)
+    ax.set_ylim(ymax + pad, ymin - pad)  # inverted: +y down, the plan view from above
+
+
+def _labels(ax: Any, view: ModelView, texts: Sequence[str] | None = None) -> None:
+    for i, pid in enumerate(view.points):
+        t = pid if texts is None else texts[i]
+        ax.annotate(t, (view.x[i], view.y[i]), xytext=(4, -4), textcoords="offset points",
+                    fontsize=7, color="0.15", va="top", zorder=6)
+
+
+def _origin(view: ModelView) -> str:
+    kind = "measured" if view.measured else "planned layout"
+    return kind if not view.source else f"{kind}, {view.source}"
+
+
+def _subtitle(view: ModelView) -> str:
+    f = view.n - 5
+    parts = [f"N = {view.n}", f"f = {f}"]
+    if view.measured:
+        if view.weighting == "unit":
+            parts.append(f"m0 = {_fmt(view.m0)}{_unit_label(view.unit)}")
+        else:
+            parts.append(f"m0 = {_fmt(view.m0)} (ratio to σ)")
+        if view.sigma0_source == "a priori":
+            parts.append(f"σ0 = {_fmt(view.sigma0)} a priori")
+    return ",  ".join(parts)
+
+
+def residual_figure(
+    view: ModelView,
+    *,
+    scale: float | None = None,
+    figsize: tuple[float, float] = FIGSIZE,
+    dpi: float = DPI,
+) -> Any:
+    """The residual plot of one adjusted model; returns the Figure.
+
+    One arrow (a ``FancyArrowPatch`` with gid ``residual:<point>``) per point;
+    one marker per flagged point in the collections with gid ``outliers`` and
+    ``weak`` (present only when the record has the statistics fields).
+    ``scale`` is model length per residual length (default: ``arrow_scale``).
+    """
+    if view.v is None:
+        raise ValueError("residual_figure needs a measured model (view.v)")
+    _mpl()
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import FancyArrowPatch
+
+    fig = new_figure(figsize, dpi)
+    ax = fig.add_subplot()
+    _frame(ax, view)
+    s = arrow_scale(view) if scale is None else float(scale)
+    ru, f = residual_unit(view.unit)
+    per = s / f  # model units per residual unit
+    mu = "" if view.unit == "unspecified" else f" {view.unit}"
+    scale_text = (f"1 {ru} = {_fmt(per)}{mu}" if ru != view.unit
+                  else f"residual × {_fmt(per)}")
+    ax.scatter(view.x, view.y, s=14, color="black", zorder=3, label="parallax points (id)")
+    colour = "tab:blue"
+    for i, pid in enumerate(view.points):
+        x0, y0 = float(view.x[i]), float(view.y[i])
+        arrow = FancyArrowPatch((x0, y0), (x0, y0 + float(view.v[i]) * s),
+                                arrowstyle="-|>", mutation_scale=9, lw=1.4, color=colour,
+                                shrinkA=0, shrinkB=0, zorder=4, gid=f"residual:{pid}")
+        ax.add_patch(arrow)
+    _labels(ax, view)
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Line2D([], [], color=colour, marker=r"$\downarrow$", ls="none", ms=11,
+                          label=f"residual v along y (arrow scale {scale_text})"))
+    if view.outlier is not None and view.outlier.any():
+        k = view.outlier
+        handles.append(ax.scatter(view.x[k], view.y[k], s=230, facecolors="none",
+                                  edgecolors="tab:red", linewidths=2.0, zorder=5, gid="outliers",
+                                  label="outlier (test over critical)"))
+    if view.weak is not None and view.weak.any():
+        k = view.weak
+        handles.append(ax.scatter(view.x[k], view.y[k], s=190, marker="s", facecolors="none",
+                                  edgecolors="tab:orange", linewidths=1.8, zorder=5, gid="weak",
+                                  label="weakly controlled (small r)"))
+    _reference_arrow(ax, view, s, ru, f)
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
+    fig.suptitle(f"Model {view.model}: residual y-parallaxes", fontsize=12, weight="bold")
+    ax.set_title(f"{_origin(view)}\n{_subtitle(view)};  plan view from above (towards the "
+                 "nadir)", fontsize=9)
+    return fig
+
+
+def _reference_arrow(ax: Any, view: ModelView, s: float, ru: str, f: float) -> None:
+    """A vertical key arrow of a round residual size in the lower-right corner."""
+    from matplotlib.patches import FancyArrowPatch
+
+    assert view.v is not None
+    vmax = float(np.max(np.abs(view.v))) * f if view.v.size else 0.0
+    ref = _nice(vmax) if vmax > 0 else 1.0  # residual units
+    length = ref / f * s
+    x0, x1 = ax.get_xlim()
+    y_bottom, _y_top = ax.get_ylim()  # inverted axis: the first limit is the largest y
+    xr = x1 - 0.04 * (x1 - x0)
+    yr = y_bottom - 0.04 * (x1 - x0) - length
+    ax.add_patch(FancyArrowPatch((xr, yr), (xr, yr + length), arrowstyle="-|>",
+                                 mutation_scale=9, lw=1.4, color="0.3", shrinkA=0, shrinkB=0,
+                                 gid="reference-arrow"))
+    ax.annotate(f"{_fmt(ref)} {ru}", (xr, yr + length / 2), xytext=(-5, 0),
+                textcoords="offset points", ha="right", va="center", fontsize=8, color="0.3")
+
+
+def layout_figure(
+    view: ModelView,
+    show: str = "r",
+    *,
+    alpha0: float = ALPHA0,
+    beta: float = BETA,
+    figsize: tuple[float, float] = FIGSIZE,
+    dpi: float = DPI,
+) -> Any:
+    """A layout with the redundancy number (``show="r"``) or the MDB of each point.
+
+    The points are one scatter collection (gid ``points``) coloured by the
+    quantity, with a colour bar; each point is labelled with its id and value.
+    """
+    _mpl()
+    fig = new_figure(figsize, dpi)
+    ax = fig.add_subplot()
+    _frame(ax, view)
+    r = redundancy_numbers(view)
+    if show == "r":
+        values = r
+        cmap, vmin, vmax = "viridis", 0.0, 1.0
+        what = "redundancy number r_i"
+        cbar_label = "redundancy number r_i = 1 − p_i a_i Q a_iᵀ (0 uncontrolled … 1 fully)"
+        texts = [f"{pid}\n{val:.2f}" for pid, val in zip(view.points, values)]
+        note = f"Σ r_i = {float(np.sum(r)):.2f} = f"
+    elif show == "mdb":
+        mdb, d0, rel = minimal_detectable_bias(view, alpha0, beta)
+        ru, fct = residual_unit(view.unit)
+        values = mdb if rel else mdb * fct
+        finite = values[np.isfinite(values)]
+        cmap = "plasma"
+        vmin = float(np.min(finite)) if finite.size else 0.0
+        vmax = float(np.max(finite)) if finite.size else 1.0
+        what = "minimal detectable bias (MDB)"
+        unit = "σ0" if rel else ru
+        cbar_label = (f"MDB [{unit}] = δ0·σ0/√(p_i r_i), δ0 = {d0:.2f} "
+                      f"(α0 = {alpha0:g}, β = {beta:.2f})")
+        texts = [f"{pid}\n{_fmt(val, 3)}" for pid, val in zip(view.points, values)]
+        note = (f"σ0 = {_fmt(view.sigma0)} ({view.sigma0_source})" if not rel
+                else "σ0 not given: MDB in units of σ0")
+    else:
+        raise ValueError(f"show={show!r}; expected 'r' or 'mdb'")
+    plotted = np.where(np.isfinite(values), values, vmax)
+    sc = ax.scatter(view.x, view.y, c=plotted, cmap=cmap, vmin=vmin, vmax=vmax, s=90,
+                    edgecolors="black", linewidths=0.6, zorder=3, gid="points",
+                    label="points, coloured by " + ("r_i" if show == "r" else "MDB"))
+    _labels(ax, view, texts)
+    cb = fig.colorbar(sc, ax=ax, shrink=0.85, pad=0.02)
+    cb.set_label(cbar_label, fontsize=8)
+    fig.legend(loc="outside lower center", ncol=2, fontsize=8, frameon=False)
+    fig.suptitle(f"Model {view.model}: {what} of each point", fontsize=12, weight="bold")
+    ax.set_title(f"{_origin(view)};  {note}\n{_subtitle(view)};  plan view from above "
+                 "(towards the nadir)", fontsize=9)
+    return fig
+
+
+#: the coefficients of eq. (20) and what they scale
+SWEEP_CURVES: tuple[tuple[str, str, str], ...] = (
+    ("a_bz", "a_bz", "√Q_bzbz = a_bz · z/k"),
+    ("a_kappa", "a_κ", "√Q_κκ = a_κ / b"),
+    ("a_phi", "a_φ", "√Q_φφ = a_φ · z/(k b)"),
+    ("a_omega", "a_ω", "√Q_ωω = a_ω · z/k²"),
+)
+
+
+def sweep_figure(
+    sweep: Mapping[str, Any],
+    *,
+    figsize: tuple[float, float] = FIGSIZE,
+    dpi: float = DPI,
+) -> Any:
+    """Figure 2 of the paper from a ``design --sweep`` document (roorient/sweep/1).
+
+    One line (gid ``sweep:<name>``) per coefficient a_bz, a_κ, a_φ, a_ω of
+    eq. (20) against t (t = 0 case A, t = 1 case M).
+    """
+    _mpl()
+    steps = sweep["steps"]
+    t = np.array([float(s["t"]) for s in steps])
+    fig = new_figure(figsize, dpi)
+    ax = fig.add_subplot()
+    extremes = sweep.get("extremes") or {}
+    markers = ("o", "s", "^", "D")
+    for (key, pretty, meaning), mk in zip(SWEEP_CURVES, markers):
+        vals = np.array([np.nan if s.get(key) is None else float(s[key]) for s in steps])
+        label = f"{pretty}:  {meaning}"
+        if key in extremes:
+            label += f"  ({extremes[key]})"
+        ax.plot(t, vals, marker=mk, ms=4, lw=1.6, label=label, gid=f"sweep:{key}")
+    ax.set_xlim(min(0.0, float(t.min())), max(1.0, float(t.max())))
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("t: the four areas grow from case A (t = 0) to case M (t = 1)")
+    ax.set_ylabel("coefficient of eq. (20) (dimensionless)")
+    ax.grid(True, color="0.9", lw=0.6)
+    ax.legend(loc="best", fontsize=8)
+    n = sweep.get("n", "?")
+    fig.suptitle(f"Figure 2: weight numbers against the distribution of points, N = {n}",
+                 fontsize=12, weight="bold")
+    sub = sweep.get("parametrisation")
+    if sub:
+        ax.set_title(str(sub), fontsize=8)
+    return fig
