@@ -35,6 +35,7 @@ from roorient.model import design_matrix, diagonal_centre
 #: figure size in inches and resolution of the pictures (PNG: size * dpi pixels)
 FIGSIZE: tuple[float, float] = (7.0, 7.5)
 DPI: float = 100.0
+SWEEP_FIGSIZE: tuple[float, float] = (8.0, 5.5)
 INSTALL_HINT = "plotting needs matplotlib: pip install 'roorient[plot]'"
 
 #: defaults of the reliability (Baarda): alpha0 two-sided, power beta
@@ -517,7 +518,7 @@ SWEEP_CURVES: tuple[tuple[str, str, str], ...] = (
 def sweep_figure(
     sweep: Mapping[str, Any],
     *,
-    figsize: tuple[float, float] = FIGSIZE,
+    figsize: tuple[float, float] = SWEEP_FIGSIZE,
     dpi: float = DPI,
 ) -> Any:
     """Figure 2 of the paper from a ``design --sweep`` document (roorient/sweep/1).
@@ -540,6 +541,8 @@ def sweep_figure(
         ax.plot(t, vals, marker=mk, ms=4, lw=1.6, label=label, gid=f"sweep:{key}")
     ax.set_xlim(min(0.0, float(t.min())), max(1.0, float(t.max())))
     ax.set_ylim(bottom=0.0)
+    ticks = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]
+    ax.set_xticks(ticks, ["0\ncase A"] + [f"{v:.1f}" for v in ticks[1:-1]] + ["1\ncase M"])
     ax.set_xlabel("t: the four areas grow from case A (t = 0) to case M (t = 1)")
     ax.set_ylabel("coefficient of eq. (20) (dimensionless)")
     ax.grid(True, color="0.9", lw=0.6)
@@ -547,7 +550,11 @@ def sweep_figure(
     n = sweep.get("n", "?")
     fig.suptitle(f"Figure 2: weight numbers against the distribution of points, N = {n}",
                  fontsize=12, weight="bold")
-    sub = sweep.get("parametrisation")
+    sub = [str(sweep["parametrisation"])] if sweep.get("parametrisation") else []
+    dims = [f"{key} = {_fmt(float(sweep[key]))}" for key in ("b", "k", "z")
+            if isinstance(sweep.get(key), (int, float))]
+    if dims:
+        sub.append(", ".join(dims) + " (flat terrain: the coefficients do not depend on them)")
     if sub:
-        ax.set_title(str(sub), fontsize=8)
+        ax.set_title("\n".join(sub), fontsize=8)
     return fig

@@ -71,11 +71,14 @@ def save_figure(fig: Any, path: Path, fmt: str) -> None:
             os.umask(umask)
             os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError):
+            raise RoorientError(f"cannot write the picture: {exc.strerror or exc}; "
+                                "an existing file is left as it was", source=str(path)) from None
         raise
 
 
