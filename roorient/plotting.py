@@ -104,6 +104,8 @@ class ModelView:
     mdb: np.ndarray | None = None
     outlier: np.ndarray | None = None
     weak: np.ndarray | None = None
+    uncontrolled: np.ndarray | None = None
+    levels: Mapping[str, Any] | None = None
     measured: bool = True
 
     @property
@@ -120,8 +122,8 @@ def _markers(entry: Mapping[str, Any]) -> list[str]:
     return [str(s) for s in m]
 
 
-def _is_weak(entry: Mapping[str, Any]) -> bool:
-    return any(("weak" in s.lower() or "uncontrolled" in s.lower()) for s in _markers(entry))
+def _has_marker(entry: Mapping[str, Any], name: str) -> bool:
+    return any(name == s.lower() for s in _markers(entry))
 
 
 def _optional(entries: Sequence[Mapping[str, Any]], key: str) -> np.ndarray | None:
@@ -170,9 +172,11 @@ def view_from_record(
     outlier = None
     if all("outlier" in e for e in entries):
         outlier = np.array([e["outlier"] is True for e in entries])
-    weak = None
+    weak = uncontrolled = None
     if all("markers" in e for e in entries):
-        weak = np.array([_is_weak(e) for e in entries])
+        weak = np.array([_has_marker(e, "weak") for e in entries])
+        uncontrolled = np.array([_has_marker(e, "uncontrolled") for e in entries])
+    levels = rec.get("statistics")
     tests = {e.get("test") for e in entries if e.get("test")}
     return ModelView(
         model=name, source=rec.get("source"),
@@ -187,7 +191,8 @@ def view_from_record(
         weighting=str(rec.get("weighting") or "unit"),
         r=_optional(entries, "r"), w=_optional(entries, "w"),
         test=", ".join(sorted(tests)) if tests else None,
-        mdb=_optional(entries, "mdb"), outlier=outlier, weak=weak,
+        mdb=_optional(entries, "mdb"), outlier=outlier, weak=weak, uncontrolled=uncontrolled,
+        levels=levels if isinstance(levels, Mapping) else None,
     )
 
 
@@ -347,10 +352,13 @@ def _frame(ax: Any, view: ModelView) -> None:
 
 
 def _labels(ax: Any, view: ModelView, texts: Sequence[str] | None = None) -> None:
+    from matplotlib import patheffects
+
+    halo = [patheffects.withStroke(linewidth=2.5, foreground="white")]
     for i, pid in enumerate(view.points):
         t = pid if texts is None else texts[i]
-        ax.annotate(t, (view.x[i], view.y[i]), xytext=(4, -4), textcoords="offset points",
-                    fontsize=7, color="0.15", va="top", zorder=6)
+        ax.annotate(t, (view.x[i], view.y[i]), xytext=(5, -4), textcoords="offset points",
+                    fontsize=8, color="0.1", va="top", zorder=6, path_effects=halo)
 
 
 def _origin(view: ModelView) -> str:
@@ -363,7 +371,9 @@ def _subtitle(view: ModelView) -> str:
     parts = [f"N = {view.n}", f"f = {f}"]
     if view.measured:
         if view.weighting == "unit":
-            parts.append(f"m0 = {_fmt(view.m0)}{_unit_label(view.unit)}")
+            ru, factor = residual_unit(view.unit)
+            m0 = None if view.m0 is None else view.m0 * factor
+            parts.append(f"m0 = {_fmt(m0)}" + ("" if ru == "unspecified" else f" {ru}"))
         else:
             parts.append(f"m0 = {_fmt(view.m0)} (ratio to σ)")
         if view.sigma0_source == "a priori":
@@ -412,21 +422,27 @@ def residual_figure(
     handles, _ = ax.get_legend_handles_labels()
     handles.append(Line2D([], [], color=colour, marker=r"$\downarrow$", ls="none", ms=11,
                           label=f"residual v along y (arrow scale {scale_text})"))
-    if view.outlier is not None and view.outlier.any():
-        k = view.outlier
-        handles.append(ax.scatter(view.x[k], view.y[k], s=230, facecolors="none",
-                                  edgecolors="tab:red", linewidths=2.0, zorder=5, gid="outliers",
-                                  label="outlier (test over critical)"))
-    if view.weak is not None and view.weak.any():
-        k = view.weak
-        handles.append(ax.scatter(view.x[k], view.y[k], s=190, marker="s", facecolors="none",
-                                  edgecolors="tab:orange", linewidths=1.8, zorder=5, gid="weak",
-                                  label="weakly controlled (small r)"))
+    lv = view.levels or {}
+    crit, weak_r = lv.get("critical_value"), lv.get("weak_r")
+    test = {"baarda_w": "|w|", "pope_tau": "|τ|"}.get(str(view.test), "|test|")
+    for flags, gid, marker, size, colour, label in (
+        (view.outlier, "outliers", "o", 230, "tab:red",
+         f"outlier ({test} > {_fmt(crit, 3)})" if crit is not None else "outlier"),
+        (view.weak, "weak", "s", 190, "tab:orange",
+         f"weakly controlled (r < {_fmt(weak_r)})" if weak_r is not None
+         else "weakly controlled (small r)"),
+        (view.uncontrolled, "uncontrolled", "D", 190, "tab:purple",
+         "uncontrolled (r ≈ 0: a blunder here cannot be detected)"),
+    ):
+        if flags is not None and flags.any():
+            handles.append(ax.scatter(view.x[flags], view.y[flags], s=size, marker=marker,
+                                      facecolors="none", edgecolors=colour, linewidths=2.0,
+                                      zorder=5, gid=gid, label=label))
     _reference_arrow(ax, view, s, ru, f)
     fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     fig.suptitle(f"Model {view.model}: residual y-parallaxes", fontsize=12, weight="bold")
-    ax.set_title(f"{_origin(view)}\n{_subtitle(view)};  plan view from above (towards the "
-                 "nadir)", fontsize=9)
+    ax.set_title(f"{view.source or 'adjusted'}\n{_subtitle(view)};  plan view from above "
+                 "(towards the nadir)", fontsize=9)
     return fig
 
 

@@ -119,9 +119,12 @@ def test_one_marker_per_flagged_point():
     n = rec["n"]
     flagged_out = {1, 7}
     flagged_weak = {0, 4, 9}
+    flagged_unc = {12}
     for i, e in enumerate(rec["residuals"]):  # the statistics fields of issue 4, set here
-        e.update(r=0.5, w=0.0, test="w", mdb=0.01, outlier=i in flagged_out,
-                 markers=(["weakly controlled"] if i in flagged_weak else []))
+        e.update(r=0.5, w=0.0, test="baarda_w", mdb=0.01, outlier=i in flagged_out,
+                 markers=(["outlier"] if i in flagged_out else [])
+                 + (["weak"] if i in flagged_weak else [])
+                 + (["uncontrolled"] if i in flagged_unc else []))
     models = list(read_models(SAMPLES / "model20.csv"))
     prep = prepare(models[0], AdjustOptions())
     coords = {p: (x, y, z) for p, x, y, z in zip(prep.points, prep.x, prep.y, prep.z)}
@@ -130,6 +133,8 @@ def test_one_marker_per_flagged_point():
     assert len(artists(fig, "arrows")) == n
     (outl,) = artists(fig, "outliers")
     (weak,) = artists(fig, "weak")
+    (unc,) = artists(fig, "uncontrolled")
+    np.testing.assert_array_equal(unc.get_offsets(), [(view.x[12], view.y[12])])
     np.testing.assert_array_equal(outl.get_offsets(),
                                   [(view.x[i], view.y[i]) for i in sorted(flagged_out)])
     np.testing.assert_array_equal(weak.get_offsets(),
