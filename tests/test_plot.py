@@ -9,23 +9,14 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from conftest import SAMPLES, parse_jsonl, write_csv
+from conftest import SAMPLES, parse_jsonl, run, write_csv
 from plot_fixtures import png_size, sweep_document, write_sweep
-
-from roorient.cli.main import main
 
 pytest.importorskip("matplotlib")
 
 from roorient import plotting  # noqa: E402
 from roorient.api import AdjustOptions, adjust_many, prepare  # noqa: E402
 from roorient.io import read_models  # noqa: E402
-
-
-def run(args, capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
 
 
 def view_of(sample: str = "model20.csv", index: int = 0, py_shift: dict | None = None):
@@ -368,6 +359,10 @@ def test_failure_never_damages_an_existing_file(tmp_path, capsys, monkeypatch):
     assert code == 2 and err.count("\n") == 1 and "No space left on device" in err
     assert target.read_bytes() == b"precious"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv", "keep.png"]
+    monkeypatch.undo()
+    code, _, err = run(["plot", str(SAMPLES / "model20.csv"), "-o",
+                        str(tmp_path / "nowhere" / "r.png")], capsys)
+    assert code == 2 and "does not exist" in err and err.count("\n") == 1
 
 
 def test_missing_matplotlib_is_one_line(tmp_path, capsys, monkeypatch):

@@ -53,10 +53,17 @@ def save_figure(fig: Any, path: Path, fmt: str) -> None:
     from roorient.errors import RoorientError
 
     folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise RoorientError("is a directory; expected a picture file name (.png or .svg)",
+                            source=str(path))
     try:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+    except FileNotFoundError:
+        raise RoorientError(f"cannot write: the folder {str(folder)!r} does not exist; "
+                            "expected an existing folder", source=str(path)) from None
     except OSError as exc:
-        raise RoorientError(f"cannot write here: {exc.strerror}", source=str(path)) from None
+        raise RoorientError(f"cannot write: {exc.strerror}; expected a writable folder",
+                            source=str(path)) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             meta = {"Date": None} if fmt == "svg" else {}
