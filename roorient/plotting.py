@@ -334,7 +334,7 @@ def _frame(ax: Any, view: ModelView) -> None:
     ax.annotate("O′", (0.0, 0.0), xytext=(-16, 6), textcoords="offset points", fontsize=9)
     ax.annotate("O″", (b, 0.0), xytext=(7, 6), textcoords="offset points", fontsize=9)
     x_d, y_d, z_d = view.centre
-    ax.plot([x_d], [y_d], ls="none", marker="P", ms=11, color="tab:red", mec="white",
+    ax.plot([x_d], [y_d], ls="none", marker="+", ms=16, mew=2.2, color="tab:red",
             zorder=5, gid="rotation-centre",
             label=f"rotation centre x_d = {_fmt(x_d)}, y_d = {_fmt(y_d)} (z_d = {_fmt(z_d)})")
     ax.set_aspect("equal", adjustable="box")
@@ -447,22 +447,29 @@ def residual_figure(
 
 
 def _reference_arrow(ax: Any, view: ModelView, s: float, ru: str, f: float) -> None:
-    """A vertical key arrow of a round residual size in the lower-right corner."""
+    """A key arrow of a round residual size, drawn to the arrow scale, right of the axes.
+
+    It lives in an ``AuxTransformBox`` on the data transform, so its length is
+    in model units exactly like the residual arrows (and it also points along
+    +y, downwards).
+    """
+    from matplotlib.offsetbox import AnchoredOffsetbox, AuxTransformBox, HPacker, TextArea
     from matplotlib.patches import FancyArrowPatch
 
     assert view.v is not None
     vmax = float(np.max(np.abs(view.v))) * f if view.v.size else 0.0
     ref = _nice(vmax) if vmax > 0 else 1.0  # residual units
     length = ref / f * s
-    x0, x1 = ax.get_xlim()
-    y_bottom, _y_top = ax.get_ylim()  # inverted axis: the first limit is the largest y
-    xr = x1 - 0.04 * (x1 - x0)
-    yr = y_bottom - 0.04 * (x1 - x0) - length
-    ax.add_patch(FancyArrowPatch((xr, yr), (xr, yr + length), arrowstyle="-|>",
-                                 mutation_scale=9, lw=1.4, color="0.3", shrinkA=0, shrinkB=0,
-                                 gid="reference-arrow"))
-    ax.annotate(f"{_fmt(ref)} {ru}", (xr, yr + length / 2), xytext=(-5, 0),
-                textcoords="offset points", ha="right", va="center", fontsize=8, color="0.3")
+    box = AuxTransformBox(ax.transData)
+    box.add_artist(FancyArrowPatch((0.0, 0.0), (0.0, length), arrowstyle="-|>",
+                                   mutation_scale=9, lw=1.4, color="tab:blue", shrinkA=0,
+                                   shrinkB=0, gid="reference-arrow"))
+    text = TextArea(f"key:\n{_fmt(ref)} {ru}", textprops={"fontsize": 8, "color": "0.2"})
+    packed = HPacker(children=[box, text], align="center", pad=0, sep=4)
+    anchored = AnchoredOffsetbox(loc="lower left", child=packed, frameon=False, pad=0.0,
+                                 borderpad=0.0, bbox_to_anchor=(1.02, 0.0),
+                                 bbox_transform=ax.transAxes)
+    ax.add_artist(anchored)
 
 
 def layout_figure(
@@ -516,7 +523,8 @@ def layout_figure(
     cb = fig.colorbar(sc, ax=ax, shrink=0.85, pad=0.02)
     cb.set_label(cbar_label, fontsize=8)
     fig.legend(loc="outside lower center", ncol=2, fontsize=8, frameon=False)
-    fig.suptitle(f"Model {view.model}: {what} of each point", fontsize=12, weight="bold")
+    fig.suptitle(f"{'Model' if view.measured else 'Layout'} {view.model}: {what} of each point",
+                 fontsize=12, weight="bold")
     ax.set_title(f"{_origin(view)};  {note}\n{_subtitle(view)};  plan view from above "
                  "(towards the nadir)", fontsize=9)
     return fig
