@@ -377,3 +377,36 @@ def test_missing_matplotlib_is_one_line(tmp_path, capsys, monkeypatch):
     assert not out.exists()
     with pytest.raises(plotting.PlottingUnavailable):
         plotting.new_figure()
+
+
+def test_layout_from_an_adjust_record(tmp_path, capsys):
+    code, out, _ = run(["adjust", str(SAMPLES / "model20.csv")], capsys)
+    f = tmp_path / "m20.jsonl"
+    f.write_text(out)
+    png = tmp_path / "layout.png"
+    code, _, err = run(["plot", str(f), "--kind", "layout", "-o", str(png)], capsys)
+    assert code == 0, err
+    assert png_size(png) == (round(plotting.FIGSIZE[0] * plotting.DPI),
+                             round(plotting.FIGSIZE[1] * plotting.DPI))
+    # the record's cofactor and the CSV's adjustment give the same r
+    _, view_csv = view_of()
+    rec = parse_jsonl(out)[0]
+    view = plotting.view_from_record(rec, {p: (x, y, z) for p, x, y, z in zip(
+        view_csv.points, view_csv.x, view_csv.y, view_csv.z)})
+    np.testing.assert_allclose(plotting.redundancy_numbers(view),
+                               plotting.redundancy_numbers(view_csv), atol=1e-12)
+
+
+def test_a_real_blunder_is_marked_where_it_is(tmp_path):
+    # 30 µm added to P07 (sigma 4 µm): the adjustment's statistics flag it,
+    # and the picture marks exactly that point
+    rec, view = view_of(py_shift={6: 0.030})
+    if "outlier" not in rec["residuals"][0]:
+        pytest.skip("the adjust record has no statistics (issue 4) yet")
+    flagged = [e["point"] for e in rec["residuals"] if e["outlier"]]
+    assert flagged == ["P07"]
+    fig = plotting.residual_figure(view)
+    (outl,) = artists(fig, "outliers")
+    i = view.points.index("P07")
+    np.testing.assert_array_equal(outl.get_offsets(), [(view.x[i], view.y[i])])
+    assert len(artists(fig, "arrows")) == view.n
