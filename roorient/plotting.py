@@ -106,6 +106,8 @@ class ModelView:
     weak: np.ndarray | None = None
     uncontrolled: np.ndarray | None = None
     levels: Mapping[str, Any] | None = None
+    #: observations the adjustment rejected (data snooping): ids and (x, y)
+    rejected: tuple[tuple[str, float, float], ...] = ()
     measured: bool = True
 
     @property
@@ -177,6 +179,13 @@ def view_from_record(
         weak = np.array([_has_marker(e, "weak") for e in entries])
         uncontrolled = np.array([_has_marker(e, "uncontrolled") for e in entries])
     levels = rec.get("statistics")
+    rejected = []
+    for e in rec.get("rejected") or []:
+        pid = str(e.get("point"))
+        if e.get("x") is not None and e.get("y") is not None:
+            rejected.append((pid, float(e["x"]), float(e["y"])))
+        elif coords is not None and pid in coords:
+            rejected.append((pid, float(coords[pid][0]), float(coords[pid][1])))
     tests = {e.get("test") for e in entries if e.get("test")}
     return ModelView(
         model=name, source=rec.get("source"),
@@ -192,7 +201,7 @@ def view_from_record(
         r=_optional(entries, "r"), w=_optional(entries, "w"),
         test=", ".join(sorted(tests)) if tests else None,
         mdb=_optional(entries, "mdb"), outlier=outlier, weak=weak, uncontrolled=uncontrolled,
-        levels=levels if isinstance(levels, Mapping) else None,
+        levels=levels if isinstance(levels, Mapping) else None, rejected=tuple(rejected),
     )
 
 
@@ -438,6 +447,15 @@ def residual_figure(
             handles.append(ax.scatter(view.x[flags], view.y[flags], s=size, marker=marker,
                                       facecolors="none", edgecolors=colour, linewidths=2.0,
                                       zorder=5, gid=gid, label=label))
+    if view.rejected:
+        rx = [r[1] for r in view.rejected]
+        ry = [r[2] for r in view.rejected]
+        handles.append(ax.scatter(rx, ry, s=120, marker="x", color="tab:red", linewidths=2.0,
+                                  zorder=5, gid="rejected",
+                                  label="rejected by the adjustment (no residual drawn)"))
+        for pid, x, y in view.rejected:
+            ax.annotate(pid, (x, y), xytext=(5, -4), textcoords="offset points", fontsize=8,
+                        color="tab:red", va="top", zorder=6)
     _reference_arrow(ax, view, s, ru, f)
     fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     fig.suptitle(f"Model {view.model}: residual y-parallaxes", fontsize=12, weight="bold")

@@ -410,3 +410,18 @@ def test_a_real_blunder_is_marked_where_it_is(tmp_path):
     i = view.points.index("P07")
     np.testing.assert_array_equal(outl.get_offsets(), [(view.x[i], view.y[i])])
     assert len(artists(fig, "arrows")) == view.n
+
+
+def test_rejected_observations_are_crossed_out():
+    # the record of a snooped adjustment lists the rejected readings apart
+    # (issue 4's "rejected"); the picture crosses them out and draws no arrow
+    rec, full = view_of()
+    gone = rec["residuals"].pop(6)
+    rec["n"] -= 1
+    rec["rejected"] = [{"point": gone["point"], "v": gone["v"]}]
+    coords = {p: (x, y, z) for p, x, y, z in zip(full.points, full.x, full.y, full.z)}
+    view = plotting.view_from_record(rec, coords)
+    fig = plotting.residual_figure(view)
+    assert len(artists(fig, "arrows")) == full.n - 1
+    (rej,) = artists(fig, "rejected")
+    np.testing.assert_array_equal(rej.get_offsets(), [(full.x[6], full.y[6])])
