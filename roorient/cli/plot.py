@@ -201,7 +201,7 @@ def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[
     from roorient.api import adjust_many, prepare
     from roorient.errors import ModelError
     from roorient.io import read_models
-    from roorient.plotting import layout_view, view_from_record
+    from roorient.plotdata import layout_view, view_from_record
 
     models = list(read_models(io.BytesIO(_with_zero_py(data) if planned else data),
                               name=path, warnings=warnings))
@@ -263,7 +263,7 @@ def _jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings: li
           failures: list[str]) -> tuple[str, list[Job]]:
     """Read FILE and decide what to draw; returns (kind, jobs)."""
     from roorient.errors import InputError
-    from roorient.plotting import view_from_record
+    from roorient.plotdata import view_from_record
 
     data = _read_bytes(path)
     if _looks_json(path, data[:64]):
