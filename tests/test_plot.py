@@ -425,3 +425,20 @@ def test_rejected_observations_are_crossed_out():
     assert len(artists(fig, "arrows")) == full.n - 1
     (rej,) = artists(fig, "rejected")
     np.testing.assert_array_equal(rej.get_offsets(), [(full.x[6], full.y[6])])
+
+
+def test_a_failed_model_in_a_strip_is_reported_and_skipped(tmp_path, capsys):
+    text = (SAMPLES / "strip.csv").read_text().splitlines()
+    # break one row of M02: its model fails, the others are drawn
+    bad = [ln.replace("0.000000,80.000000", "x,80.000000", 1) if ln.startswith("M02,0201")
+           else ln for ln in text]
+    src = write_csv(tmp_path / "strip.csv", "\n".join(bad) + "\n")
+    folder = tmp_path / "pics"
+    code, out, err = run(["plot", str(src), "--per-model", str(folder)], capsys)
+    assert code == 1
+    assert sorted(p.name for p in folder.iterdir()) == ["M01.png", "M03.png", "M04.png",
+                                                        "M05.png"]
+    assert "M02" in err and err.count("\n") == 1
+    code, _, err = run(["plot", str(src), "--model", "M02", "-o", str(tmp_path / "x.png")],
+                       capsys)
+    assert code == 2 and "no model 'M02'" in err
