@@ -23,6 +23,7 @@ millimetres of model).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -319,7 +320,8 @@ def layout_figure(
         unit = "σ0" if rel else ru
         cbar_label = (f"MDB [{unit}] = δ0·σ0/√(p_i r_i), δ0 = {d0:.2f} "
                       f"(α0 = {alpha0:g}, β = {beta:.2f})")
-        texts = [f"{pid}\n{_fmt(val, 3)}" for pid, val in zip(view.points, values)]
+        texts = [f"{pid}\n{val:#.3g}" if np.isfinite(val) else f"{pid}\n∞ (uncontrolled)"
+                 for pid, val in zip(view.points, values)]
         note = (f"σ0 = {_fmt(view.sigma0)} ({view.sigma0_source})" if not rel
                 else "σ0 not given: MDB in units of σ0")
     else:
@@ -371,7 +373,12 @@ def sweep_figure(
         label = f"{pretty}:  {meaning}"
         if key in extremes:
             label += f"  ({extremes[key]})"
-        ax.plot(t, vals, marker=mk, ms=4, lw=1.6, label=label, gid=f"sweep:{key}")
+        (line,) = ax.plot(t, vals, marker=mk, ms=4, lw=1.6, label=label, gid=f"sweep:{key}")
+        where = re.search(r"interior (?:minimum|maximum) at t=([0-9.eE+-]+)",
+                          str(extremes.get(key, "")))
+        if where:
+            ax.axvline(float(where.group(1)), color=line.get_color(), ls=":", lw=1.2,
+                       gid=f"extreme:{key}")
     ax.set_xlim(min(0.0, float(t.min())), max(1.0, float(t.max())))
     ax.set_ylim(bottom=0.0)
     ticks = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]

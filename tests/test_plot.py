@@ -442,3 +442,52 @@ def test_a_failed_model_in_a_strip_is_reported_and_skipped(tmp_path, capsys):
     code, _, err = run(["plot", str(src), "--model", "M02", "-o", str(tmp_path / "x.png")],
                        capsys)
     assert code == 2 and "no model 'M02'" in err
+
+
+def test_paper_layouts(tmp_path, capsys):
+    from roorient.layouts import paper_layout
+
+    out = tmp_path / "n20.png"
+    code, _, err = run(["plot", "--layout", "20", "--case", "M", "--show", "mdb", "--sigma0",
+                        "0.003", "-o", str(out)], capsys)
+    assert code == 0, err
+    assert png_size(out)[0] > 0
+    lay = paper_layout(6, "A")
+    view = plotting.layout_view("g6", lay.x, lay.y, lay.z, lay.base, lay.points)
+    r = plotting.redundancy_numbers(view)
+    assert np.sum(r) == pytest.approx(1.0, abs=1e-12)  # f = 1
+    fig = plotting.layout_figure(view)
+    (pts,) = artists(fig, "points")
+    assert len(pts.get_offsets()) == 6
+    code, _, err = run(["plot", "--layout", "20", str(SAMPLES / "model20.csv"), "-o",
+                        str(out)], capsys)
+    assert code == 2 and "--layout" in err
+
+
+def test_design_sweep_end_to_end(tmp_path, capsys):
+    from plot_fixtures import coefficients, section2_twenty
+
+    doc_path = tmp_path / "sweep.json"
+    code, _, err = run(["design", "--sweep", "--steps", "6", "--format", "json", "-o",
+                        str(doc_path)], capsys)
+    assert code == 0, err
+    doc = json.loads(doc_path.read_text())
+    # the design helper's numbers agree with the layouts built here
+    for step in doc["steps"]:
+        x, y = section2_twenty(doc["b"], doc["k"], doc["z"], step["t"])
+        mine = coefficients(x, y, doc["b"], doc["k"], doc["z"])
+        for key in ("a_bz", "a_kappa", "a_phi", "a_omega"):
+            assert step[key] == pytest.approx(mine[key], rel=1e-9)
+    fig = plotting.sweep_figure(doc)
+    for key in ("a_bz", "a_kappa", "a_phi", "a_omega"):
+        (line,) = [ln for ln in fig.axes[0].lines if ln.get_gid() == f"sweep:{key}"]
+        np.testing.assert_allclose(line.get_ydata(), [s[key] for s in doc["steps"]])
+    # the interior extreme the sweep reports is drawn where it says
+    marked = [ln.get_gid() for ln in fig.axes[0].lines if (ln.get_gid() or "").startswith(
+        "extreme:")]
+    interior = [k for k, v in doc["extremes"].items() if v.startswith("interior")]
+    assert sorted(marked) == sorted(f"extreme:{k}" for k in interior)
+    out = tmp_path / "fig2.svg"
+    code, _, err = run(["plot", str(doc_path), "-o", str(out)], capsys)
+    assert code == 0, err
+    assert ET.parse(out).getroot().tag.endswith("svg")

@@ -306,11 +306,31 @@ def _jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings: li
     return chosen, [Job(v.model, view=v) for v in views]
 
 
+def _paper_job(n_points: int, case: str, opts: Any) -> Job:
+    """The paper's layout of section 2 (roorient.layouts, as roorient design builds it)."""
+    from roorient.layouts import TYPICAL_B, TYPICAL_Z, paper_layout
+    from roorient.plotdata import layout_view
+
+    b = opts.base if opts.base is not None else TYPICAL_B
+    z = opts.height if opts.height is not None else TYPICAL_Z
+    lay = paper_layout(n_points, case.upper(), b=b, z=z, unit="mm")
+    name = f"N{n_points}{case.upper()}"
+    view = layout_view(name, lay.x, lay.y, lay.z, lay.base, lay.points, unit=lay.unit,
+                       source=f"paper layout N = {n_points}, case {case.upper()}",
+                       sigma0=opts.sigma0)
+    return Job(name, view=view)
+
+
 # ---------------------------------------------------------------- command
 
 
 @click.command()
-@click.argument("file", type=click.Path(dir_okay=True))
+@click.argument("file", type=click.Path(dir_okay=True), required=False)
+@click.option("--layout", "paper", type=click.Choice(["6", "12", "20", "42", "110"]),
+              default=None, help="Draw the paper's layout of N points (section 2) instead of "
+              "a FILE, with --case (as roorient design does).")
+@click.option("--case", type=click.Choice(["A", "M", "a", "m"]), default="M", show_default=True,
+              help="Case A (areas shrunk to their corners) or M (section 2.7) for --layout.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="Picture file; .png or .svg decides the format (written atomically).")
 @click.option("--per-model", "per_model", type=click.Path(file_okay=False), default=None,
@@ -341,7 +361,9 @@ def _jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings: li
 @click.option("--dpi", type=float, default=None, help="PNG resolution (default 100).")
 @config_option
 def plot(
-    file: str,
+    file: str | None,
+    paper: str | None,
+    case: str,
     output: str | None,
     per_model: str | None,
     fmt: str,
@@ -363,8 +385,9 @@ def plot(
 
     FILE is a parallax CSV (adjusted as by `roorient adjust`), a JSON/JSONL
     result of `roorient adjust`, a layout CSV (point, x, y, z and a base), or a
-    `roorient design --sweep` JSON.  The model is drawn in plan view from
-    above: x along the base to the right, +y (right of the flight) downwards.
+    `roorient design --sweep` JSON; or --layout N draws the paper's layout.
+    The model is drawn in plan view from above: x along the base to the
+    right, +y (right of the flight) downwards.
     Needs matplotlib: pip install 'roorient[plot]'.
     """
     from roorient.api import AdjustOptions
@@ -372,6 +395,8 @@ def plot(
     from roorient.config import load_config
     from roorient.plotting import ALPHA0, BETA, DPI, _mpl
 
+    if (file is None) == (paper is None):
+        raise click.UsageError("give a FILE to draw, or --layout N for the paper's layout")
     if output is None and per_model is None:
         raise click.UsageError("give -o FILE.png|FILE.svg, or --per-model DIR")
     if output is not None and per_model is not None:
@@ -402,7 +427,14 @@ def plot(
 
     warnings: list[str] = []
     failures: list[str] = []
-    chosen, jobs = _jobs(file, kind, coords_path, opts, warnings, failures)
+    if paper is not None:
+        if kind not in ("auto", "layout"):
+            raise click.UsageError("--layout draws a layout; it has no residuals or sweep")
+        chosen, jobs = "layout", [_paper_job(int(paper), case, opts)]
+        file = f"--layout {paper}"
+    else:
+        assert file is not None
+        chosen, jobs = _jobs(file, kind, coords_path, opts, warnings, failures)
     for w in warnings:
         click.echo(f"roorient: warning: {w}", err=True)
     for f in failures:
