@@ -1,0 +1,240 @@
+"""Reading what ``roorient plot`` draws: which picture, and the models in it.
+
+A parallax CSV is adjusted with ``roorient.api.adjust_many`` (the code of
+``roorient adjust``); a layout CSV without py is read by the same reader
+(``roorient.io``) with py = 0 (the parallaxes do not enter Q or r); a JSON /
+JSON Lines file holds adjust records (roorient/adjust/1) or a design --sweep
+document (roorient/sweep/1).  Every unreadable input raises ``InputError``
+(one line, exit code 2).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import click
+
+
+def _looks_json(path: str, head: bytes) -> bool:
+    if Path(path).suffix.lower() in (".json", ".jsonl", ".ndjson"):
+        return True
+    return head.lstrip().startswith(b"{")
+
+
+def _read_bytes(path: str) -> bytes:
+    from roorient.errors import InputError
+
+    try:
+        return Path(path).read_bytes()
+    except IsADirectoryError:
+        raise InputError("is a directory; expected a CSV or JSON file", source=path) from None
+    except FileNotFoundError:
+        raise InputError("no such file", source=path) from None
+    except OSError as exc:
+        raise InputError(f"cannot open the file: {exc.strerror}", source=path) from None
+
+
+def _json_documents(path: str, data: bytes) -> list[dict[str, Any]]:
+    """The records of a JSON document or of JSON Lines (one record per line)."""
+    from roorient.errors import InputError
+
+    text = data.decode("utf-8-sig", errors="replace")
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError:
+        doc = None
+    if isinstance(doc, dict):
+        if isinstance(doc.get("models"), list):
+            return [r for r in doc["models"] if isinstance(r, dict)]
+        return [doc]
+    records = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"not JSON ({exc.msg}); expected a roorient adjust record "
+                             "or a design --sweep document", source=path, line=number) from None
+        if not isinstance(rec, dict):
+            raise InputError("expected a JSON object (a roorient adjust record)",
+                             source=path, line=number)
+        records.append(rec)
+    if not records:
+        raise InputError("no JSON records; expected the output of roorient adjust or "
+                         "roorient design --sweep", source=path)
+    return records
+
+
+def _has_py(path: str, data: bytes) -> bool:
+    from roorient.io import ALIASES, _detect_delimiter, _split
+
+    for raw in data.decode("utf-8-sig", errors="replace").splitlines():
+        s = raw.strip()
+        if not s or s.startswith("#"):
+            continue
+        header = _split(s, _detect_delimiter(s))
+        return any(ALIASES.get(h.lower().replace(" ", "_")) == "py" for h in header)
+    return False
+
+
+def _with_zero_py(data: bytes) -> bytes:
+    """A layout CSV (no py) as a parallax CSV with py = 0, line numbers kept.
+
+    The parallaxes do not enter Q or the redundancy numbers; this lets the
+    one reader of roorient (``roorient.io``) check the layout file.
+    """
+    from roorient.io import _detect_delimiter
+
+    out = []
+    delim: str | None = None
+    for raw in data.decode("utf-8-sig", errors="replace").splitlines():
+        s = raw.strip()
+        if not s or s.startswith("#"):
+            out.append(raw)
+            continue
+        if delim is None:
+            delim = _detect_delimiter(s)
+            out.append(raw.rstrip().rstrip(delim) + delim + "py")
+        else:
+            out.append(raw.rstrip().rstrip(delim) + delim + "0")
+    return ("\n".join(out) + "\n").encode("utf-8")
+
+
+class Job:
+    """One picture to draw: a model view or a sweep document."""
+
+    def __init__(self, name: str, view: Any = None, sweep: dict[str, Any] | None = None):
+        self.name = name
+        self.view = view
+        self.sweep = sweep
+
+
+def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[str],
+               failures: list[str]) -> Iterator[Any]:
+    """Adjust (or, for a planned layout, only prepare) every model of a CSV."""
+    from roorient.api import adjust_many, prepare
+    from roorient.errors import ModelError
+    from roorient.io import read_models
+    from roorient.plotdata import layout_view, view_from_record
+
+    models = list(read_models(io.BytesIO(_with_zero_py(data) if planned else data),
+                              name=path, warnings=warnings))
+    if planned:
+        for m in models:
+            try:
+                prep = prepare(m, opts)
+                yield layout_view(m.name, prep.x, prep.y, prep.z, prep.base, prep.points,
+                                  prep.p, unit=prep.unit, source=path, sigma0=opts.sigma0)
+            except ModelError as exc:
+                failures.append(f"model '{m.name}': {exc}")
+        return
+    for m, res in zip(models, adjust_many(models, opts)):
+        rec = res.to_dict()
+        if rec["status"] != "ok":
+            failures.append(f"model '{rec['model']}' failed: {rec['error']}")
+            continue
+        prep = prepare(m, opts)
+        coords = {p: (float(x), float(y), float(z))
+                  for p, x, y, z in zip(prep.points, prep.x, prep.y, prep.z)}
+        yield view_from_record(rec, coords, where=path)
+
+
+def _coords_for(rec: dict[str, Any], json_path: str, coords_path: str | None, opts: Any,
+                cache: dict[str, list[Any]]) -> dict[str, tuple[float, float, float]] | None:
+    """Point coordinates of a record, from --coords or the record's source CSV."""
+    from roorient.api import AdjustOptions, prepare
+    from roorient.errors import InputError, ModelError
+    from roorient.io import read_models
+
+    entries = rec.get("residuals") or []
+    if entries and all(all(k in e for k in ("x", "y", "z")) for e in entries):
+        return None
+    src = coords_path or rec.get("source")
+    if not src:
+        return None
+    candidates = [Path(src)] if coords_path else [Path(src), Path(json_path).parent / src]
+    found = next((c for c in candidates if c.is_file()), None)
+    if found is None:
+        raise InputError(f"model '{rec.get('model')}': the record's source '{src}' is not "
+                         "found; give --coords FILE.csv (the file that was adjusted)",
+                         source=json_path)
+    key = str(found)
+    if key not in cache:
+        cache[key] = list(read_models(key))
+    for m in cache[key]:
+        if m.name == rec.get("model") or len(cache[key]) == 1:
+            try:
+                prep = prepare(m, AdjustOptions(base=rec.get("base"), height=opts.height))
+            except ModelError as exc:
+                raise InputError(f"coordinates of model '{m.name}': {exc}", source=key) from None
+            return {p: (float(x), float(y), float(z))
+                    for p, x, y, z in zip(prep.points, prep.x, prep.y, prep.z)}
+    raise InputError(f"model '{rec.get('model')}' is not in {key}; give --coords FILE.csv",
+                     source=json_path)
+
+
+def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings: list[str],
+          failures: list[str]) -> tuple[str, list[Job]]:
+    """Read FILE and decide what to draw; returns (kind, jobs)."""
+    from roorient.errors import InputError
+    from roorient.plotdata import view_from_record
+
+    data = _read_bytes(path)
+    if _looks_json(path, data[:64]):
+        records = _json_documents(path, data)
+        first_schema = records[0].get("schema")
+        if first_schema == "roorient/sweep/1":
+            if kind not in ("auto", "sweep"):
+                raise click.UsageError(f"{path} is a design --sweep document; it draws only "
+                                       "--kind sweep (Figure 2)")
+            if not isinstance(records[0].get("steps"), list) or not records[0]["steps"]:
+                raise InputError("sweep document has no steps; expected the output of "
+                                 "roorient design --sweep --format json", source=path)
+            return "sweep", [Job("figure2", sweep=records[0])]
+        if kind == "sweep":
+            raise InputError(f"schema is {first_schema!r}; expected 'roorient/sweep/1' "
+                             "(roorient design --sweep --format json)", source=path)
+        cache: dict[str, list[Any]] = {}
+        jobs = []
+        for rec in records:
+            if rec.get("schema") != "roorient/adjust/1":
+                raise InputError(f"schema is {rec.get('schema')!r}; expected "
+                                 "'roorient/adjust/1' (roorient adjust) or 'roorient/sweep/1'",
+                                 source=path)
+            if rec.get("status") != "ok":
+                failures.append(f"model '{rec.get('model')}' failed in adjust: "
+                                f"{rec.get('error')}")
+                continue
+            coords = _coords_for(rec, path, coords_path, opts, cache)
+            view = view_from_record(rec, coords, where=path)
+            jobs.append(Job(view.model, view=view))
+        return ("residuals" if kind == "auto" else kind), jobs
+    if kind == "sweep":
+        raise InputError("expected a design --sweep JSON document", source=path)
+    measured = _has_py(path, data)
+    chosen = kind if kind != "auto" else ("residuals" if measured else "layout")
+    if chosen == "residuals" and not measured:
+        raise InputError("has no py column, so nothing was measured; expected a parallax "
+                         "CSV for residuals (a layout draws with --kind layout)", source=path)
+    views = _csv_views(path, data, not measured, opts, warnings, failures)
+    return chosen, [Job(v.model, view=v) for v in views]
+
+
+def paper_job(n_points: int, case: str, opts: Any) -> Job:
+    """The paper's layout of section 2 (roorient.layouts, as roorient design builds it)."""
+    from roorient.layouts import TYPICAL_B, TYPICAL_Z, paper_layout
+    from roorient.plotdata import layout_view
+
+    b = opts.base if opts.base is not None else TYPICAL_B
+    z = opts.height if opts.height is not None else TYPICAL_Z
+    lay = paper_layout(n_points, case.upper(), b=b, z=z, unit="mm")
+    name = f"N{n_points}{case.upper()}"
+    view = layout_view(name, lay.x, lay.y, lay.z, lay.base, lay.points, unit=lay.unit,
+                       source=f"paper layout N = {n_points}, case {case.upper()}",
+                       sigma0=opts.sigma0)
+    return Job(name, view=view)
