@@ -48,7 +48,6 @@ SWEEP_FIGSIZE: tuple[float, float] = (8.0, 5.5)
 INSTALL_HINT = "plotting needs matplotlib: pip install 'roorient[plot]'"
 
 
-
 class PlottingUnavailable(RoorientError):
     """matplotlib is not installed (exit code 2, one line)."""
 
@@ -56,12 +55,15 @@ class PlottingUnavailable(RoorientError):
 
 
 def _mpl() -> Any:
-    """Import matplotlib on the Agg backend, or raise PlottingUnavailable."""
+    """Import matplotlib, or raise PlottingUnavailable.
+
+    The global backend is not touched (a caller's notebook keeps its own):
+    every figure here gets its own Agg canvas in ``new_figure``.
+    """
     try:
         import matplotlib
     except ImportError:
         raise PlottingUnavailable(INSTALL_HINT) from None
-    matplotlib.use("Agg", force=False)
     return matplotlib
 
 
