@@ -67,6 +67,28 @@ def test_library_and_adjust_never_import_matplotlib():
     assert proc.returncode == 0, proc.stderr
 
 
+def test_no_module_but_plotting_imports_matplotlib():
+    code = (
+        "import importlib, pkgutil, sys, roorient\n"
+        "for m in pkgutil.walk_packages(roorient.__path__, 'roorient.'):\n"
+        "    importlib.import_module(m.name)\n"
+        "bad = sorted(k for k in sys.modules if k.split('.')[0] == 'matplotlib')\n"
+        "print(bad, file=sys.stderr)\n"
+        "sys.exit(1 if bad else 0)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    import re
+    from pathlib import Path
+
+    import roorient
+
+    users = sorted(p.name for p in Path(roorient.__file__).parent.rglob("*.py")
+                   if re.search(r"^\s*(import|from)\s+matplotlib", p.read_text("utf-8"),
+                                re.M))
+    assert users == ["plotting.py"]
+
+
 def test_one_arrow_per_point_along_y_to_the_stated_scale():
     rec, view = view_of()
     fig = plotting.residual_figure(view)
