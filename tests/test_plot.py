@@ -71,7 +71,8 @@ def test_no_module_but_plotting_imports_matplotlib():
     code = (
         "import importlib, pkgutil, sys, roorient\n"
         "for m in pkgutil.walk_packages(roorient.__path__, 'roorient.'):\n"
-        "    importlib.import_module(m.name)\n"
+        "    if m.name != 'roorient.__main__':  # that one runs the CLI\n"
+        "        importlib.import_module(m.name)\n"
         "bad = sorted(k for k in sys.modules if k.split('.')[0] == 'matplotlib')\n"
         "print(bad, file=sys.stderr)\n"
         "sys.exit(1 if bad else 0)\n"
