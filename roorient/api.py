@@ -17,6 +17,7 @@ from roorient.io import ParsedModel
 from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
 from roorient.result import AdjustmentResult, FailedModel
 from roorient.solve import COND_LIMIT, solve_stack
+from roorient.stats import ALPHA, ALPHA0, BETA, TestLevels, split, stack_stats
 
 CentreSpec = str | tuple[float, float, float]
 
@@ -31,6 +32,15 @@ class AdjustOptions:
     sigma0: float | None = None
     method: str = "qr"
     cond_limit: float = COND_LIMIT
+    alpha: float = ALPHA  # global test
+    alpha0: float = ALPHA0  # single-observation tests
+    beta: float = BETA  # power of the MDB
+    snoop: bool = False  # iterative data snooping (roorient.robust)
+    robust: str | None = None  # IRLS weight function: huber, danish, igg3
+
+    @property
+    def levels(self) -> TestLevels:
+        return TestLevels(alpha=self.alpha, alpha0=self.alpha0, beta=self.beta)
 
 
 @dataclass(frozen=True)
@@ -152,6 +162,9 @@ def solve_group(
     bq = t @ sol.Q @ np.swapaxes(t, -1, -2)
     n = x.shape[1]
     f = n - 5
+    levels = options.levels
+    st = stack_stats(a, p, sol.v, sol.Q, sol.vtpv, f, base_t=t,
+                     sigma0_prior=options.sigma0, levels=levels)
     out: list[AdjustmentResult | FailedModel] = []
     for i, g in enumerate(group):
         if sol.singular[i]:
@@ -168,6 +181,10 @@ def solve_group(
         warnings: tuple[str, ...] = ()
         if f == 0:
             warnings = ("N = 5: exact solution, no redundancy; m0 is not defined",)
+        elif f <= 2 and options.sigma0 is not None:
+            warnings = (f"f = {f}: the global test has little power with so few "
+                        "redundant observations",)
+        obs, gtest = split(st, i, levels, f)
         xi, qi, bxi, bqi, vi, pi = (sol.x[i], sol.Q[i], bx[i], bq[i], sol.v[i], g.p)
         for arr in (xi, qi, bxi, bqi, vi, pi):
             arr.setflags(write=False)
@@ -179,6 +196,7 @@ def solve_group(
                 m0=m0, sigma0=sigma0, sigma0_source=source, points=g.points, v=vi,
                 weights=pi, weighting=g.weighting, condition=float(sol.cond[i]),
                 length_unit=g.unit, warnings=warnings, lines=g.lines,
+                obs_stats=obs, global_test=gtest,
             )
         )
     return out
@@ -222,8 +240,11 @@ def _adjust_chunk(
             results[i] = FailedModel(m.name, src, m.n, text, exc.line)
             continue
         groups.setdefault(prep.py.shape[0], []).append((i, prep))
+    solver = solve_group
+    if opts.snoop or opts.robust:
+        from roorient.robust import solve_group_robust as solver
     for items in groups.values():
-        solved = solve_group([p for _, p in items], opts)
+        solved = solver([p for _, p in items], opts)
         for (i, _), r in zip(items, solved):
             if isinstance(r, FailedModel):
                 r = FailedModel(r.model, r.source, r.n, f"{r.source}: {r.error}"

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from roorient.model import ANGLES, ELEMENTS
+from roorient.stats import GlobalTest, ObservationStats
 from roorient.units import angle_factor
 
 #: schema identifier written into every adjust record
@@ -104,6 +105,8 @@ class AdjustmentResult:
     lines: tuple[int, ...] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
     status: str = "ok"
+    obs_stats: ObservationStats | None = None  # per-observation tests and reliability
+    global_test: GlobalTest | None = None  # None: f = 0 or no a priori sigma0
 
     @property
     def std(self) -> np.ndarray | None:
@@ -168,6 +171,15 @@ class AdjustmentResult:
             "max_correlation": self.max_correlation,
             "warnings": list(self.warnings),
         }
+        rec["global_test"] = None if self.global_test is None else self.global_test.to_dict()
+        st = self.obs_stats
+        if st is not None:
+            block = st.critical_values()
+            block["largest"] = self.points[st.largest] if st.largest >= 0 else None
+            block["outliers"] = int(np.count_nonzero(st.outlier))
+            block["locatable"] = st.locatable
+            block["note"] = st.note(self.points)
+            rec["statistics"] = block
         if residuals:
             rec["cofactor"] = self.Q
             rec["base_cofactor"] = self.base_Q
@@ -176,6 +188,19 @@ class AdjustmentResult:
                 {"point": p, "v": float(v), "weight": float(w)}
                 for p, v, w in zip(self.points, self.v, self.weights)
             ]
+            if st is not None:
+                fa = angle_factor(angle_unit)
+                k = np.array([fa if e in ANGLES else 1.0 for e in ELEMENTS])
+                eff = st.effect * k
+                beff = st.base_effect * k
+                for i, entry in enumerate(rec["residuals"]):
+                    entry.update({
+                        "r": st.r[i], "w": st.w[i], "test": st.test, "t": st.t[i],
+                        "blunder": st.blunder[i], "mdb": st.mdb[i],
+                        "outlier": bool(st.outlier[i]), "markers": st.markers(i),
+                        "mdb_effect": dict(zip(ELEMENTS, eff[i])),
+                        "mdb_effect_base": dict(zip(ELEMENTS, beff[i])),
+                    })
         rec.update(self.extra)
         return clean(rec)
 
