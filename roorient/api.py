@@ -242,7 +242,9 @@ def _adjust_chunk(
         groups.setdefault(prep.py.shape[0], []).append((i, prep))
     solver = solve_group
     if opts.snoop or opts.robust:
-        from roorient.robust import solve_group_robust as solver
+        from roorient import robust
+
+        solver = robust.solve_group_robust
     for items in groups.values():
         solved = solver([p for _, p in items], opts)
         for (i, _), r in zip(items, solved):

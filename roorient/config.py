@@ -89,6 +89,8 @@ KEYS: dict[str, tuple[Callable[[Any], Any], str]] = {
     "alpha0": (_probability, "a probability between 0 and 1"),
     "chunk": (_int, "a whole number"),
     "residuals": (_bool, "true or false"),
+    "snoop": (_bool, "true or false"),
+    "robust": (_str, "huber, danish or igg3"),
 }
 
 

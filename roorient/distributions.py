@@ -20,6 +20,7 @@ Accuracy is ~1e-13 relative; tests compare against scipy.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
@@ -160,7 +161,7 @@ def chi2_sf(x: np.ndarray | float, f: np.ndarray | float) -> float | np.ndarray:
     return _asfloat(gammainc_pq(np.asarray(f, float) / 2.0, xa / 2.0)[1])
 
 
-def _bisect(func, lo: float, hi: float, iters: int = 200) -> float:  # type: ignore[no-untyped-def]
+def _bisect(func: Callable[[float], float], lo: float, hi: float, iters: int = 200) -> float:
     """Root of an increasing ``func`` in [lo, hi] (func(lo) < 0 < func(hi))."""
     for _ in range(iters):
         mid = 0.5 * (lo + hi)

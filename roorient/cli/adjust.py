@@ -22,6 +22,28 @@ def _inputs(paths: tuple[str, ...], warnings: list[str]) -> Iterator[Any]:
             yield from read_models(path, warnings=warnings)
 
 
+def _stat_options(cfg: Any, alpha: float | None, alpha0: float | None, beta: float | None,
+                  snoop: bool | None, robust: str | None) -> dict[str, Any]:
+    """The statistics options (flag > environment/config > default), checked."""
+    from roorient.stats import ALPHA, ALPHA0, BETA
+
+    out: dict[str, Any] = {}
+    for name, flag, default in (("alpha", alpha, ALPHA), ("alpha0", alpha0, ALPHA0),
+                                ("beta", beta, BETA)):
+        value = resolve(flag, cfg, name, default)
+        if not 0 < value < 1:
+            raise click.BadParameter(f"{value}; expected a probability between 0 and 1",
+                                     param_hint=f"--{name}")
+        out[name] = float(value)
+    out["snoop"] = bool(resolve(snoop or None, cfg, "snoop", False))
+    rob = resolve(robust, cfg, "robust", None)
+    if rob is not None and rob not in ("huber", "danish", "igg3"):
+        raise click.BadParameter(f"{rob!r}; expected huber, danish or igg3",
+                                 param_hint="robust")
+    out["robust"] = rob
+    return out
+
+
 @click.command()
 @click.argument("files", nargs=-1, required=True)
 @click.option("--base", type=float, default=None, help="Base b (overrides the file's '# base:').")
@@ -33,6 +55,18 @@ def _inputs(paths: tuple[str, ...], warnings: list[str]) -> Iterator[Any]:
               help="A priori standard deviation of unit weight (std then uses it, not m0).")
 @click.option("--method", type=click.Choice(["qr", "cholesky"]), default=None,
               help="Solver for the column-scaled system (default qr).")
+@click.option("--alpha", type=float, default=None,
+              help="Significance level of the global chi-square test (default 0.05).")
+@click.option("--alpha0", type=float, default=None,
+              help="Significance level of the single-observation w/tau tests (default 0.001).")
+@click.option("--beta", type=float, default=None,
+              help="Power for the minimal detectable bias (default 0.80; delta0 = 4.13).")
+@click.option("--snoop", is_flag=True, default=None,
+              help="Iterative data snooping: remove the worst observation over critical, "
+              "adjust again, until none is (f is kept >= 2).")
+@click.option("--robust", type=click.Choice(["huber", "danish", "igg3"]), default=None,
+              help="Robust IRLS weight function; final statistics from an ordinary "
+              "adjustment of the accepted observations.")
 @click.option("--no-residuals", is_flag=True, default=False,
               help="Lean records: no residuals and no matrices.")
 @click.option("--fail-fast", is_flag=True, default=False, help="Stop at the first failed model.")
@@ -45,6 +79,11 @@ def adjust(
     centre_text: str | None,
     sigma0: float | None,
     method: str | None,
+    alpha: float | None,
+    alpha0: float | None,
+    beta: float | None,
+    snoop: bool | None,
+    robust: str | None,
     no_residuals: bool,
     fail_fast: bool,
     fmt: str | None,
@@ -84,6 +123,7 @@ def adjust(
         centre=parse_centre(centre_raw),
         sigma0=resolve(sigma0, cfg, "sigma0", None),
         method=resolve(method, cfg, "method", "qr"),
+        **_stat_options(cfg, alpha, alpha0, beta, snoop, robust),
     )
     unit = resolve(angle_unit, cfg, "angle_unit", "rad")
     from roorient.units import ANGLE_UNITS
