@@ -205,12 +205,12 @@ def irls_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result
     if n <= 5:
         converged[:] = True
     for it in range(1, IRLS_MAXIT + 1):
-        live = np.flatnonzero(~converged & ~failed)
-        if live.size == 0:
+        live = [int(j) for j in np.flatnonzero(~converged & ~failed)]
+        if not live:
             break
-        res = solve_group([replace(group[j], p=p0[j] * omega[j]) for j in live], plain)
+        step = solve_group([replace(group[j], p=p0[j] * omega[j]) for j in live], plain)
         for jj, j in enumerate(live):
-            r = res[jj]
+            r = step[jj]
             if isinstance(r, FailedModel) or r.obs_stats is None:
                 failed[j] = True  # keep the last weights that worked
                 continue
@@ -250,7 +250,7 @@ def irls_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result
         keeps.append(keep)
     finals = _solve_by_n([_drop(g, k) for g, k in zip(group, keeps)], plain)
     out: list[Result] = []
-    for j, res in enumerate(finals):
+    for j, fin in enumerate(finals):
         g = group[j]
         info = {
             "method": method, "tuning": TUNING[method], "iterations": int(iterations[j]),
@@ -263,10 +263,10 @@ def irls_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result
                          "accepted": bool(keeps[j][i])}
                         for i in range(n)],
         }
-        if isinstance(res, FailedModel):
-            out.append(res)
+        if isinstance(fin, FailedModel):
+            out.append(fin)
             continue
-        out.append(_with_extra(res, robust=info, rejected=_rejected(res, g, keeps[j]),
+        out.append(_with_extra(fin, robust=info, rejected=_rejected(fin, g, keeps[j]),
                                n_input=n))
     return out
 
@@ -294,7 +294,7 @@ def solve_group_robust(group: Sequence[Prepared], options: AdjustOptions) -> lis
             accepted.append(_drop(group[j], keep))
             by_n.setdefault(int(keep.sum()), []).append(j)
         for idx in by_n.values():
-            snooped = snoop_group([accepted[j] for j in idx if accepted[j] is not None],
+            snooped = snoop_group([a for a in (accepted[j] for j in idx) if a is not None],
                                   options)
             for j, s in zip(idx, snooped):
                 prev = results[j]
