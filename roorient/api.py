@@ -17,7 +17,7 @@ from roorient.io import ParsedModel
 from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
 from roorient.result import AdjustmentResult, FailedModel
 from roorient.solve import COND_LIMIT, solve_stack
-from roorient.stats import ALPHA, ALPHA0, BETA, TestLevels, split, stack_stats
+from roorient.stats import ALPHA, ALPHA0, BETA, Levels, split, stack_stats
 
 CentreSpec = str | tuple[float, float, float]
 
@@ -39,8 +39,8 @@ class AdjustOptions:
     robust: str | None = None  # IRLS weight function: huber, danish, igg3
 
     @property
-    def levels(self) -> TestLevels:
-        return TestLevels(alpha=self.alpha, alpha0=self.alpha0, beta=self.beta)
+    def levels(self) -> Levels:
+        return Levels(alpha=self.alpha, alpha0=self.alpha0, beta=self.beta)
 
 
 @dataclass(frozen=True)

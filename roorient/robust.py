@@ -29,8 +29,13 @@ Iterations stop when no weight factor changes by more than 1e-3, or after 50.
 An observation is rejected when its final |u_i| exceeds the critical value of
 the w-test at alpha0 (3.29 for alpha0 = 0.001, the same line snooping draws)
 or its weight factor is 0 (igg3 beyond k1); at most N - 6 are rejected, the
-largest |u| first, so that f >= 1 is kept.  The final statistics come from an
-ordinary adjustment of the accepted observations.
+largest |u| first, so that f >= 1 is kept.  A rejected observation is then
+tested against the adjustment of the others (its predicted residual over its
+standard deviation, against the w critical value, or t_f when sigma0 is a
+posteriori) and re-admitted when it agrees; this undoes the occasional good
+observation that the weight function pushed out while a blunder was still
+distorting the fit.  The final statistics come from an ordinary adjustment of
+the accepted observations.
 """
 
 from __future__ import annotations
@@ -42,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from roorient.api import AdjustOptions, Prepared, solve_group
+from roorient.distributions import t_ppf
 from roorient.model import design_matrix
 from roorient.result import AdjustmentResult, FailedModel
 
@@ -249,6 +255,26 @@ def irls_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result
             keep[order[:max_reject]] = False
         keeps.append(keep)
     finals = _solve_by_n([_drop(g, k) for g, k in zip(group, keeps)], plain)
+    # re-admission: a rejected observation that agrees with the final solution
+    # (its predicted residual tested like w, |.| <= critical) is accepted again
+    again: list[int] = []
+    for j, fin in enumerate(finals):
+        if isinstance(fin, FailedModel) or keeps[j].all():
+            continue
+        limit = crit if options.sigma0 is not None else (
+            t_ppf(1.0 - options.alpha0 / 2.0, float(fin.redundancy))
+            if fin.redundancy >= 1 else float("inf"))
+        back = [e for e in _rejected(fin, group[j], keeps[j])
+                if e["w"] is not None and abs(e["w"]) <= limit]
+        if back:
+            idx = np.flatnonzero(~keeps[j])
+            for e, i in zip(_rejected(fin, group[j], keeps[j]), idx):
+                if e in back:
+                    keeps[j][i] = True
+            again.append(j)
+    if again:
+        for j, r in zip(again, _solve_by_n([_drop(group[j], keeps[j]) for j in again], plain)):
+            finals[j] = r
     out: list[Result] = []
     for j, fin in enumerate(finals):
         g = group[j]

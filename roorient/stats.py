@@ -68,7 +68,7 @@ BETA = 0.80
 
 
 @dataclass(frozen=True)
-class TestLevels:
+class Levels:
     """Significance levels of the tests and the power of the reliability measures."""
 
     alpha: float = ALPHA  # global test
@@ -134,7 +134,7 @@ def stack_stats(
     f: np.ndarray | int,
     base_t: np.ndarray | None = None,
     sigma0_prior: float | None = None,
-    levels: TestLevels | None = None,
+    levels: Levels | None = None,
 ) -> StackStats:
     """All statistics of M adjusted models at once.  See the module docstring.
 
@@ -142,7 +142,7 @@ def stack_stats(
     ``f`` redundancy (scalar or (M,)), ``base_t`` (M, 5, 5) the eq. (2)
     transformation to the base-centred elements.
     """
-    lv = levels or TestLevels()
+    lv = levels or Levels()
     m, n, _ = a.shape
     f_arr = np.broadcast_to(np.asarray(f, dtype=float), (m,)).copy()
     with np.errstate(all="ignore"):
@@ -258,7 +258,7 @@ class ObservationStats:
     ties: np.ndarray
     largest: int
     locatable: bool
-    levels: TestLevels
+    levels: Levels
     dof: int
 
     def markers(self, i: int) -> list[str]:
@@ -302,7 +302,7 @@ class ObservationStats:
         }
 
 
-def split(stats: StackStats, i: int, levels: TestLevels, dof: int) -> tuple[
+def split(stats: StackStats, i: int, levels: Levels, dof: int) -> tuple[
         ObservationStats, GlobalTest | None]:
     """The statistics of model i of a stack (read-only views)."""
     arrays = [stats.r[i], stats.w[i], stats.t[i], stats.blunder[i], stats.mdb[i],
