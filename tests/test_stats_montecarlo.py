@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from roorient.distributions import norm_cdf, norm_ppf, t_ppf
-from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
+from roorient.model import design_matrix, diagonal_centre, to_base_matrix
 from roorient.solve import solve_stack
 from roorient.stats import Levels, stack_stats
 
