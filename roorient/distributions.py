@@ -25,7 +25,7 @@ from functools import lru_cache
 
 import numpy as np
 
-_EPS = 1e-16
+_EPS = 1e-15  # convergence: relative size of the last term (a few ulp)
 _TINY = 1e-300
 _MAXIT = 2000
 

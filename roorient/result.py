@@ -188,21 +188,14 @@ class AdjustmentResult:
                 {"point": p, "v": float(v), "weight": float(w)}
                 for p, v, w in zip(self.points, self.v, self.weights)
             ]
-            if st is not None:
-                fa = angle_factor(angle_unit)
-                k = np.array([fa if e in ANGLES else 1.0 for e in ELEMENTS])
-                eff = st.effect * k
-                beff = st.base_effect * k
-                for i, entry in enumerate(rec["residuals"]):
-                    entry.update({
-                        "r": st.r[i], "w": st.w[i], "test": st.test, "t": st.t[i],
-                        "blunder": st.blunder[i], "mdb": st.mdb[i],
-                        "outlier": bool(st.outlier[i]), "markers": st.markers(i),
-                        "mdb_effect": dict(zip(ELEMENTS, eff[i])),
-                        "mdb_effect_base": dict(zip(ELEMENTS, beff[i])),
-                    })
         rec.update(self.extra)
-        return clean(rec)
+        out: dict[str, Any] = clean(rec)
+        if residuals and st is not None:
+            fa = angle_factor(angle_unit)
+            k = np.array([fa if e in ANGLES else 1.0 for e in ELEMENTS])
+            for entry, more in zip(out["residuals"], st.residual_records(k)):
+                entry.update(more)
+        return out
 
 
 @dataclass(frozen=True)

@@ -53,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from roorient.distributions import chi2_cdf, chi2_ppf, chi2_sf, norm_ppf, tau_ppf
+from roorient.distributions import chi2_ppf, gammainc_pq, norm_ppf, tau_ppf
 
 #: redundancy numbers below this mark an observation as weakly controlled
 WEAK_R = 0.1
@@ -146,7 +146,8 @@ def stack_stats(
     m, n, _ = a.shape
     f_arr = np.broadcast_to(np.asarray(f, dtype=float), (m,)).copy()
     with np.errstate(all="ignore"):
-        aqa = np.einsum("mni,mij,mnj->mn", a, q, a)
+        aq = a @ q  # (M, N, 5): row i is a_i Q (= (Q a_i^T)^T, Q symmetric)
+        aqa = np.sum(aq * a, axis=-1)
         r = np.clip(1.0 - p * aqa, 0.0, 1.0)
         qvv = r / p
         sqvv = np.sqrt(qvv)
@@ -171,17 +172,17 @@ def stack_stats(
         blunder = np.where(uncontrolled, np.nan, -v / r)
         mdb = np.where(uncontrolled, np.inf,
                        lv.delta0 * s0[:, None] / np.sqrt(p) / np.sqrt(r))
-        effect = np.einsum("mij,mnj->mni", q, a) * (p * mdb)[..., None]
-        effect = np.where(uncontrolled[..., None], np.nan, effect)
-        base_effect = (np.einsum("mij,mnj->mni", base_t, effect)
+        effect = aq * (p * mdb)[..., None]
+        effect[uncontrolled] = np.nan
+        base_effect = (effect @ np.swapaxes(base_t, -1, -2)
                        if base_t is not None else np.full_like(effect, np.nan))
         outlier = np.abs(w) > critical[:, None]
         aw = np.where(np.isfinite(w), np.abs(w), -1.0)
         largest = np.where(np.any(np.isfinite(w), axis=1), np.argmax(aw, axis=1), -1)
         # correlation of every residual with the largest one's
         k = np.maximum(largest, 0)
-        ak = a[np.arange(m), k]  # (M, 5)
-        qvv_kj = -np.einsum("mi,mij,mnj->mn", ak, q, a)
+        aqk = aq[np.arange(m), k]  # (M, 5): a_k Q
+        qvv_kj = -(a @ aqk[..., None])[..., 0]
         qvv_kj[np.arange(m), k] = qvv[np.arange(m), k]
         rho = qvv_kj / (sqvv * sqvv[np.arange(m), k][:, None])
         ties = (np.abs(rho) > TIE_RHO) & ~uncontrolled & (largest[:, None] >= 0)
@@ -194,8 +195,7 @@ def stack_stats(
             np.full(m, np.nan)
         lo = _per_dof(fsafe, lambda k: chi2_ppf(lv.alpha / 2.0, k))
         hi = _per_dof(fsafe, lambda k: chi2_ppf(1.0 - lv.alpha / 2.0, k))
-        cdf = np.asarray(chi2_cdf(np.where(gt_ok, stat, 0.0), fsafe))
-        sf = np.asarray(chi2_sf(np.where(gt_ok, stat, 0.0), fsafe))
+        cdf, sf = gammainc_pq(fsafe / 2.0, np.where(gt_ok, stat, 0.0) / 2.0)  # chi^2 F, 1-F
         pval = np.where(gt_ok, np.minimum(1.0, 2.0 * np.minimum(cdf, sf)), np.nan)
         passed = gt_ok & (stat >= lo) & (stat <= hi)
         lo = np.where(gt_ok, lo, np.nan)
@@ -207,6 +207,14 @@ def stack_stats(
         sigma0=s0, statistic=stat, p_value=pval, chi2_lower=lo, chi2_upper=hi,
         passed=passed,
     )
+
+
+def _plain(a: np.ndarray) -> list[Any]:
+    """A float array as nested lists of Python floats, non-finite values as None."""
+    obj = a.astype(object)
+    obj[~np.isfinite(a)] = None
+    out: list[Any] = obj.tolist()
+    return out
 
 
 @dataclass(frozen=True)
@@ -273,6 +281,32 @@ class ObservationStats:
             out.append("weak")
         if self.ties[i]:
             out.append("indistinguishable")
+        return out
+
+    def residual_records(self, element_factor: np.ndarray) -> list[dict[str, Any]]:
+        """Per-observation JSON fields (already JSON-clean: non-finite -> None).
+
+        ``element_factor`` (5,) converts the MDB effect to the output units
+        (the angle factor for the angles, 1 for the lengths).
+        """
+        from roorient.model import ELEMENTS
+
+        cols = {
+            "r": self.r, "w": self.w, "t": self.t, "blunder": self.blunder, "mdb": self.mdb,
+        }
+        lists = {k: _plain(v) for k, v in cols.items()}
+        eff = _plain(self.effect * element_factor)
+        beff = _plain(self.base_effect * element_factor)
+        outlier = self.outlier.tolist()
+        out = []
+        for i in range(self.r.shape[0]):
+            rec: dict[str, Any] = {k: lists[k][i] for k in lists}
+            rec["test"] = self.test
+            rec["outlier"] = outlier[i]
+            rec["markers"] = self.markers(i)
+            rec["mdb_effect"] = dict(zip(ELEMENTS, eff[i]))
+            rec["mdb_effect_base"] = dict(zip(ELEMENTS, beff[i]))
+            out.append(rec)
         return out
 
     def note(self, points: tuple[str, ...]) -> str | None:
