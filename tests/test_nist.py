@@ -54,10 +54,12 @@ def lre(value, certified):
 
 # (data set, method) -> digits required of estimates, standard deviations, residual sd
 CASES = [
-    ("norris", "qr", 12, 12, 12),
-    ("norris", "cholesky", 12, 12, 12),
-    ("longley", "qr", 9, 9, 9),
-    ("longley", "cholesky", 6, 7, 9),
+    # measured here (min LRE of b, sd, s): Norris 12.2 / 13.9 / 14.0 with both methods;
+    # Longley QR 10.9 / 12.2 / 12.3, Cholesky 6.9 / 8.1 / 12.3.  Required: one digit less.
+    ("norris", "qr", 11, 12, 12),
+    ("norris", "cholesky", 11, 12, 12),
+    ("longley", "qr", 10, 11, 11),
+    ("longley", "cholesky", 6, 7, 11),
 ]
 
 
