@@ -158,7 +158,10 @@ def snoop_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Resul
                 continue
             st = res.obs_stats
             k = st.largest
-            if k < 0 or not st.outlier[k]:
+            if k < 0:
+                stops[j] = "no observation can be tested (no redundancy to test with)"
+                continue
+            if not st.outlier[k]:
                 stops[j] = "no test value over critical"
                 continue
             if not st.locatable:

@@ -178,3 +178,18 @@ def test_cli_snoop_and_robust(tmp_path, capsys, schema):
     rec = parse_jsonl(out)[0]
     assert rec["robust"]["method"] == "igg3" and "snooping" in rec
     jsonschema.validate(rec, schema)
+
+
+def test_csv_has_the_statistics_columns(capsys):
+    import csv
+    import io
+
+    from conftest import SAMPLES
+
+    code, out, _ = run(["adjust", str(SAMPLES / "model20.csv"), str(SAMPLES / "blunder20.csv"),
+                        "--sigma0", "1", "--snoop", "--format", "csv"], capsys)
+    assert code == 0
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert rows[0]["sigma0_source"] == "a priori" and rows[0]["snooped"] == ""
+    assert rows[1]["snooped"] == "P07" and rows[1]["rejected"] == "P07"
+    assert rows[1]["global_passed"] == "True" and float(rows[1]["global_p"]) > 0.05

@@ -30,6 +30,23 @@ def flatten(rec: dict[str, Any]) -> dict[str, Any]:
             e = els.get(name) or {}
             row[prefix + name] = e.get("value")
             row[prefix + name + "_std"] = e.get("std")
+    s0 = rec.get("sigma0") or {}
+    row["sigma0"] = s0.get("value")
+    row["sigma0_source"] = s0.get("source")
+    gt = rec.get("global_test") or {}
+    row["global_T"] = gt.get("statistic")
+    row["global_p"] = gt.get("p_value")
+    row["global_passed"] = gt.get("passed")
+    st = rec.get("statistics") or {}
+    row["test"] = st.get("test")
+    row["critical_value"] = st.get("critical_value")
+    row["largest_point"] = st.get("largest")
+    row["outliers"] = st.get("outliers")
+    row["locatable"] = st.get("locatable")
+    # always the same columns (the CSV header comes from the first record)
+    row["snooped"] = " ".join(str(s["point"]) for s in rec.get("snooping") or [])
+    row["robust_iterations"] = (rec.get("robust") or {}).get("iterations")
+    row["rejected"] = " ".join(str(r["point"]) for r in rec.get("rejected") or [])
     row["condition"] = rec.get("condition")
     row["max_correlation"] = rec.get("max_correlation")
     row["angle_unit"] = (rec.get("units") or {}).get("angle")
