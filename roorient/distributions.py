@@ -37,6 +37,80 @@ def _asfloat(a: np.ndarray) -> float | np.ndarray:
     return float(a) if a.ndim == 0 else a
 
 
+# --- scalar versions for the quantile searches (pure math, no array overhead) ---
+
+
+def _gammainc_scalar(a: float, x: float) -> tuple[float, float]:
+    """P(a, x), Q(a, x) for scalars (same series / continued fraction as above)."""
+    if x <= 0.0:
+        return 0.0, 1.0
+    if math.isinf(x):
+        return 1.0, 0.0
+    front = math.exp(-x + a * math.log(x) - math.lgamma(a))
+    if x < a + 1.0:
+        ap, term = a, 1.0 / a
+        total = term
+        for _ in range(_MAXIT):
+            ap += 1.0
+            term *= x / ap
+            total += term
+            if abs(term) < abs(total) * _EPS:
+                break
+        p = total * front
+        return p, 1.0 - p
+    b = x + 1.0 - a
+    c = 1.0 / _TINY
+    d = 1.0 / b
+    h = d
+    for i in range(1, _MAXIT):
+        an = -i * (i - a)
+        b += 2.0
+        d = an * d + b
+        d = _TINY if abs(d) < _TINY else d
+        c = b + an / c
+        c = _TINY if abs(c) < _TINY else c
+        d = 1.0 / d
+        delta = d * c
+        h *= delta
+        if abs(delta - 1.0) < _EPS:
+            break
+    q = front * h
+    return 1.0 - q, q
+
+
+def _betacf_scalar(a: float, b: float, x: float) -> float:
+    qab, qap, qam = a + b, a + 1.0, a - 1.0
+    c = 1.0
+    d = 1.0 - qab * x / qap
+    d = 1.0 / (_TINY if abs(d) < _TINY else d)
+    h = d
+    for m in range(1, _MAXIT):
+        m2 = 2 * m
+        for aa in (m * (b - m) * x / ((qam + m2) * (a + m2)),
+                   -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))):
+            d = 1.0 + aa * d
+            d = 1.0 / (_TINY if abs(d) < _TINY else d)
+            c = 1.0 + aa / c
+            c = _TINY if abs(c) < _TINY else c
+            delta = d * c
+            h *= delta
+        if abs(delta - 1.0) < _EPS:
+            break
+    return h
+
+
+def _betainc_scalar(a: float, b: float, x: float) -> float:
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
+                     + a * math.log(x) + b * math.log1p(-x))
+    if x < (a + 1.0) / (a + b + 2.0):
+        return front * _betacf_scalar(a, b, x) / a
+    return 1.0 - front * _betacf_scalar(b, a, 1.0 - x) / b
+
+
 # --- normal -----------------------------------------------------------------
 
 
@@ -181,12 +255,13 @@ def chi2_ppf(q: float, f: float) -> float:
         raise ValueError(f"probability {q}; expected 0 < q < 1")
     if not f > 0:
         raise ValueError(f"degrees of freedom {f}; expected > 0")
+    a = f / 2.0
     hi = max(1.0, 2.0 * f)
-    while float(chi2_cdf(hi, f)) < q:
+    while _gammainc_scalar(a, hi / 2.0)[0] < q:
         hi *= 2.0
     if q < 0.5:
-        return _bisect(lambda t: float(chi2_cdf(t, f)) - q, 0.0, hi)
-    return _bisect(lambda t: (1.0 - q) - float(chi2_sf(t, f)), 0.0, hi)
+        return _bisect(lambda t: _gammainc_scalar(a, t / 2.0)[0] - q, 0.0, hi)
+    return _bisect(lambda t: (1.0 - q) - _gammainc_scalar(a, t / 2.0)[1], 0.0, hi)
 
 
 # --- incomplete beta / Student t / tau ----------------------------------------
@@ -275,7 +350,7 @@ def t_ppf(q: float, nu: float) -> float:
         return -t_ppf(1.0 - q, nu)
     # P(T > t) = 0.5 I_{nu/(nu+t^2)}(nu/2, 1/2) = 1 - q: solve for x = nu/(nu+t^2)
     target = 2.0 * (1.0 - q)
-    xr = _bisect(lambda x: float(betainc(nu / 2.0, 0.5, x)) - target, 0.0, 1.0, iters=400)
+    xr = _bisect(lambda x: _betainc_scalar(nu / 2.0, 0.5, x) - target, 0.0, 1.0, iters=1100)
     return math.sqrt(nu * (1.0 - xr) / xr)
 
 
