@@ -176,6 +176,7 @@ class AdjustmentResult:
         if st is not None:
             block = st.critical_values()
             block["largest"] = self.points[st.largest] if st.largest >= 0 else None
+            block["largest_value"] = float(st.w[st.largest]) if st.largest >= 0 else None
             block["outliers"] = int(np.count_nonzero(st.outlier))
             block["locatable"] = st.locatable
             block["note"] = st.note(self.points)

@@ -158,9 +158,8 @@ def _render_global(con: Any, rec: dict[str, Any]) -> None:
             f"uncontrolled: r < {_num(st['uncontrolled_r'])}"
         )
         if st.get("largest") is not None:
-            res = {e["point"]: e for e in rec.get("residuals") or []}
-            big = res.get(st["largest"])
-            val = f" = {_num(big['w'], 4)}" if big and big.get("w") is not None else ""
+            lv = st.get("largest_value")
+            val = f" = {_num(lv, 4)}" if lv is not None else ""
             over = ("over critical" if st.get("outliers") else "not over critical")
             con.print(f"  largest |test value|{val} at point {st['largest']} ({over}); "
                       f"{st.get('outliers', 0)} over critical")
