@@ -188,18 +188,20 @@ def stack_stats(
         ties = (np.abs(rho) > TIE_RHO) & ~uncontrolled & (largest[:, None] >= 0)
         ties[np.arange(m), k] = False
         locatable = (largest >= 0) & ~ties.any(axis=1)
-        # global test
-        gt_ok = (f_arr >= 1) & (sigma0_prior is not None)
-        fsafe = np.where(f_arr >= 1, f_arr, 1.0)
-        stat = np.where(gt_ok, vtpv / s0**2, np.nan) if sigma0_prior is not None else \
-            np.full(m, np.nan)
-        lo = _per_dof(fsafe, lambda k: chi2_ppf(lv.alpha / 2.0, k))
-        hi = _per_dof(fsafe, lambda k: chi2_ppf(1.0 - lv.alpha / 2.0, k))
-        cdf, sf = gammainc_pq(fsafe / 2.0, np.where(gt_ok, stat, 0.0) / 2.0)  # chi^2 F, 1-F
-        pval = np.where(gt_ok, np.minimum(1.0, 2.0 * np.minimum(cdf, sf)), np.nan)
-        passed = gt_ok & (stat >= lo) & (stat <= hi)
-        lo = np.where(gt_ok, lo, np.nan)
-        hi = np.where(gt_ok, hi, np.nan)
+        # global test (needs an a priori sigma0 and f >= 1)
+        stat = pval = lo = hi = np.full(m, np.nan)
+        passed = np.zeros(m, bool)
+        if sigma0_prior is not None:
+            gt_ok = f_arr >= 1
+            fsafe = np.where(gt_ok, f_arr, 1.0)
+            stat = np.where(gt_ok, vtpv / s0**2, np.nan)
+            lo = _per_dof(fsafe, lambda k: chi2_ppf(lv.alpha / 2.0, k))
+            hi = _per_dof(fsafe, lambda k: chi2_ppf(1.0 - lv.alpha / 2.0, k))
+            cdf, sf = gammainc_pq(fsafe / 2.0, np.where(gt_ok, stat, 0.0) / 2.0)  # F, 1 - F
+            pval = np.where(gt_ok, np.minimum(1.0, 2.0 * np.minimum(cdf, sf)), np.nan)
+            passed = gt_ok & (stat >= lo) & (stat <= hi)
+            lo = np.where(gt_ok, lo, np.nan)
+            hi = np.where(gt_ok, hi, np.nan)
     return StackStats(
         r=r, qvv=qvv, w=w, test=test, critical=critical, t=t, blunder=blunder, mdb=mdb,
         effect=effect, base_effect=base_effect, outlier=outlier, weak=weak,
