@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from roorient.errors import GeometryError, InputError, ModelError
-from roorient.geometry import explain_singular
 from roorient.io import ParsedModel
 from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
 from roorient.result import AdjustmentResult, FailedModel
@@ -170,6 +169,8 @@ def solve_group(
     out: list[AdjustmentResult | FailedModel] = []
     for i, g in enumerate(group):
         if sol.singular[i]:
+            from roorient.geometry import explain_singular  # only for failures
+
             msg = explain_singular(g.x, g.y, g.z, g.p, centre[i], float(sol.cond[i]))
             span = f" (lines {g.lines[0]}-{g.lines[-1]})" if g.lines else ""
             out.append(FailedModel(g.name, g.source, n, f"model '{g.name}'{span}: {msg}",

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import os
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
@@ -46,6 +45,8 @@ class Output:
     def __enter__(self) -> IO[str]:
         if self.path is None:
             return sys.stdout
+        import tempfile  # only needed for -o: kept off the start-up path
+
         from roorient.errors import RoorientError
 
         folder = self.path.parent if str(self.path.parent) else Path(".")
