@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from roorient.model import ANGLES, ELEMENTS
+from roorient.stats import GlobalTest, ObservationStats
 from roorient.units import angle_factor
 
 #: schema identifier written into every adjust record
@@ -104,6 +105,8 @@ class AdjustmentResult:
     lines: tuple[int, ...] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
     status: str = "ok"
+    obs_stats: ObservationStats | None = None  # per-observation tests and reliability
+    global_test: GlobalTest | None = None  # None: f = 0 or no a priori sigma0
 
     @property
     def std(self) -> np.ndarray | None:
@@ -168,6 +171,16 @@ class AdjustmentResult:
             "max_correlation": self.max_correlation,
             "warnings": list(self.warnings),
         }
+        rec["global_test"] = None if self.global_test is None else self.global_test.to_dict()
+        st = self.obs_stats
+        if st is not None:
+            block = st.critical_values()
+            block["largest"] = self.points[st.largest] if st.largest >= 0 else None
+            block["largest_value"] = float(st.w[st.largest]) if st.largest >= 0 else None
+            block["outliers"] = int(np.count_nonzero(st.outlier))
+            block["locatable"] = st.locatable
+            block["note"] = st.note(self.points)
+            rec["statistics"] = block
         if residuals:
             rec["cofactor"] = self.Q
             rec["base_cofactor"] = self.base_Q
@@ -177,7 +190,13 @@ class AdjustmentResult:
                 for p, v, w in zip(self.points, self.v, self.weights)
             ]
         rec.update(self.extra)
-        return clean(rec)
+        out: dict[str, Any] = clean(rec)
+        if residuals and st is not None:
+            fa = angle_factor(angle_unit)
+            k = np.array([fa if e in ANGLES else 1.0 for e in ELEMENTS])
+            for entry, more in zip(out["residuals"], st.residual_records(k)):
+                entry.update(more)
+        return out
 
 
 @dataclass(frozen=True)
