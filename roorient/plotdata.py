@@ -19,11 +19,7 @@ import numpy as np
 
 from roorient.errors import InputError
 from roorient.model import design_matrix, diagonal_centre
-
-#: defaults of the reliability (Baarda): alpha0 two-sided, power beta
-ALPHA0 = 0.001
-BETA = 0.80
-
+from roorient.stats import ALPHA0, BETA  # the defaults of the reliability
 
 
 @dataclass(frozen=True)
@@ -193,45 +189,57 @@ def layout_view(
 
 
 def delta0(alpha0: float = ALPHA0, beta: float = BETA) -> float:
-    """Baarda's non-centrality: δ0 = Φ⁻¹(1 − α0/2) + Φ⁻¹(β) (4.13 for 0.001, 0.80)."""
-    from statistics import NormalDist
+    """Baarda's non-centrality δ0 = z(1 − α0/2) + z(β) (4.13 for 0.001, 0.80), from
+    ``roorient.stats``."""
+    from roorient.stats import Levels
 
-    phi_inv = NormalDist().inv_cdf
-    return phi_inv(1.0 - alpha0 / 2.0) + phi_inv(beta)
+    return Levels(alpha0=alpha0, beta=beta).delta0
+
+
+def _stats(view: ModelView, sigma0: float, alpha0: float, beta: float) -> Any:
+    """``roorient.stats.stack_stats`` of the view's geometry (Q and r need no py)."""
+    from roorient.stats import Levels, stack_stats
+
+    if view.Q is None:
+        raise InputError(f"model '{view.model}' has no cofactor matrix; expected a record "
+                         "written with residuals", source=view.source)
+    a = design_matrix(view.x, view.y, view.z, np.asarray(view.centre))
+    n = view.n
+    return stack_stats(a[None], view.p[None], np.zeros((1, n)), np.asarray(view.Q)[None],
+                       np.zeros(1), n - 5, sigma0_prior=sigma0,
+                       levels=Levels(alpha0=alpha0, beta=beta))
 
 
 def redundancy_numbers(view: ModelView) -> np.ndarray:
     """r_i = 1 − p_i a_i Q a_iᵀ, the diagonal of Q_vv P (they sum to f = N − 5).
 
-    Taken from the record's statistics when present; else computed from
-    eq. (1) (``roorient.model.design_matrix``) about the view's centre and
-    its cofactor Q = (AᵀPA)⁻¹ about the same centre.
+    Taken from the record's statistics when present; else computed by
+    ``roorient.stats`` from eq. (1) about the view's centre and its cofactor
+    Q = (AᵀPA)⁻¹ about the same centre.
     """
     if view.r is not None and np.all(np.isfinite(view.r)):
         return view.r
-    if view.Q is None:
-        raise InputError(f"model '{view.model}' has no cofactor matrix; expected a record "
-                         "written with residuals", source=view.source)
-    a = design_matrix(view.x, view.y, view.z, np.asarray(view.centre))
-    h = np.einsum("nk,kl,nl->n", a, view.Q, a) * view.p
-    return np.clip(1.0 - h, 0.0, 1.0)
+    r: np.ndarray = _stats(view, 1.0, ALPHA0, BETA).r[0]
+    return r
 
 
 def minimal_detectable_bias(
-    view: ModelView, alpha0: float = ALPHA0, beta: float = BETA
-) -> tuple[np.ndarray, float, bool]:
-    """MDB_i = δ0 σ0 / sqrt(p_i r_i); returns (mdb, δ0, in_sigma0_units).
+    view: ModelView, alpha0: float | None = None, beta: float | None = None
+) -> tuple[np.ndarray, float, float, float, bool]:
+    """MDB_i = δ0 σ0 / sqrt(p_i r_i); returns (mdb, δ0, α0, β, in_sigma0_units).
 
-    Taken from the record when it has them (and the defaults are asked
-    for).  σ0 is the view's (a priori or a posteriori); without one the MDB
-    is in units of σ0 (the third value is then True).  r ≈ 0 gives inf.
+    α0 and β default to the record's levels (those adjust used), else
+    0.001 and 0.80.  The record's own MDB is used when the levels agree;
+    otherwise ``roorient.stats`` computes it.  σ0 is the view's (a priori
+    or a posteriori); without one the MDB is in units of σ0 (the last value
+    is then True).  An uncontrolled point (r ≈ 0) has an infinite MDB.
     """
-    d0 = delta0(alpha0, beta)
-    if (view.mdb is not None and alpha0 == ALPHA0 and beta == BETA
-            and np.all(np.isfinite(view.mdb))):
-        return view.mdb, d0, False
-    r = redundancy_numbers(view)
+    lv = view.levels or {}
+    a0 = float(alpha0 if alpha0 is not None else lv.get("alpha0", ALPHA0))
+    b0 = float(beta if beta is not None else lv.get("beta", BETA))
+    d0 = delta0(a0, b0)
+    if view.mdb is not None and lv.get("alpha0") == a0 and lv.get("beta") == b0:
+        return np.where(np.isnan(view.mdb), np.inf, view.mdb), d0, a0, b0, False
     s0 = view.sigma0
-    with np.errstate(divide="ignore"):
-        mdb = d0 * (1.0 if s0 is None else s0) / np.sqrt(view.p * r)
-    return mdb, d0, s0 is None
+    mdb: np.ndarray = _stats(view, 1.0 if s0 is None else float(s0), a0, b0).mdb[0]
+    return mdb, d0, a0, b0, s0 is None

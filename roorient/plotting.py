@@ -288,8 +288,8 @@ def layout_figure(
     view: ModelView,
     show: str = "r",
     *,
-    alpha0: float = ALPHA0,
-    beta: float = BETA,
+    alpha0: float | None = None,
+    beta: float | None = None,
     figsize: tuple[float, float] = FIGSIZE,
     dpi: float = DPI,
 ) -> Any:
@@ -311,7 +311,7 @@ def layout_figure(
         texts = [f"{pid}\n{val:.2f}" for pid, val in zip(view.points, values)]
         note = f"Σ r_i = {float(np.sum(r)):.2f} = f"
     elif show == "mdb":
-        mdb, d0, rel = minimal_detectable_bias(view, alpha0, beta)
+        mdb, d0, alpha0, beta, rel = minimal_detectable_bias(view, alpha0, beta)
         ru, fct = residual_unit(view.unit)
         values = mdb if rel else mdb * fct
         finite = values[np.isfinite(values)]

@@ -110,9 +110,9 @@ def test_one_arrow_per_point_along_y_to_the_stated_scale():
     # plan view from above: +y (right of the flight) runs down the page
     lo, hi = fig.axes[0].get_ylim()
     assert lo > hi
-    # no statistics in the record yet -> nothing is marked
-    if "outlier" not in rec["residuals"][0]:
-        assert artists(fig, "outliers") == [] and artists(fig, "weak") == []
+    # the sample has no blunder: nothing is marked
+    assert not any(e["outlier"] for e in rec["residuals"])
+    assert artists(fig, "outliers") == [] and artists(fig, "weak") == []
 
 
 def test_explicit_scale_and_the_largest_arrow_fits_the_model():
@@ -167,6 +167,11 @@ def test_redundancy_numbers_against_an_independent_hat_matrix():
     expected = 1.0 - np.sum(qq * qq, axis=1)
     np.testing.assert_allclose(r, expected, atol=1e-10)
     assert np.sum(r) == pytest.approx(rec["redundancy"], abs=1e-9)
+    # the same without the record's r: computed from the cofactor
+    from dataclasses import replace
+
+    np.testing.assert_allclose(plotting.redundancy_numbers(replace(view, r=None)), expected,
+                               atol=1e-10)
     fig = plotting.layout_figure(view, "r")
     (pts,) = artists(fig, "points")
     np.testing.assert_allclose(pts.get_array(), r)
@@ -174,9 +179,12 @@ def test_redundancy_numbers_against_an_independent_hat_matrix():
 
 
 def test_mdb_is_delta0_sigma_over_root_pr():
-    _, view = view_of()
-    mdb, d0, relative = plotting.minimal_detectable_bias(view)
+    from dataclasses import replace
     from statistics import NormalDist
+
+    _, view = view_of()
+    mdb, d0, a0, b0, relative = plotting.minimal_detectable_bias(view)
+    assert (a0, b0) == (0.001, 0.80)
 
     # δ0 = z(1 - α0/2) + z(β): the normal probabilities hold
     phi = NormalDist().cdf
@@ -186,6 +194,17 @@ def test_mdb_is_delta0_sigma_over_root_pr():
     assert not relative
     r = plotting.redundancy_numbers(view)
     np.testing.assert_allclose(mdb * np.sqrt(view.p * r) / view.sigma0, d0)
+    # computed (no MDB in the record, or other levels) by the same formula
+    bare = replace(view, mdb=None)
+    np.testing.assert_allclose(plotting.minimal_detectable_bias(bare)[0], mdb, rtol=1e-12)
+    mdb2, d02, *_ = plotting.minimal_detectable_bias(view, alpha0=0.01, beta=0.9)
+    assert d02 == pytest.approx(NormalDist().inv_cdf(0.995) + NormalDist().inv_cdf(0.9))
+    np.testing.assert_allclose(mdb2 * np.sqrt(view.p * r) / view.sigma0, d02)
+    # a plan without sigma0: in units of sigma0
+    plan = plotting.layout_view("p", view.x, view.y, view.z, view.base, view.points, view.p)
+    m3, d03, _, _, rel3 = plotting.minimal_detectable_bias(plan)
+    assert rel3
+    np.testing.assert_allclose(m3 * np.sqrt(view.p * r), d03)
     fig = plotting.layout_figure(view, "mdb")
     (pts,) = artists(fig, "points")
     np.testing.assert_allclose(pts.get_array(), mdb * 1e3)  # mm -> µm
@@ -424,8 +443,6 @@ def test_a_real_blunder_is_marked_where_it_is(tmp_path):
     # 30 µm added to P07 (sigma 4 µm): the adjustment's statistics flag it,
     # and the picture marks exactly that point
     rec, view = view_of(py_shift={6: 0.030})
-    if "outlier" not in rec["residuals"][0]:
-        pytest.skip("the adjust record has no statistics (issue 4) yet")
     flagged = [e["point"] for e in rec["residuals"] if e["outlier"]]
     assert flagged == ["P07"]
     fig = plotting.residual_figure(view)
@@ -514,3 +531,39 @@ def test_design_sweep_end_to_end(tmp_path, capsys):
     code, _, err = run(["plot", str(doc_path), "-o", str(out)], capsys)
     assert code == 0, err
     assert ET.parse(out).getroot().tag.endswith("svg")
+
+
+def test_records_without_statistics_mark_nothing():
+    # an adjust record of before the statistics (or another producer): no markers
+    rec, full = view_of(py_shift={6: 0.030})
+    for e in rec["residuals"]:
+        for key in ("r", "w", "test", "t", "blunder", "mdb", "outlier", "markers",
+                    "mdb_effect", "mdb_effect_base"):
+            e.pop(key, None)
+    rec.pop("statistics", None)
+    coords = {p: (x, y, z) for p, x, y, z in zip(full.points, full.x, full.y, full.z)}
+    view = plotting.view_from_record(rec, coords)
+    assert view.outlier is None and view.weak is None and view.r is None
+    fig = plotting.residual_figure(view)
+    assert len(artists(fig, "arrows")) == view.n
+    assert not any(artists(fig, k) for k in ("outliers", "weak", "uncontrolled"))
+    np.testing.assert_allclose(plotting.redundancy_numbers(view),
+                               plotting.redundancy_numbers(full), atol=1e-10)
+
+
+def test_snooping_from_the_csv_crosses_out_the_blunder(tmp_path, capsys):
+    src = SAMPLES / "blunder20.csv"
+    out = tmp_path / "snooped.png"
+    code, _, err = run(["plot", str(src), "--snoop", "-o", str(out)], capsys)
+    assert code == 0, err
+    code, jl, _ = run(["adjust", str(src), "--snoop", "--format", "jsonl"], capsys)
+    rec = parse_jsonl(jl)[0]
+    assert [r["point"] for r in rec["rejected"]] == ["P07"]
+    models = list(read_models(src))
+    prep = prepare(models[0], AdjustOptions())
+    coords = {p: (x, y, z) for p, x, y, z in zip(prep.points, prep.x, prep.y, prep.z)}
+    fig = plotting.residual_figure(plotting.view_from_record(rec, coords))
+    (rej,) = artists(fig, "rejected")
+    i = prep.points.index("P07")
+    np.testing.assert_array_equal(rej.get_offsets(), [(prep.x[i], prep.y[i])])
+    assert len(artists(fig, "arrows")) == 19

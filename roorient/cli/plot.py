@@ -125,9 +125,18 @@ def _format_of(path: str) -> str:
               help="Rotation centre for adjusting a CSV: diagonal (default), base, or X,Y,Z.")
 @click.option("--sigma0", type=float, default=None,
               help="A priori standard deviation of unit weight (for the MDB of a layout).")
+@click.option("--alpha", type=float, default=None,
+              help="Significance level of the global test, as in adjust (default 0.05).")
 @click.option("--alpha0", type=float, default=None,
-              help="Significance level of the MDB (default 0.001).")
-@click.option("--beta", type=float, default=None, help="Power of the MDB (default 0.80).")
+              help="Significance level of the single-observation tests and the MDB, as in "
+              "adjust (default 0.001).")
+@click.option("--beta", type=float, default=None,
+              help="Power of the MDB, as in adjust (default 0.80).")
+@click.option("--snoop", is_flag=True, default=None,
+              help="Adjust a CSV with iterative data snooping, as adjust --snoop does "
+              "(rejected points are crossed out).")
+@click.option("--robust", type=click.Choice(["huber", "danish", "igg3"]), default=None,
+              help="Adjust a CSV with a robust IRLS, as adjust --robust does.")
 @click.option("--scale", type=float, default=None,
               help="Arrow scale: model length per residual unit (µm for mm models); "
               "default: chosen from the largest residual.")
@@ -148,8 +157,11 @@ def plot(
     height: float | None,
     centre_text: str | None,
     sigma0: float | None,
+    alpha: float | None,
     alpha0: float | None,
     beta: float | None,
+    snoop: bool | None,
+    robust: str | None,
     scale: float | None,
     dpi: float | None,
     config_path: str | None,
@@ -164,10 +176,11 @@ def plot(
     Needs matplotlib: pip install 'roorient[plot]'.
     """
     from roorient.api import AdjustOptions
+    from roorient.cli.adjust import _stat_options
     from roorient.cli.main import error
     from roorient.cli.plot_input import Job, paper_job, read_jobs
     from roorient.config import load_config
-    from roorient.plotting import ALPHA0, BETA, DPI, _mpl
+    from roorient.plotting import DPI, _mpl
 
     if (file is None) == (paper is None):
         raise click.UsageError("give a FILE to draw, or --layout N for the paper's layout")
@@ -176,10 +189,6 @@ def plot(
     if output is not None and per_model is not None:
         raise click.UsageError("give -o FILE or --per-model DIR, not both")
     out_fmt = _format_of(output) if output is not None else fmt
-    for name, value, lo, hi in (("--alpha0", alpha0, 0.0, 1.0), ("--beta", beta, 0.0, 1.0)):
-        if value is not None and not lo < value < hi:
-            raise click.BadParameter(f"{value}; expected a probability between 0 and 1",
-                                     param_hint=name)
     for name, value in (("--sigma0", sigma0), ("--scale", scale), ("--dpi", dpi)):
         if value is not None and not value > 0:
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
@@ -194,9 +203,11 @@ def plot(
         centre=parse_centre(resolve(centre_text, cfg, "centre", "diagonal")),
         sigma0=resolve(sigma0, cfg, "sigma0", None),
         method=resolve(None, cfg, "method", "qr"),
+        **_stat_options(cfg, alpha, alpha0, beta, snoop, robust),
     )
-    a0 = alpha0 if alpha0 is not None else ALPHA0
-    b0 = beta if beta is not None else BETA
+    # the MDB levels of a layout: given ones, else those of the record (adjust's)
+    a0 = resolve(alpha0, cfg, "alpha0", None)
+    b0 = resolve(beta, cfg, "beta", None)
     resolution = dpi if dpi is not None else DPI
 
     warnings: list[str] = []
