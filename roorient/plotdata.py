@@ -57,6 +57,8 @@ class ModelView:
     levels: Mapping[str, Any] | None = None
     #: observations the adjustment rejected (data snooping): ids and (x, y)
     rejected: tuple[tuple[str, float, float], ...] = ()
+    #: the record's global test block (null when not applicable)
+    global_test: Mapping[str, Any] | None = None
     measured: bool = True
 
     @property
@@ -151,6 +153,8 @@ def view_from_record(
         test=", ".join(sorted(tests)) if tests else None,
         mdb=_optional(entries, "mdb"), outlier=outlier, weak=weak, uncontrolled=uncontrolled,
         levels=levels if isinstance(levels, Mapping) else None, rejected=tuple(rejected),
+        global_test=rec.get("global_test") if isinstance(rec.get("global_test"), Mapping)
+        else None,
     )
 
 

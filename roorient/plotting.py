@@ -253,9 +253,35 @@ def residual_figure(
     _reference_arrow(ax, view, s, ru, f)
     fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     fig.suptitle(f"Model {view.model}: residual y-parallaxes", fontsize=12, weight="bold")
-    ax.set_title(f"{view.source or 'adjusted'}\n{_subtitle(view)};  plan view from above "
-                 "(towards the nadir)", fontsize=9)
+    lines = [view.source or "adjusted",
+             f"{_subtitle(view)};  plan view from above (towards the nadir)"]
+    lines += _test_lines(view, test)
+    ax.set_title("\n".join(lines), fontsize=9)
     return fig
+
+
+def _test_lines(view: ModelView, test: str) -> list[str]:
+    """The statistics of the record in a line or two (nothing without them)."""
+    import textwrap
+
+    lv = view.levels or {}
+    out = []
+    parts = []
+    crit = lv.get("critical_value")
+    if (lv.get("largest") is not None and lv.get("largest_value") is not None
+            and crit is not None and math.isfinite(float(crit))):
+        parts.append(f"largest {test} = {abs(float(lv['largest_value'])):.2f} at point "
+                     f"{lv['largest']} (critical {_fmt(lv.get('critical_value'), 3)}, "
+                     f"α0 = {_fmt(lv.get('alpha0'))})")
+    gt = view.global_test
+    if gt is not None and gt.get("passed") is not None:
+        parts.append(f"global test {'passed' if gt['passed'] else 'failed'} "
+                     f"(p = {_fmt(gt.get('p_value'), 2)})")
+    if parts:
+        out.append(";  ".join(parts))
+    if lv.get("note"):
+        out += textwrap.wrap(str(lv["note"]), 100)
+    return out
 
 
 def _reference_arrow(ax: Any, view: ModelView, s: float, ru: str, f: float) -> None:

@@ -450,6 +450,7 @@ def test_a_real_blunder_is_marked_where_it_is(tmp_path):
     i = view.points.index("P07")
     np.testing.assert_array_equal(outl.get_offsets(), [(view.x[i], view.y[i])])
     assert len(artists(fig, "arrows")) == view.n
+    assert "largest |τ|" in fig.axes[0].get_title() and "point P07" in fig.axes[0].get_title()
 
 
 def test_rejected_observations_are_crossed_out():
