@@ -2,7 +2,8 @@
 
 The library depends on numpy only.  The usual entry points are::
 
-    from roorient import adjust, read_models
+    from roorient import adjust, read_models   # also: weight_numbers, sweep, simulate
+    from roorient.orient import orient              # image coordinates (issue 7)
     result = adjust(x, y, z, py, base=90.0)          # arrays in, frozen result out
     for model in read_models("samples/gruber6.csv"):  # or a parsed CSV
         print(adjust(model).to_dict())
@@ -36,4 +37,22 @@ __all__ = [
     "InputError",
     "ModelError",
     "GeometryError",
+    "weight_numbers",
+    "sweep",
+    "simulate",
 ]
+
+#: exported lazily, so that `roorient adjust` does not pay for them at start-up
+_LAZY = {
+    "weight_numbers": "roorient.design",
+    "sweep": "roorient.design",
+    "simulate": "roorient.simulate",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'roorient' has no attribute {name!r}")
