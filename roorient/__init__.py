@@ -2,8 +2,9 @@
 
 The library depends on numpy only.  The usual entry points are::
 
-    from roorient import adjust, read_models   # also: weight_numbers, sweep, simulate
-    from roorient.orient import orient              # image coordinates (issue 7)
+    from roorient import adjust, read_models   # also weight_numbers, sweep (planning)
+    from roorient.orient import orient         # from image coordinates
+    from roorient.simulate import simulate     # synthetic parallaxes
     result = adjust(x, y, z, py, base=90.0)          # arrays in, frozen result out
     for model in read_models("samples/gruber6.csv"):  # or a parsed CSV
         print(adjust(model).to_dict())
@@ -39,14 +40,12 @@ __all__ = [
     "GeometryError",
     "weight_numbers",
     "sweep",
-    "simulate",
 ]
 
 #: exported lazily, so that `roorient adjust` does not pay for them at start-up
 _LAZY = {
     "weight_numbers": "roorient.design",
     "sweep": "roorient.design",
-    "simulate": "roorient.simulate",
 }
 
 
