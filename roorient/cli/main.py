@@ -23,6 +23,7 @@ COMMANDS: dict[str, str] = {
     "design": "roorient.cli.design:design",
     "simulate": "roorient.cli.simulate:simulate",
     "orient": "roorient.cli.orient:orient",
+    "plot": "roorient.cli.plot:plot",
 }
 
 
