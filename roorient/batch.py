@@ -30,6 +30,7 @@ from roorient.io import ParsedModel
 from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
 from roorient.result import AdjustmentResult, FailedModel
 from roorient.solve import solve_stack
+from roorient.stats import Levels, StackStats, stack_stats
 
 Result = AdjustmentResult | FailedModel
 
@@ -64,6 +65,8 @@ class Stack:
     unit: str
     model_of: Callable[[int], ParsedModel]
     points_of: Callable[[], np.ndarray | None]
+    stats: StackStats | None = None  # roorient.stats of the stack (as api.solve_group)
+    levels: Levels | None = None
 
     def __len__(self) -> int:
         return len(self.names)
@@ -299,6 +302,8 @@ def _solve(
     a = design_matrix(x, y, z, centre)
     sol = solve_stack(a, py, p, method=opts.method, cond_limit=opts.cond_limit)
     bad = np.asarray(sol.singular, dtype=bool)
+    if opts.snoop or opts.robust:
+        bad = np.ones(len(names), dtype=bool)  # iterative: roorient.robust, model by model
     t = to_base_matrix(centre, base)
     bx = np.einsum("mij,mj->mi", t, sol.x)
     bq = t @ sol.Q @ np.swapaxes(t, -1, -2)
@@ -307,6 +312,9 @@ def _solve(
     if keep_rows.size == 0:
         return None, bad
     k = keep_rows if bad.any() else slice(None)
+    levels = opts.levels
+    stats = stack_stats(a[k], p[k], sol.v[k], sol.Q[k], sol.vtpv[k], f, base_t=t[k],
+                        sigma0_prior=opts.sigma0, levels=levels)
     m0 = np.sqrt(sol.vtpv[k] / f) if f > 0 else None
     if opts.sigma0 is not None:
         sigma0: np.ndarray | None = np.full(keep_rows.size, float(opts.sigma0))
@@ -329,5 +337,6 @@ def _solve(
         centre_mode=mode, x=sol.x[k], Q=sol.Q[k], base_x=bx[k], base_Q=bq[k], m0=m0,
         sigma0=sigma0, sigma0_source=s0_source, condition=sol.cond[k], v=sol.v[k],
         p=p[k], weighting=weighting, unit=unit, model_of=kept_model, points_of=kept_points,
+        stats=stats, levels=levels,
     )
     return st, bad

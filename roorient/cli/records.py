@@ -131,13 +131,22 @@ class Renderer:
                 tpl.text("}")
             tpl.text("}")
         warnings: list[str] = []
-        if st.redundancy == 0:
+        f_dof = st.redundancy
+        if f_dof == 0:
             warnings = ["N = 5: exact solution, no redundancy; m0 is not defined"]
+        elif f_dof <= 2 and self.options.sigma0 is not None:
+            warnings = [f"f = {f_dof}: the global test has little power with so few "
+                        "redundant observations"]
         tpl.text(',"condition":')
         tpl.number(st.condition)
         tpl.text(',"max_correlation":')
         tpl.number(max_corr)
         tpl.text(',"warnings":' + _js(warnings))
+        ss = st.stats
+        pj: np.ndarray | None = None
+        if ss is not None:
+            pj = _point_json(st.points_of(), g, st.n)
+            self._statistics(tpl, st, ss, pj)
         if self.residuals:
             q_slots: dict[tuple[int, int], int] = {}
             for key, mat, shared in (("cofactor", st.Q, None), ("base_cofactor", st.base_Q, 2),
@@ -158,7 +167,9 @@ class Renderer:
                 if key == "cofactor":
                     q_slots = mine
             tpl.text(',"residuals":[')
-            pj = _point_json(st.points_of(), g, st.n)
+            if pj is None:
+                pj = _point_json(st.points_of(), g, st.n)
+            kf = np.array([f if name in ANGLES else 1.0 for name in ELEMENTS])
             for j in range(st.n):
                 tpl.text(("," if j else "") + '{"point":')
                 tpl.strings(pj[:, j])
@@ -166,6 +177,8 @@ class Renderer:
                 tpl.number(st.v[:, j])
                 tpl.text(',"weight":')
                 tpl.number(st.p[:, j])
+                if ss is not None:
+                    self._residual_stats(tpl, ss, j, kf)
                 tpl.text("}")
             tpl.text("]")
         tpl.text("}")
@@ -174,6 +187,101 @@ class Renderer:
             out[i] = _js(st.reference(i, self.options).to_dict(
                 angle_unit=self.angle_unit, residuals=self.residuals))
         return out
+
+
+    def _statistics(self, tpl: _Template, st: Stack, ss: Any, pj: np.ndarray) -> None:
+        """The "global_test" and "statistics" fields (``roorient.stats``)."""
+        g = len(st)
+        f_dof = st.redundancy
+        lv = st.levels
+        assert lv is not None
+        rows = np.arange(g)
+        tpl.text(',"global_test":')
+        if self.options.sigma0 is not None and f_dof >= 1:
+            tpl.text('{"statistic":')
+            tpl.number(ss.statistic)
+            tpl.text(f',"dof":{f_dof},"alpha":{lv.alpha!r},"p_value":')
+            tpl.number(ss.p_value)
+            tpl.text(',"passed":')
+            tpl.strings(["true" if b else "false" for b in ss.passed.tolist()])
+            tpl.text(',"chi2_interval":[')
+            tpl.number(ss.chi2_lower)
+            tpl.text(",")
+            tpl.number(ss.chi2_upper)
+            tpl.text('],"m0_ratio":')
+            tpl.number(np.sqrt(ss.statistic / f_dof))
+            tpl.text(',"m0_ratio_interval":[')
+            tpl.number(np.sqrt(ss.chi2_lower / f_dof))
+            tpl.text(",")
+            tpl.number(np.sqrt(ss.chi2_upper / f_dof))
+            tpl.text('],"two_sided":true}')
+        else:
+            tpl.text("null")
+        from roorient.stats import UNCONTROLLED_R, WEAK_R, split
+
+        tpl.text(',"statistics":{"alpha":' + repr(lv.alpha) + ',"alpha0":' + repr(lv.alpha0)
+                 + ',"beta":' + repr(lv.beta) + ',"delta0":' + _js(lv.delta0)
+                 + ',"test":' + _js(ss.test) + ',"critical_value":')
+        tpl.number(ss.critical, nullable=True)
+        tpl.text(',"weak_r":' + _js(WEAK_R) + ',"uncontrolled_r":' + _js(UNCONTROLLED_R)
+                 + ',"largest":')
+        has = ss.largest >= 0
+        k = np.maximum(ss.largest, 0)
+        tpl.strings(np.where(has, pj[rows, k], "null").tolist())
+        tpl.text(',"largest_value":')
+        tpl.number(np.where(has, ss.w[rows, k], np.nan), nullable=True)
+        tpl.text(',"outliers":')
+        tpl.strings([str(c) for c in np.count_nonzero(ss.outlier, axis=1).tolist()])
+        tpl.text(',"locatable":')
+        tpl.strings(["true" if b else "false" for b in ss.locatable.tolist()])
+        tpl.text(',"note":')
+        notes = ["null"] * g
+        for i in range(g):
+            if f_dof == 0 or (ss.test == "pope_tau" and f_dof < 2) or not ss.locatable[i]:
+                obs, _ = split(ss, i, lv, f_dof)
+                notes[i] = _js(obs.note(st.model_of(i).points))
+        tpl.strings(notes)
+        tpl.text("}")
+
+    @staticmethod
+    def _residual_stats(tpl: _Template, ss: Any, j: int, kf: np.ndarray) -> None:
+        """The statistics fields of residual j (``ObservationStats.residual_records``)."""
+        from roorient.model import ELEMENTS as names
+
+        for key in ("r", "w", "t", "blunder", "mdb"):
+            tpl.text(f',"{key}":')
+            tpl.number(getattr(ss, key)[:, j], nullable=True)
+        tpl.text(',"test":' + _js(ss.test) + ',"outlier":')
+        tpl.strings(["true" if b else "false" for b in ss.outlier[:, j].tolist()])
+        tpl.text(',"markers":')
+        code = (ss.outlier[:, j].astype(int) + 2 * (ss.largest == j)
+                + 4 * ss.uncontrolled[:, j] + 8 * (ss.weak[:, j] & ~ss.uncontrolled[:, j])
+                + 16 * ss.ties[:, j])
+        tpl.strings([_MARKERS[c] for c in code.tolist()])
+        for key, eff in (("mdb_effect", ss.effect), ("mdb_effect_base", ss.base_effect)):
+            tpl.text(f',"{key}":{{')
+            for e, name in enumerate(names):
+                tpl.text(("," if e else "") + f'"{name}":')
+                tpl.number(eff[:, j, e] * kf[e], nullable=True)
+            tpl.text("}")
+
+
+def _marker_json(code: int) -> str:
+    out = []
+    if code & 1:
+        out.append("outlier")
+    if code & 2:
+        out.append("largest")
+    if code & 4:
+        out.append("uncontrolled")
+    elif code & 8:
+        out.append("weak")
+    if code & 16:
+        out.append("indistinguishable")
+    return _js(out)
+
+
+_MARKERS = [_marker_json(c) for c in range(32)]
 
 
 class _Template:
@@ -213,8 +321,18 @@ class _Template:
         self.slot_of_part.append(len(self.columns) - 1)
         return len(self.columns) - 1
 
-    def number(self, arr: np.ndarray, like: int | None = None) -> int:
+    def number(self, arr: np.ndarray, like: int | None = None, nullable: bool = False) -> int:
+        """A column of floats; ``nullable``: non-finite values are written as null (as
+        ``roorient.result.clean`` does), else such a row goes to the reference."""
         arr = np.asarray(arr, dtype=float)
+        if nullable:
+            ok = np.isfinite(arr)
+            if not ok.all():
+                if not ok.any():
+                    self._text.append("null")
+                    return -1
+                return self._slot([repr(v) if good else "null"
+                                   for v, good in zip(arr.tolist(), ok.tolist())])
         self.finite &= np.isfinite(arr)
         if like is not None and like >= 0 and like in self.arrays \
                 and np.array_equal(self.arrays[like], arr):
