@@ -1,7 +1,7 @@
 """Batch speed and memory of `roorient adjust` (issue 5), with the baselines, as ratios.
 
     python benchmarks/batch.py [--models 50000] [--points 20] [--runs 3] [--big]
-                               [--workdir DIR]
+                               [--big-full] [--workdir DIR]
 
 Generates a strip CSV of MODELS models of POINTS points (columns model, point,
 x, y, z, py; a '# base:' and a '# unit:' line), then times, in the same run:
@@ -21,8 +21,9 @@ prints each figure and the ratios against the targets:
 Peak resident memory of the lean run comes from /usr/bin/time -v ("Maximum
 resident set size") when it exists, else from resource.getrusage of the
 child.  With --big it also generates a file of 10x the observations and
-reports its peak memory (target < 300 MB).  Also checks that the lean records
-agree with the naive script's (to 1e-8 relative), so the baseline is honest.
+reports its peak memory (target < 300 MB); --big-full adds the full records.
+Also checks that the lean records have the naive script's fields and agree
+with its numbers (to about 1e-9 relative), so the baseline is honest.
 """
 
 from __future__ import annotations
@@ -135,6 +136,11 @@ def agree(lean: Path, naive: Path, limit: int = 2000) -> float:
                         u, v = e[q], rb[key][name][q]
                         worst = max(worst, abs(u - v) / max(abs(u), abs(v), 1e-12))
             worst = max(worst, abs(ra["m0"] - rb["m0"]) / ra["m0"])
+            sa, sb = ra["statistics"], rb["statistics"]
+            assert (sa["largest"], sa["outliers"], sa["locatable"]) == \
+                (sb["largest"], sb["outliers"], sb["locatable"]), "statistics differ"
+            worst = max(worst, abs(sa["largest_value"] - sb["largest_value"])
+                        / abs(sa["largest_value"]))
     return worst
 
 
@@ -145,6 +151,8 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=20)
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--big", action="store_true", help="also the 10x file's peak memory")
+    ap.add_argument("--big-full", action="store_true",
+                    help="with --big: also the full records' peak memory (slow)")
     ap.add_argument("--workdir", default=None)
     args = ap.parse_args()
     work = Path(args.workdir or tempfile.mkdtemp(prefix="roorient-bench-"))
@@ -182,9 +190,11 @@ def main() -> None:
                    "-o", str(work / "big.jsonl")]
         print(f"peak RSS lean, {10 * n_obs:,} observations: {peak_rss_mb(big_cmd):6.1f} MB "
               "(target < 300)")
-        big_full = [*ROORIENT, "adjust", str(big), "--format", "jsonl",
-                    "-o", str(work / "big_full.jsonl")]
-        print(f"peak RSS full, {10 * n_obs:,} observations: {peak_rss_mb(big_full):6.1f} MB")
+        if args.big_full:
+            big_full = [*ROORIENT, "adjust", str(big), "--format", "jsonl",
+                        "-o", str(work / "big_full.jsonl")]
+            print(f"peak RSS full, {10 * n_obs:,} observations: "
+                  f"{peak_rss_mb(big_full):6.1f} MB")
         for p in (big, work / "big.jsonl", work / "big_full.jsonl"):
             p.unlink(missing_ok=True)
 

@@ -20,10 +20,14 @@ import sys
 
 import numpy as np
 
+from roorient.stats import UNCONTROLLED_R, WEAK_R, Levels
+
+LEVELS = Levels()
+CRITICAL: dict[int, float] = {}
 ELEMENTS = ("db_y", "db_z", "dkappa", "dphi", "domega")
 
 
-def adjust_one(name, source, rows, base, unit):
+def adjust_one(name, source, rows, base, unit, points):
     x = np.array([r[0] for r in rows])
     y = np.array([r[1] for r in rows])
     z = np.array([r[2] for r in rows])
@@ -53,6 +57,19 @@ def adjust_one(name, source, rows, base, unit):
     np.fill_diagonal(corr, 0.0)
     std = d * m0
     bstd = np.sqrt(np.diag(bq)) * m0
+    # per-reading statistics: redundancy numbers and Pope's tau (unit weights)
+    aq = a @ q
+    r = np.clip(1.0 - np.sum(aq * a, axis=1), 0.0, 1.0)
+    tau = v / (m0 * np.sqrt(r))
+    if f not in CRITICAL:
+        CRITICAL[f] = LEVELS.critical_tau(f)
+    crit = CRITICAL[f]
+    k = int(np.argmax(np.abs(tau)))
+    qkj = -(a @ aq[k])
+    qkj[k] = r[k]
+    rho = qkj / (np.sqrt(r) * np.sqrt(r[k]))
+    rho[k] = 0.0
+    locatable = not bool(np.any(np.abs(rho) > 1.0 - 1e-9))
 
     def els(values, stds):
         return {k: {"value": float(values[i]), "std": float(stds[i])}
@@ -68,6 +85,15 @@ def adjust_one(name, source, rows, base, unit):
         "m0": m0, "sigma0": {"value": m0, "source": "a posteriori"}, "weighting": "unit",
         "elements": els(sol, std), "base_elements": els(bx, bstd),
         "condition": cond, "max_correlation": float(corr.max()), "warnings": [],
+        "global_test": None,
+        "statistics": {
+            "alpha": LEVELS.alpha, "alpha0": LEVELS.alpha0, "beta": LEVELS.beta,
+            "delta0": LEVELS.delta0, "test": "pope_tau", "critical_value": crit,
+            "weak_r": WEAK_R, "uncontrolled_r": UNCONTROLLED_R, "largest": points[k],
+            "largest_value": float(tau[k]), "outliers": int(np.sum(np.abs(tau) > crit)),
+            "locatable": locatable,
+            "note": None if locatable else "a blunder can be detected but not located",
+        },
     }
 
 
@@ -88,17 +114,18 @@ def main(path: str, out_path: str) -> None:
             break
         assert header is not None and base is not None
         col = {h: i for i, h in enumerate(header)}
-        current, rows = None, []
+        current, rows, points = None, [], []
         for r in csv.reader(lines):
             name = r[col["model"]]
             if name != current and rows:
-                out.write(json.dumps(adjust_one(current, path, rows, base, unit)) + "\n")
-                rows = []
+                out.write(json.dumps(adjust_one(current, path, rows, base, unit, points)) + "\n")
+                rows, points = [], []
             current = name
+            points.append(r[col["point"]])
             rows.append((float(r[col["x"]]), float(r[col["y"]]), float(r[col["z"]]),
                          float(r[col["py"]])))
         if rows:
-            out.write(json.dumps(adjust_one(current, path, rows, base, unit)) + "\n")
+            out.write(json.dumps(adjust_one(current, path, rows, base, unit, points)) + "\n")
 
 
 if __name__ == "__main__":
