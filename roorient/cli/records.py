@@ -145,7 +145,8 @@ class Renderer:
         ss = st.stats
         pj: np.ndarray | None = None
         if ss is not None:
-            pj = _point_json(st.points_of(), g, st.n)
+            if self.residuals:
+                pj = _point_json(st.points_of(), g, st.n)
             self._statistics(tpl, st, ss, pj)
         if self.residuals:
             q_slots: dict[tuple[int, int], int] = {}
@@ -189,7 +190,7 @@ class Renderer:
         return out
 
 
-    def _statistics(self, tpl: _Template, st: Stack, ss: Any, pj: np.ndarray) -> None:
+    def _statistics(self, tpl: _Template, st: Stack, ss: Any, pj: np.ndarray | None) -> None:
         """The "global_test" and "statistics" fields (``roorient.stats``)."""
         g = len(st)
         f_dof = st.redundancy
@@ -227,7 +228,15 @@ class Renderer:
                  + ',"largest":')
         has = ss.largest >= 0
         k = np.maximum(ss.largest, 0)
-        tpl.strings(np.where(has, pj[rows, k], "null").tolist())
+        if pj is not None:
+            largest = pj[rows, k]
+        else:  # only the largest point of each model
+            pts = st.points_of()
+            picked = None if pts is None else pts[rows, k]
+            largest = _point_json(None if picked is None else picked[:, None], g, 1)[:, 0]
+            if pts is None:
+                largest = np.array([_js(str(i + 1)) for i in k.tolist()], dtype=object)
+        tpl.strings(np.where(has, largest, "null").tolist())
         tpl.text(',"largest_value":')
         tpl.number(np.where(has, ss.w[rows, k], np.nan), nullable=True)
         tpl.text(',"outliers":')
