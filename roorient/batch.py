@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -74,6 +75,31 @@ class Stack:
     @property
     def redundancy(self) -> int:
         return self.n - 5
+
+    def rows(self, lo: int, hi: int) -> Stack:
+        """Models lo..hi-1 of the stack, as a stack (for rendering in slices)."""
+        from dataclasses import fields, replace
+
+        def cut(v: Any) -> Any:
+            return v[lo:hi] if isinstance(v, np.ndarray) else v
+
+        stats = None
+        if self.stats is not None:
+            stats = replace(self.stats, **{f.name: cut(getattr(self.stats, f.name))
+                                           for f in fields(self.stats)})
+        model_of, points_of = self.model_of, self.points_of
+
+        def points() -> np.ndarray | None:
+            pa = points_of()
+            return None if pa is None else pa[lo:hi]
+
+        return replace(
+            self, names=self.names[lo:hi], base=self.base[lo:hi], centre=self.centre[lo:hi],
+            x=self.x[lo:hi], Q=self.Q[lo:hi], base_x=self.base_x[lo:hi],
+            base_Q=self.base_Q[lo:hi], m0=cut(self.m0), sigma0=cut(self.sigma0),
+            condition=self.condition[lo:hi], v=self.v[lo:hi], p=self.p[lo:hi],
+            model_of=lambda k: model_of(lo + k), points_of=points, stats=stats,
+        )
 
     def reference(self, i: int, options: AdjustOptions) -> Result:
         """Model ``i`` adjusted on its own by ``roorient.api`` (the reference)."""

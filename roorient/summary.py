@@ -17,10 +17,10 @@ z score; 1.4826 MAD estimates sigma for normal data, and 3.5 flags about
 models measured with the same weighting.  With fewer than 5 models, or MAD
 = 0, no model is flagged.
 
-The worst test value is the largest |w| of the record's residuals when the
-records carry per-observation tests (fields ``residuals[].w`` and
-``residuals[].test``, Baarda's w or Pope's tau); it is None otherwise (for
-instance with ``--no-residuals``, or before those statistics exist).
+The worst test value is the largest |w| of the model (Baarda's w with an a
+priori sigma0, else Pope's tau; ``roorient.stats``), read from the record's
+``statistics.largest_value`` or, failing that, from ``residuals[].w``; None
+when the record has no test values (f < 2 without sigma0, or N = 5).
 """
 
 from __future__ import annotations
@@ -40,7 +40,12 @@ PERCENTILES = (5, 25, 75, 95)
 
 
 def worst_test(rec: dict[str, Any]) -> tuple[float | None, str | None, str | None]:
-    """(largest |w|, its point, the test's name) from a record's residuals, if present."""
+    """(largest |w|, its point, the test's name) of a record, if it carries the tests:
+    from ``statistics.largest_value`` / ``largest`` / ``test`` (lean records too), else
+    from the residuals' ``w``."""
+    st = rec.get("statistics")
+    if isinstance(st, dict) and isinstance(st.get("largest_value"), (int, float)):
+        return abs(float(st["largest_value"])), st.get("largest"), st.get("test")
     best: float | None = None
     point = test = None
     for r in rec.get("residuals") or []:
@@ -61,7 +66,9 @@ def flags_of(rec: dict[str, Any]) -> list[str]:
     gt = rec.get("global_test")
     if isinstance(gt, dict) and gt.get("passed") is False:
         out.append("global test failed")
-    if any(r.get("outlier") is True for r in rec.get("residuals") or []):
+    st = rec.get("statistics")
+    if (isinstance(st, dict) and (st.get("outliers") or 0) > 0) or any(
+            r.get("outlier") is True for r in rec.get("residuals") or []):
         out.append("outlier")
     if rec.get("warnings"):
         out.append("warnings")

@@ -164,8 +164,12 @@ def test_batch_equals_single(tmp_path, small_chunks):
     {}, {"angle_unit": "mgon"}, {"sigma0": 0.003}, {"centre": "base"},
     {"centre": (40.0, 0.0, 150.0)}, {"method": "cholesky"},
 ])
-def test_fast_records_equal_to_dict(tmp_path, small_chunks, residuals, args):
+def test_fast_records_equal_to_dict(tmp_path, small_chunks, residuals, args, monkeypatch):
     """The text of every record is json.dumps(to_dict()) of the model adjusted alone."""
+    import roorient.cli.records as records
+
+    monkeypatch.setattr(records, "FULL_SLICE", 3)  # stacks rendered in slices, too
+    monkeypatch.setattr(records, "LEAN_SLICE", 4)
     path = tmp_path / "s.csv"
     path.write_text(strip_text(n_models=24, sigma=bool(args)))
     unit = args.pop("angle_unit", "rad")
@@ -307,6 +311,13 @@ def test_summary_flags_the_model_whose_m0_stands_out(tmp_path, capsys):
     assert "M007" in expected
     assert [o["model"] for o in doc["strip"]["m0_outliers"]] == expected
     assert "m0 stands out" in doc["models"][7]["flags"]
+    # the worst test value is the model's largest |tau| (lean records carry it)
+    _, rec_out, _ = run(["adjust", str(path), "--format", "jsonl", "--no-residuals"], capsys)
+    recs = parse_jsonl(rec_out)
+    for row, rec in zip(doc["models"], recs):
+        assert row["worst_test"] == pytest.approx(abs(rec["statistics"]["largest_value"]))
+        assert row["worst_point"] == rec["statistics"]["largest"]
+        assert row["test"] == "pope_tau"
     assert doc["strip"]["m0"]["median"] == pytest.approx(med)
     dk = [r["dkappa"] for r in doc["models"]]
     assert doc["strip"]["elements"]["dkappa"]["p25"] == pytest.approx(np.percentile(dk, 25))

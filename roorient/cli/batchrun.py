@@ -46,7 +46,8 @@ def run_batch(
         warnings.clear()
 
     chunks = adjust_batches(inputs.items(sources, warnings), options)
-    renderer = Renderer(options, angle_unit=angle_unit, residuals=residuals)
+    # the summary needs only the lean fields (statistics.largest_value is the worst test)
+    renderer = Renderer(options, angle_unit=angle_unit, residuals=residuals and not summary)
     batches = (renderer.chunk_records(ch) for ch in chunks)
     first = next(batches, None)
     failed = 0
@@ -89,10 +90,10 @@ def run_batch(
                 for text, rec, _ in batch:
                     digest.add(rec if rec is not None else json.loads(text))
             elif fmt_name == "jsonl":
-                if batch:
-                    out.write("\n".join(text for text, _, _ in batch))
+                for lo in range(0, len(batch), 256):  # small joins: full records are large
+                    out.write("\n".join(text for text, _, _ in batch[lo:lo + 256]))
                     out.write("\n")
-                    out.flush()  # JSON Lines stream out as chunks complete
+                out.flush()  # JSON Lines stream out as chunks complete
             elif fmt_name == "json":
                 for text, _, _ in batch:
                     _json_text(writer, text)

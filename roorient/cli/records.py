@@ -27,6 +27,10 @@ from roorient.model import ANGLES, ELEMENTS
 from roorient.result import SCHEMA
 from roorient.units import angle_factor
 
+#: models formatted at a time (full records hold hundreds of numbers each)
+FULL_SLICE = 256
+LEAN_SLICE = 8192
+
 
 def _js(value: Any) -> str:
     return json.dumps(value, allow_nan=False, ensure_ascii=False, separators=(",", ":"))
@@ -69,7 +73,7 @@ class Renderer:
 
     def _stack(self, st: Stack) -> list[str] | list[dict[str, Any]]:
         if not self.exact:
-            fast = self._format(st)
+            fast = self._sliced(st)
             ref = st.reference(0, self.options).to_dict(angle_unit=self.angle_unit,
                                                            residuals=self.residuals)
             why = _differs(json.loads(fast[0]), json.loads(_js(ref)))
@@ -79,6 +83,17 @@ class Renderer:
             self.mismatch = why
         return [r.to_dict(angle_unit=self.angle_unit, residuals=self.residuals)
                 for r in st.results(self.options)]
+
+    def _sliced(self, st: Stack) -> list[str]:
+        """Full records hold hundreds of numbers each: format them a few hundred models
+        at a time, so that memory stays small whatever the chunk."""
+        step = FULL_SLICE if self.residuals else LEAN_SLICE
+        if len(st) <= step:
+            return self._format(st)
+        out: list[str] = []
+        for lo in range(0, len(st), step):
+            out.extend(self._format(st.rows(lo, min(lo + step, len(st)))))
+        return out
 
     # -- the templates ------------------------------------------------------------------
     def _format(self, st: Stack) -> list[str]:
