@@ -6,6 +6,10 @@ Runs the two commands alternately (A B A B ...), so drift of the machine hits
 both alike, and prints the median wall time of each and the median of the
 pairwise ratios.  Target (issue 2): ratio <= 1.5 for a 20-point file with JSON
 output.
+
+The package is byte-compiled first (``compileall``), as ``pip install .`` does;
+without that, a checkout run with PYTHONDONTWRITEBYTECODE=1 recompiles every
+roorient module on every call, while numpy's bytecode is always there.
 """
 
 from __future__ import annotations
@@ -33,6 +37,9 @@ def main() -> None:
     a = [sys.executable, "-m", "roorient", "adjust", str(ROOT / "samples" / "model20.csv"),
          "--format", "json"]
     b = [sys.executable, "-c", "import numpy"]
+    import compileall
+
+    compileall.compile_dir(str(ROOT / "roorient"), quiet=1)
     wall(a), wall(b)  # warm the file cache
     ta, tb, ratios = [], [], []
     for _ in range(args.runs):

@@ -29,7 +29,7 @@ class AdjustOptions:
     height: float | None = None
     centre: CentreSpec = "diagonal"
     sigma0: float | None = None
-    method: str = "qr"
+    method: str = "auto"
     cond_limit: float = COND_LIMIT
     alpha: float = ALPHA  # global test
     alpha0: float = ALPHA0  # single-observation tests
@@ -274,7 +274,7 @@ def adjust(
     name: str = "model",
     centre: CentreSpec = "diagonal",
     sigma0: float | None = None,
-    method: str = "qr",
+    method: str = "auto",
 ) -> AdjustmentResult:
     """Adjust one model.  Pass a ``ParsedModel``, or arrays x, y, z, py.
 

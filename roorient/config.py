@@ -83,7 +83,7 @@ KEYS: dict[str, tuple[Callable[[Any], Any], str]] = {
     "sigma0": (_positive, "a positive number"),
     "angle_unit": (_str, "an angle unit such as 'mgon'"),
     "format": (_str, "auto, table, json, jsonl or csv"),
-    "method": (_str, "'qr' or 'cholesky'"),
+    "method": (_str, "'auto', 'qr' or 'cholesky'"),
     "alpha": (_probability, "a probability between 0 and 1"),
     "beta": (_probability, "a probability between 0 and 1"),
     "alpha0": (_probability, "a probability between 0 and 1"),

@@ -6,8 +6,10 @@ p (M, N), the solution minimises v^T P v with v = A x - l (eq. 4).
 Method: the weighted matrix sqrt(P) A is column-scaled to unit column norms
 (this removes the mixture of lengths and radians), its scaled normal matrix
 is checked for rank through its eigenvalues (the condition number that the
-CLI reports), and the system is then solved by QR ("qr", the default) or by
-Cholesky of the scaled normal matrix ("cholesky").  Both are stacked numpy
+CLI reports), and the system is then solved by QR ("qr") or by Cholesky of
+the scaled normal matrix ("cholesky"); "auto", the default, takes Cholesky
+where the scaled condition number is small enough for it to lose nothing
+(at most 1e6: error growth below 1e-10) and QR elsewhere.  Both are stacked numpy
 calls, with no Python loop over the models.  Models whose scaled condition
 number exceeds ``cond_limit`` are marked singular; their numbers are NaN and
 the caller turns them into a clear error (see ``roorient.geometry``).
@@ -37,15 +39,47 @@ class StackSolution:
     null_vector: np.ndarray  # (M, 5) eigenvector of the smallest eigenvalue (scaled)
 
 
+def _qr_solve(bs: np.ndarray, lw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Scaled solution and scaled cofactor matrix by QR of sqrt(P) A S^-1."""
+    q, r = np.linalg.qr(bs)
+    rhs = np.einsum("mnk,mn->mk", q, lw)
+    xs = np.linalg.solve(r, rhs[..., None])[..., 0]
+    r_inv = np.linalg.inv(r)
+    return xs, r_inv @ np.swapaxes(r_inv, -1, -2)
+
+
+def _cholesky_solve(ns: np.ndarray, bs: np.ndarray, lw: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Scaled solution and cofactor matrix by Cholesky of the scaled normal matrix."""
+    c_inv = np.linalg.inv(np.linalg.cholesky(ns))
+    qs = np.swapaxes(c_inv, -1, -2) @ c_inv
+    rhs = np.einsum("mnk,mn->mk", bs, lw)
+    return np.einsum("mij,mj->mi", qs, rhs), qs
+
+
+#: with method "auto", systems whose scaled condition number is at most this are
+#: solved by Cholesky (error growth cond * eps <= 1e-10 relative), the rest by QR
+AUTO_CHOLESKY_COND = 1e6
+
+
 def solve_stack(
     a: np.ndarray,
     l: np.ndarray,
     p: np.ndarray,
     *,
-    method: str = "qr",
+    method: str = "auto",
     cond_limit: float = COND_LIMIT,
 ) -> StackSolution:
-    """Solve M weighted least-squares problems at once.  See the module docstring."""
+    """Solve M weighted least-squares problems at once.  See the module docstring.
+
+    ``method``: "qr" (every system by QR), "cholesky" (every system by Cholesky
+    of the column-scaled normal matrix), or "auto" (the default: Cholesky where
+    the scaled condition number is at most ``AUTO_CHOLESKY_COND``, which covers
+    every sensible relative-orientation layout about the diagonalising centre,
+    and QR for the others).
+    """
+    if method not in ("auto", "qr", "cholesky"):
+        raise ValueError(f"unknown method {method!r}; expected 'auto', 'qr' or 'cholesky'")
     a = np.asarray(a, dtype=float)
     l = np.asarray(l, dtype=float)
     p = np.asarray(p, dtype=float)
@@ -55,42 +89,45 @@ def solve_stack(
     sw = np.sqrt(p)
     b = a * sw[..., None]
     lw = l * sw
-    scale = np.sqrt(np.einsum("mnk,mnk->mk", b, b))
+    scale = np.sqrt((b * b).sum(axis=1))
     zero_col = ~(scale > 0) | ~np.isfinite(scale)
     safe_scale = np.where(zero_col, 1.0, scale)
     bs = b / safe_scale[:, None, :]
-    ns = np.einsum("mni,mnj->mij", bs, bs)
+    ns = np.swapaxes(bs, -1, -2) @ bs
     ns = np.where(np.isfinite(ns), ns, 0.0)
-    evals, evecs = np.linalg.eigh(ns)
+    evals = np.linalg.eigvalsh(ns)
     lam_min = evals[:, 0]
     lam_max = evals[:, -1]
     with np.errstate(divide="ignore", invalid="ignore"):
         cond = np.where(lam_min > 0, lam_max / lam_min, np.inf)
     singular = zero_col.any(axis=1) | ~(cond <= cond_limit) | (n < k)
-    null_vector = evecs[:, :, 0]
-
-    # replace singular systems by a harmless identity so the stack can be solved
-    eye = np.eye(k)
+    null_vector = np.full((m, k), np.nan)
     if singular.any():
+        null_vector[singular] = np.linalg.eigh(ns[singular])[1][:, :, 0]
+        # replace singular systems by a harmless identity so the stack can be solved
+        eye = np.eye(k)
         bs = bs.copy()
         bs[singular] = 0.0
-        bs[singular, :k, :] = eye if n >= k else 0.0
+        if n >= k:
+            bs[singular, :k, :] = eye
         ns = ns.copy()
         ns[singular] = eye
     if method == "qr" and n >= k:
-        q, r = np.linalg.qr(bs)
-        rhs = np.einsum("mnk,mn->mk", q, lw)
-        xs = np.linalg.solve(r, rhs[..., None])[..., 0]
-        r_inv = np.linalg.inv(r)
-        qs = r_inv @ np.swapaxes(r_inv, -1, -2)
-    elif method == "cholesky" or n < k:
-        c = np.linalg.cholesky(ns)
-        rhs = np.einsum("mnk,mn->mk", bs, lw)
-        c_inv = np.linalg.inv(c)
-        qs = np.swapaxes(c_inv, -1, -2) @ c_inv
-        xs = np.einsum("mij,mj->mi", qs, rhs)
+        use_qr = np.ones(m, dtype=bool)
+    elif method == "auto" and n >= k:
+        use_qr = ~(cond <= AUTO_CHOLESKY_COND) & ~singular
     else:
-        raise ValueError(f"unknown method {method!r}; expected 'qr' or 'cholesky'")
+        use_qr = np.zeros(m, dtype=bool)
+    xs = np.empty((m, k))
+    qs = np.empty((m, k, k))
+    if use_qr.all():
+        xs, qs = _qr_solve(bs, lw)
+    elif not use_qr.any():
+        xs, qs = _cholesky_solve(ns, bs, lw)
+    else:
+        xs[use_qr], qs[use_qr] = _qr_solve(bs[use_qr], lw[use_qr])
+        ch = ~use_qr
+        xs[ch], qs[ch] = _cholesky_solve(ns[ch], bs[ch], lw[ch])
     x = xs / safe_scale
     qmat = qs / (safe_scale[:, :, None] * safe_scale[:, None, :])
     v = np.einsum("mnk,mk->mn", a, x) - l

@@ -40,8 +40,9 @@ def _stat_options(cfg: Any, alpha: float | None, alpha0: float | None, beta: flo
               help="Rotation centre: diagonal (default), base, or X,Y,Z.")
 @click.option("--sigma0", type=float, default=None,
               help="A priori standard deviation of unit weight (std then uses it, not m0).")
-@click.option("--method", type=click.Choice(["qr", "cholesky"]), default=None,
-              help="Solver for the column-scaled system (default qr).")
+@click.option("--method", type=click.Choice(["auto", "qr", "cholesky"]), default=None,
+              help="Solver for the column-scaled system: auto (default: Cholesky where the "
+              "scaled condition number is <= 1e6, else QR), qr or cholesky.")
 @click.option("--alpha", type=float, default=None,
               help="Significance level of the global chi-square test (default 0.05).")
 @click.option("--alpha0", type=float, default=None,
@@ -107,7 +108,7 @@ def adjust(
         height=resolve(height, cfg, "height", None),
         centre=parse_centre(centre_raw),
         sigma0=resolve(sigma0, cfg, "sigma0", None),
-        method=resolve(method, cfg, "method", "qr"),
+        method=resolve(method, cfg, "method", "auto"),
         **_stat_options(cfg, alpha, alpha0, beta, snoop, robust),
     )
     unit = resolve(angle_unit, cfg, "angle_unit", "rad")

@@ -202,7 +202,7 @@ def plot(
         height=resolve(height, cfg, "height", None),
         centre=parse_centre(resolve(centre_text, cfg, "centre", "diagonal")),
         sigma0=resolve(sigma0, cfg, "sigma0", None),
-        method=resolve(None, cfg, "method", "qr"),
+        method=resolve(None, cfg, "method", "auto"),
         **_stat_options(cfg, alpha, alpha0, beta, snoop, robust),
     )
     # the MDB levels of a layout: given ones, else those of the record (adjust's)
