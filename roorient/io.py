@@ -184,6 +184,29 @@ class _Builder:
             self.error_line = line
 
 
+def open_source(
+    source: str | Path | IO[bytes] | IO[str], name: str | None = None
+) -> tuple[IO[bytes], str, bool]:
+    """A binary stream for a path or a stream, its label for messages, and whether
+    the caller owns (must close) it.  Unopenable paths raise ``InputError``."""
+    if isinstance(source, (str, Path)):
+        label = str(source)
+        try:
+            return open(source, "rb"), label, True  # noqa: SIM115
+        except IsADirectoryError:
+            raise InputError("is a directory; expected a CSV file", source=label) from None
+        except FileNotFoundError:
+            raise InputError("no such file", source=label) from None
+        except PermissionError:
+            raise InputError("permission denied: cannot read the file", source=label) from None
+        except OSError as exc:
+            raise InputError(f"cannot open the file: {exc.strerror}", source=label) from None
+    label = name or getattr(source, "name", None) or "<stream>"
+    if isinstance(source, io.TextIOBase):
+        return io.BytesIO(source.read().encode("utf-8")), str(label), False
+    return source, str(label), False  # type: ignore[return-value]
+
+
 def read_models(
     source: str | Path | IO[bytes] | IO[str],
     *,
@@ -200,26 +223,7 @@ def read_models(
     ``roorient.fastcsv.ParsedBlock`` objects (many models each) and the rest as
     ``ParsedModel``; the models are the same either way.
     """
-    if isinstance(source, (str, Path)):
-        label = str(source)
-        try:
-            stream: IO[bytes] = open(source, "rb")  # noqa: SIM115
-        except IsADirectoryError:
-            raise InputError("is a directory; expected a CSV file", source=label) from None
-        except FileNotFoundError:
-            raise InputError("no such file", source=label) from None
-        except PermissionError:
-            raise InputError("permission denied: cannot read the file", source=label) from None
-        except OSError as exc:
-            raise InputError(f"cannot open the file: {exc.strerror}", source=label) from None
-        owned = True
-    else:
-        label = name or getattr(source, "name", None) or "<stream>"
-        if isinstance(source, io.TextIOBase):
-            stream = io.BytesIO(source.read().encode("utf-8"))
-        else:
-            stream = source  # type: ignore[assignment]
-        owned = False
+    stream, label, owned = open_source(source, name)
     sink = warnings if warnings is not None else []
     try:
         from roorient import fastcsv  # the fast chunked path; falls back to _read

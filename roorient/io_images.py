@@ -20,7 +20,6 @@ same error style as ``roorient.io``: a file that cannot be read raises
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -30,7 +29,7 @@ from typing import IO
 import numpy as np
 
 from roorient.errors import InputError
-from roorient.io import META_RE, _detect_delimiter, _Lines, _meta_float, _split
+from roorient.io import META_RE, _detect_delimiter, _Lines, _meta_float, _split, open_source
 
 ALIASES: dict[str, str] = {
     "point": "point", "pt": "point", "id": "point", "name": "point", "point_id": "point",
@@ -76,26 +75,7 @@ def read_image_pair(
     warnings: list[str] | None = None,
 ) -> ImagePair:
     """Read one image-coordinate file (a path or a stream)."""
-    if isinstance(source, (str, Path)):
-        label = str(source)
-        try:
-            stream: IO[bytes] = open(source, "rb")  # noqa: SIM115
-        except IsADirectoryError:
-            raise InputError("is a directory; expected a CSV file", source=label) from None
-        except FileNotFoundError:
-            raise InputError("no such file", source=label) from None
-        except PermissionError:
-            raise InputError("permission denied: cannot read the file", source=label) from None
-        except OSError as exc:
-            raise InputError(f"cannot open the file: {exc.strerror}", source=label) from None
-        owned = True
-    else:
-        label = name or getattr(source, "name", None) or "<stream>"
-        if isinstance(source, io.TextIOBase):
-            stream = io.BytesIO(source.read().encode("utf-8"))
-        else:
-            stream = source  # type: ignore[assignment]
-        owned = False
+    stream, label, owned = open_source(source, name)
     sink = warnings if warnings is not None else []
     try:
         return _read(_Lines(stream, str(label)), str(label), sink)
