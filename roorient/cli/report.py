@@ -159,9 +159,10 @@ def _render_global(con: Any, rec: dict[str, Any]) -> None:
         )
         if st.get("largest") is not None:
             lv = st.get("largest_value")
-            val = f" = {_num(lv, 4)}" if lv is not None else ""
+            sym = "w" if st.get("test") == "baarda_w" else "τ"
+            val = f"|{sym}| = {_num(abs(lv), 4)} ({sym} = {_num(lv, 4)})" if lv is not None else ""
             over = ("over critical" if st.get("outliers") else "not over critical")
-            con.print(f"  largest |test value|{val} at point {st['largest']} ({over}); "
+            con.print(f"  largest {val} at point {st['largest']} ({over}); "
                       f"{st.get('outliers', 0)} over critical")
         if st.get("note"):
             con.print(f"  [yellow]note:[/] {st['note']}")
