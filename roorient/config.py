@@ -66,6 +66,37 @@ def _bool(value: Any) -> bool:
     raise ValueError("not a boolean")
 
 
+def _choice(*allowed: str) -> Callable[[Any], str]:
+    def check(value: Any) -> str:
+        text = _str(value).strip()
+        if text.lower() not in allowed:
+            raise ValueError("not one of the choices")
+        return text.lower()
+
+    return check
+
+
+def _centre(value: Any) -> str:
+    text = _str(value).strip()
+    if text.lower() in ("diagonal", "base"):
+        return text.lower()
+    parts = text.split(",")
+    if len(parts) == 3:
+        for part in parts:
+            _float(part)
+        return text
+    raise ValueError("not a centre")
+
+
+def _angle_unit(value: Any) -> str:
+    from roorient.units import ANGLE_UNITS
+
+    text = _str(value).strip()
+    if text not in ANGLE_UNITS:
+        raise ValueError("unknown unit")
+    return text
+
+
 def _int(value: Any) -> int:
     if isinstance(value, bool):
         raise ValueError("a boolean")
@@ -79,18 +110,18 @@ def _int(value: Any) -> int:
 KEYS: dict[str, tuple[Callable[[Any], Any], str]] = {
     "base": (_positive, "a positive length"),
     "height": (_positive, "a positive length"),
-    "centre": (_str, "'diagonal', 'base' or 'X,Y,Z'"),
+    "centre": (_centre, "'diagonal', 'base' or 'X,Y,Z'"),
     "sigma0": (_positive, "a positive number"),
-    "angle_unit": (_str, "an angle unit such as 'mgon'"),
-    "format": (_str, "auto, table, json, jsonl or csv"),
-    "method": (_str, "'auto', 'qr' or 'cholesky'"),
+    "angle_unit": (_angle_unit, "rad, mrad, urad, gon, mgon, cc, deg or arcsec"),
+    "format": (_choice("auto", "table", "json", "jsonl", "csv"), "auto, table, json, jsonl or csv"),
+    "method": (_choice("auto", "qr", "cholesky"), "'auto', 'qr' or 'cholesky'"),
     "alpha": (_probability, "a probability between 0 and 1"),
     "beta": (_probability, "a probability between 0 and 1"),
     "alpha0": (_probability, "a probability between 0 and 1"),
     "chunk": (_int, "a whole number"),
     "residuals": (_bool, "true or false"),
     "snoop": (_bool, "true or false"),
-    "robust": (_str, "huber, danish or igg3"),
+    "robust": (_choice("huber", "danish", "igg3"), "huber, danish or igg3"),
 }
 
 

@@ -326,6 +326,8 @@ def _read(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedMode
             if not stripped or stripped.startswith("#"):
                 continue
             fields = _split(text, delim)
+            if not any(fields):
+                continue  # a row of bare delimiters (spreadsheets export them): blank
             while len(fields) > ncols and fields[-1] == "":
                 fields.pop()
             model_id = default_name

@@ -15,6 +15,9 @@ from roorient.model import ANGLES, ELEMENTS
 from roorient.stats import GlobalTest, ObservationStats
 from roorient.units import angle_factor
 
+#: the unit of m0 for weighted adjustments (unweighted: the length unit)
+M0_UNIT = {"sigma": "1 (ratio to sigma)", "weight": "length per unit weight"}
+
 #: schema identifier written into every adjust record
 SCHEMA = "roorient/adjust/1"
 
@@ -158,7 +161,8 @@ class AdjustmentResult:
                 "length": self.length_unit,
                 "angle": angle_unit,
                 "cofactor": "lengths and radians (unit weight)",
-                "m0": self.length_unit if self.weighting == "unit" else "1 (ratio to sigma)",
+                "m0": M0_UNIT.get(self.weighting, self.length_unit) if self.weighting != "unit"
+                else self.length_unit,
             },
             "base": self.base,
             "centre": {"x_d": x_d, "y_d": y_d, "z_d": z_d, "mode": self.centre_mode},

@@ -48,3 +48,29 @@ def test_broken_yaml_is_one_line(tmp_path, monkeypatch, capsys):
     bad.write_text("base: [90\n")
     code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), "--config", str(bad)], capsys)
     assert code == 2 and out == "" and err.count("\n") == 1 and str(bad) in err
+
+
+@pytest.mark.parametrize("text,key", [
+    ("method: foo\n", "method"), ("format: yaml\n", "format"), ("centre: middle\n", "centre"),
+    ("angle_unit: furlong\n", "angle_unit"), ("robust: tukey\n", "robust"),
+])
+def test_bad_choice_in_config_names_file_and_line(tmp_path, monkeypatch, capsys, text, key):
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "none"))
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("base: 90\n" + text)
+    code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), "--config", str(cfg)], capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert f"{cfg}:2: '{key}'" in err and "expected" in err
+
+
+def test_bad_choice_in_environment(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "none"))
+    monkeypatch.setenv("ROORIENT_FORMAT", "foo")
+    code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv")], capsys)
+    assert code == 2 and out == "" and "ROORIENT_FORMAT" in err
+
+
+@pytest.mark.parametrize("flag", ["--height", "--base", "--sigma0"])
+def test_non_positive_lengths_are_usage_errors(capsys, flag):
+    code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), flag, "-5"], capsys)
+    assert code == 2 and out == "" and flag in err

@@ -44,6 +44,7 @@ BAD = {
 GOOD = [
     "ok_semicolon_decimal_comma.csv", "ok_bom_crlf.csv", "ok_trailing_delimiters.csv",
     "ok_latin1_names.csv", "ok_unknown_column.csv", "ok_quoted.csv", "ok_tab.csv",
+    "ok_blank_delimiter_rows.csv",
 ]
 
 

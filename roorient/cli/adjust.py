@@ -101,8 +101,9 @@ def adjust(
     for w in cfg.warnings:
         click.echo(f"roorient: warning: {w}", err=True)
     centre_raw = resolve(centre_text, cfg, "centre", "diagonal")
-    if sigma0 is not None and not sigma0 > 0:
-        raise click.BadParameter(f"{sigma0}; expected a positive number", param_hint="--sigma0")
+    for hint, value in (("--sigma0", sigma0), ("--base", base), ("--height", height)):
+        if value is not None and not value > 0:
+            raise click.BadParameter(f"{value}; expected a positive number", param_hint=hint)
     options = AdjustOptions(
         base=resolve(base, cfg, "base", None),
         height=resolve(height, cfg, "height", None),

@@ -24,7 +24,7 @@ import numpy as np
 from roorient.api import AdjustOptions
 from roorient.batch import Chunk, Stack
 from roorient.model import ANGLES, ELEMENTS
-from roorient.result import SCHEMA
+from roorient.result import M0_UNIT, SCHEMA
 from roorient.units import angle_factor
 
 #: models formatted at a time (full records hold hundreds of numbers each)
@@ -115,7 +115,7 @@ class Renderer:
                  + '"units":' + _js({
                      "length": st.unit, "angle": self.angle_unit,
                      "cofactor": "lengths and radians (unit weight)",
-                     "m0": st.unit if st.weighting == "unit" else "1 (ratio to sigma)",
+                     "m0": st.unit if st.weighting == "unit" else M0_UNIT[st.weighting],
                  }) + ',"base":')
         tpl.number(st.base)
         for key, col in (("x_d", 0), ("y_d", 1), ("z_d", 2)):
