@@ -13,7 +13,13 @@ import numpy as np
 
 from roorient.errors import GeometryError, InputError, ModelError
 from roorient.io import ParsedModel
-from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
+from roorient.model import (
+    base_centre,
+    design_matrix,
+    diagonal_centre,
+    reference_scale,
+    to_base_matrix,
+)
 from roorient.result import AdjustmentResult, FailedModel
 from roorient.solve import COND_LIMIT, solve_stack
 from roorient.stats import ALPHA, ALPHA0, BETA, Levels, split, stack_stats
@@ -157,7 +163,8 @@ def solve_group(
     base = np.array([g.base for g in group])
     centre, mode = _centres(group, options.centre)
     a = design_matrix(x, y, z, centre)
-    sol = solve_stack(a, py, p, method=options.method, cond_limit=options.cond_limit)
+    sol = solve_stack(a, py, p, method=options.method, cond_limit=options.cond_limit,
+                      reference=reference_scale(x, y, z, p))
     t = to_base_matrix(centre, base)
     bx = np.einsum("mij,mj->mi", t, sol.x)
     bq = t @ sol.Q @ np.swapaxes(t, -1, -2)

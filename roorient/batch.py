@@ -28,7 +28,13 @@ from roorient.api import AdjustOptions, Prepared
 from roorient.errors import ModelError
 from roorient.fastcsv import CHUNK_END, ChunkEnd, ParsedBlock
 from roorient.io import ParsedModel
-from roorient.model import base_centre, design_matrix, diagonal_centre, to_base_matrix
+from roorient.model import (
+    base_centre,
+    design_matrix,
+    diagonal_centre,
+    reference_scale,
+    to_base_matrix,
+)
 from roorient.result import AdjustmentResult, FailedModel
 from roorient.solve import solve_stack
 from roorient.stats import Levels, StackStats, stack_stats
@@ -326,7 +332,8 @@ def _solve(
     of the undetermined ones (those go through ``api`` for their message)."""
     centre, mode = _centre(x, y, z, p, base, opts.centre)
     a = design_matrix(x, y, z, centre)
-    sol = solve_stack(a, py, p, method=opts.method, cond_limit=opts.cond_limit)
+    sol = solve_stack(a, py, p, method=opts.method, cond_limit=opts.cond_limit,
+                      reference=reference_scale(x, y, z, p))
     bad = np.asarray(sol.singular, dtype=bool)
     if opts.snoop or opts.robust:
         bad = np.ones(len(names), dtype=bool)  # iterative: roorient.robust, model by model

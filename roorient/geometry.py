@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from roorient.model import ELEMENTS, design_matrix
+from roorient.model import ELEMENTS, design_matrix, reference_scale
+from roorient.solve import NEGLIGIBLE
 
 #: element names as printed in messages
 PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
@@ -37,6 +38,7 @@ def undetermined_elements(
     """
     a = design_matrix(x, y, z, centre) * np.sqrt(p)[:, None]
     norms = np.linalg.norm(a, axis=0)
+    norms = np.where(norms < NEGLIGIBLE * reference_scale(x, y, z, p), 0.0, norms)
     out = [ELEMENTS[j] for j in range(5) if not norms[j] > 0]
     safe = np.where(norms > 0, norms, 1.0)
     if len(x) >= 5:

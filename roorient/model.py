@@ -124,3 +124,34 @@ def predicted_parallax(
     """p_y that the elements (db_y, db_z, dkappa, dphi, domega) produce, eq. (1)."""
     a = design_matrix(x, y, z, centre)
     return np.einsum("...nk,...k->...n", a, np.asarray(elements, dtype=float))
+
+
+def reference_scale(
+    x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray | None = None
+) -> np.ndarray:
+    """The size each column of sqrt(P) A would have on a layout that fills the model.
+
+    With L the extent of the points in plan (the larger of the x and y ranges)
+    and Z their mean depth, the columns a1..a5 scale as 1, L/Z, L, L^2/Z, L^2/Z,
+    times sqrt(sum p).  A column far smaller than this (say 1e-6 of it) means an
+    element the points cannot determine, even when scaling the columns to unit
+    length would hide it (points 1 nm off the base line still make a
+    well-conditioned column-scaled matrix).  Shape (..., 5).
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    z = np.asarray(z, dtype=float)
+    if p is None:
+        p = np.ones_like(x)
+    big = np.maximum(np.ptp(x, axis=-1), np.ptp(y, axis=-1))
+    depth = np.abs(z).mean(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(depth > 0, big / depth, 0.0)
+    root = np.sqrt(np.asarray(p, dtype=float).sum(axis=-1))
+    out = np.empty(x.shape[:-1] + (5,), dtype=float)
+    out[..., 0] = root
+    out[..., 1] = root * ratio
+    out[..., 2] = root * big
+    out[..., 3] = root * big * ratio
+    out[..., 4] = root * big * ratio
+    return out

@@ -57,6 +57,9 @@ def _cholesky_solve(ns: np.ndarray, bs: np.ndarray, lw: np.ndarray
     return np.einsum("mij,mj->mi", qs, rhs), qs
 
 
+#: a column smaller than this fraction of its reference size counts as zero
+NEGLIGIBLE = 1e-6
+
 #: with method "auto", systems whose scaled condition number is at most this are
 #: solved by Cholesky (error growth cond * eps <= 1e-10 relative), the rest by QR
 AUTO_CHOLESKY_COND = 1e6
@@ -69,6 +72,8 @@ def solve_stack(
     *,
     method: str = "auto",
     cond_limit: float = COND_LIMIT,
+    reference: np.ndarray | None = None,
+    negligible: float = NEGLIGIBLE,
 ) -> StackSolution:
     """Solve M weighted least-squares problems at once.  See the module docstring.
 
@@ -77,6 +82,11 @@ def solve_stack(
     the scaled condition number is at most ``AUTO_CHOLESKY_COND``, which covers
     every sensible relative-orientation layout about the diagonalising centre,
     and QR for the others).
+
+    ``reference`` (M, 5), when given, is the size each column of sqrt(P) A should
+    have (``roorient.model.reference_scale``); a column below ``negligible``
+    times it counts as zero, so the model is singular even though column
+    scaling would make it look well conditioned.
     """
     if method not in ("auto", "qr", "cholesky"):
         raise ValueError(f"unknown method {method!r}; expected 'auto', 'qr' or 'cholesky'")
@@ -91,6 +101,8 @@ def solve_stack(
     lw = l * sw
     scale = np.sqrt((b * b).sum(axis=1))
     zero_col = ~(scale > 0) | ~np.isfinite(scale)
+    if reference is not None:
+        zero_col |= scale < negligible * np.asarray(reference, dtype=float)
     safe_scale = np.where(zero_col, 1.0, scale)
     bs = b / safe_scale[:, None, :]
     ns = np.swapaxes(bs, -1, -2) @ bs

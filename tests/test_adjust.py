@@ -155,3 +155,37 @@ def test_result_is_frozen():
         r.m0 = 1.0  # type: ignore[misc]
     with pytest.raises(ValueError):
         r.x[0] = 1.0
+
+
+def test_nearly_degenerate_layout_is_not_hidden_by_column_scaling():
+    """Points 1 nm off the base line: scaling the columns to unit length would make the
+    system look well conditioned; the reference sizes of the columns catch it."""
+    x = np.array([0.0, 90.0, 0.0, 90.0, 45.0, 45.0])
+    y = np.array([1e-9, 1e-9, -1e-9, -1e-9, 1e-9, -1e-9])
+    with pytest.raises(GeometryError, match="db_z, dφ and dω are not determined"):
+        adjust(x, y, 150.0, np.full(6, 0.01), base=90.0)
+    # a genuine but narrow layout (2 mm across in a 90 mm model) is still adjusted
+    r = adjust(x, np.array([1.0, 1.0, -1.0, -1.0, 0.0, 0.5]), 150.0,
+               np.linspace(0, 0.01, 6), base=90.0)
+    assert r.status == "ok" and np.isfinite(r.m0)
+
+
+def test_batch_path_catches_the_same_near_degeneracy(tmp_path, capsys):
+    """The stacked batch path (many models of equal N) uses the same check."""
+    import json
+
+    from conftest import run
+
+    rows = ["# base: 90", "# height: 150", "model,x,y,py"]
+    good = [(0, 80), (90, 80), (0, -80), (90, -80), (45, 0), (0, 0)]
+    bad = [(0, 1e-9), (90, 1e-9), (0, -1e-9), (90, -1e-9), (45, 1e-9), (45, -1e-9)]
+    for m in range(40):
+        for x, y in (bad if m == 17 else good):
+            rows.append(f"M{m},{x},{y},{0.001 * ((x + y + m) % 7)}")
+    f = tmp_path / "strip.csv"
+    f.write_text("\n".join(rows) + "\n")
+    code, out, err = run(["adjust", str(f), "--no-residuals"], capsys)
+    recs = [json.loads(line) for line in out.splitlines()]
+    assert code == 1 and len(recs) == 40
+    assert [r["model"] for r in recs if r["status"] == "failed"] == ["M17"]
+    assert "not determined" in recs[17]["error"]
