@@ -103,3 +103,13 @@ def test_no_nan_in_json(capsys):
     rc, out, _ = run(["adjust", str(SAMPLES / "gruber6.csv"), "--format", "json"], capsys)
     assert "NaN" not in out and "Infinity" not in out
     json.loads(out, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c}"))
+
+
+def test_json_on_stdout_stays_valid_when_a_later_input_is_unreadable(tmp_path, capsys):
+    bad = tmp_path / "abc.csv"
+    bad.write_text("a,b,c\n1,2,3\n")
+    rc, out, err = run(["adjust", str(SAMPLES / "strip.csv"), str(bad), "--format", "json",
+                        "--no-residuals"], capsys)
+    assert rc == 2 and "abc.csv:1" in err
+    doc = json.loads(out)  # the models before the unreadable file, as a complete document
+    assert [m["model"] for m in doc["models"]] == ["M01", "M02", "M03", "M04", "M05"]

@@ -35,6 +35,7 @@ def run_batch(
     from roorient.cli.progress import progress
     from roorient.cli.records import Renderer
     from roorient.cli.report import flatten, render_adjust
+    from roorient.errors import RoorientError
     from roorient.result import SCHEMA
 
     sources = inputs.expand(files)
@@ -106,10 +107,17 @@ def run_batch(
                         render_adjust(con, rec)
             return stop == len(batch) and not (fail_fast and failed)
 
-        if first is not None and emit(first):
-            for batch in batches:
-                if not emit(batch):
-                    break
+        try:
+            if first is not None and emit(first):
+                for batch in batches:
+                    if not emit(batch):
+                        break
+        except RoorientError:
+            # a later input is unreadable (exit 2): -o keeps its old target, but
+            # what already went to stdout is closed so that it stays valid JSON
+            if output in (None, "-") and isinstance(writer, JsonWriter):
+                writer.close()
+            raise
         flush_warnings()
         if digest is not None:
             from roorient.cli.strip import write_summary
