@@ -164,7 +164,9 @@ def stack_stats(
             test = "pope_tau"
             w = v / (m0[:, None] * sqvv)
             critical = _per_dof(f_arr, lambda k: lv.critical_tau(int(k)))
-        w = np.where(uncontrolled | (f_arr[:, None] < 1), np.nan, w)
+        # untestable: f = 0; or Pope's tau with f = 1, where |tau| = 1 whatever the data
+        untestable = f_arr < (2 if test == "pope_tau" else 1)
+        w = np.where(uncontrolled | untestable[:, None], np.nan, w)
         # t: m0 of the refit without observation i
         s2 = (vtpv[:, None] - p * v * v / r) / (f_arr[:, None] - 1.0)
         t = np.where((f_arr[:, None] >= 2) & ~uncontrolled & (s2 > 0),

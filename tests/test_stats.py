@@ -252,3 +252,22 @@ def test_cli_levels_and_config(tmp_path, capsys):
     assert code == 0 and parse_jsonl(out)[0]["statistics"]["alpha0"] == 0.01
     code, _, err = run(["adjust", str(SAMPLES / "model20.csv"), "--alpha", "1.5"], capsys)
     assert code == 2 and "Traceback" not in err and "--alpha" in err
+
+
+def test_pope_tau_with_one_redundancy_is_not_a_test(capsys):
+    """f = 1 without sigma0: |tau| = 1 for every reading whatever the data, so no test value
+    is reported, nothing is marked largest, and the note says why."""
+    import json
+
+    from conftest import SAMPLES, run
+
+    code, out, _ = run(["adjust", str(SAMPLES / "gruber6.csv")], capsys)
+    rec = json.loads(out)
+    assert code == 0 and rec["redundancy"] == 1
+    assert all(e["w"] is None and not e["outlier"] for e in rec["residuals"])
+    assert rec["statistics"]["largest"] is None and rec["statistics"]["largest_value"] is None
+    assert "no blunder can be detected or located" in rec["statistics"]["note"]
+    # with sigma0 the w-test works (and says it cannot locate)
+    code, out, _ = run(["adjust", str(SAMPLES / "gruber6.csv"), "--sigma0", "0.003"], capsys)
+    rec = json.loads(out)
+    assert all(e["w"] is not None for e in rec["residuals"])
