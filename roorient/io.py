@@ -384,7 +384,9 @@ def _read(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedMode
                 values.append(value)
             if bad:
                 continue
-            point = fields[i_point] if i_point is not None else str(len(current.rows) + 1)
+            point = fields[i_point] if i_point is not None else ""
+            if point == "":  # no point column, or a blank cell: the row number in the model
+                point = str(len(current.rows) + 1)
             current.rows.append((point, *values))
             current.lines.append(number)
     finally:

@@ -44,7 +44,7 @@ BAD = {
 GOOD = [
     "ok_semicolon_decimal_comma.csv", "ok_bom_crlf.csv", "ok_trailing_delimiters.csv",
     "ok_latin1_names.csv", "ok_unknown_column.csv", "ok_quoted.csv", "ok_tab.csv",
-    "ok_blank_delimiter_rows.csv",
+    "ok_blank_delimiter_rows.csv", "ok_blank_point_ids.csv",
 ]
 
 
@@ -108,3 +108,9 @@ def test_reappearing_model_is_not_merged(tmp_path, capsys):
     assert [(r["model"], r["status"], r["n"]) for r in recs] == [
         ("A", "ok", 6), ("B", "ok", 6), ("A", "failed", 1)]
     assert "model_reappears.csv:15" in err and "not merged" in err
+
+
+def test_blank_point_ids_get_the_row_number(capsys):
+    rc, out, _ = run(["adjust", str(CORPUS / "ok_blank_point_ids.csv")], capsys)
+    rec = json.loads(out)
+    assert rc == 0 and [r["point"] for r in rec["residuals"]] == ["P0", "2", "P2", "P3", "5", "P5"]
