@@ -237,34 +237,52 @@ def read_models(
             stream.close()
 
 
+@dataclass
+class Preamble:
+    """What comes before the data: metadata lines, the header and its delimiter."""
+
+    meta: dict[str, str] = field(default_factory=dict)
+    meta_lines: dict[str, int] = field(default_factory=dict)
+    header: list[str] | None = None  # None: no header row in the file
+    header_line: int = 0
+    header_text: str = ""
+    delim: str = ","
+    last_line: int = 0  # the last line read (0: the file is empty)
+
+
+def read_preamble(it: Iterator[tuple[int, str]]) -> Preamble:
+    """Read ``# key: value`` metadata and comments up to and including the header row."""
+    pre = Preamble()
+    for number, text in it:
+        pre.last_line = number
+        stripped = text.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            m = META_RE.match(stripped)
+            if m:
+                pre.meta[m.group(1).lower()] = m.group(2)
+                pre.meta_lines[m.group(1).lower()] = number
+            continue
+        pre.delim = _detect_delimiter(stripped)
+        pre.header = _split(stripped, pre.delim)
+        pre.header_line = number
+        pre.header_text = stripped
+        break
+    return pre
+
+
 def _read(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedModel]:
     lines = _Lines(stream, label)
-    meta: dict[str, str] = {}
-    meta_lines: dict[str, int] = {}
-    header: list[str] | None = None
-    header_line = 0
-    delim = ","
     it = iter(lines)
-    last_line = 0
     try:
-        for number, text in it:
-            last_line = number
-            stripped = text.strip()
-            if not stripped:
-                continue
-            if stripped.startswith("#"):
-                m = META_RE.match(stripped)
-                if m:
-                    meta[m.group(1).lower()] = m.group(2)
-                    meta_lines[m.group(1).lower()] = number
-                continue
-            delim = _detect_delimiter(stripped)
-            header = _split(stripped, delim)
-            header_line = number
-            break
+        pre = read_preamble(it)
     finally:
         sink.extend(lines.warnings)
         lines.warnings.clear()
+    meta, meta_lines, header = pre.meta, pre.meta_lines, pre.header
+    header_line, delim, last_line, stripped = (pre.header_line, pre.delim, pre.last_line,
+                                               pre.header_text)
     if header is None:
         what = "the file is empty" if last_line == 0 else "the file has only comments"
         raise InputError(f"{what}; expected a header row such as 'point,x,y,z,py'",

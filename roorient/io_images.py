@@ -29,7 +29,7 @@ from typing import IO
 import numpy as np
 
 from roorient.errors import InputError
-from roorient.io import META_RE, _detect_delimiter, _Lines, _meta_float, _split, open_source
+from roorient.io import _Lines, _meta_float, _split, open_source, read_preamble
 
 ALIASES: dict[str, str] = {
     "point": "point", "pt": "point", "id": "point", "name": "point", "point_id": "point",
@@ -85,26 +85,10 @@ def read_image_pair(
 
 
 def _read(lines: _Lines, label: str, sink: list[str]) -> ImagePair:
-    meta: dict[str, str] = {}
-    meta_lines: dict[str, int] = {}
-    header: list[str] | None = None
-    header_line = 0
-    delim = ","
     it: Iterator[tuple[int, str]] = iter(lines)
-    for number, text in it:
-        stripped = text.strip()
-        if not stripped:
-            continue
-        if stripped.startswith("#"):
-            m = META_RE.match(stripped)
-            if m:
-                meta[m.group(1).lower()] = m.group(2)
-                meta_lines[m.group(1).lower()] = number
-            continue
-        delim = _detect_delimiter(stripped)
-        header = _split(stripped, delim)
-        header_line = number
-        break
+    pre = read_preamble(it)
+    meta, meta_lines, header = pre.meta, pre.meta_lines, pre.header
+    header_line, delim = pre.header_line, pre.delim
     if header is None:
         sink.extend(lines.warnings)
         raise InputError("the file is empty; expected a header row such as 'point,x1,y1,x2,y2'",
