@@ -38,7 +38,7 @@ import numpy as np
 
 from roorient.layouts import Layout
 from roorient.model import ELEMENTS, design_matrix, diagonal_centre, to_base_matrix
-from roorient.result import clean
+from roorient.result import clean, max_offdiagonal_correlation
 from roorient.solve import solve_stack
 
 SCHEMA = "roorient/design/1"
@@ -86,20 +86,12 @@ class DesignResult:
     @property
     def normal_max_correlation(self) -> float:
         """Largest |N_ij| / sqrt(N_ii N_jj), i != j: 0 when A^T P A is diagonal."""
-        d = np.sqrt(np.diag(self.normal))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = np.abs(self.normal / np.outer(d, d))
-        np.fill_diagonal(c, 0.0)
-        return float(np.nanmax(c))
+        return max_offdiagonal_correlation(self.normal)
 
     @property
     def max_correlation(self) -> float:
         """Largest |off-diagonal| correlation of Q (centred elements)."""
-        d = np.sqrt(np.diag(self.Q))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = np.abs(self.Q / np.outer(d, d))
-        np.fill_diagonal(c, 0.0)
-        return float(np.nanmax(c))
+        return max_offdiagonal_correlation(self.Q)
 
     def std(self, base: bool = False) -> dict[str, float] | None:
         if self.sigma0 is None:

@@ -73,6 +73,13 @@ def correlation_of(q: np.ndarray) -> np.ndarray:
         return q / np.outer(d, d)
 
 
+def max_offdiagonal_correlation(q: np.ndarray) -> float:
+    """Largest |q_ij| / sqrt(q_ii q_jj), i != j (0 for a diagonal matrix)."""
+    c = np.abs(correlation_of(q))
+    np.fill_diagonal(c, 0.0)
+    return float(np.nanmax(c))
+
+
 @dataclass(frozen=True)
 class AdjustmentResult:
     """The adjustment of one model.  Angles in radians, lengths in the input unit.
@@ -142,9 +149,7 @@ class AdjustmentResult:
     @property
     def max_correlation(self) -> float:
         """Largest |off-diagonal| correlation of the centred solution."""
-        c = np.abs(self.correlation)
-        np.fill_diagonal(c, 0.0)
-        return float(np.nanmax(c))
+        return max_offdiagonal_correlation(self.Q)
 
     def to_dict(self, angle_unit: str = "rad", residuals: bool = True) -> dict[str, Any]:
         """The JSON record (see the README's JSON contract)."""
