@@ -25,6 +25,27 @@ def twelve(b: float = 90.0, k: float = 80.0, e: float = 30.0) -> tuple[np.ndarra
     return x, y
 
 
+#: base-centred elements of the synthetic models (lengths in mm, angles in rad)
+TRUTH = np.array([0.012, -0.018, 1.2e-4, -2.1e-4, 1.6e-4])
+
+
+def random_model(n: int, seed: int, noise: float = 1.0):
+    """A seeded model with relief and per-point sigma: b, x, y, z, py, sigma.
+
+    py carries normal noise of ``noise`` times each point's sigma (0: exact).
+    """
+    from roorient.model import base_centre, predicted_parallax
+
+    rng = np.random.default_rng(seed)
+    b = 90.0
+    x = rng.uniform(-5, b + 5, n)
+    y = rng.uniform(-85, 85, n)
+    z = 152.0 + rng.uniform(-12, 12, n)
+    sigma = rng.uniform(0.002, 0.005, n)
+    py = predicted_parallax(TRUTH, x, y, z, base_centre(b)) + rng.normal(0, 1, n) * sigma * noise
+    return b, x, y, z, py, sigma
+
+
 def run(args, capsys):
     """Run the CLI in-process; return (exit code, stdout, stderr)."""
     from roorient.cli.main import main

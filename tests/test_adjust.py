@@ -4,26 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import gruber
+from conftest import TRUTH, gruber, random_model
 
 from roorient import GeometryError, ModelError, adjust, adjust_many
 from roorient.io import ParsedModel
 from roorient.model import base_centre, predicted_parallax
 
-TRUTH = np.array([0.012, -0.018, 1.2e-4, -2.1e-4, 1.6e-4])  # base-centred
-
 
 def relief_model(n=30, seed=0, noise=0.003):
-    rng = np.random.default_rng(seed)
-    b = 90.0
-    x = rng.uniform(-5, b + 5, n)
-    y = rng.uniform(-85, 85, n)
-    z = 152.0 + rng.uniform(-12, 12, n)
-    sigma = rng.uniform(0.002, 0.005, n)
-    py = predicted_parallax(TRUTH, x, y, z, base_centre(b)) + rng.normal(0, 1, n) * sigma * (
-        noise / 0.003
-    )
-    return b, x, y, z, py, sigma
+    return random_model(n, seed, noise / 0.003)
 
 
 def rel(a, b):

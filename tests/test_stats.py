@@ -7,23 +7,15 @@ import math
 import jsonschema
 import numpy as np
 import pytest
-from conftest import gruber, parse_jsonl, run
+from conftest import TRUTH, gruber, parse_jsonl, random_model, run
 
 from roorient import adjust
 from roorient.model import base_centre, design_matrix, predicted_parallax
 from roorient.stats import UNCONTROLLED_R, WEAK_R
 
-TRUTH = np.array([0.012, -0.018, 1.2e-4, -2.1e-4, 1.6e-4])
-
 
 def model(n=20, seed=3, blunder=None):
-    rng = np.random.default_rng(seed)
-    b = 90.0
-    x = rng.uniform(-5, b + 5, n)
-    y = rng.uniform(-85, 85, n)
-    z = 152.0 + rng.uniform(-12, 12, n)
-    sigma = rng.uniform(0.002, 0.005, n)
-    py = predicted_parallax(TRUTH, x, y, z, base_centre(b)) + rng.normal(0, 1, n) * sigma
+    b, x, y, z, py, sigma = random_model(n, seed)
     if blunder is not None:
         i, size = blunder
         py[i] += size

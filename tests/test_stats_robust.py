@@ -5,7 +5,7 @@ from __future__ import annotations
 import jsonschema
 import numpy as np
 import pytest
-from conftest import gruber, parse_jsonl, run, write_csv
+from conftest import TRUTH, gruber, parse_jsonl, random_model, run, write_csv
 
 from roorient import adjust
 from roorient.api import AdjustOptions, adjust_many
@@ -13,17 +13,9 @@ from roorient.io import ParsedModel
 from roorient.model import base_centre, predicted_parallax
 from roorient.robust import TUNING, weight_factor
 
-TRUTH = np.array([0.012, -0.018, 1.2e-4, -2.1e-4, 1.6e-4])
-
 
 def parsed(n=20, seed=3, blunders=(), name="m"):
-    rng = np.random.default_rng(seed)
-    b = 90.0
-    x = rng.uniform(-5, b + 5, n)
-    y = rng.uniform(-85, 85, n)
-    z = 152.0 + rng.uniform(-12, 12, n)
-    sigma = rng.uniform(0.002, 0.005, n)
-    py = predicted_parallax(TRUTH, x, y, z, base_centre(b)) + rng.normal(0, 1, n) * sigma
+    b, x, y, z, py, sigma = random_model(n, seed)
     for i, k in blunders:
         py[i] += k * sigma[i]
     return ParsedModel(name=name, source=None, points=tuple(f"P{i:02d}" for i in range(n)),
