@@ -3,8 +3,8 @@
 The library depends on numpy only.  The usual entry points are::
 
     from roorient import adjust, read_models   # also weight_numbers, sweep (planning)
-    from roorient.orient import orient         # from image coordinates
-    from roorient.simulate import simulate     # synthetic parallaxes
+    from roorient.orient.relative import orient         # from image coordinates
+    from roorient.design.simulate import simulate     # synthetic parallaxes
     result = adjust(x, y, z, py, base=90.0)          # arrays in, frozen result out
     for model in read_models("samples/gruber6.csv"):  # or a parsed CSV
         print(adjust(model).to_dict())
@@ -15,14 +15,14 @@ in the README.
 
 __version__ = "0.1.0"
 
-from roorient.api import adjust, adjust_many  # noqa: E402
+from roorient.adjustment.stream import adjust, adjust_many  # noqa: E402
 from roorient.errors import (  # noqa: E402
     GeometryError,
     InputError,
     ModelError,
     RoorientError,
 )
-from roorient.io import ParsedModel, read_models  # noqa: E402
+from roorient.io.parallax import ParsedModel, read_models  # noqa: E402
 from roorient.result import AdjustmentResult, Element, FailedModel  # noqa: E402
 
 __all__ = [
@@ -44,8 +44,8 @@ __all__ = [
 
 #: exported lazily, so that `roorient adjust` does not pay for them at start-up
 _LAZY = {
-    "weight_numbers": "roorient.design",
-    "sweep": "roorient.design",
+    "weight_numbers": "roorient.design.weights",
+    "sweep": "roorient.design.weights",
 }
 
 

@@ -12,7 +12,7 @@ where the scaled condition number is small enough for it to lose nothing
 (at most 1e6: error growth below 1e-10) and QR elsewhere.  Both are stacked numpy
 calls, with no Python loop over the models.  Models whose scaled condition
 number exceeds ``cond_limit`` are marked singular; their numbers are NaN and
-the caller turns them into a clear error (see ``roorient.geometry``).
+the caller turns them into a clear error (see ``roorient.adjustment.explain``).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ Magnitudes are those of an analytical-plotter model at about image scale
 projection distance z around 152 mm, y-parallaxes of some um to tens of um,
 reading noise 2-4 um.  The true elements are base-centred (rotation about the
 right projection centre, the usual elements) and written into the metadata.
-The parallaxes and their noise come from ``roorient.simulate`` (eq. 1 about the
+The parallaxes and their noise come from ``roorient.design.simulate`` (eq. 1 about the
 diagonalising centre, the base-centred truth converted by eq. 2); the script
 keeps its own layouts, relief, per-point sigmas and seeds, so the files are
 byte-identical to the earlier direct computation.
@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from roorient.layouts import Layout
+from roorient.design.layouts import Layout
 from roorient.model import ELEMENTS
-from roorient.simulate import simulate
+from roorient.design.simulate import simulate
 
 HERE = Path(__file__).resolve().parent.parent / "samples"
 
@@ -54,7 +54,7 @@ def parallaxes(
     x: np.ndarray, y: np.ndarray, z: np.ndarray, b: float, truth: np.ndarray,
     sigma: float | np.ndarray, rng: np.random.Generator,
 ) -> np.ndarray:
-    """y-parallaxes of eq. (1) for base-centred ``truth`` plus noise, by roorient.simulate."""
+    """y-parallaxes of eq. (1) for base-centred ``truth`` plus noise, by roorient.design.simulate."""
     lay = Layout("sample", x, y, z, b, tuple(str(i) for i in range(len(x))))
     sim = simulate(lay, dict(zip(ELEMENTS, truth)), frame="base", sigma=sigma, rng=rng)
     return np.asarray(sim.models[0].py)

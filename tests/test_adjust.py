@@ -7,7 +7,7 @@ import pytest
 from conftest import TRUTH, gruber, random_model
 
 from roorient import GeometryError, ModelError, adjust, adjust_many
-from roorient.io import ParsedModel
+from roorient.io.parallax import ParsedModel
 from roorient.model import base_centre, predicted_parallax
 
 

@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 from conftest import parse_jsonl
 
-from roorient import api, fastcsv
-from roorient import io as rio
-from roorient.batch import adjust_batches, results
+from roorient.adjustment import stream as api
+
+from roorient.io import fast as fastcsv
+from roorient.io import parallax as rio
+from roorient.adjustment.batch import adjust_batches, results
 from roorient.cli.main import main
 from roorient.cli.records import Renderer
 
@@ -326,7 +328,7 @@ def test_summary_flags_the_model_whose_m0_stands_out(tmp_path, capsys):
 
 
 def test_summary_reads_test_values_from_records():
-    from roorient.summary import Summary, worst_test
+    from roorient.adjustment.summary import Summary, worst_test
 
     rec = {"model": "A", "status": "ok", "n": 6, "m0": 1.0, "redundancy": 1,
            "elements": {}, "residuals": [{"point": "1", "w": 0.5, "test": "tau"},

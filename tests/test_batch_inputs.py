@@ -11,7 +11,7 @@ from conftest import SAMPLES, parse_jsonl
 from test_batch import run, strip_text
 
 from roorient.errors import InputError
-from roorient.manifest import read_manifest
+from roorient.io.manifest import read_manifest
 
 
 @pytest.fixture

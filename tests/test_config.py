@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from conftest import SAMPLES, parse_jsonl, run
 
-from roorient.config import load_config
+from roorient.cli.config import load_config
 from roorient.errors import ConfigError
 
 

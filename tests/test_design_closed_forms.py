@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from roorient import closed_forms as cf
-from roorient.design import weight_numbers
-from roorient.layouts import CASE_M, PAPER_COUNTS, paper_layout, section2
+from roorient.design import closed_forms as cf
+from roorient.design.weights import weight_numbers
+from roorient.design.layouts import CASE_M, PAPER_COUNTS, paper_layout, section2
 
 REL = 1e-10
 
@@ -139,7 +139,7 @@ def test_coefficients_are_pure_numbers(n_points, case):
 
 def test_relief_breaks_pure_numbers():
     """With terrain relief the a_i depend on z: the scaling argument needs flat terrain."""
-    from roorient.layouts import Layout
+    from roorient.design.layouts import Layout
 
     lay = paper_layout(20, "M", 90.0, 80.0, 152.0)
     dz = np.linspace(-20, 20, lay.n)
@@ -158,7 +158,7 @@ def test_relief_breaks_pure_numbers():
 
 @pytest.mark.parametrize("fd,fe", [(0.0, 0.0), (1.0, 0.5), (0.5, 0.25)])
 def test_asymptotic_eq19_against_refined_layouts(fd, fe):
-    from roorient.table1 import limit_coefficients
+    from roorient.design.table1 import limit_coefficients
 
     lim = limit_coefficients(fd, fe, 90.0, 80.0, 152.0)
     closed = cf.asymptotic_forms(fd, fe)

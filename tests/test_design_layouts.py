@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from roorient.errors import InputError
-from roorient.layouts import (
+from roorient.design.layouts import (
     CASE_M,
     PAPER_COUNTS,
     counts_from_spacing,

@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from roorient.table1 import PRINTED, table1
+from roorient.design.table1 import PRINTED, table1
 
 
 def independent_layout(n_points, case, b, k):
-    """Section 2 built here from its description, not from roorient.layouts."""
+    """Section 2 built here from its description, not from roorient.design.layouts."""
     spec = {6: (1, 1, 0, 0), 12: (1, 2, 0, 1 / 3), 20: (2, 2, 1 / 2, 1 / 3),
             42: (3, 3, 2 / 3, 2 / 5), 110: (5, 5, 3 / 4, 4 / 9)}
     rows, cols, fd, fe = spec[n_points]
@@ -90,7 +90,7 @@ def test_asymptotic_row_is_a_limit(doc):
 
 
 def test_sweep_figure2():
-    from roorient.design import sweep
+    from roorient.design.weights import sweep
 
     doc = sweep(21).to_dict()
     assert doc["schema"] == "roorient/sweep/1" and doc["n"] == 20

@@ -11,11 +11,11 @@ from conftest import SAMPLES
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from roorient.api import adjust_many
+from roorient.adjustment.stream import adjust_many
 from roorient.cli.main import main
-from roorient.config import Config, load_file
+from roorient.cli.config import Config, load_file
 from roorient.errors import ConfigError, RoorientError
-from roorient.io import read_models
+from roorient.io.parallax import read_models
 
 VALID = [(SAMPLES / n).read_bytes() for n in ("gruber6.csv", "model20.csv", "strip.csv")]
 FUZZ = settings(max_examples=150, deadline=None,

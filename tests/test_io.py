@@ -7,7 +7,7 @@ import pytest
 from conftest import write_csv
 
 from roorient.errors import InputError
-from roorient.io import read_models
+from roorient.io.parallax import read_models
 
 ROWS = [(0, 0), (90, 0), (0, 80), (90, 80), (0, -80), (90, -80)]
 

@@ -11,7 +11,7 @@ from _orient_data import BX, FOCAL, images, layout, totals
 from conftest import run
 
 from roorient.errors import InputError
-from roorient.io_images import read_image_pair
+from roorient.io.images import read_image_pair
 
 TRUTH = totals(4.0, -3.0, 3.0, -4.0, 5.0)
 
@@ -192,7 +192,7 @@ def test_reader_refuses_unsplittable_lines_cleanly(tmp_path):
 def test_records_match_the_json_schema(tmp_path, capsys, extra_args, n, status):
     import jsonschema
 
-    from roorient.orient_result import record_schema
+    from roorient.orient.result import record_schema
     from roorient.result import record_schema as adjust_schema
 
     f = write_pair(tmp_path / "pair.csv", n=n)

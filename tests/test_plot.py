@@ -1,4 +1,4 @@
-"""`roorient plot` and roorient.plotting: files, artists, reliability, no-matplotlib."""
+"""`roorient plot` and roorient.plot.draw: files, artists, reliability, no-matplotlib."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from plot_fixtures import png_size, sweep_document, write_sweep
 
 pytest.importorskip("matplotlib")
 
-from roorient import plotting  # noqa: E402
-from roorient.api import AdjustOptions, adjust_many, prepare  # noqa: E402
-from roorient.io import read_models  # noqa: E402
+from roorient.plot import draw as plotting  # noqa: E402
+from roorient.adjustment.stream import AdjustOptions, adjust_many, prepare  # noqa: E402
+from roorient.io.parallax import read_models  # noqa: E402
 
 
 def view_of(sample: str = "model20.csv", index: int = 0, py_shift: dict | None = None):
@@ -51,7 +51,7 @@ def artists(fig, kind):
 def test_library_and_adjust_never_import_matplotlib():
     code = (
         "import sys\n"
-        "import roorient, roorient.plotting\n"
+        "import roorient, roorient.plot.draw\n"
         "from roorient import adjust, read_models\n"
         f"for m in read_models({str(SAMPLES / 'model20.csv')!r}): adjust(m)\n"
         "from roorient.cli.main import main\n"
@@ -87,7 +87,7 @@ def test_no_module_but_plotting_imports_matplotlib():
     users = sorted(p.name for p in Path(roorient.__file__).parent.rglob("*.py")
                    if re.search(r"^\s*(import|from)\s+matplotlib", p.read_text("utf-8"),
                                 re.M))
-    assert users == ["plotting.py"]
+    assert users == ["draw.py"]
 
 
 def test_one_arrow_per_point_along_y_to_the_stated_scale():
@@ -486,7 +486,7 @@ def test_a_failed_model_in_a_strip_is_reported_and_skipped(tmp_path, capsys):
 
 
 def test_paper_layouts(tmp_path, capsys):
-    from roorient.layouts import paper_layout
+    from roorient.design.layouts import paper_layout
 
     out = tmp_path / "n20.png"
     code, _, err = run(["plot", "--layout", "20", "--case", "M", "--show", "mdb", "--sigma0",

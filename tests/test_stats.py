@@ -195,8 +195,8 @@ def test_record_fields_and_schema(schema):
 
 def test_batch_statistics_equal_single_model(tmp_path):
     """A stack of models gives each model the statistics it gets alone."""
-    from roorient.api import AdjustOptions, adjust_many
-    from roorient.io import ParsedModel
+    from roorient.adjustment.stream import AdjustOptions, adjust_many
+    from roorient.io.parallax import ParsedModel
 
     models = []
     for s in range(6):

@@ -93,9 +93,9 @@ def adjust(
     centre; elements db_y, db_z, dκ, dφ, dω with mean square errors, and the
     base-centred elements of eq. (2).
     """
-    from roorient.api import AdjustOptions
+    from roorient.adjustment.stream import AdjustOptions
     from roorient.cli.output import choose_format
-    from roorient.config import load_config
+    from roorient.cli.config import load_config
 
     cfg = load_config(config_path)
     for w in cfg.warnings:

@@ -14,7 +14,7 @@ from typing import Any
 
 import click
 
-from roorient.api import AdjustOptions
+from roorient.adjustment.stream import AdjustOptions
 
 
 def run_batch(
@@ -28,7 +28,7 @@ def run_batch(
     fail_fast: bool,
     summary: bool,
 ) -> int:
-    from roorient.batch import adjust_batches
+    from roorient.adjustment.batch import adjust_batches
     from roorient.cli import inputs
     from roorient.cli.main import error
     from roorient.cli.output import CsvWriter, JsonWriter, Output, console
@@ -55,7 +55,7 @@ def run_batch(
     total = 0
     digest = None
     if summary:
-        from roorient.summary import Summary
+        from roorient.adjustment.summary import Summary
 
         digest = Summary(angle_unit=angle_unit)
     out_ctx = Output(output)

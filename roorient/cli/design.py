@@ -32,7 +32,7 @@ def build_layout(
     grid: tuple[int, int] | None, base: float | None, height: float | None, unit: str,
 ) -> Any:
     """The layout the options describe (shared with ``roorient simulate``)."""
-    from roorient.layouts import (
+    from roorient.design.layouts import (
         TYPICAL_Z,
         counts_from_spacing,
         grid_layout,
@@ -141,7 +141,7 @@ def design(
         raise click.UsageError(f"{' and '.join(modes)}: expected one of them")
     grid = _grid(grid_text)
     if table1:
-        from roorient.table1 import table1 as make_table
+        from roorient.design.table1 import table1 as make_table
 
         zz = z if z is not None else 152.0
         doc = make_table(b, k, zz).to_dict()
@@ -149,7 +149,7 @@ def design(
             render.emit_table1(out, doc, fmt_name)
         return 0
     if do_sweep:
-        from roorient.design import sweep
+        from roorient.design.weights import sweep
 
         zz = z if z is not None else 152.0
         doc = sweep(steps, b=b, k=k, z=zz).to_dict()
@@ -157,8 +157,8 @@ def design(
             render.emit_sweep(out, doc, fmt_name)
         return 0
     if optimize_n is not None:
-        from roorient.layouts import grid_layout
-        from roorient.optimize import optimize
+        from roorient.design.layouts import grid_layout
+        from roorient.design.optimize import optimize
 
         if layout is not None or any(v is not None for v in (d, e, d_prime, e_prime)):
             raise click.UsageError("--optimize chooses from a candidate grid (--grid) or a "
@@ -179,7 +179,7 @@ def design(
             render.emit_optimize(out, doc, fmt_name)
         return 1 if doc["design"]["singular"] else 0
 
-    from roorient.design import weight_numbers
+    from roorient.design.weights import weight_numbers
 
     lay = build_layout(file, layout, case.upper(), b, k, z, d, e, d_prime, e_prime, grid,
                        base, height, unit)

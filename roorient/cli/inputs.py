@@ -2,7 +2,7 @@
 
 * ``-`` reads stdin (once);
 * an existing file is read as it is; a ``.yaml``/``.yml`` file is a strip
-  manifest (``roorient.manifest``);
+  manifest (``roorient.io.manifest``);
 * a directory means its ``*.csv`` files (not recursive), in sorted order;
 * anything else containing ``*``, ``?`` or ``[`` is a glob pattern (``**``
   recurses), matched in sorted order;
@@ -26,9 +26,9 @@ from typing import Any
 import click
 import numpy as np
 
-from roorient.fastcsv import ParsedBlock
-from roorient.io import ParsedModel, read_models
-from roorient.manifest import ManifestEntry, is_manifest, read_manifest
+from roorient.io.fast import ParsedBlock
+from roorient.io.parallax import ParsedModel, read_models
+from roorient.io.manifest import ManifestEntry, is_manifest, read_manifest
 
 GLOB_CHARS = set("*?[")
 
@@ -71,7 +71,7 @@ def expand(args: tuple[str, ...]) -> list[Source]:
 
 
 def items(sources: list[Source], warnings: list[str]) -> Iterator[Any]:
-    """Blocks and models of every source, in order (see ``roorient.batch``)."""
+    """Blocks and models of every source, in order (see ``roorient.adjustment.batch``)."""
     for src in sources:
         yield from _one(src, warnings)
 

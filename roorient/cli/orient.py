@@ -123,11 +123,11 @@ def orient(
     from roorient.cli.main import error
     from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, choose_format, console
     from roorient.cli.output import dumps as json_dumps
-    from roorient.config import load_config
+    from roorient.cli.config import load_config
     from roorient.errors import ModelError
-    from roorient.io_images import read_image_pair
-    from roorient.orient import MAX_ITER, TOL, orient_pair
-    from roorient.orient_result import SCHEMA
+    from roorient.io.images import read_image_pair
+    from roorient.orient.relative import MAX_ITER, TOL, orient_pair
+    from roorient.orient.result import SCHEMA
     from roorient.units import ANGLE_UNITS
 
     cfg = load_config(config_path)

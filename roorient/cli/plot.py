@@ -3,7 +3,7 @@
 The input decides the picture (``--kind auto``):
 
 * a parallax CSV (with a py column) is adjusted exactly as ``roorient adjust``
-  does (``roorient.api.adjust_many``) and drawn as a residual plot;
+  does (``roorient.adjustment.stream.adjust_many``) and drawn as a residual plot;
 * a JSON / JSON Lines result of ``roorient adjust`` (schema roorient/adjust/1)
   is drawn as a residual plot; the coordinates come from the residual
   entries when they carry them, else from the CSV named in the record's
@@ -13,7 +13,7 @@ The input decides the picture (``--kind auto``):
 * a ``roorient design --sweep`` JSON (schema roorient/sweep/1) is Figure 2.
 
 ``--kind layout`` draws a measured model as a layout too.  matplotlib is
-imported only here, through ``roorient.plotting``, and only when drawing.
+imported only here, through ``roorient.plot.draw``, and only when drawing.
 """
 
 from __future__ import annotations
@@ -175,12 +175,12 @@ def plot(
     right, +y (right of the flight) downwards.
     Needs matplotlib: pip install 'roorient[plot]'.
     """
-    from roorient.api import AdjustOptions
+    from roorient.adjustment.stream import AdjustOptions
     from roorient.cli.adjust import _stat_options
     from roorient.cli.main import error
     from roorient.cli.plot_input import Job, paper_job, read_jobs
-    from roorient.config import load_config
-    from roorient.plotting import DPI, _mpl
+    from roorient.cli.config import load_config
+    from roorient.plot.draw import DPI, _mpl
 
     if (file is None) == (paper is None):
         raise click.UsageError("give a FILE to draw, or --layout N for the paper's layout")
@@ -236,13 +236,13 @@ def plot(
                                "or --per-model DIR for one picture each")
 
     def draw(job: Job) -> Any:
-        from roorient import plotting
+        from roorient.plot import draw as plotting
 
         if chosen == "sweep":
             return plotting.sweep_figure(job.sweep or {}, dpi=resolution)
         if chosen == "layout":
             return plotting.layout_figure(job.view, show, alpha0=a0, beta=b0, dpi=resolution)
-        from roorient.plotting import residual_unit
+        from roorient.plot.draw import residual_unit
 
         s = None
         if scale is not None:

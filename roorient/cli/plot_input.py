@@ -1,8 +1,8 @@
 """Reading what ``roorient plot`` draws: which picture, and the models in it.
 
-A parallax CSV is adjusted with ``roorient.api.adjust_many`` (the code of
+A parallax CSV is adjusted with ``roorient.adjustment.stream.adjust_many`` (the code of
 ``roorient adjust``); a layout CSV without py is read by the same reader
-(``roorient.io``) with py = 0 (the parallaxes do not enter Q or r); a JSON /
+(``roorient.io.parallax``) with py = 0 (the parallaxes do not enter Q or r); a JSON /
 JSON Lines file holds adjust records (roorient/adjust/1) or a design --sweep
 document (roorient/sweep/1).  Every unreadable input raises ``InputError``
 (one line, exit code 2).
@@ -71,7 +71,7 @@ def _json_documents(path: str, data: bytes) -> list[dict[str, Any]]:
 
 
 def _has_py(path: str, data: bytes) -> bool:
-    from roorient.io import ALIASES, _detect_delimiter, _split
+    from roorient.io.parallax import ALIASES, _detect_delimiter, _split
 
     for raw in data.decode("utf-8-sig", errors="replace").splitlines():
         s = raw.strip()
@@ -86,9 +86,9 @@ def _with_zero_py(data: bytes) -> bytes:
     """A layout CSV (no py) as a parallax CSV with py = 0, line numbers kept.
 
     The parallaxes do not enter Q or the redundancy numbers; this lets the
-    one reader of roorient (``roorient.io``) check the layout file.
+    one reader of roorient (``roorient.io.parallax``) check the layout file.
     """
-    from roorient.io import _detect_delimiter
+    from roorient.io.parallax import _detect_delimiter
 
     out = []
     delim: str | None = None
@@ -117,10 +117,10 @@ class Job:
 def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[str],
                failures: list[str]) -> Iterator[Any]:
     """Adjust (or, for a planned layout, only prepare) every model of a CSV."""
-    from roorient.api import adjust_many, prepare
+    from roorient.adjustment.stream import adjust_many, prepare
     from roorient.errors import ModelError
-    from roorient.io import read_models
-    from roorient.plotdata import layout_view, view_from_record
+    from roorient.io.parallax import read_models
+    from roorient.plot.data import layout_view, view_from_record
 
     models = list(read_models(io.BytesIO(_with_zero_py(data) if planned else data),
                               name=path, warnings=warnings))
@@ -147,9 +147,9 @@ def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[
 def _coords_for(rec: dict[str, Any], json_path: str, coords_path: str | None, opts: Any,
                 cache: dict[str, list[Any]]) -> dict[str, tuple[float, float, float]] | None:
     """Point coordinates of a record, from --coords or the record's source CSV."""
-    from roorient.api import AdjustOptions, prepare
+    from roorient.adjustment.stream import AdjustOptions, prepare
     from roorient.errors import InputError, ModelError
-    from roorient.io import read_models
+    from roorient.io.parallax import read_models
 
     entries = rec.get("residuals") or []
     if entries and all(all(k in e for k in ("x", "y", "z")) for e in entries):
@@ -182,7 +182,7 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
           failures: list[str]) -> tuple[str, list[Job]]:
     """Read FILE and decide what to draw; returns (kind, jobs)."""
     from roorient.errors import InputError
-    from roorient.plotdata import view_from_record
+    from roorient.plot.data import view_from_record
 
     data = _read_bytes(path)
     if _looks_json(path, data[:64]):
@@ -226,9 +226,9 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
 
 
 def paper_job(n_points: int, case: str, opts: Any) -> Job:
-    """The paper's layout of section 2 (roorient.layouts, as roorient design builds it)."""
-    from roorient.layouts import TYPICAL_B, TYPICAL_Z, paper_layout
-    from roorient.plotdata import layout_view
+    """The paper's layout of section 2 (roorient.design.layouts, as roorient design builds it)."""
+    from roorient.design.layouts import TYPICAL_B, TYPICAL_Z, paper_layout
+    from roorient.plot.data import layout_view
 
     b = opts.base if opts.base is not None else TYPICAL_B
     z = opts.height if opts.height is not None else TYPICAL_Z

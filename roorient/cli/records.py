@@ -1,7 +1,7 @@
 """Fast JSON text of adjust records, formatted from the stacked arrays of a batch.
 
 ``AdjustmentResult.to_dict()`` + ``json.dumps`` is the reference layout.  For
-a ``roorient.batch.Stack`` (many models of equal N) this module fills one
+a ``roorient.adjustment.batch.Stack`` (many models of equal N) this module fills one
 ``%``-template per stack with the numbers of each model (``%r`` of a Python
 float is what ``json.dumps`` writes), which avoids building a dict per model.
 
@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from roorient.api import AdjustOptions
-from roorient.batch import Chunk, Stack
+from roorient.adjustment.stream import AdjustOptions
+from roorient.adjustment.batch import Chunk, Stack
 from roorient.model import ANGLES, ELEMENTS
 from roorient.result import M0_UNIT, SCHEMA
 from roorient.units import angle_factor

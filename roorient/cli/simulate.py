@@ -44,8 +44,8 @@ def simulate(
     """
     from roorient.cli.design import _grid
     from roorient.cli.output import Output
-    from roorient.simulate import parse_truth
-    from roorient.simulate import simulate as run
+    from roorient.design.simulate import parse_truth
+    from roorient.design.simulate import simulate as run
     from roorient.units import angle_factor
 
     try:

@@ -1,6 +1,6 @@
-"""An independent check of ``roorient.orient``: Gauss-Newton on the coplanarity condition.
+"""An independent check of ``roorient.orient.relative``: Gauss-Newton on the coplanarity condition.
 
-Same convention and parametrisation as ``roorient.orient`` (see there and
+Same convention and parametrisation as ``roorient.orient.relative`` (see there and
 ``roorient.rotation``): left ray r1 = (x1, y1, -c), right ray
 r2 = M2^T (x2, y2, -c) with M2 = M_kappa M_phi M_omega, base
 B = (bx, by, bz), bx fixed.  For each point the condition is

@@ -102,7 +102,7 @@ class _Lines:
         self._latin1_warned = False
 
     def __iter__(self) -> Iterator[tuple[int, str]]:
-        # a stream may number its own lines (roorient.fastcsv re-reads one chunk of a
+        # a stream may number its own lines (roorient.io.fast re-reads one chunk of a
         # file through this careful reader and keeps the file's line numbers)
         numbered = getattr(self.stream, "numbered", None)
         pairs = numbered() if numbered is not None else enumerate(self.stream, start=1)
@@ -220,13 +220,13 @@ def read_models(
     a binary or text stream is read as it is.  ``warnings`` collects
     non-fatal remarks (unknown columns, Latin-1 text) when a list is given.
     With ``blocks=True`` the clean parts of a large file come as columnar
-    ``roorient.fastcsv.ParsedBlock`` objects (many models each) and the rest as
+    ``roorient.io.fast.ParsedBlock`` objects (many models each) and the rest as
     ``ParsedModel``; the models are the same either way.
     """
     stream, label, owned = open_source(source, name)
     sink = warnings if warnings is not None else []
     try:
-        from roorient import fastcsv  # the fast chunked path; falls back to _read
+        from roorient.io import fast as fastcsv  # the fast chunked path; falls back to _read
 
         if blocks:
             yield from fastcsv.read_blocks(stream, str(label), sink)

@@ -1,7 +1,7 @@
 """Pictures: residuals over the model, a layout with its reliability, Figure 2.
 
 This is the only module of roorient that imports matplotlib, and it does so
-inside the functions that draw (``_mpl``), so ``import roorient.plotting``
+inside the functions that draw (``_mpl``), so ``import roorient.plot.draw``
 costs nothing and works without matplotlib.  The figures are built on the Agg
 canvas (no display, no pyplot state) and returned as ``matplotlib.figure.Figure``
 objects; saving them is the caller's business (the CLI writes them atomically).
@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import RoorientError
-from roorient.plotdata import (  # noqa: F401  (the data of the pictures, re-exported)
+from roorient.plot.data import (  # noqa: F401  (the data of the pictures, re-exported)
     ALPHA0,
     BETA,
     ModelView,

@@ -2,11 +2,11 @@
 
 Three witnesses per entry:
 
-* ``computed``: eq. (1) on the point layout (``roorient.design.weight_numbers``),
+* ``computed``: eq. (1) on the point layout (``roorient.design.weights.weight_numbers``),
 * ``printed``: the paper's Table 1 (``PRINTED``, transcribed once, here; it is
   only compared, never used as a result),
 * ``closed_form``: the special cases (14)-(18) as corrected in
-  ``roorient.closed_forms``.
+  ``roorient.design.closed_forms``.
 
 An entry is flagged when the printed value differs from the computed one by
 more than rounding to two decimals (|computed - printed| > 0.005).
@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from roorient.design import COEFFICIENTS, weight_numbers
-from roorient.layouts import CASE_M, CASE_M_LIMIT, PAPER_COUNTS, paper_layout, section2
+from roorient.design.weights import COEFFICIENTS, weight_numbers
+from roorient.design.layouts import CASE_M, CASE_M_LIMIT, PAPER_COUNTS, paper_layout, section2
 from roorient.result import clean
 
 #: The paper's Table 1 as printed: (N, case) -> (a_bz, a_kappa, a_phi, a_omega).
@@ -199,7 +199,7 @@ def _convert(coef: float, have: str, want: str) -> float:
 
 
 def asymptotic_block(case: str, b: float, k: float, z: float) -> dict[str, Any]:
-    from roorient.closed_forms import asymptotic_forms
+    from roorient.design.closed_forms import asymptotic_forms
 
     if case == "A":
         fd, fe = 0.0, 0.0
@@ -238,7 +238,7 @@ def asymptotic_block(case: str, b: float, k: float, z: float) -> dict[str, Any]:
 
 def table1(b: float = 90.0, k: float = 80.0, z: float = 152.0) -> Table1:
     """Reproduce Table 1 (rows N = 6 ... 110, cases A and M, and the limit)."""
-    from roorient.closed_forms import special
+    from roorient.design.closed_forms import special
 
     rows = []
     for n_points in PAPER_COUNTS:

@@ -1,4 +1,4 @@
-"""The frozen result of ``roorient.orient``; ``to_dict()`` gives the JSON record.
+"""The frozen result of ``roorient.orient.relative``; ``to_dict()`` gives the JSON record.
 
 Record layout (schema ``roorient/orient/1``)::
 
@@ -28,7 +28,7 @@ from roorient.result import AdjustmentResult, clean, correlation_of
 from roorient.units import angle_factor
 
 if TYPE_CHECKING:
-    from roorient.orient import CheckedPair, Intersection
+    from roorient.orient.relative import CheckedPair, Intersection
 
 SCHEMA = "roorient/orient/1"
 TOTALS: tuple[str, ...] = ("by", "bz", "omega", "phi", "kappa")

@@ -2,7 +2,7 @@
 
 Nothing here calls ``roorient.model``: the diagonal elements of A^T A are
 written out as in the paper, for the symmetric layouts of section 2 (see
-``roorient.layouts``) on flat terrain (every point at the same z), about the
+``roorient.design.layouts``) on flat terrain (every point at the same z), about the
 centre x_d = b/2, y_d = 0 and z_d of eq. (11).  For those layouts A^T A is
 exactly diagonal, so Q_ii = 1 / (sum a_i a_i), eq. (13).
 

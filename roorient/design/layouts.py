@@ -218,11 +218,11 @@ def read_layout(
     """A layout CSV: columns point (optional), x, y, z (or ``--height``), no py.
 
     Metadata lines ``# base: ...``, ``# height: ...``, ``# unit: ...`` as in
-    parallax files (roorient.io); ``base``/``height`` arguments override them.
+    parallax files (roorient.io.parallax); ``base``/``height`` arguments override them.
     Errors raise ``InputError`` naming the file and line (exit code 2).  A py
     column, if present, is ignored: a parallax file is also a layout.
     """
-    from roorient.io import META_RE, _detect_delimiter, _split
+    from roorient.io.parallax import META_RE, _detect_delimiter, _split
 
     label = str(path)
     try:

@@ -1,6 +1,6 @@
 """Handling blunders: iterative data snooping and robust IRLS.
 
-Both reuse the ordinary adjustment (``roorient.api.solve_group``), one stacked
+Both reuse the ordinary adjustment (``roorient.adjustment.stream.solve_group``), one stacked
 call per iteration for all models of a group (models of equal N stay equal in
 N while they are snooped, so the group is solved as one stack each step).
 
@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from roorient.api import AdjustOptions, Prepared, solve_group
+from roorient.adjustment.stream import AdjustOptions, Prepared, solve_group
 from roorient.distributions import t_ppf
 from roorient.model import design_matrix
 from roorient.result import AdjustmentResult, FailedModel

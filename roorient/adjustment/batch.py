@@ -1,11 +1,11 @@
 """Adjusting a stream of many models: stacked, chunk by chunk, in input order.
 
-``adjust_batches`` takes what ``roorient.io.read_models(..., blocks=True)``
+``adjust_batches`` takes what ``roorient.io.parallax.read_models(..., blocks=True)``
 yields (columnar ``ParsedBlock`` objects and single ``ParsedModel`` objects)
 and yields one ``Chunk`` per block (or per ``chunk`` single models).  A chunk
 holds the outcome of each of its models, in input order: either a row of a
 ``Stack`` (models of equal N solved together, kept as arrays) or a result
-object (``AdjustmentResult`` / ``FailedModel``) from ``roorient.api``.
+object (``AdjustmentResult`` / ``FailedModel``) from ``roorient.adjustment.stream``.
 
 The arithmetic is that of ``api.solve_group`` on the same stack: the checks of
 ``api.prepare`` are done on whole arrays, the determined models of equal N are
@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from roorient import api
-from roorient.api import AdjustOptions, Prepared
+from roorient.adjustment import stream as api
+from roorient.adjustment.stream import AdjustOptions, Prepared
 from roorient.errors import ModelError
-from roorient.fastcsv import CHUNK_END, ChunkEnd, ParsedBlock
-from roorient.io import ParsedModel
+from roorient.io.fast import CHUNK_END, ChunkEnd, ParsedBlock
+from roorient.io.parallax import ParsedModel
 from roorient.model import (
     base_centre,
     design_matrix,
@@ -108,11 +108,11 @@ class Stack:
         )
 
     def reference(self, i: int, options: AdjustOptions) -> Result:
-        """Model ``i`` adjusted on its own by ``roorient.api`` (the reference)."""
+        """Model ``i`` adjusted on its own by ``roorient.adjustment.stream`` (the reference)."""
         return api._adjust_chunk([self.model_of(i)], options)[0]
 
     def results(self, options: AdjustOptions) -> list[Result]:
-        """Every model of the stack through ``roorient.api`` (same stack, same numbers)."""
+        """Every model of the stack through ``roorient.adjustment.stream`` (same stack, same numbers)."""
         return api._adjust_chunk([self.model_of(i) for i in range(len(self))], options)
 
 
@@ -336,7 +336,7 @@ def _solve(
                       reference=reference_scale(x, y, z, p))
     bad = np.asarray(sol.singular, dtype=bool)
     if opts.snoop or opts.robust:
-        bad = np.ones(len(names), dtype=bool)  # iterative: roorient.robust, model by model
+        bad = np.ones(len(names), dtype=bool)  # iterative: roorient.adjustment.robust, model by model
     t = to_base_matrix(centre, base)
     bx = np.einsum("mij,mj->mi", t, sol.x)
     bq = t @ sol.Q @ np.swapaxes(t, -1, -2)

@@ -13,7 +13,7 @@ Format (see the README, "roorient orient: from image coordinates"):
   decimal comma is accepted.  One stereo pair per file.
 
 The coordinates are reduced to the principal point, in the unit of c.  The
-same error style as ``roorient.io``: a file that cannot be read raises
+same error style as ``roorient.io.parallax``: a file that cannot be read raises
 ``InputError`` (exit code 2); a bad row fails the pair (``error`` and
 ``error_line`` set), which the command reports with exit code 1.
 """
@@ -29,7 +29,7 @@ from typing import IO
 import numpy as np
 
 from roorient.errors import InputError
-from roorient.io import _Lines, _meta_float, _split, open_source, read_preamble
+from roorient.io.parallax import _Lines, _meta_float, _split, open_source, read_preamble
 
 ALIASES: dict[str, str] = {
     "point": "point", "pt": "point", "id": "point", "name": "point", "point_id": "point",

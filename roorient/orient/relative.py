@@ -38,7 +38,7 @@ right bundle about (bx, 0, 0) and a shift (0, -db_y, -db_z), undone.
 
 Iteration: (1) intersect the rays (X and Z of both rays agree; the
 y-parallax is the difference of their Y); (2) solve eq. (1) about the
-diagonalising centre with the adjust code (``roorient.api.prepare`` and
+diagonalising centre with the adjust code (``roorient.adjustment.stream.prepare`` and
 ``solve_group``); (3) take the base-centred elements of eq. (2) and apply
 them; (4) repeat until the largest correction (db_y/bx, db_z/bx and the
 angles, all dimensionless) is below ``tol``.
@@ -51,12 +51,12 @@ from typing import Any
 
 import numpy as np
 
-from roorient.api import AdjustOptions, prepare, solve_group
+from roorient.adjustment.stream import AdjustOptions, prepare, solve_group
 from roorient.errors import GeometryError, InputError, ModelError
-from roorient.io import ParsedModel
-from roorient.io_images import ImagePair
+from roorient.io.parallax import ParsedModel
+from roorient.io.images import ImagePair
 from roorient.model import ELEMENTS
-from roorient.orient_result import OrientResult
+from roorient.orient.result import OrientResult
 from roorient.result import AdjustmentResult, FailedModel
 from roorient.rotation import angles_from_matrix, rotation_matrix, small_rotation
 

@@ -31,7 +31,7 @@ from typing import IO, Any
 
 import numpy as np
 
-from roorient.layouts import Layout
+from roorient.design.layouts import Layout
 from roorient.model import ELEMENTS, diagonal_centre, predicted_parallax, to_base_matrix
 
 SCHEMA = "roorient/simulate/1"

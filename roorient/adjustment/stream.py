@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from roorient.errors import GeometryError, InputError, ModelError
-from roorient.io import ParsedModel
+from roorient.io.parallax import ParsedModel
 from roorient.model import (
     base_centre,
     design_matrix,
@@ -40,7 +40,7 @@ class AdjustOptions:
     alpha: float = ALPHA  # global test
     alpha0: float = ALPHA0  # single-observation tests
     beta: float = BETA  # power of the MDB
-    snoop: bool = False  # iterative data snooping (roorient.robust)
+    snoop: bool = False  # iterative data snooping (roorient.adjustment.robust)
     robust: str | None = None  # IRLS weight function: huber, danish, igg3
 
     @property
@@ -176,7 +176,7 @@ def solve_group(
     out: list[AdjustmentResult | FailedModel] = []
     for i, g in enumerate(group):
         if sol.singular[i]:
-            from roorient.geometry import explain_singular  # only for failures
+            from roorient.adjustment.explain import explain_singular  # only for failures
 
             msg = explain_singular(g.x, g.y, g.z, g.p, centre[i], float(sol.cond[i]))
             span = f" (lines {g.lines[0]}-{g.lines[-1]})" if g.lines else ""
@@ -254,7 +254,7 @@ def _adjust_chunk(
         groups.setdefault(prep.py.shape[0], []).append((i, prep))
     solver = solve_group
     if opts.snoop or opts.robust:
-        from roorient import robust
+        from roorient.adjustment import robust
 
         solver = robust.solve_group_robust
     for items in groups.values():

@@ -5,7 +5,7 @@ Every number here comes from the one implementation of eq. (1):
 normal matrix A^T P A, Q = its inverse (``roorient.solve.solve_stack`` with
 zero observations, column-scaled), and ``to_base_matrix`` (general eq. 2) for
 the base-centred elements.  The closed forms of the paper are a separate
-witness in ``roorient.closed_forms``.
+witness in ``roorient.design.closed_forms``.
 
 Eq. (20) defines dimensionless coefficients
 
@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from roorient.layouts import Layout
+from roorient.design.layouts import Layout
 from roorient.model import ELEMENTS, design_matrix, diagonal_centre, to_base_matrix
 from roorient.result import clean, max_offdiagonal_correlation
 from roorient.solve import solve_stack
@@ -168,7 +168,7 @@ def weight_numbers(
     closed = None
     pr = layout.params
     if pr.get("kind") == "section2" and p is None:
-        from roorient.closed_forms import general
+        from roorient.design.closed_forms import general
 
         closed = general(pr["b"], pr["k"], pr["d"], pr["e"], pr["d_prime"], pr["e_prime"],
                          pr["z"], pr["rows"], pr["cols"]).z_d
@@ -266,7 +266,7 @@ def sweep(
     ``steps`` equally spaced t are reported; the kind of extreme of each
     coefficient is decided on a finer grid of ``resolution`` values of t.
     """
-    from roorient.layouts import CASE_M, PAPER_COUNTS, section2
+    from roorient.design.layouts import CASE_M, PAPER_COUNTS, section2
 
     rows, cols = PAPER_COUNTS[n_points]
     fd, fe = (float(v) for v in CASE_M[n_points])

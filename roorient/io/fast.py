@@ -1,6 +1,6 @@
-"""The fast, chunked path of the CSV reader (``roorient.io.read_models`` uses it).
+"""The fast, chunked path of the CSV reader (``roorient.io.parallax.read_models`` uses it).
 
-The careful line-by-line reader in ``roorient.io`` is the reference: it defines
+The careful line-by-line reader in ``roorient.io.parallax`` is the reference: it defines
 what a file means and every error message.  This module reads a large file in
 chunks of bytes and parses a *clean* chunk with numpy (``numpy.loadtxt`` for the
 numbers, byte arrays for the model and point ids); a chunk with anything
@@ -40,8 +40,8 @@ from typing import IO, Any
 
 import numpy as np
 
-from roorient import io as rio
-from roorient.io import ParsedModel
+from roorient.io import parallax as rio
+from roorient.io.parallax import ParsedModel
 
 #: bytes per chunk after the first
 CHUNK_BYTES = 4 << 20
@@ -253,7 +253,7 @@ def _preamble(buf: bytes) -> int | None:
 
 
 def read_models(stream: IO[bytes], label: str, sink: list[str]) -> Iterator[ParsedModel]:
-    """Yield ``ParsedModel`` objects, exactly as ``roorient.io._read`` would."""
+    """Yield ``ParsedModel`` objects, exactly as ``roorient.io.parallax._read`` would."""
     for item in read_blocks(stream, label, sink):
         if isinstance(item, ParsedBlock):
             yield from item.models()

@@ -1,0 +1,2 @@
+"""Reading files: the one table reader and the file kinds it reads (parallaxes, image
+pairs, layouts), and strip manifests."""

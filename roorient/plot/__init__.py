@@ -1,0 +1,2 @@
+"""Pictures: what a picture shows (``data``, numpy only) and how it is drawn (``draw``,
+matplotlib, imported lazily)."""
