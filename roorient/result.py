@@ -1,44 +1,22 @@
-"""Frozen result objects.  ``to_dict()`` gives plain Python (JSON-ready: no
-numpy scalars, no NaN) in the record layout of the JSON contract; rendering as
-tables, CSV or JSON text lives in ``roorient.cli.output``.
+"""Frozen result objects: a model's adjustment (a view of one member of a solved
+stack), a failed model, an element with its std.  ``to_dict()`` gives the JSON
+record of ``roorient.record`` as plain Python; rendering as tables or CSV lives in
+``roorient.cli``.
 """
 
 from __future__ import annotations
 
+import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from roorient.model import ANGLES, ELEMENTS
-from roorient.stats import GlobalTest, ObservationStats
-from roorient.units import angle_factor
-
-#: the unit of m0 for weighted adjustments (unweighted: the length unit)
-M0_UNIT = {"sigma": "1 (ratio to sigma)", "weight": "length per unit weight"}
-
-#: schema identifier written into every adjust record
-SCHEMA = "roorient/adjust/1"
-
-
-def clean(value: Any) -> Any:
-    """Plain Python for JSON: numpy scalars and arrays unwrapped, NaN/inf -> None."""
-    if isinstance(value, dict):
-        return {k: clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [clean(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return clean(value.tolist())
-    if isinstance(value, (np.floating, float)):
-        f = float(value)
-        return f if math.isfinite(f) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
-
+from roorient.adjustment.stacks import SolvedStack
+from roorient.model import ELEMENTS
+from roorient.record import SCHEMA, clean, encode
+from roorient.stats import GlobalTest, ObservationStats, split
 
 @dataclass(frozen=True)
 class Element:
@@ -55,18 +33,6 @@ def _elements(x: np.ndarray, std: np.ndarray | None) -> dict[str, Element]:
     }
 
 
-def _elements_dict(x: np.ndarray, std: np.ndarray | None, angle_unit: str) -> dict[str, Any]:
-    f = angle_factor(angle_unit)
-    out = {}
-    for i, name in enumerate(ELEMENTS):
-        k = f if name in ANGLES else 1.0
-        out[name] = {
-            "value": clean(x[i] * k),
-            "std": None if std is None else clean(std[i] * k),
-        }
-    return out
-
-
 def correlation_of(q: np.ndarray) -> np.ndarray:
     d = np.sqrt(np.diag(q))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -80,43 +46,136 @@ def max_offdiagonal_correlation(q: np.ndarray) -> float:
     return float(np.nanmax(c))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class AdjustmentResult:
-    """The adjustment of one model.  Angles in radians, lengths in the input unit.
+    """The adjustment of one model: a view of member ``index`` of a solved stack.
 
-    ``x``/``Q`` are the elements (db_y, db_z, dkappa, dphi, domega) about the
-    rotation ``centre`` and their cofactor matrix (A^T P A)^-1; ``base_x`` /
-    ``base_Q`` are the base-centred elements of the general eq. (2).
-    ``std`` uses ``sigma0`` (a priori when given, else m0); it is None when
-    neither exists (N = 5 without --sigma0).
+    Angles in radians, lengths in the input unit.  ``x``/``Q`` are the elements
+    (db_y, db_z, dkappa, dphi, domega) about the rotation ``centre`` and their
+    cofactor matrix (A^T P A)^-1; ``base_x`` / ``base_Q`` are the base-centred
+    elements of the general eq. (2).  ``std`` uses ``sigma0`` (a priori when
+    given, else m0); it is None when neither exists (N = 5 without --sigma0).
     """
 
-    model: str
-    source: str | None
-    n: int
-    redundancy: int
-    base: float
-    centre: tuple[float, float, float]
-    centre_mode: str
-    x: np.ndarray
-    Q: np.ndarray
-    base_x: np.ndarray
-    base_Q: np.ndarray
-    m0: float | None
-    sigma0: float | None
-    sigma0_source: str | None
-    points: tuple[str, ...]
-    v: np.ndarray
-    weights: np.ndarray
-    weighting: str
-    condition: float
-    length_unit: str = "unspecified"
-    warnings: tuple[str, ...] = ()
-    lines: tuple[int, ...] | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
+    stack: SolvedStack
+    index: int
     status: str = "ok"
-    obs_stats: ObservationStats | None = None  # per-observation tests and reliability
-    global_test: GlobalTest | None = None  # None: f = 0 or no a priori sigma0
+
+    @property
+    def model(self) -> str:
+        return self.stack.prepared.names[self.index]
+
+    @property
+    def source(self) -> str | None:
+        return self.stack.prepared.sources[self.index]
+
+    @property
+    def n(self) -> int:
+        return self.stack.n
+
+    @property
+    def redundancy(self) -> int:
+        return self.stack.redundancy
+
+    @property
+    def base(self) -> float:
+        return float(self.stack.prepared.base[self.index])
+
+    @property
+    def centre(self) -> tuple[float, float, float]:
+        c = self.stack.centre[self.index]
+        return (float(c[0]), float(c[1]), float(c[2]))
+
+    @property
+    def centre_mode(self) -> str:
+        return self.stack.centre_mode
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.stack.x[self.index]
+
+    @property
+    def Q(self) -> np.ndarray:
+        return self.stack.Q[self.index]
+
+    @property
+    def base_x(self) -> np.ndarray:
+        return self.stack.base_x[self.index]
+
+    @property
+    def base_Q(self) -> np.ndarray:
+        return self.stack.base_Q[self.index]
+
+    @property
+    def m0(self) -> float | None:
+        return _finite(self.stack.m0[self.index])
+
+    @property
+    def sigma0(self) -> float | None:
+        return _finite(self.stack.sigma0[self.index])
+
+    @property
+    def sigma0_source(self) -> str | None:
+        return self.stack.sigma0_source
+
+    @property
+    def points(self) -> tuple[str, ...]:
+        return self.stack.prepared.point_ids(self.index)
+
+    @property
+    def lines(self) -> tuple[int, ...]:
+        return self.stack.prepared.line_numbers(self.index)
+
+    @property
+    def coordinates(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """x, y, z of the observations (z of flat terrain filled in from the height)."""
+        p = self.stack.prepared
+        return p.x[self.index], p.y[self.index], p.z[self.index]
+
+    @property
+    def py(self) -> np.ndarray:
+        return self.stack.prepared.py[self.index]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self.stack.v[self.index]
+
+    @property
+    def weights(self) -> np.ndarray:
+        return self.stack.prepared.p[self.index]
+
+    @property
+    def weighting(self) -> str:
+        return self.stack.prepared.weightings[self.index]
+
+    @property
+    def condition(self) -> float:
+        return float(self.stack.condition[self.index])
+
+    @property
+    def length_unit(self) -> str:
+        return self.stack.prepared.units[self.index]
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        return self.stack.warnings
+
+    @property
+    def extra(self) -> dict[str, Any]:
+        """Snooping / IRLS logs (empty for an ordinary adjustment)."""
+        extras = self.stack.extras
+        got = None if extras is None else extras[self.index]
+        return got if got is not None else {}
+
+    @property
+    def obs_stats(self) -> ObservationStats:
+        """Per-observation tests and reliability."""
+        return split(self.stack.stats, self.index, self.stack.levels, self.redundancy)[0]
+
+    @property
+    def global_test(self) -> GlobalTest | None:
+        """None: f = 0 or no a priori sigma0."""
+        return split(self.stack.stats, self.index, self.stack.levels, self.redundancy)[1]
 
     @property
     def std(self) -> np.ndarray | None:
@@ -151,61 +210,19 @@ class AdjustmentResult:
         """Largest |off-diagonal| correlation of the centred solution."""
         return max_offdiagonal_correlation(self.Q)
 
+    def to_json(self, angle_unit: str = "rad", residuals: bool = True) -> str:
+        """The JSON record (``roorient.record``), as text."""
+        return encode(self.stack.take([self.index]), angle_unit, residuals)[0]
+
     def to_dict(self, angle_unit: str = "rad", residuals: bool = True) -> dict[str, Any]:
-        """The JSON record (see the README's JSON contract)."""
-        x_d, y_d, z_d = self.centre
-        rec: dict[str, Any] = {
-            "schema": SCHEMA,
-            "model": self.model,
-            "source": self.source,
-            "n": self.n,
-            "redundancy": self.redundancy,
-            "status": self.status,
-            "error": None,
-            "units": {
-                "length": self.length_unit,
-                "angle": angle_unit,
-                "cofactor": "lengths and radians (unit weight)",
-                "m0": M0_UNIT.get(self.weighting, self.length_unit) if self.weighting != "unit"
-                else self.length_unit,
-            },
-            "base": self.base,
-            "centre": {"x_d": x_d, "y_d": y_d, "z_d": z_d, "mode": self.centre_mode},
-            "m0": self.m0,
-            "sigma0": {"value": self.sigma0, "source": self.sigma0_source},
-            "weighting": self.weighting,
-            "elements": _elements_dict(self.x, self.std, angle_unit),
-            "base_elements": _elements_dict(self.base_x, self.base_std, angle_unit),
-            "condition": self.condition,
-            "max_correlation": self.max_correlation,
-            "warnings": list(self.warnings),
-        }
-        rec["global_test"] = None if self.global_test is None else self.global_test.to_dict()
-        st = self.obs_stats
-        if st is not None:
-            block = st.critical_values()
-            block["largest"] = self.points[st.largest] if st.largest >= 0 else None
-            block["largest_value"] = float(st.w[st.largest]) if st.largest >= 0 else None
-            block["outliers"] = int(np.count_nonzero(st.outlier))
-            block["locatable"] = st.locatable
-            block["note"] = st.note(self.points)
-            rec["statistics"] = block
-        if residuals:
-            rec["cofactor"] = self.Q
-            rec["base_cofactor"] = self.base_Q
-            rec["correlation"] = self.correlation
-            rec["residuals"] = [
-                {"point": p, "v": float(v), "weight": float(w)}
-                for p, v, w in zip(self.points, self.v, self.weights)
-            ]
-        rec.update(self.extra)
-        out: dict[str, Any] = clean(rec)
-        if residuals and st is not None:
-            fa = angle_factor(angle_unit)
-            k = np.array([fa if e in ANGLES else 1.0 for e in ELEMENTS])
-            for entry, more in zip(out["residuals"], st.residual_records(k)):
-                entry.update(more)
+        """The JSON record (see docs/records.md) as plain Python."""
+        out: dict[str, Any] = json.loads(self.to_json(angle_unit, residuals))
         return out
+
+
+def _finite(value: float) -> float | None:
+    f = float(value)
+    return f if math.isfinite(f) else None
 
 
 @dataclass(frozen=True)

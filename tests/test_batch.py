@@ -13,9 +13,8 @@ from roorient.adjustment import stream as api
 
 from roorient.io import fast as fastcsv
 from roorient.io import parallax as rio
-from roorient.adjustment.batch import adjust_batches, results
+from roorient.adjustment.stream import adjust_chunks, adjust_many
 from roorient.cli.main import main
-from roorient.cli.records import Renderer
 
 
 def strip_text(n_models=40, seed=3, sizes=(5, 6, 12, 20), sigma=False, base_col=False,
@@ -145,7 +144,7 @@ def test_batch_equals_single(tmp_path, small_chunks):
     path = tmp_path / "s.csv"
     path.write_text(strip_text(n_models=30, sigma=True))
     opts = api.AdjustOptions()
-    got = list(results(adjust_batches(rio.read_models(path, blocks=True), opts), opts))
+    got = list(adjust_many(rio.read_models(path, blocks=True), opts))
     models, _ = careful(path)
     assert len(got) == len(models) == 30
     for r, m in zip(got, models):
@@ -164,28 +163,32 @@ def test_batch_equals_single(tmp_path, small_chunks):
 @pytest.mark.parametrize("residuals", [False, True])
 @pytest.mark.parametrize("args", [
     {}, {"angle_unit": "mgon"}, {"sigma0": 0.003}, {"centre": "base"},
-    {"centre": (40.0, 0.0, 150.0)}, {"method": "cholesky"},
+    {"centre": (40.0, 0.0, 150.0)}, {"method": "cholesky"}, {"snoop": True, "sigma0": 0.003},
+    {"robust": "huber"}, {"robust": "danish", "snoop": True},
 ])
-def test_fast_records_equal_to_dict(tmp_path, small_chunks, residuals, args, monkeypatch):
-    """The text of every record is json.dumps(to_dict()) of the model adjusted alone."""
-    import roorient.cli.records as records
+def test_stacked_records_equal_each_model_alone(tmp_path, small_chunks, residuals, args,
+                                                monkeypatch):
+    """The record of every model of a strip (fast blocks, stacks encoded in slices) is
+    byte for byte the record of that model adjusted alone (a stack of one)."""
+    import roorient.record as record
 
-    monkeypatch.setattr(records, "FULL_SLICE", 3)  # stacks rendered in slices, too
-    monkeypatch.setattr(records, "LEAN_SLICE", 4)
+    monkeypatch.setattr(record, "FULL_SLICE", 3)  # stacks encoded in slices, too
+    monkeypatch.setattr(record, "LEAN_SLICE", 4)
     path = tmp_path / "s.csv"
     path.write_text(strip_text(n_models=24, sigma=bool(args)))
+    args = dict(args)
     unit = args.pop("angle_unit", "rad")
     opts = api.AdjustOptions(**args)
-    r = Renderer(opts, angle_unit=unit, residuals=residuals)
-    texts = [t for ch in adjust_batches(rio.read_models(path, blocks=True), opts)
-             for t, _ in r.records(ch)]
-    assert not r.exact, r.mismatch  # the fast rendering was used throughout
-    for text, m in zip(texts, careful(path)[0]):
-        ref = api._adjust_chunk([m], opts)[0].to_dict(angle_unit=unit, residuals=residuals)
-        got = json.loads(text)
-        assert list(got) == list(ref)
-        assert got.keys() == ref.keys()
-        _close(got, ref)
+    chunks = list(adjust_chunks(rio.read_models(path, blocks=True), opts))
+    assert any(len(s) > 1 for ch in chunks for s in ch.stacks)  # really stacked
+    texts = [t for ch in chunks for t in ch.records(angle_unit=unit, residuals=residuals)]
+    models = careful(path)[0]
+    assert len(texts) == len(models) == 24
+    for text, m in zip(texts, models):
+        alone = api.adjust(m, options=opts).to_json(angle_unit=unit, residuals=residuals)
+        assert text == alone
+        ref = api.adjust(m, options=opts).to_dict(angle_unit=unit, residuals=residuals)
+        _close(json.loads(text), ref)
 
 
 def _close(a, b):
@@ -203,26 +206,31 @@ def _close(a, b):
         assert a == b
 
 
-def test_renderer_falls_back_when_the_record_changes(tmp_path, small_chunks, monkeypatch):
-    """If to_dict gains a field the fast templates do not know, the reference is used."""
-    from roorient.result import AdjustmentResult
-
-    path = tmp_path / "s.csv"
-    path.write_text(strip_text(n_models=10, sizes=(8,)))
-    orig = AdjustmentResult.to_dict
-
-    def extended(self, angle_unit="rad", residuals=True):
-        rec = orig(self, angle_unit=angle_unit, residuals=residuals)
-        rec["global_test"] = {"statistic": 1.0}
-        return rec
-
-    monkeypatch.setattr(AdjustmentResult, "to_dict", extended)
-    opts = api.AdjustOptions()
-    r = Renderer(opts, residuals=False)
-    texts = [t for ch in adjust_batches(rio.read_models(path, blocks=True), opts)
-             for t, _ in r.records(ch)]
-    assert r.exact and "global_test" in r.mismatch
-    assert all(json.loads(t)["global_test"] == {"statistic": 1.0} for t in texts)
+def test_folder_of_one_model_files_equals_the_strip(tmp_path, capsys):
+    """Each model in a file of its own gives the record it gets inside the strip file
+    (but for its source), on the plain and the snooping path."""
+    strip = tmp_path / "strip.csv"
+    strip.write_text(strip_text(n_models=6, sigma=True))
+    folder = tmp_path / "models"
+    folder.mkdir()
+    for m in careful(strip)[0]:
+        rows = [f"{p},{x!r},{y!r},{z!r},{py!r},{s!r},{b!r}" for p, x, y, z, py, s, b in zip(
+            m.points, m.x.tolist(), m.y.tolist(), m.z.tolist(), m.py.tolist(),
+            m.sigma.tolist(), [m.base] * m.n)]
+        pad = "# unit: mm\n" + "# the same line numbers as in the strip\n" * (m.lines[0] - 3)
+        (folder / f"{m.name}.csv").write_text(
+            pad + "point,x,y,z,py,sigma,base\n" + "\n".join(rows) + "\n")
+    for extra in ([], ["--snoop", "--sigma0", "1"]):
+        code, out, _ = run(["adjust", str(strip), "--format", "jsonl", *extra], capsys)
+        assert code == 0
+        whole = parse_jsonl(out)
+        code, out, _ = run(["adjust", str(folder), "--format", "jsonl", *extra], capsys)
+        assert code == 0
+        parts = parse_jsonl(out)
+        assert [r["model"] for r in parts] == [r["model"] for r in whole]
+        for a, b in zip(parts, whole):
+            a.pop("source"), b.pop("source")
+            assert json.dumps(a) == json.dumps(b)
 
 
 def run(args, capsys):

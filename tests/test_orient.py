@@ -248,13 +248,13 @@ def test_each_iteration_solves_eq1_with_the_adjust_code(monkeypatch):
     import roorient.orient.relative as mod
 
     calls = []
-    real = mod.solve_group
+    real = mod.adjust
 
-    def counting(group, options):
-        calls.append(options.centre)
-        return real(group, options)
+    def counting(model, **kw):
+        calls.append(kw["options"].centre)
+        return real(model, **kw)
 
-    monkeypatch.setattr(mod, "solve_group", counting)
+    monkeypatch.setattr(mod, "adjust", counting)
     x1, y1, x2, y2 = images(CASES[0], seed=3)
     res = orient(x1, y1, x2, y2, focal=FOCAL, bx=BX, std=False)
     # one solve at the start and one after every correction, about the diagonal centre

@@ -22,16 +22,16 @@ def test_failure_in_the_middle_of_a_batch_keeps_the_target(tmp_path, capsys):
 
 
 def test_ctrl_c_keeps_the_target_and_removes_the_temporary(tmp_path, capsys, monkeypatch):
-    import roorient.adjustment.batch
+    import roorient.adjustment.stream
 
-    real = roorient.adjustment.batch.adjust_batches  # the batch flow of `adjust` (issue 5)
+    real = roorient.adjustment.stream.adjust_chunks  # the batch flow of `adjust` (issue 5)
 
     def interrupted(*a, **k):
         it = real(*a, **k)
         yield next(it)
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(roorient.adjustment.batch, "adjust_batches", interrupted)
+    monkeypatch.setattr(roorient.adjustment.stream, "adjust_chunks", interrupted)
     target = tmp_path / "out.jsonl"
     target.write_text("precious\n")
     rc, _, err = run(["adjust", str(SAMPLES / "strip.csv"), "-o", str(target)], capsys)

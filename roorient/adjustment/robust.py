@@ -40,13 +40,13 @@ the accepted observations.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from roorient.adjustment.stream import AdjustOptions, Prepared, solve_group
+from roorient.adjustment.options import AdjustOptions
+from roorient.adjustment.pipeline import Entry, solve_entries, solve_prepared
+from roorient.adjustment.stacks import PreparedStack, SolvedStack
 from roorient.distributions import t_ppf
 from roorient.model import design_matrix
 from roorient.result import AdjustmentResult, FailedModel
@@ -63,7 +63,8 @@ IRLS_MAXIT = 50
 #: snooping stops before the redundancy drops below this
 SNOOP_MIN_F = 2
 
-Result = AdjustmentResult | FailedModel
+#: a model's outcome with the logs to attach to its record
+Logged = tuple[Entry, dict[str, Any] | None]
 
 
 def weight_factor(method: str, u: np.ndarray) -> np.ndarray:
@@ -86,74 +87,61 @@ def weight_factor(method: str, u: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(au), om, 1.0)
 
 
-def _plain(options: AdjustOptions) -> AdjustOptions:
-    return replace(options, snoop=False, robust=None)
+def _view(entry: Entry) -> AdjustmentResult | None:
+    return None if isinstance(entry, FailedModel) else AdjustmentResult(entry[0], entry[1])
 
 
-def _drop(g: Prepared, keep: np.ndarray) -> Prepared:
-    idx = np.flatnonzero(keep)
-    return replace(
-        g,
-        points=tuple(g.points[i] for i in idx) if g.points else g.points,
-        lines=tuple(g.lines[i] for i in idx) if g.lines else g.lines,
-        x=g.x[idx], y=g.y[idx], z=g.z[idx], py=g.py[idx], p=g.p[idx],
-    )
+def _solve_kept(group: PreparedStack, keeps: np.ndarray, options: AdjustOptions
+                ) -> list[Entry]:
+    """The models of ``group`` with their observations ``keeps`` (M, N), possibly of
+    different counts: one stacked solve per count, outcomes in input order."""
+    out: list[Entry | None] = [None] * len(group)
+    counts = np.count_nonzero(keeps, axis=1)
+    for n in dict.fromkeys(counts.tolist()):
+        rows = np.flatnonzero(counts == n)
+        for i, e in zip(rows.tolist(), solve_entries(group.take(rows).keep(keeps[rows]),
+                                                     options)):
+            out[i] = e
+    return [e for e in out if e is not None]
 
 
-def _solve_by_n(preps: Sequence[Prepared], options: AdjustOptions) -> list[Result]:
-    """solve_group for models of possibly different N, in input order."""
-    out: list[Result | None] = [None] * len(preps)
-    groups: dict[int, list[int]] = {}
-    for i, g in enumerate(preps):
-        groups.setdefault(g.py.shape[0], []).append(i)
-    for idx in groups.values():
-        for i, r in zip(idx, solve_group([preps[i] for i in idx], options)):
-            out[i] = r
-    return [r for r in out if r is not None]
-
-
-def _rejected(res: AdjustmentResult, g: Prepared, keep: np.ndarray) -> list[dict[str, Any]]:
-    """Rejected observations, with their residual against the final solution."""
+def _rejected(res: AdjustmentResult, group: PreparedStack, j: int, keep: np.ndarray
+              ) -> list[dict[str, Any]]:
+    """Rejected observations of model j, with their residual against the final solution."""
     out: list[dict[str, Any]] = []
     idx = np.flatnonzero(~keep)
     if idx.size == 0:
         return out
-    a = design_matrix(g.x[idx], g.y[idx], g.z[idx], np.asarray(res.centre))
-    v = a @ res.x - g.py[idx]
-    qv = 1.0 / g.p[idx] + np.einsum("ni,ij,nj->n", a, res.Q, a)
+    x, y, z, py, p = (group.x[j], group.y[j], group.z[j], group.py[j], group.p[j])
+    a = design_matrix(x[idx], y[idx], z[idx], np.asarray(res.centre))
+    v = a @ res.x - py[idx]
+    qv = 1.0 / p[idx] + np.einsum("ni,ij,nj->n", a, res.Q, a)
     s0 = res.sigma0
-    for j, i in enumerate(idx):
+    points, lines = group.point_ids(j), group.line_numbers(j)
+    for k, i in enumerate(idx.tolist()):
         out.append({
-            "point": g.points[i] if g.points else str(i + 1),
-            "line": g.lines[i] if g.lines else None,
-            "v": float(v[j]),
-            "w": float(v[j] / (s0 * np.sqrt(qv[j]))) if s0 else None,
+            "point": points[i],
+            "line": lines[i] if lines else None,
+            "v": float(v[k]),
+            "w": float(v[k] / (s0 * np.sqrt(qv[k]))) if s0 else None,
         })
     return out
 
 
-def _with_extra(res: Result, **extra: Any) -> Result:
-    if isinstance(res, FailedModel):
-        return res
-    merged = dict(res.extra)
-    merged.update(extra)
-    return replace(res, extra=merged)
-
-
-def snoop_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result]:
+def snoop(group: PreparedStack, options: AdjustOptions) -> list[Logged]:
     """Iterative data snooping of models of equal N (see the module docstring)."""
-    plain = _plain(options)
-    preps = list(group)
-    keep = [np.ones(g.py.shape[0], bool) for g in group]
-    logs: list[list[dict[str, Any]]] = [[] for _ in group]
-    stops: list[str] = ["no test value over critical"] * len(group)
-    results = solve_group(preps, plain)
-    active = list(range(len(group)))
+    plain = options.plain
+    m, n = len(group), group.n
+    keep = np.ones((m, n), bool)
+    logs: list[list[dict[str, Any]]] = [[] for _ in range(m)]
+    stops: list[str] = ["no test value over critical"] * m
+    results = solve_entries(group, plain)
+    active = list(range(m))
     while active:
         moved: list[int] = []
         for j in active:
-            res = results[j]
-            if isinstance(res, FailedModel) or res.obs_stats is None:
+            res = _view(results[j])
+            if res is None:
                 stops[j] = "the model could not be adjusted"
                 continue
             st = res.obs_stats
@@ -171,40 +159,40 @@ def snoop_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Resul
                 stops[j] = f"removing another observation would leave f < {SNOOP_MIN_F}"
                 continue
             orig = np.flatnonzero(keep[j])[k]
+            lines = res.lines
             logs[j].append({
-                "point": res.points[k], "line": res.lines[k] if res.lines else None,
+                "point": res.points[k], "line": lines[k] if lines else None,
                 "w": float(st.w[k]), "test": st.test, "critical": st.critical,
                 "m0_before": res.m0, "m0_after": None,
             })
             keep[j][orig] = False
-            preps[j] = _drop(group[j], keep[j])
             moved.append(j)
         if not moved:
             break
-        for j, r in zip(moved, solve_group([preps[j] for j in moved], plain)):
+        step = solve_entries(group.take(moved).keep(keep[moved]), plain)
+        for j, r in zip(moved, step):
             results[j] = r
-            logs[j][-1]["m0_after"] = None if isinstance(r, FailedModel) else r.m0
+            after = _view(r)
+            logs[j][-1]["m0_after"] = None if after is None else after.m0
         active = moved
-    out: list[Result] = []
-    for j, res in enumerate(results):
-        if isinstance(res, FailedModel):
-            out.append(res)
+    out: list[Logged] = []
+    for j, e in enumerate(results):
+        res = _view(e)
+        if res is None:
+            out.append((e, None))
             continue
-        out.append(_with_extra(
-            res, snooping=logs[j], snooping_stop=stops[j],
-            rejected=_rejected(res, group[j], keep[j]), n_input=int(group[j].py.shape[0]),
-        ))
+        out.append((e, {"snooping": logs[j], "snooping_stop": stops[j],
+                        "rejected": _rejected(res, group, j, keep[j]), "n_input": n}))
     return out
 
 
-def irls_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result]:
+def irls(group: PreparedStack, options: AdjustOptions) -> list[Logged]:
     """Robust IRLS of models of equal N, then an ordinary adjustment of the accepted ones."""
     method = options.robust or "huber"
     weight_factor(method, np.zeros(1))  # validates the name
-    plain = _plain(options)
-    m = len(group)
-    n = group[0].py.shape[0]
-    p0 = np.stack([g.p for g in group])
+    plain = options.plain
+    m, n = len(group), group.n
+    p0 = group.p
     omega = np.ones((m, n))
     iterations = np.zeros(m, int)
     converged = np.zeros(m, bool)
@@ -214,18 +202,20 @@ def irls_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result
     if n <= 5:
         converged[:] = True
     for it in range(1, IRLS_MAXIT + 1):
-        live = [int(j) for j in np.flatnonzero(~converged & ~failed)]
-        if not live:
+        live = np.flatnonzero(~converged & ~failed)
+        if not live.size:
             break
-        step = solve_group([replace(group[j], p=p0[j] * omega[j]) for j in live], plain)
-        for jj, j in enumerate(live):
-            r = step[jj]
-            if isinstance(r, FailedModel) or r.obs_stats is None:
+        solved, errors = solve_prepared(group.take(live).with_weights(p0[live] * omega[live]),
+                                        plain)
+        for jj, j in enumerate(live.tolist()):
+            if errors[jj] is not None:
                 failed[j] = True  # keep the last weights that worked
                 continue
+            r = AdjustmentResult(solved, jj)
+            obs = r.obs_stats
             with np.errstate(divide="ignore", invalid="ignore"):
-                su = r.v * np.sqrt(p0[j]) / np.sqrt(r.obs_stats.r)
-            su = np.where(r.obs_stats.uncontrolled, np.nan, su)
+                su = r.v * np.sqrt(p0[j]) / np.sqrt(obs.r)
+            su = np.where(obs.uncontrolled, np.nan, su)
             if options.sigma0 is not None:
                 s = float(options.sigma0)
             else:
@@ -248,7 +238,7 @@ def irls_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result
             if change < IRLS_TOL:
                 converged[j] = True
     crit = options.levels.critical_w
-    keeps = []
+    keeps = np.ones((m, n), bool)
     for j in range(m):
         keep = ~((np.abs(ufinal[j]) > crit) | (omega[j] <= 0.0))
         max_reject = max(n - 6, 0)
@@ -256,83 +246,98 @@ def irls_group(group: Sequence[Prepared], options: AdjustOptions) -> list[Result
             order = np.argsort(-np.abs(ufinal[j]))  # largest |u| first
             keep = np.ones(n, bool)
             keep[order[:max_reject]] = False
-        keeps.append(keep)
-    finals = _solve_by_n([_drop(g, k) for g, k in zip(group, keeps)], plain)
+        keeps[j] = keep
+    finals = _solve_kept(group, keeps, plain)
     # re-admission: a rejected observation that agrees with the final solution
     # (its predicted residual tested like w, |.| <= critical) is accepted again
     again: list[int] = []
     for j, fin in enumerate(finals):
-        if isinstance(fin, FailedModel) or keeps[j].all():
+        res = _view(fin)
+        if res is None or keeps[j].all():
             continue
         limit = crit if options.sigma0 is not None else (
-            t_ppf(1.0 - options.alpha0 / 2.0, float(fin.redundancy))
-            if fin.redundancy >= 1 else float("inf"))
-        back = [e for e in _rejected(fin, group[j], keeps[j])
-                if e["w"] is not None and abs(e["w"]) <= limit]
+            t_ppf(1.0 - options.alpha0 / 2.0, float(res.redundancy))
+            if res.redundancy >= 1 else float("inf"))
+        rejected = _rejected(res, group, j, keeps[j])
+        back = [e for e in rejected if e["w"] is not None and abs(e["w"]) <= limit]
         if back:
-            idx = np.flatnonzero(~keeps[j])
-            for e, i in zip(_rejected(fin, group[j], keeps[j]), idx):
+            for e, i in zip(rejected, np.flatnonzero(~keeps[j]).tolist()):
                 if e in back:
                     keeps[j][i] = True
             again.append(j)
     if again:
-        for j, r in zip(again, _solve_by_n([_drop(group[j], keeps[j]) for j in again], plain)):
+        for j, r in zip(again, _solve_kept(group.take(again), keeps[again], plain)):
             finals[j] = r
-    out: list[Result] = []
+    out: list[Logged] = []
     for j, fin in enumerate(finals):
-        g = group[j]
+        res = _view(fin)
+        if res is None:
+            out.append((fin, None))
+            continue
+        points = group.point_ids(j)
         info = {
             "method": method, "tuning": TUNING[method], "iterations": int(iterations[j]),
             "converged": bool(converged[j] and not failed[j]),
             "scale": None if not np.isfinite(scale[j]) else float(scale[j]),
             "scale_source": "a priori" if options.sigma0 is not None else "MAD",
             "reject_above": crit,
-            "weights": [{"point": g.points[i] if g.points else str(i + 1),
-                         "factor": float(omega[j, i]), "u": float(ufinal[j, i]),
-                         "accepted": bool(keeps[j][i])}
+            "weights": [{"point": points[i], "factor": float(omega[j, i]),
+                         "u": float(ufinal[j, i]), "accepted": bool(keeps[j][i])}
                         for i in range(n)],
         }
-        if isinstance(fin, FailedModel):
-            out.append(fin)
-            continue
-        out.append(_with_extra(fin, robust=info, rejected=_rejected(fin, g, keeps[j]),
-                               n_input=n))
+        out.append((fin, {"robust": info, "rejected": _rejected(res, group, j, keeps[j]),
+                          "n_input": n}))
     return out
 
 
-def solve_group_robust(group: Sequence[Prepared], options: AdjustOptions) -> list[Result]:
-    """``solve_group`` with snooping and/or IRLS, as the options ask.
+def _irls_then_snoop(group: PreparedStack, options: AdjustOptions) -> list[Logged]:
+    """IRLS first; snooping then works on its accepted observations (both logs kept)."""
+    results = irls(group, options)
+    out: list[Logged | None] = [None] * len(results)
+    accepted = np.ones((len(group), group.n), bool)
+    todo: list[int] = []
+    for j, (e, extra) in enumerate(results):
+        if extra is None:
+            out[j] = (e, extra)
+            continue
+        accepted[j] = [w["accepted"] for w in extra["robust"]["weights"]]
+        todo.append(j)
+    counts = np.count_nonzero(accepted, axis=1)
+    for n in dict.fromkeys(counts[todo].tolist()):
+        idx = [j for j in todo if counts[j] == n]
+        sub = group.take(idx).keep(accepted[idx])
+        for j, (s, sextra) in zip(idx, snoop(sub, options)):
+            prev = results[j][1]
+            assert prev is not None
+            merged = dict(sextra) if sextra is not None else None
+            if merged is not None:
+                merged.update({"robust": prev["robust"],
+                               "rejected": prev["rejected"] + merged.get("rejected", []),
+                               "n_input": prev["n_input"]})
+            out[j] = (s, merged)
+    return [o for o in out if o is not None]
 
-    With both, IRLS runs first and snooping then works on its accepted
-    observations (the log of both is kept).
-    """
+
+def solve_robust(group: PreparedStack, options: AdjustOptions) -> list[Entry]:
+    """The models of ``group`` snooped and/or reweighted as the options ask, each in the
+    stack of its last adjustment with its logs attached (outcomes in input order)."""
     if options.robust:
-        results = irls_group(group, options)
-        if not options.snoop:
-            return results
-        # snoop the accepted sets: regroup by their N
-        out: list[Result | None] = [None] * len(results)
-        by_n: dict[int, list[int]] = {}
-        accepted: list[Prepared | None] = []
-        for j, r in enumerate(results):
-            if isinstance(r, FailedModel):
-                out[j] = r
-                accepted.append(None)
-                continue
-            keep = np.array([w["accepted"] for w in r.extra["robust"]["weights"]])
-            accepted.append(_drop(group[j], keep))
-            by_n.setdefault(int(keep.sum()), []).append(j)
-        for idx in by_n.values():
-            snooped = snoop_group([a for a in (accepted[j] for j in idx) if a is not None],
-                                  options)
-            for j, s in zip(idx, snooped):
-                prev = results[j]
-                assert isinstance(prev, AdjustmentResult)
-                extra = {"robust": prev.extra["robust"],
-                         "rejected": prev.extra["rejected"] + (
-                             s.extra.get("rejected", []) if isinstance(s, AdjustmentResult)
-                             else []),
-                         "n_input": prev.extra["n_input"]}
-                out[j] = _with_extra(s, **extra)
-        return [r for r in out if r is not None]
-    return snoop_group(group, options)
+        logged = _irls_then_snoop(group, options) if options.snoop else irls(group, options)
+    else:
+        logged = snoop(group, options)
+    return _attach(logged)
+
+
+def _attach(logged: list[Logged]) -> list[Entry]:
+    """Put each model's logs into (a copy of) the stack holding its final solution."""
+    by_stack: dict[int, tuple[SolvedStack, list[int]]] = {}
+    for j, (e, _) in enumerate(logged):
+        if not isinstance(e, FailedModel):
+            by_stack.setdefault(id(e[0]), (e[0], []))[1].append(j)
+    out: list[Entry] = [e for e, _ in logged]
+    for stack, members in by_stack.values():
+        rows = [logged[j][0][1] for j in members]  # type: ignore[index]
+        final = stack.take(rows).with_extras([logged[j][1] for j in members])
+        for k, j in enumerate(members):
+            out[j] = (final, k)
+    return out

@@ -1,7 +1,17 @@
-"""The plain library API: ``adjust`` for one model, ``adjust_many`` for a stream.
+"""Streams of models through the pipeline, in stacks: ``adjust``, ``adjust_many`` and the
+chunks the command line writes.
 
-Both use the same stacked solver: ``adjust_many`` collects models in chunks,
-groups them by the number of points, and solves each group as one stack.
+A stream of ``ParsedModel`` / ``ParsedBlock`` items (``roorient.io.parallax.
+read_models(..., blocks=True)`` gives both) is cut into chunks: a block of the
+fast reader is one chunk; single models are collected up to ``chunk`` of them,
+or until the reader marks the end of a carefully read piece (``CHUNK_END``), so
+that records stream out without waiting for more input.  Each chunk is checked
+on whole arrays (``prepare``), its models of equal N are solved as one stack
+(``pipeline``), snooped or reweighted when asked (``robust``), and comes out as
+a ``SolvedChunk``: the outcome of each model in input order.
+
+A single model is a chunk of one: every caller goes through the same steps, and
+no caller chooses between paths.
 """
 
 from __future__ import annotations
@@ -11,260 +21,130 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roorient.errors import GeometryError, InputError, ModelError
+from roorient.adjustment.options import AdjustOptions, CentreSpec
+from roorient.adjustment.pipeline import Entry, solve_entries, solve_prepared
+from roorient.adjustment.prepare import check_chunk, failed_record, prepare
+from roorient.adjustment.stacks import SolvedStack
+from roorient.errors import GeometryError, InputError
+from roorient.io.fast import CHUNK_END, ChunkEnd, ParsedBlock
 from roorient.io.parallax import ParsedModel
-from roorient.model import (
-    base_centre,
-    design_matrix,
-    diagonal_centre,
-    reference_scale,
-    to_base_matrix,
-)
+from roorient.record import dumps, encode
 from roorient.result import AdjustmentResult, FailedModel
-from roorient.solve import COND_LIMIT, solve_stack
-from roorient.stats import ALPHA, ALPHA0, BETA, Levels, split, stack_stats
 
-CentreSpec = str | tuple[float, float, float]
+__all__ = ["AdjustOptions", "CentreSpec", "SolvedChunk", "adjust", "adjust_chunks",
+           "adjust_many", "prepare", "solve_chunk"]
 
-
-@dataclass(frozen=True)
-class AdjustOptions:
-    """How to adjust.  ``base``/``height`` override what a file carries."""
-
-    base: float | None = None
-    height: float | None = None
-    centre: CentreSpec = "diagonal"
-    sigma0: float | None = None
-    method: str = "auto"
-    cond_limit: float = COND_LIMIT
-    alpha: float = ALPHA  # global test
-    alpha0: float = ALPHA0  # single-observation tests
-    beta: float = BETA  # power of the MDB
-    snoop: bool = False  # iterative data snooping (roorient.adjustment.robust)
-    robust: str | None = None  # IRLS weight function: huber, danish, igg3
-
-    @property
-    def levels(self) -> Levels:
-        return Levels(alpha=self.alpha, alpha0=self.alpha0, beta=self.beta)
+Result = AdjustmentResult | FailedModel
 
 
 @dataclass(frozen=True)
-class Prepared:
-    """A model ready for the solver: arrays, weights, base, centre."""
+class SolvedChunk:
+    """The outcome of consecutive models, in input order."""
 
-    name: str
-    source: str | None
-    points: tuple[str, ...]
-    lines: tuple[int, ...]
-    x: np.ndarray
-    y: np.ndarray
-    z: np.ndarray
-    py: np.ndarray
-    p: np.ndarray
-    weighting: str
-    base: float
-    unit: str
+    entries: list[Entry]
+    stacks: list[SolvedStack]
 
+    def __len__(self) -> int:
+        return len(self.entries)
 
-def _where(model: ParsedModel, i: int) -> str:
-    src = model.source or model.name
-    if model.lines:
-        return f"{src}:{model.lines[i]}"
-    return f"{src}: point {model.points[i] if model.points else i + 1}"
+    def results(self) -> list[Result]:
+        """Result objects (views of the stacks) in input order."""
+        return [e if isinstance(e, FailedModel) else AdjustmentResult(e[0], e[1])
+                for e in self.entries]
+
+    def records(self, angle_unit: str = "rad", residuals: bool = True) -> list[str]:
+        """The JSON text of every model's record (``roorient.record``), in input order;
+        each stack is encoded once, in bulk."""
+        texts = {id(s): encode(s, angle_unit, residuals) for s in self.stacks}
+        return [dumps(e.to_dict(angle_unit, residuals)) if isinstance(e, FailedModel)
+                else texts[id(e[0])][e[1]] for e in self.entries]
 
 
-def prepare(model: ParsedModel, options: AdjustOptions) -> Prepared:
-    """Check one parsed model and turn it into solver input; raises ModelError."""
-    if model.error is not None:
-        raise ModelError(model.error, model=model.name, source=model.source, line=model.error_line)
-    n = model.n
-    if n < 5:
-        where = f" (lines {model.lines[0]}-{model.lines[-1]})" if model.lines else ""
-        raise ModelError(
-            f"model '{model.name}' has {n} point{'s' if n != 1 else ''}{where}; "
-            "expected at least 5 to determine the five elements",
-            model=model.name, source=model.source,
-            line=model.lines[0] if model.lines else None,
-        )
-    base = options.base if options.base is not None else model.base
-    if base is None:
-        raise InputError(
-            f"model '{model.name}' has no base; give --base, a '# base: ...' line or a base column",
-            source=model.source, line=model.lines[0] if model.lines else None,
-        )
-    if not np.isfinite(base) or base <= 0:
-        raise ModelError(f"model '{model.name}': base is {base:g}; expected a positive length",
-                         model=model.name, source=model.source)
-    height = options.height if options.height is not None else model.height
-    if model.z is not None:
-        z = np.asarray(model.z, dtype=float)
-    elif height is not None:
-        z = np.full(n, float(height))
-    else:
-        raise InputError(
-            f"model '{model.name}' has no z column and no height; give --height, "
-            "a '# height: ...' line or a z column",
-            source=model.source, line=model.lines[0] if model.lines else None,
-        )
-    bad = np.flatnonzero(~(z > 0))
-    if bad.size:
-        i = int(bad[0])
-        raise ModelError(
-            f"z is {z[i]:g}; expected z > 0: the paper's z points to the nadir, so points "
-            "below the cameras have positive z (if your z points up, use z = -Z and y = -Y, "
-            "which also changes the sign of py)",
-            model=model.name, source=_where(model, i),
-        )
-    if model.sigma is not None:
-        p = 1.0 / np.asarray(model.sigma, float) ** 2
-        weighting = "sigma"
-    elif model.weight is not None:
-        p = np.asarray(model.weight, float).copy()
-        weighting = "weight"
-    else:
-        p = np.ones(n)
-        weighting = "unit"
-    x = np.asarray(model.x, float)
-    y = np.asarray(model.y, float)
-    py = np.asarray(model.py, float)
-    with np.errstate(all="ignore"):
-        scale_ok = np.all(np.isfinite(y * y / z)) and np.all(np.isfinite(p))
-    if not scale_ok or np.any(p == 0):
-        raise ModelError(f"model '{model.name}': coordinates or weights overflow; "
-                         "expected magnitudes a float can square", model=model.name,
-                         source=model.source)
-    return Prepared(model.name, model.source, model.points, model.lines, x, y, z, py, p,
-                    weighting, float(base), model.unit)
+def solve_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptions
+                ) -> SolvedChunk:
+    """Check, solve (and snoop or reweight) the models of one chunk.
 
+    ``InputError`` (no base, no height: the input is unusable) propagates.
+    """
+    errors, groups = check_chunk(chunk, options)
+    names, sources, counts = _identity(chunk)
+    for exc in errors:
+        if isinstance(exc, InputError):
+            raise exc
+    entries: list[Entry | None] = [
+        None if exc is None else failed_record(names[i], sources[i], counts[i], exc)
+        for i, exc in enumerate(errors)]
+    stacks: list[SolvedStack] = []
+    for prep, where in groups:
+        if options.snoop or options.robust:
+            from roorient.adjustment.robust import solve_robust
 
-def _centres(group: Sequence[Prepared], spec: CentreSpec) -> tuple[np.ndarray, str]:
-    if isinstance(spec, tuple):
-        return np.tile(np.asarray(spec, float), (len(group), 1)), "explicit"
-    if spec == "base":
-        return base_centre(np.array([g.base for g in group])), "base"
-    if spec == "diagonal":
-        x = np.stack([g.x for g in group])
-        y = np.stack([g.y for g in group])
-        z = np.stack([g.z for g in group])
-        p = np.stack([g.p for g in group])
-        return diagonal_centre(x, y, z, p), "diagonal"
-    raise ValueError(f"unknown centre {spec!r}; expected 'diagonal', 'base' or (x_d, y_d, z_d)")
-
-
-def solve_group(
-    group: Sequence[Prepared], options: AdjustOptions
-) -> list[AdjustmentResult | FailedModel]:
-    """Adjust models of equal N as one stack."""
-    x = np.stack([g.x for g in group])
-    y = np.stack([g.y for g in group])
-    z = np.stack([g.z for g in group])
-    py = np.stack([g.py for g in group])
-    p = np.stack([g.p for g in group])
-    base = np.array([g.base for g in group])
-    centre, mode = _centres(group, options.centre)
-    a = design_matrix(x, y, z, centre)
-    sol = solve_stack(a, py, p, method=options.method, cond_limit=options.cond_limit,
-                      reference=reference_scale(x, y, z, p))
-    t = to_base_matrix(centre, base)
-    bx = np.einsum("mij,mj->mi", t, sol.x)
-    bq = t @ sol.Q @ np.swapaxes(t, -1, -2)
-    n = x.shape[1]
-    f = n - 5
-    levels = options.levels
-    st = stack_stats(a, p, sol.v, sol.Q, sol.vtpv, f, base_t=t,
-                     sigma0_prior=options.sigma0, levels=levels)
-    out: list[AdjustmentResult | FailedModel] = []
-    for i, g in enumerate(group):
-        if sol.singular[i]:
-            from roorient.adjustment.explain import explain_singular  # only for failures
-
-            msg = explain_singular(g.x, g.y, g.z, g.p, centre[i], float(sol.cond[i]))
-            span = f" (lines {g.lines[0]}-{g.lines[-1]})" if g.lines else ""
-            out.append(FailedModel(g.name, g.source, n, f"model '{g.name}'{span}: {msg}",
-                                   g.lines[0] if g.lines else None))
-            continue
-        m0 = float(np.sqrt(sol.vtpv[i] / f)) if f > 0 else None
-        if options.sigma0 is not None:
-            sigma0, source = float(options.sigma0), "a priori"
-        elif m0 is not None:
-            sigma0, source = m0, "a posteriori"
+            outcome = solve_robust(prep, options)
         else:
-            sigma0, source = None, None
-        warnings: tuple[str, ...] = ()
-        if f == 0:
-            warnings = ("N = 5: exact solution, no redundancy; m0 is not defined",)
-        elif f <= 2 and options.sigma0 is not None:
-            warnings = (f"f = {f}: the global test has little power with so few "
-                        "redundant observations",)
-        obs, gtest = split(st, i, levels, f)
-        xi, qi, bxi, bqi, vi, pi = (sol.x[i], sol.Q[i], bx[i], bq[i], sol.v[i], g.p)
-        for arr in (xi, qi, bxi, bqi, vi, pi):
-            arr.setflags(write=False)
-        out.append(
-            AdjustmentResult(
-                model=g.name, source=g.source, n=n, redundancy=f, base=g.base,
-                centre=(float(centre[i, 0]), float(centre[i, 1]), float(centre[i, 2])),
-                centre_mode=mode, x=xi, Q=qi, base_x=bxi, base_Q=bqi,
-                m0=m0, sigma0=sigma0, sigma0_source=source, points=g.points, v=vi,
-                weights=pi, weighting=g.weighting, condition=float(sol.cond[i]),
-                length_unit=g.unit, warnings=warnings, lines=g.lines,
-                obs_stats=obs, global_test=gtest,
-            )
-        )
-    return out
+            outcome = solve_entries(prep, options)
+        for i, got in zip(where.tolist(), outcome):
+            entries[i] = got
+        stacks.extend(_distinct([e[0] for e in outcome if not isinstance(e, FailedModel)]))
+    return SolvedChunk([e for e in entries if e is not None], stacks)
 
 
-def adjust_many(
-    models: Iterable[ParsedModel],
+def _distinct(stacks: list[SolvedStack]) -> list[SolvedStack]:
+    seen: dict[int, SolvedStack] = {}
+    for s in stacks:
+        seen.setdefault(id(s), s)
+    return list(seen.values())
+
+
+def _identity(chunk: ParsedBlock | Sequence[ParsedModel]
+              ) -> tuple[list[str], list[str | None], list[int]]:
+    if isinstance(chunk, ParsedBlock):
+        return (list(chunk.names), [chunk.source] * len(chunk),
+                np.diff(chunk.offsets).tolist())
+    return [m.name for m in chunk], [m.source for m in chunk], [m.n for m in chunk]
+
+
+def adjust_chunks(
+    items: Iterable[ParsedBlock | ParsedModel | ChunkEnd],
     options: AdjustOptions | None = None,
     *,
     chunk: int = 4096,
-) -> Iterator[AdjustmentResult | FailedModel]:
+) -> Iterator[SolvedChunk]:
+    """Adjust a stream of blocks and models; one ``SolvedChunk`` per block, per piece
+    the reader finished, or per ``chunk`` single models."""
+    opts = options or AdjustOptions()
+    buffer: list[ParsedModel] = []
+    for item in items:
+        if item is CHUNK_END or isinstance(item, ChunkEnd):
+            if buffer:  # the reader finished a piece: do not wait for more input
+                yield solve_chunk(buffer, opts)
+                buffer = []
+        elif isinstance(item, ParsedBlock):
+            if buffer:
+                yield solve_chunk(buffer, opts)
+                buffer = []
+            yield solve_chunk(item, opts)
+        else:
+            buffer.append(item)
+            if len(buffer) >= chunk:
+                yield solve_chunk(buffer, opts)
+                buffer = []
+    if buffer:
+        yield solve_chunk(buffer, opts)
+
+
+def adjust_many(
+    models: Iterable[ParsedModel | ParsedBlock | ChunkEnd],
+    options: AdjustOptions | None = None,
+    *,
+    chunk: int = 4096,
+) -> Iterator[Result]:
     """Adjust a stream of models, in input order, stacking up to ``chunk`` at a time.
 
     A model that cannot be adjusted yields a ``FailedModel``; the stream goes on.
     ``InputError`` (a whole input unusable) propagates.
     """
-    opts = options or AdjustOptions()
-    buffer: list[ParsedModel] = []
-    for model in models:
-        buffer.append(model)
-        if len(buffer) >= chunk:
-            yield from _adjust_chunk(buffer, opts)
-            buffer = []
-    if buffer:
-        yield from _adjust_chunk(buffer, opts)
-
-
-def _adjust_chunk(
-    models: list[ParsedModel], opts: AdjustOptions
-) -> list[AdjustmentResult | FailedModel]:
-    results: list[AdjustmentResult | FailedModel | None] = [None] * len(models)
-    groups: dict[int, list[tuple[int, Prepared]]] = {}
-    for i, m in enumerate(models):
-        try:
-            prep = prepare(m, opts)
-        except ModelError as exc:
-            src = exc.source if exc.source is not None else m.source
-            text = str(exc) if exc.source is not None else exc.message
-            if exc.source is None and src is not None:
-                text = f"{src}: {exc.message}"
-            results[i] = FailedModel(m.name, src, m.n, text, exc.line)
-            continue
-        groups.setdefault(prep.py.shape[0], []).append((i, prep))
-    solver = solve_group
-    if opts.snoop or opts.robust:
-        from roorient.adjustment import robust
-
-        solver = robust.solve_group_robust
-    for items in groups.values():
-        solved = solver([p for _, p in items], opts)
-        for (i, _), r in zip(items, solved):
-            if isinstance(r, FailedModel) and r.source:
-                where = r.source if r.line is None else f"{r.source}:{r.line}"
-                r = FailedModel(r.model, r.source, r.n, f"{where}: {r.error}", r.line)
-            results[i] = r
-    return [r for r in results if r is not None]
+    for solved in adjust_chunks(models, options, chunk=chunk):
+        yield from solved.results()
 
 
 def adjust(
@@ -282,10 +162,12 @@ def adjust(
     centre: CentreSpec = "diagonal",
     sigma0: float | None = None,
     method: str = "auto",
+    options: AdjustOptions | None = None,
 ) -> AdjustmentResult:
     """Adjust one model.  Pass a ``ParsedModel``, or arrays x, y, z, py.
 
     ``z`` may be a scalar (flat terrain) or omitted when ``height`` is given.
+    ``options`` replaces base, height, centre, sigma0 and method when given.
     Raises ``ModelError`` (``GeometryError`` for undetermined geometry).
     """
     if isinstance(model, ParsedModel):
@@ -304,9 +186,20 @@ def adjust(
             weight=None if weight is None else np.asarray(weight, float),
             base=base, height=height,
         )
-    opts = AdjustOptions(base=base, height=height, centre=centre, sigma0=sigma0, method=method)
-    prep = prepare(parsed, opts)
-    (res,) = solve_group([prep], opts)
-    if isinstance(res, FailedModel):
-        raise GeometryError(res.error, model=res.model)
-    return res
+    opts = options or AdjustOptions(base=base, height=height, centre=centre, sigma0=sigma0,
+                                    method=method)
+    errors, groups = check_chunk([parsed], opts)
+    if errors[0] is not None:
+        raise errors[0]
+    prep = groups[0][0]
+    if opts.snoop or opts.robust:
+        from roorient.adjustment.robust import solve_robust
+
+        (entry,) = solve_robust(prep, opts)
+        if isinstance(entry, FailedModel):
+            raise GeometryError(entry.error, model=parsed.name)
+        return AdjustmentResult(*entry)
+    solved, failures = solve_prepared(prep, opts)
+    if failures[0] is not None:
+        raise GeometryError(failures[0].message, model=parsed.name)
+    return AdjustmentResult(solved, 0)

@@ -28,15 +28,15 @@ def run_batch(
     fail_fast: bool,
     summary: bool,
 ) -> int:
-    from roorient.adjustment.batch import adjust_batches
+    from roorient.adjustment.stream import adjust_chunks
     from roorient.cli import inputs
     from roorient.cli.main import error
     from roorient.cli.output import CsvWriter, JsonWriter, Output, console
     from roorient.cli.progress import progress
-    from roorient.cli.records import Renderer
     from roorient.cli.report import flatten, render_adjust
     from roorient.errors import RoorientError
-    from roorient.result import SCHEMA
+    from roorient.record import SCHEMA
+    from roorient.result import FailedModel
 
     sources = inputs.expand(files)
     warnings: list[str] = []
@@ -46,10 +46,17 @@ def run_batch(
             click.echo(f"roorient: warning: {w}", err=True)
         warnings.clear()
 
-    chunks = adjust_batches(inputs.items(sources, warnings), options)
+    chunks = adjust_chunks(inputs.items(sources, warnings), options)
     # the summary needs only the lean fields (statistics.largest_value is the worst test)
-    renderer = Renderer(options, angle_unit=angle_unit, residuals=residuals and not summary)
-    batches = (renderer.chunk_records(ch) for ch in chunks)
+    lean = not residuals or summary
+
+    def chunk_records(ch: Any) -> list[tuple[str, Any, bool]]:
+        """(json text, the failed model or None, ok) for each model of a chunk."""
+        texts = ch.records(angle_unit=angle_unit, residuals=not lean)
+        return [(text, e if isinstance(e, FailedModel) else None,
+                 not isinstance(e, FailedModel)) for text, e in zip(texts, ch.entries)]
+
+    batches = (chunk_records(ch) for ch in chunks)
     first = next(batches, None)
     failed = 0
     total = 0
@@ -71,16 +78,15 @@ def run_batch(
         else:
             con = console(out)
 
-        def emit(batch: list[tuple[str, dict[str, Any] | None, bool]]) -> bool:
+        def emit(batch: list[tuple[str, Any, bool]]) -> bool:
             """Write one chunk's records; False: stop (--fail-fast)."""
             nonlocal failed, total
             flush_warnings()
             stop = len(batch)
-            for k, (text, rec, ok) in enumerate(batch):
+            for k, (_text, bad, ok) in enumerate(batch):
                 if not ok:
                     failed += 1
-                    rec = rec if rec is not None else json.loads(text)
-                    error(f"model '{rec['model']}' failed: {rec['error']}")
+                    error(f"model '{bad.model}' failed: {bad.error}")
                     if fail_fast:
                         stop = k + 1
                         break
@@ -88,8 +94,8 @@ def run_batch(
             total += len(batch)
             bar.advance(len(batch), sum(not ok for _, _, ok in batch))
             if digest is not None:
-                for text, rec, _ in batch:
-                    digest.add(rec if rec is not None else json.loads(text))
+                for text, _, _ in batch:
+                    digest.add(json.loads(text))
             elif fmt_name == "jsonl":
                 for lo in range(0, len(batch), 256):  # small joins: full records are large
                     out.write("\n".join(text for text, _, _ in batch[lo:lo + 256]))
@@ -99,8 +105,8 @@ def run_batch(
                 for text, _, _ in batch:
                     _json_text(writer, text)
             else:
-                for text, rec, _ in batch:
-                    rec = rec if rec is not None else json.loads(text)
+                for text, _, _ in batch:
+                    rec = json.loads(text)
                     if writer is not None:
                         writer.write(rec)
                     else:

@@ -51,7 +51,8 @@ from typing import Any
 
 import numpy as np
 
-from roorient.adjustment.stream import AdjustOptions, prepare, solve_group
+from roorient.adjustment.options import AdjustOptions
+from roorient.adjustment.stream import adjust
 from roorient.errors import GeometryError, InputError, ModelError
 from roorient.io.parallax import ParsedModel
 from roorient.io.images import ImagePair
@@ -188,9 +189,10 @@ def differential(pair: CheckedPair, theta: np.ndarray, options: AdjustOptions,
         x=inter.X, y=-inter.Y, z=-inter.Z, py=-inter.pY,  # the paper's system (z to nadir)
         sigma=sigma_py, base=pair.bx, unit=pair.unit, lines=pair.lines,
     )
-    (res,) = solve_group([prepare(model, options)], options)
-    if isinstance(res, FailedModel):
-        raise GeometryError(res.error, model=pair.name, source=pair.source)
+    try:
+        res = adjust(model, options=options)  # the adjust pipeline, a stack of one
+    except GeometryError as exc:
+        raise GeometryError(exc.message, model=pair.name, source=pair.source) from None
     return res, inter, sigma_py
 
 

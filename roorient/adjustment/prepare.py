@@ -1,0 +1,287 @@
+"""Preparing and checking a chunk of models for the solver, on whole arrays.
+
+A chunk is either a columnar ``ParsedBlock`` of the fast reader or a list of
+``ParsedModel`` objects; both are checked by the same vectorised rules, in this
+order (the first rule a model breaks is its message):
+
+1. the reader already failed the model (a bad row: ``ParsedModel.error``);
+2. fewer than 5 points;
+3. no base (from the options, the file's ``# base:`` or a base column): the
+   input is unusable, ``InputError`` (exit code 2);
+4. a base that is not a positive finite length;
+5. no z column and no height: ``InputError``;
+6. z <= 0 at some point (the paper's z points to the nadir);
+7. coordinates or weights a float cannot square (y^2/z or the weights overflow).
+
+The models that pass are grouped by their number of points N into
+``PreparedStack`` objects, ready for ``roorient.adjustment.stacked``.  Weights:
+p = 1/sigma^2 from a sigma column, the weight column as it is, else 1.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from itertools import chain
+
+import numpy as np
+
+from roorient.errors import InputError, ModelError, RoorientError
+from roorient.io.fast import ParsedBlock
+from roorient.io.parallax import ParsedModel
+from roorient.result import FailedModel
+
+from roorient.adjustment.options import AdjustOptions
+from roorient.adjustment.stacks import PreparedModel, PreparedStack
+
+#: minimum number of points: five elements of relative orientation
+MIN_POINTS = 5
+
+
+@dataclass
+class _Rows:
+    """A chunk as rows: the observations of all its models one after the other."""
+
+    names: list[str]
+    sources: list[str | None]
+    units: list[str]
+    weightings: list[str]
+    errors: list[tuple[str, int | None] | None]
+    offsets: np.ndarray  # (M + 1,)
+    x: np.ndarray
+    y: np.ndarray
+    py: np.ndarray
+    z: np.ndarray | None  # NaN rows: that model has no z column
+    has_z: np.ndarray  # (M,) bool
+    height: np.ndarray  # (M,) NaN: none
+    base: np.ndarray  # (M,) NaN: none
+    p: np.ndarray
+    lines: np.ndarray  # -1: no line numbers
+    points: np.ndarray | None
+
+    @property
+    def counts(self) -> np.ndarray:
+        return np.diff(self.offsets)
+
+
+def _weights(sigma: np.ndarray | None, weight: np.ndarray | None, n: int,
+             ) -> tuple[np.ndarray, str]:
+    if sigma is not None:
+        return 1.0 / np.asarray(sigma, float) ** 2, "sigma"
+    if weight is not None:
+        return np.asarray(weight, float).copy(), "weight"
+    return np.ones(n), "unit"
+
+
+def _none_nan(v: float | None) -> float:
+    return np.nan if v is None else float(v)
+
+
+def _block_rows(block: ParsedBlock) -> _Rows:
+    m = len(block)
+    with np.errstate(all="ignore"):
+        p, weighting = _weights(block.sigma, block.weight, block.x.shape[0])
+    if block.base is not None:
+        base = block.base.astype(float)
+    else:
+        base = np.full(m, _none_nan(block.base_meta))
+    rows = int(block.offsets[-1])
+    return _Rows(
+        names=list(block.names), sources=[block.source] * m, units=[block.unit] * m,
+        weightings=[weighting] * m, errors=[None] * m, offsets=np.asarray(block.offsets),
+        x=block.x, y=block.y, py=block.py, z=block.z,
+        has_z=np.full(m, block.z is not None), height=np.full(m, _none_nan(block.height)),
+        base=base, p=p, lines=block.line0 + np.arange(rows, dtype=np.int64),
+        points=block.point_array(),
+    )
+
+
+def _model_rows(models: Sequence[ParsedModel]) -> _Rows:
+    counts = np.array([m.n for m in models], dtype=np.intp)
+    offsets = np.concatenate(([0], np.cumsum(counts))).astype(np.intp)
+    weights = []
+    with np.errstate(all="ignore"):
+        for m in models:
+            weights.append(_weights(m.sigma, m.weight, m.n))
+    has_z = np.array([m.z is not None for m in models], dtype=bool)
+    z = None
+    if has_z.any():
+        z = np.concatenate([np.asarray(m.z, float) if m.z is not None else np.full(m.n, np.nan)
+                            for m in models]) if models else np.empty(0)
+
+    def cat(arrays: list[np.ndarray]) -> np.ndarray:
+        return np.concatenate(arrays) if arrays else np.empty(0)
+
+    return _Rows(
+        names=[m.name for m in models], sources=[m.source for m in models],
+        units=[m.unit for m in models], weightings=[w for _, w in weights],
+        errors=[None if m.error is None else (m.error, m.error_line) for m in models],
+        offsets=offsets,
+        x=cat([np.asarray(m.x, float) for m in models]),
+        y=cat([np.asarray(m.y, float) for m in models]),
+        py=cat([np.asarray(m.py, float) for m in models]),
+        z=z, has_z=has_z,
+        height=np.array([_none_nan(m.height) for m in models], dtype=float),
+        base=np.array([_none_nan(m.base) for m in models], dtype=float),
+        p=cat([p for p, _ in weights]),
+        lines=np.fromiter(chain.from_iterable(
+            m.lines if len(m.lines) == m.n else [-1] * m.n for m in models),
+            dtype=np.int64, count=int(offsets[-1])),
+        points=np.array(list(chain.from_iterable(m.points for m in models)) + [None],
+                        dtype=object)[:-1],
+    )
+
+
+def _first_per_model(mask: np.ndarray, row_model: np.ndarray, m: int) -> np.ndarray:
+    """Index of the first row of each model where ``mask`` holds (-1: none)."""
+    first = np.full(m, -1, dtype=np.intp)
+    idx = np.flatnonzero(mask)
+    if idx.size:
+        owners, at = np.unique(row_model[idx], return_index=True)
+        first[owners] = idx[at]
+    return first
+
+
+def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptions
+                ) -> tuple[list[RoorientError | None], list[tuple[PreparedStack, np.ndarray]]]:
+    """Check every model of a chunk by the rules of the module docstring.
+
+    Returns, per model, the error it breaks (None when it passed), and the
+    passing models grouped by N: ``(stack, indices of its models in the chunk)``.
+    """
+    rows = _block_rows(chunk) if isinstance(chunk, ParsedBlock) else _model_rows(chunk)
+    m = len(rows.names)
+    counts = rows.counts
+    row_model = np.repeat(np.arange(m), counts)
+    errors: list[RoorientError | None] = [None] * m
+    failed = np.zeros(m, dtype=bool)
+
+    def span(i: int) -> tuple[str, int | None]:
+        a, b = int(rows.offsets[i]), int(rows.offsets[i + 1])
+        if b > a and rows.lines[a] >= 0:
+            return f" (lines {rows.lines[a]}-{rows.lines[b - 1]})", int(rows.lines[a])
+        return "", None
+
+    def fail(mask: np.ndarray, make: object) -> None:
+        for i in np.flatnonzero(mask & ~failed).tolist():
+            errors[i] = make(i)  # type: ignore[operator]
+            failed[i] = True
+
+    # 1. the reader's own error
+    read_bad = np.array([e is not None for e in rows.errors], dtype=bool)
+
+    def read_error(i: int) -> RoorientError:
+        message, line = rows.errors[i]  # type: ignore[misc]
+        return ModelError(message, model=rows.names[i], source=rows.sources[i], line=line)
+
+    fail(read_bad, read_error)
+
+    # 2. too few points
+    def too_few(i: int) -> RoorientError:
+        n = int(counts[i])
+        where, first = span(i)
+        return ModelError(
+            f"model '{rows.names[i]}' has {n} point{'s' if n != 1 else ''}{where}; "
+            "expected at least 5 to determine the five elements",
+            model=rows.names[i], source=rows.sources[i], line=first,
+        )
+
+    fail(counts < MIN_POINTS, too_few)
+
+    # 3./4. the base
+    base = np.full(m, float(options.base)) if options.base is not None else rows.base
+
+    def no_base(i: int) -> RoorientError:
+        return InputError(
+            f"model '{rows.names[i]}' has no base; give --base, a '# base: ...' line or a "
+            "base column", source=rows.sources[i], line=span(i)[1],
+        )
+
+    def bad_base(i: int) -> RoorientError:
+        return ModelError(f"model '{rows.names[i]}': base is {base[i]:g}; expected a positive "
+                          "length", model=rows.names[i], source=rows.sources[i])
+
+    fail(np.isnan(base), no_base)  # the readers refuse NaN: NaN is 'no base given'
+    with np.errstate(invalid="ignore"):
+        fail(~(np.isfinite(base) & (base > 0)), bad_base)
+
+    # 5./6. z (or the height of flat terrain)
+    height = np.full(m, float(options.height)) if options.height is not None else rows.height
+    z_model = np.where(rows.has_z, 0.0, height)  # per model: the height where no z column
+    z = np.repeat(z_model, counts)
+    if rows.z is not None:
+        z = np.where(np.repeat(rows.has_z, counts), rows.z, z)
+
+    def no_z(i: int) -> RoorientError:
+        return InputError(
+            f"model '{rows.names[i]}' has no z column and no height; give --height, "
+            "a '# height: ...' line or a z column", source=rows.sources[i], line=span(i)[1],
+        )
+
+    fail(~rows.has_z & np.isnan(height), no_z)
+    first_bad_z = _first_per_model(~(z > 0), row_model, m)
+
+    def z_not_positive(i: int) -> RoorientError:
+        r = int(first_bad_z[i])
+        k = r - int(rows.offsets[i])
+        src = rows.sources[i] or rows.names[i]
+        if rows.lines[r] >= 0:
+            where = f"{src}:{rows.lines[r]}"
+        else:
+            pid = rows.points[r] if rows.points is not None else k + 1
+            where = f"{src}: point {pid.decode() if isinstance(pid, bytes) else pid}"
+        return ModelError(
+            f"z is {z[r]:g}; expected z > 0: the paper's z points to the nadir, so points "
+            "below the cameras have positive z (if your z points up, use z = -Z and y = -Y, "
+            "which also changes the sign of py)",
+            model=rows.names[i], source=where,
+        )
+
+    fail(first_bad_z >= 0, z_not_positive)
+
+    # 7. magnitudes a float can square
+    with np.errstate(all="ignore"):
+        fine = np.isfinite(rows.y * rows.y / z) & np.isfinite(rows.p) & (rows.p != 0)
+    overflow = np.zeros(m, dtype=bool)
+    overflow[row_model[~fine]] = True
+
+    def overflows(i: int) -> RoorientError:
+        return ModelError(f"model '{rows.names[i]}': coordinates or weights overflow; "
+                          "expected magnitudes a float can square", model=rows.names[i],
+                          source=rows.sources[i])
+
+    fail(overflow, overflows)
+
+    groups: list[tuple[PreparedStack, np.ndarray]] = []
+    good = np.flatnonzero(~failed)
+    for n in np.unique(counts[good]).tolist():
+        sel = good[counts[good] == n]
+        take = rows.offsets[sel][:, None] + np.arange(n)
+        pick = sel.tolist()
+        groups.append((PreparedStack(
+            names=tuple(rows.names[i] for i in pick),
+            sources=tuple(rows.sources[i] for i in pick),
+            units=tuple(rows.units[i] for i in pick),
+            weightings=tuple(rows.weightings[i] for i in pick),
+            x=rows.x[take], y=rows.y[take], z=z[take], py=rows.py[take], p=rows.p[take],
+            base=base[sel], points=None if rows.points is None else rows.points[take],
+            lines=rows.lines[take],
+        ), sel))
+    return errors, groups
+
+
+def failed_record(name: str, source: str | None, n: int, exc: RoorientError) -> FailedModel:
+    """The failed record of a model that broke a rule (its message names file and line)."""
+    src = exc.source if exc.source is not None else source
+    text = str(exc) if exc.source is not None else exc.message
+    if exc.source is None and src is not None:
+        text = f"{src}: {exc.message}"
+    return FailedModel(name, src, n, text, exc.line)
+
+
+def prepare(model: ParsedModel, options: AdjustOptions) -> PreparedModel:
+    """One model checked by the same rules (a stack of one); raises the error it breaks."""
+    errors, groups = check_chunk([model], options)
+    if errors[0] is not None:
+        raise errors[0]
+    return groups[0][0].member(0)

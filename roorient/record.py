@@ -1,0 +1,374 @@
+"""The adjust record: the one encoder of ``roorient/adjust/1`` JSON text.
+
+``encode(stack)`` writes the record of every model of a solved stack straight
+from its arrays: one ``%``-template per stack, with one slot per column of
+numbers that differs between its models (``repr`` of a Python float is what
+``json.dumps`` writes, so the text is what ``json.dumps`` of the same record
+would be).  ``AdjustmentResult.to_dict()`` is this text parsed, so the library,
+the command line and every path through the pipeline write the same record.
+Adding a field is one edit here and one in ``schemas/adjust-record.json``.
+
+Units: lengths in the model's unit, angles in ``angle_unit`` (cofactors in
+lengths and radians).  Non-finite numbers are written as null (valid JSON).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from typing import Any
+
+import numpy as np
+
+from roorient.adjustment.stacks import SolvedStack
+from roorient.model import ANGLES, ELEMENTS
+from roorient.stats import UNCONTROLLED_R, WEAK_R, split
+from roorient.units import angle_factor
+
+#: schema identifier written into every adjust record
+SCHEMA = "roorient/adjust/1"
+
+#: the unit of m0 for weighted adjustments (unweighted: the length unit)
+M0_UNIT = {"sigma": "1 (ratio to sigma)", "weight": "length per unit weight"}
+
+#: models formatted at a time (full records hold hundreds of numbers each)
+FULL_SLICE = 256
+LEAN_SLICE = 8192
+
+
+def clean(value: Any) -> Any:
+    """Plain Python for JSON: numpy scalars and arrays unwrapped, NaN/inf -> None."""
+    if isinstance(value, dict):
+        return {k: clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [clean(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return clean(value.tolist())
+    if isinstance(value, (np.floating, float)):
+        f = float(value)
+        return f if math.isfinite(f) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def dumps(value: Any) -> str:
+    """Compact, strict JSON (no NaN: ``clean`` first), UTF-8 kept as it is."""
+    return json.dumps(value, allow_nan=False, ensure_ascii=False, separators=(",", ":"))
+
+
+def units_of(length: str, weighting: str, angle_unit: str) -> dict[str, str]:
+    """The record's ``units`` block."""
+    return {"length": length, "angle": angle_unit,
+            "cofactor": "lengths and radians (unit weight)",
+            "m0": length if weighting == "unit" else M0_UNIT.get(weighting, length)}
+
+
+def encode(stack: SolvedStack, angle_unit: str = "rad", residuals: bool = True) -> list[str]:
+    """The JSON text of the record of every model of ``stack``, in order.
+
+    Full records hold hundreds of numbers each: they are formatted a few hundred
+    models at a time, so that memory stays small whatever the stack.
+    """
+    step = FULL_SLICE if residuals else LEAN_SLICE
+    m = len(stack)
+    if m <= step:
+        return _format(stack, angle_unit, residuals)
+    out: list[str] = []
+    for lo in range(0, m, step):
+        out.extend(_format(stack.take(np.arange(lo, min(lo + step, m))), angle_unit,
+                           residuals))
+    return out
+
+
+def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
+    g = len(st)
+    prep = st.prepared
+    f = angle_factor(angle_unit)
+    tpl = _Template(g)
+    d = np.sqrt(np.diagonal(st.Q, axis1=1, axis2=2))
+    bd = np.sqrt(np.diagonal(st.base_Q, axis1=1, axis2=2))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = st.Q / (d[:, :, None] * d[:, None, :])
+        c = np.abs(corr)
+        idx = np.arange(5)
+        c[:, idx, idx] = 0.0
+        max_corr = np.max(np.where(np.isnan(c), -np.inf, c), axis=(1, 2))  # as nanmax
+    tpl.text('{"schema":' + dumps(SCHEMA) + ',"model":')
+    tpl.strings([_name_json(name) for name in prep.names])
+    tpl.text(',"source":')
+    tpl.strings([dumps(s) for s in prep.sources])
+    tpl.text(f',"n":{st.n},"redundancy":{st.redundancy},"status":"ok","error":null,'
+             '"units":')
+    units: dict[tuple[str, str], str] = {}
+    for key in zip(prep.units, prep.weightings):
+        if key not in units:
+            units[key] = dumps(units_of(key[0], key[1], angle_unit))
+    tpl.strings([units[key] for key in zip(prep.units, prep.weightings)])
+    tpl.text(',"base":')
+    tpl.number(prep.base)
+    for key, col in (("x_d", 0), ("y_d", 1), ("z_d", 2)):
+        tpl.text(("," if col else ',"centre":{') + f'"{key}":')
+        tpl.number(st.centre[:, col])
+    tpl.text(',"mode":' + dumps(st.centre_mode) + '},"m0":')
+    m0_slot = tpl.number(st.m0)
+    tpl.text(',"sigma0":{"value":')
+    tpl.number(st.sigma0, like=m0_slot)
+    tpl.text(',"source":' + dumps(st.sigma0_source) + '},"weighting":')
+    tpl.strings([dumps(w) for w in prep.weightings])
+    slots: dict[tuple[int, str], int] = {}
+    for which, x, dd in ((0, st.x, d), (1, st.base_x, bd)):
+        tpl.text(',"elements":{' if which == 0 else ',"base_elements":{')
+        std = dd * st.sigma0[:, None]
+        for i, name in enumerate(ELEMENTS):
+            k = f if name in ANGLES else 1.0
+            tpl.text(("," if i else "") + dumps(name) + ':{"value":')
+            slots[which, name] = tpl.number(x[:, i] * k, like=slots.get((0, name)))
+            tpl.text(',"std":')
+            slots[which, name + "_std"] = tpl.number(
+                std[:, i] * k, like=slots.get((0, name + "_std")))
+            tpl.text("}")
+        tpl.text("}")
+    tpl.text(',"condition":')
+    tpl.number(st.condition)
+    tpl.text(',"max_correlation":')
+    tpl.number(max_corr)
+    tpl.text(',"warnings":' + dumps(list(st.warnings)))
+    points = prep.point_array()
+    pj = _point_json(points) if residuals else None
+    _statistics(tpl, st, points, pj)
+    if residuals:
+        assert pj is not None
+        q_slots: dict[tuple[int, int], int] = {}
+        for key, mat, shared in (("cofactor", st.Q, None), ("base_cofactor", st.base_Q, 2),
+                                 ("correlation", corr, None)):
+            tpl.text(f',"{key}":[')
+            mine: dict[tuple[int, int], int] = {}
+            for r in range(5):
+                tpl.text(("," if r else "") + "[")
+                for col in range(5):
+                    if col:
+                        tpl.text(",")
+                    like = mine.get((col, r))  # symmetric
+                    if like is None and shared is not None and r >= shared and col >= shared:
+                        like = q_slots.get((r, col))  # the angle block is Q's
+                    mine[r, col] = tpl.number(mat[:, r, col], like=like)
+                tpl.text("]")
+            tpl.text("]")
+            if key == "cofactor":
+                q_slots = mine
+        tpl.text(',"residuals":[')
+        kf = np.array([f if name in ANGLES else 1.0 for name in ELEMENTS])
+        for j in range(st.n):
+            tpl.text(("," if j else "") + '{"point":')
+            tpl.strings(pj[:, j])
+            tpl.text(',"v":')
+            tpl.number(st.v[:, j])
+            tpl.text(',"weight":')
+            tpl.number(prep.p[:, j])
+            _residual_stats(tpl, st, j, kf)
+            tpl.text("}")
+        tpl.text("]")
+    if st.extras is not None:
+        tpl.strings([_extra_json(e) for e in st.extras])
+    tpl.text("}")
+    return tpl.render()
+
+
+def _extra_json(extra: dict[str, Any] | None) -> str:
+    """The snooping / IRLS fields, appended to the record (',"key":...' or nothing)."""
+    if not extra:
+        return ""
+    return "," + dumps(clean(extra))[1:-1]
+
+
+def _statistics(tpl: _Template, st: SolvedStack, points: np.ndarray,
+                pj: np.ndarray | None) -> None:
+    """The "global_test" and "statistics" fields (``roorient.stats``)."""
+    g = len(st)
+    ss = st.stats
+    f_dof = st.redundancy
+    lv = st.levels
+    rows = np.arange(g)
+    tpl.text(',"global_test":')
+    if st.a_priori and f_dof >= 1:
+        sub = _Template(g)
+        sub.text('{"statistic":')
+        sub.number(ss.statistic)
+        sub.text(f',"dof":{f_dof},"alpha":{lv.alpha!r},"p_value":')
+        sub.number(ss.p_value)
+        sub.text(',"passed":')
+        sub.strings(["true" if b else "false" for b in ss.passed.tolist()])
+        sub.text(',"chi2_interval":[')
+        sub.number(ss.chi2_lower)
+        sub.text(",")
+        sub.number(ss.chi2_upper)
+        sub.text('],"m0_ratio":')
+        sub.number(np.sqrt(ss.statistic / f_dof))
+        sub.text(',"m0_ratio_interval":[')
+        sub.number(np.sqrt(ss.chi2_lower / f_dof))
+        sub.text(",")
+        sub.number(np.sqrt(ss.chi2_upper / f_dof))
+        sub.text('],"two_sided":true}')
+        texts = sub.render()
+        tested = np.isfinite(ss.statistic).tolist()
+        tpl.strings([t if ok else "null" for t, ok in zip(texts, tested)])
+    else:
+        tpl.text("null")
+    tpl.text(',"statistics":{"alpha":' + repr(lv.alpha) + ',"alpha0":' + repr(lv.alpha0)
+             + ',"beta":' + repr(lv.beta) + ',"delta0":' + dumps(lv.delta0)
+             + ',"test":' + dumps(ss.test) + ',"critical_value":')
+    tpl.number(ss.critical)
+    tpl.text(',"weak_r":' + dumps(WEAK_R) + ',"uncontrolled_r":' + dumps(UNCONTROLLED_R)
+             + ',"largest":')
+    has = ss.largest >= 0
+    k = np.maximum(ss.largest, 0)
+    if pj is not None:
+        largest = pj[rows, k]
+    else:  # only the largest point of each model
+        largest = _point_json(points[rows, k][:, None])[:, 0]
+    tpl.strings(np.where(has, largest, "null").tolist())
+    tpl.text(',"largest_value":')
+    tpl.number(np.where(has, ss.w[rows, k], np.nan))
+    tpl.text(',"outliers":')
+    tpl.strings([str(c) for c in np.count_nonzero(ss.outlier, axis=1).tolist()])
+    tpl.text(',"locatable":')
+    tpl.strings(["true" if b else "false" for b in ss.locatable.tolist()])
+    tpl.text(',"note":')
+    notes = ["null"] * g
+    for i in range(g):
+        if f_dof == 0 or (ss.test == "pope_tau" and f_dof < 2) or not ss.locatable[i]:
+            obs, _ = split(ss, i, lv, f_dof)
+            notes[i] = dumps(obs.note(st.prepared.point_ids(i)))
+    tpl.strings(notes)
+    tpl.text("}")
+
+
+def _residual_stats(tpl: _Template, st: SolvedStack, j: int, kf: np.ndarray) -> None:
+    """The statistics fields of residual j (as ``ObservationStats`` names them)."""
+    ss = st.stats
+    for key in ("r", "w", "t", "blunder", "mdb"):
+        tpl.text(f',"{key}":')
+        tpl.number(getattr(ss, key)[:, j])
+    tpl.text(',"test":' + dumps(ss.test) + ',"outlier":')
+    tpl.strings(["true" if b else "false" for b in ss.outlier[:, j].tolist()])
+    tpl.text(',"markers":')
+    code = (ss.outlier[:, j].astype(int) + 2 * (ss.largest == j)
+            + 4 * ss.uncontrolled[:, j] + 8 * (ss.weak[:, j] & ~ss.uncontrolled[:, j])
+            + 16 * ss.ties[:, j])
+    tpl.strings([_MARKERS[c] for c in code.tolist()])
+    for key, eff in (("mdb_effect", ss.effect), ("mdb_effect_base", ss.base_effect)):
+        tpl.text(f',"{key}":{{')
+        for e, name in enumerate(ELEMENTS):
+            tpl.text(("," if e else "") + f'"{name}":')
+            tpl.number(eff[:, j, e] * kf[e])
+        tpl.text("}")
+
+
+def _marker_json(code: int) -> str:
+    """The markers of ``ObservationStats.markers`` from their bits."""
+    out = []
+    if code & 1:
+        out.append("outlier")
+    if code & 2:
+        out.append("largest")
+    if code & 4:
+        out.append("uncontrolled")
+    elif code & 8:
+        out.append("weak")
+    if code & 16:
+        out.append("indistinguishable")
+    return dumps(out)
+
+
+_MARKERS = [_marker_json(c) for c in range(32)]
+
+
+class _Template:
+    """A %-template with one slot per distinct column of values.
+
+    A column whose values are all equal is written into the template once; a
+    column equal to an earlier one (``like``) reuses that column's strings.
+    """
+
+    def __init__(self, g: int) -> None:
+        self.g = g
+        self.parts: list[str] = []
+        self.columns: list[Any] = []  # per slot: list of strings (g,)
+        self.slot_of_part: list[int] = []
+        self.arrays: dict[int, np.ndarray] = {}
+        self._text: list[str] = []
+
+    def text(self, s: str) -> int:
+        self._text.append(s.replace("%", "%%"))
+        return -1
+
+    def _flush(self) -> None:
+        self.parts.append("".join(self._text))
+        self._text = []
+
+    def strings(self, col: Any) -> int:
+        col = list(col)
+        if col and all(c == col[0] for c in col):
+            self._text.append(str(col[0]).replace("%", "%%"))
+            return -1
+        return self._slot(col)
+
+    def _slot(self, col: list[str]) -> int:
+        self._flush()
+        self.columns.append(col)
+        self.slot_of_part.append(len(self.columns) - 1)
+        return len(self.columns) - 1
+
+    def number(self, arr: np.ndarray, like: int | None = None) -> int:
+        """A column of floats; non-finite values are written as null."""
+        arr = np.asarray(arr, dtype=float)
+        ok = np.isfinite(arr)
+        if not ok.all():
+            if not ok.any():
+                self._text.append("null")
+                return -1
+            return self._slot([repr(v) if good else "null"
+                               for v, good in zip(arr.tolist(), ok.tolist())])
+        if like is not None and like >= 0 and like in self.arrays \
+                and np.array_equal(self.arrays[like], arr):
+            self._flush()
+            self.slot_of_part.append(like)
+            return like
+        if arr.size and np.all(arr == arr[0]):
+            self._text.append(repr(float(arr[0])))
+            return -1
+        slot = self._slot(list(map(repr, arr.tolist())))
+        self.arrays[slot] = arr
+        return slot
+
+    def render(self) -> list[str]:
+        self._flush()
+        head = self.parts[0]
+        template = head + "".join("%s" + p for p in self.parts[1:])
+        if not self.slot_of_part:
+            return [template % ()] * self.g
+        cols = [self.columns[s] for s in self.slot_of_part]
+        return [template % row for row in zip(*cols)]
+
+
+_PLAIN = re.compile(r"[A-Za-z0-9_.:/+\-]*\Z")
+
+
+def _name_json(name: str) -> str:
+    """JSON of a model id, quickly for the usual plain ids."""
+    return f'"{name}"' if _PLAIN.match(name) else dumps(name)
+
+
+def _point_json(points: np.ndarray) -> np.ndarray:
+    """JSON strings of point ids (an (M, N) array of str objects or bytes)."""
+    g, n = points.shape
+    flat = points.ravel()
+    if points.dtype.kind == "S":
+        uniq, inv = np.unique(flat, return_inverse=True)
+        quoted = np.array([dumps(u.decode("utf-8")) for u in uniq.tolist()], dtype=object)
+        return quoted[inv].reshape(g, n)
+    return np.array([dumps(str(p)) for p in flat.tolist()], dtype=object).reshape(g, n)
