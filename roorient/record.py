@@ -162,6 +162,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
                 q_slots = mine
         tpl.text(',"residuals":[')
         kf = np.array([f if name in ANGLES else 1.0 for name in ELEMENTS])
+        rs = _ResidualColumns(st, kf)
         for j in range(st.n):
             tpl.text(("," if j else "") + '{"point":')
             tpl.strings(pj[:, j])
@@ -169,7 +170,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
             tpl.number(st.v[:, j])
             tpl.text(',"weight":')
             tpl.number(prep.p[:, j])
-            _residual_stats(tpl, st, j, kf)
+            rs.write(tpl, j)
             tpl.text("}")
         tpl.text("]")
     if st.extras is not None:
@@ -247,25 +248,37 @@ def _statistics(tpl: _Template, st: SolvedStack, points: np.ndarray,
     tpl.text("}")
 
 
-def _residual_stats(tpl: _Template, st: SolvedStack, j: int, kf: np.ndarray) -> None:
-    """The statistics fields of residual j (as ``ObservationStats`` names them)."""
-    ss = st.stats
-    for key in ("r", "w", "t", "blunder", "mdb"):
-        tpl.text(f',"{key}":')
-        tpl.number(getattr(ss, key)[:, j])
-    tpl.text(',"test":' + dumps(ss.test) + ',"outlier":')
-    tpl.strings(["true" if b else "false" for b in ss.outlier[:, j].tolist()])
-    tpl.text(',"markers":')
-    code = (ss.outlier[:, j].astype(int) + 2 * (ss.largest == j)
-            + 4 * ss.uncontrolled[:, j] + 8 * (ss.weak[:, j] & ~ss.uncontrolled[:, j])
-            + 16 * ss.ties[:, j])
-    tpl.strings([_MARKERS[c] for c in code.tolist()])
-    for key, eff in (("mdb_effect", ss.effect), ("mdb_effect_base", ss.base_effect)):
-        tpl.text(f',"{key}":{{')
-        for e, name in enumerate(ELEMENTS):
-            tpl.text(("," if e else "") + f'"{name}":')
-            tpl.number(eff[:, j, e] * kf[e])
-        tpl.text("}")
+class _ResidualColumns:
+    """The statistics fields of the residuals (as ``ObservationStats`` names them),
+    prepared once per stack and written point by point."""
+
+    def __init__(self, st: SolvedStack, kf: np.ndarray) -> None:
+        ss = st.stats
+        self.columns = [(f',"{key}":', getattr(ss, key)) for key in ("r", "w", "t", "blunder",
+                                                                      "mdb")]
+        self.test = ',"test":' + dumps(ss.test) + ',"outlier":'
+        self.outlier = ss.outlier
+        largest = np.arange(st.n)[None, :] == ss.largest[:, None]
+        self.markers = (ss.outlier.astype(int) + 2 * largest + 4 * ss.uncontrolled
+                        + 8 * (ss.weak & ~ss.uncontrolled) + 16 * ss.ties)
+        self.effects = [(f',"{key}":{{', eff * kf) for key, eff in
+                        (("mdb_effect", ss.effect), ("mdb_effect_base", ss.base_effect))]
+        self.names = [("," if e else "") + f'"{name}":' for e, name in enumerate(ELEMENTS)]
+
+    def write(self, tpl: _Template, j: int) -> None:
+        for key, col in self.columns:
+            tpl.text(key)
+            tpl.number(col[:, j])
+        tpl.text(self.test)
+        tpl.strings(["true" if b else "false" for b in self.outlier[:, j].tolist()])
+        tpl.text(',"markers":')
+        tpl.strings([_MARKERS[c] for c in self.markers[:, j].tolist()])
+        for key, eff in self.effects:
+            tpl.text(key)
+            for e, name in enumerate(self.names):
+                tpl.text(name)
+                tpl.number(eff[:, j, e])
+            tpl.text("}")
 
 
 def _marker_json(code: int) -> str:
@@ -325,6 +338,10 @@ class _Template:
 
     def number(self, arr: np.ndarray, like: int | None = None) -> int:
         """A column of floats; non-finite values are written as null."""
+        if self.g == 1:  # a stack of one: every column is a constant
+            v = float(arr[0])
+            self._text.append(repr(v) if math.isfinite(v) else "null")
+            return -1
         arr = np.asarray(arr, dtype=float)
         ok = np.isfinite(arr)
         if not ok.all():
