@@ -104,10 +104,10 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
     tpl.text(f',"n":{st.n},"redundancy":{st.redundancy},"status":"ok","error":null,'
              '"units":')
     units: dict[tuple[str, str], str] = {}
-    for key in zip(prep.units, prep.weightings):
-        if key not in units:
-            units[key] = dumps(units_of(key[0], key[1], angle_unit))
-    tpl.strings([units[key] for key in zip(prep.units, prep.weightings)])
+    for pair in zip(prep.units, prep.weightings):
+        if pair not in units:
+            units[pair] = dumps(units_of(pair[0], pair[1], angle_unit))
+    tpl.strings([units[pair] for pair in zip(prep.units, prep.weightings)])
     tpl.text(',"base":')
     tpl.number(prep.base)
     for key, col in (("x_d", 0), ("y_d", 1), ("z_d", 2)):

@@ -18,6 +18,7 @@ from roorient.model import ELEMENTS
 from roorient.record import SCHEMA, clean, encode
 from roorient.stats import GlobalTest, ObservationStats, split
 
+
 @dataclass(frozen=True)
 class Element:
     """One element of orientation: its value and mean square error (std)."""

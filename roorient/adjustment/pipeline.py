@@ -29,8 +29,8 @@ from roorient.model import (
     reference_scale,
     to_base_matrix,
 )
-from roorient.solve import solve_stack
 from roorient.result import FailedModel
+from roorient.solve import solve_stack
 from roorient.stats import stack_stats
 
 #: a model's outcome: (solved stack, row) or its failed record

@@ -26,13 +26,12 @@ from itertools import chain
 
 import numpy as np
 
+from roorient.adjustment.options import AdjustOptions
+from roorient.adjustment.stacks import PreparedModel, PreparedStack
 from roorient.errors import InputError, ModelError, RoorientError
 from roorient.io.fast import ParsedBlock
 from roorient.io.parallax import ParsedModel
 from roorient.result import FailedModel
-
-from roorient.adjustment.options import AdjustOptions
-from roorient.adjustment.stacks import PreparedModel, PreparedStack
 
 #: minimum number of points: five elements of relative orientation
 MIN_POINTS = 5

@@ -266,8 +266,8 @@ def irls(group: PreparedStack, options: AdjustOptions) -> list[Logged]:
                     keeps[j][i] = True
             again.append(j)
     if again:
-        for j, r in zip(again, _solve_kept(group.take(again), keeps[again], plain)):
-            finals[j] = r
+        for j, redone in zip(again, _solve_kept(group.take(again), keeps[again], plain)):
+            finals[j] = redone
     out: list[Logged] = []
     for j, fin in enumerate(finals):
         res = _view(fin)

@@ -94,8 +94,8 @@ def adjust(
     base-centred elements of eq. (2).
     """
     from roorient.adjustment.stream import AdjustOptions
-    from roorient.cli.output import choose_format
     from roorient.cli.config import load_config
+    from roorient.cli.output import choose_format
 
     cfg = load_config(config_path)
     for w in cfg.warnings:

@@ -51,10 +51,12 @@ def run_batch(
     lean = not residuals or summary
 
     def chunk_records(ch: Any) -> list[tuple[str, Any, bool]]:
-        """(json text, the failed model or None, ok) for each model of a chunk."""
+        """(json text, the result object, ok) for each model of a chunk."""
+        results = ch.results()
+        if fmt_name in ("table", "csv") and not summary:  # rendered from the objects
+            return [("", r, not isinstance(r, FailedModel)) for r in results]
         texts = ch.records(angle_unit=angle_unit, residuals=not lean)
-        return [(text, e if isinstance(e, FailedModel) else None,
-                 not isinstance(e, FailedModel)) for text, e in zip(texts, ch.entries)]
+        return [(text, r, not isinstance(r, FailedModel)) for text, r in zip(texts, results)]
 
     batches = (chunk_records(ch) for ch in chunks)
     first = next(batches, None)
@@ -74,7 +76,7 @@ def run_batch(
         elif fmt_name == "json":
             writer = JsonWriter(out, SCHEMA)
         elif fmt_name == "csv":
-            writer = CsvWriter(out, flatten)
+            writer = CsvWriter(out, lambda res: flatten(res, angle_unit))
         else:
             con = console(out)
 
@@ -105,12 +107,11 @@ def run_batch(
                 for text, _, _ in batch:
                     _json_text(writer, text)
             else:
-                for text, _, _ in batch:
-                    rec = json.loads(text)
+                for _, res, _ in batch:
                     if writer is not None:
-                        writer.write(rec)
+                        writer.write(res)
                     else:
-                        render_adjust(con, rec)
+                        render_adjust(con, res, angle_unit, residuals)
             return stop == len(batch) and not (fail_fast and failed)
 
         try:

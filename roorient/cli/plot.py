@@ -177,9 +177,9 @@ def plot(
     """
     from roorient.adjustment.stream import AdjustOptions
     from roorient.cli.adjust import _stat_options
+    from roorient.cli.config import load_config
     from roorient.cli.main import error
     from roorient.cli.plot_input import Job, paper_job, read_jobs
-    from roorient.cli.config import load_config
     from roorient.plot.draw import DPI, _mpl
 
     if (file is None) == (paper is None):

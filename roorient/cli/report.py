@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
+import numpy as np
+
 from roorient.model import ANGLES, ELEMENTS
+from roorient.units import angle_factor
 
 PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
 
@@ -15,73 +19,102 @@ def _num(v: Any, digits: int = 6) -> str:
     return f"{v:.{digits}g}"
 
 
-def flatten(rec: dict[str, Any]) -> dict[str, Any]:
-    """One CSV row per model record."""
-    row: dict[str, Any] = {
-        "model": rec.get("model"), "status": rec.get("status"), "n": rec.get("n"),
-        "redundancy": rec.get("redundancy"), "m0": rec.get("m0"),
-    }
-    centre = rec.get("centre") or {}
-    for k in ("x_d", "y_d", "z_d"):
-        row[k] = centre.get(k)
-    for group, prefix in (("elements", ""), ("base_elements", "base_")):
-        els = rec.get(group) or {}
-        for name in ELEMENTS:
-            e = els.get(name) or {}
-            row[prefix + name] = e.get("value")
-            row[prefix + name + "_std"] = e.get("std")
-    s0 = rec.get("sigma0") or {}
-    row["sigma0"] = s0.get("value")
-    row["sigma0_source"] = s0.get("source")
-    gt = rec.get("global_test") or {}
-    row["global_T"] = gt.get("statistic")
-    row["global_p"] = gt.get("p_value")
-    row["global_passed"] = gt.get("passed")
-    st = rec.get("statistics") or {}
-    row["test"] = st.get("test")
-    row["critical_value"] = st.get("critical_value")
-    row["largest_point"] = st.get("largest")
-    row["outliers"] = st.get("outliers")
-    row["locatable"] = st.get("locatable")
+def _scaled(values: Any, factor: Any) -> list[float | None]:
+    return [None if not math.isfinite(v) else v
+            for v in (np.asarray(values, float) * factor).tolist()]
+
+
+def _factors(angle_unit: str) -> np.ndarray:
+    fa = angle_factor(angle_unit)
+    return np.array([fa if name in ANGLES else 1.0 for name in ELEMENTS])
+
+
+def _value(v: float | None) -> float | None:
+    return None if v is None or not math.isfinite(v) else v
+
+
+def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
+    """One CSV row per model: a result object (or a failed model), in the record's units."""
+    from roorient.result import FailedModel
+
+    row: dict[str, Any] = {"model": res.model, "status": res.status, "n": res.n,
+                           "redundancy": max(res.n - 5, 0) if isinstance(res, FailedModel)
+                           else res.redundancy}
+    if isinstance(res, FailedModel):
+        empty = ["m0", "x_d", "y_d", "z_d"] + [p + n + s for p in ("", "base_")
+                                             for n in ELEMENTS for s in ("", "_std")]
+        row.update({k: None for k in empty})
+        row.update({k: None for k in ("sigma0", "sigma0_source", "global_T", "global_p",
+                                      "global_passed", "test", "critical_value",
+                                      "largest_point", "outliers", "locatable")})
+        row.update({"snooped": "", "robust_iterations": None, "rejected": "",
+                    "condition": None, "max_correlation": None, "angle_unit": angle_unit,
+                    "error": res.error})
+        return row
+    k = _factors(angle_unit)
+    row["m0"] = res.m0
+    row.update(zip(("x_d", "y_d", "z_d"), res.centre))
+    for x, std, prefix in ((res.x, res.std, ""), (res.base_x, res.base_std, "base_")):
+        values = _scaled(x, k)
+        stds = [None] * 5 if std is None else _scaled(std, k)
+        for name, v, s in zip(ELEMENTS, values, stds):
+            row[prefix + name] = v
+            row[prefix + name + "_std"] = s
+    row["sigma0"] = res.sigma0
+    row["sigma0_source"] = res.sigma0_source
+    gt = res.global_test
+    row["global_T"] = None if gt is None else gt.statistic
+    row["global_p"] = None if gt is None else gt.p_value
+    row["global_passed"] = None if gt is None else gt.passed
+    obs = res.obs_stats
+    row["test"] = obs.test
+    row["critical_value"] = _value(obs.critical)
+    row["largest_point"] = res.points[obs.largest] if obs.largest >= 0 else None
+    row["outliers"] = int(np.count_nonzero(obs.outlier))
+    row["locatable"] = obs.locatable
     # always the same columns (the CSV header comes from the first record)
-    row["snooped"] = " ".join(str(s["point"]) for s in rec.get("snooping") or [])
-    row["robust_iterations"] = (rec.get("robust") or {}).get("iterations")
-    row["rejected"] = " ".join(str(r["point"]) for r in rec.get("rejected") or [])
-    row["condition"] = rec.get("condition")
-    row["max_correlation"] = rec.get("max_correlation")
-    row["angle_unit"] = (rec.get("units") or {}).get("angle")
-    row["error"] = rec.get("error")
+    extra = res.extra
+    row["snooped"] = " ".join(str(s["point"]) for s in extra.get("snooping") or [])
+    row["robust_iterations"] = (extra.get("robust") or {}).get("iterations")
+    row["rejected"] = " ".join(str(r["point"]) for r in extra.get("rejected") or [])
+    row["condition"] = _value(res.condition)
+    row["max_correlation"] = _value(res.max_correlation)
+    row["angle_unit"] = angle_unit
+    row["error"] = None
     return row
 
 
-def render_adjust(con: Any, rec: dict[str, Any]) -> None:
-    """Print one model record as rich tables."""
+def render_adjust(con: Any, res: Any, angle_unit: str = "rad", residuals: bool = True) -> None:
+    """Print one result object (or failed model) as rich tables, angles in ``angle_unit``."""
     from rich.table import Table
 
-    title = f"model {rec['model']}"
-    if rec.get("source"):
-        title += f"  ({rec['source']})"
-    if rec["status"] != "ok":
-        con.print(f"[bold red]{title}: FAILED[/]  {rec.get('error')}")
+    from roorient.record import units_of
+    from roorient.result import FailedModel
+
+    title = f"model {res.model}"
+    if res.source:
+        title += f"  ({res.source})"
+    if isinstance(res, FailedModel):
+        con.print(f"[bold red]{title}: FAILED[/]  {res.error}")
         return
-    units = rec["units"]
-    c = rec["centre"]
-    s0 = rec.get("sigma0") or {}
+    units = units_of(res.length_unit, res.weighting, angle_unit)
+    x_d, y_d, z_d = res.centre
     con.print(f"[bold]{title}[/]")
     con.print(
-        f"  N = {rec['n']}   redundancy f = {rec['redundancy']}   m0 = {_num(rec['m0'])} "
-        f"[{units.get('m0')}]   sigma0 used = {_num(s0.get('value'))} "
-        f"({s0.get('source') or 'none'})"
+        f"  N = {res.n}   redundancy f = {res.redundancy}   m0 = {_num(res.m0)} "
+        f"[{units['m0']}]   sigma0 used = {_num(res.sigma0)} "
+        f"({res.sigma0_source or 'none'})"
     )
     con.print(
-        f"  rotation centre ({c['mode']}): x_d = {_num(c['x_d'])}, y_d = {_num(c['y_d'])}, "
-        f"z_d = {_num(c['z_d'])}   base b = {_num(rec['base'])}   length unit: {units['length']}"
+        f"  rotation centre ({res.centre_mode}): x_d = {_num(x_d)}, y_d = {_num(y_d)}, "
+        f"z_d = {_num(z_d)}   base b = {_num(res.base)}   length unit: {units['length']}"
     )
     con.print(
-        f"  largest correlation of the centred elements = {_num(rec['max_correlation'], 3)}   "
-        f"condition (column-scaled normal matrix) = {_num(rec['condition'], 4)}"
+        f"  largest correlation of the centred elements = "
+        f"{_num(_value(res.max_correlation), 3)}   "
+        f"condition (column-scaled normal matrix) = {_num(_value(res.condition), 4)}"
     )
-    _render_global(con, rec)
+    _render_global(con, res)
     t = Table(title=None, show_edge=False, pad_edge=False)
     t.add_column("element")
     t.add_column("unit")
@@ -91,15 +124,16 @@ def render_adjust(con: Any, rec: dict[str, Any]) -> None:
     t.add_column("base-centred", justify="right")
     t.add_column("std", justify="right")
     t.add_column("t", justify="right")
-    for name in ELEMENTS:
-        e = rec["elements"][name]
-        b = rec["base_elements"][name]
+    k = _factors(angle_unit)
+    centred = _pairs(res.x, res.std, k)
+    based = _pairs(res.base_x, res.base_std, k)
+    for name, e, b in zip(ELEMENTS, centred, based):
         unit = units["angle"] if name in ANGLES else units["length"]
-        t.add_row(PRETTY[name], unit, _num(e["value"]), _num(e["std"], 3), _ratio(e),
-                  _num(b["value"]), _num(b["std"], 3), _ratio(b))
+        t.add_row(PRETTY[name], unit, _num(e[0]), _num(e[1], 3), _ratio(e),
+                  _num(b[0]), _num(b[1], 3), _ratio(b))
     con.print(t)
-    corr = rec.get("correlation")
-    if corr:
+    if residuals:
+        corr = [_scaled(row, 1.0) for row in res.correlation]
         c_t = Table(title=None, show_edge=False, pad_edge=False)
         c_t.add_column("correlation")
         for name in ELEMENTS:
@@ -109,111 +143,117 @@ def render_adjust(con: Any, rec: dict[str, Any]) -> None:
                 "" if j > i else _num(corr[i][j], 3) if corr[i][j] is not None else "—"
                 for j in range(len(ELEMENTS))])
         con.print(c_t)
-    if rec.get("residuals"):
-        _render_residuals(con, rec)
-    _render_blunders(con, rec)
-    for w in rec.get("warnings") or []:
+        if res.n:
+            _render_residuals(con, res, units, k)
+    _render_blunders(con, res.extra)
+    for w in res.warnings:
         con.print(f"  [yellow]warning:[/] {w}")
     con.print()
 
 
-def _ratio(e: dict[str, Any]) -> str:
-    if e.get("std") in (None, 0) or e.get("value") is None:
+def _pairs(x: np.ndarray, std: np.ndarray | None, k: np.ndarray
+           ) -> list[tuple[float | None, float | None]]:
+    values = _scaled(x, k)
+    stds = [None] * len(values) if std is None else _scaled(std, k)
+    return list(zip(values, stds))
+
+
+def _ratio(e: tuple[float | None, float | None]) -> str:
+    value, std = e
+    if std in (None, 0) or value is None:
         return "—"
-    return f"{e['value'] / e['std']:.2f}"
+    return f"{value / std:.2f}"
 
 
-def _render_global(con: Any, rec: dict[str, Any]) -> None:
+def _render_global(con: Any, res: Any) -> None:
     """The global block: sigma0 a priori / a posteriori, f, T, chi-square interval, p."""
-    s0 = rec.get("sigma0") or {}
-    st = rec.get("statistics") or {}
-    gt = rec.get("global_test")
-    prior = s0.get("value") if s0.get("source") == "a priori" else None
+    obs = res.obs_stats
+    gt = res.global_test
+    prior = res.sigma0 if res.sigma0_source == "a priori" else None
     con.print(
-        f"  sigma0 a priori = {_num(prior)}   m0 a posteriori = {_num(rec.get('m0'))}   "
-        f"used for std and tests: {s0.get('source') or 'none'}"
+        f"  sigma0 a priori = {_num(prior)}   m0 a posteriori = {_num(res.m0)}   "
+        f"used for std and tests: {res.sigma0_source or 'none'}"
     )
     if gt:
-        lo, hi = gt["chi2_interval"]
-        rlo, rhi = gt["m0_ratio_interval"]
-        verdict = "[green]passed[/]" if gt["passed"] else "[bold red]FAILED[/]"
+        lo, hi = gt.chi2_lower, gt.chi2_upper
+        rlo, rhi = gt.ratio_interval
+        verdict = "[green]passed[/]" if gt.passed else "[bold red]FAILED[/]"
         con.print(
-            f"  global test (two-sided, alpha = {_num(gt['alpha'], 3)}): T = vᵀPv/σ0² = "
-            f"{_num(gt['statistic'], 5)}, χ²({gt['dof']}) interval [{_num(lo, 5)}, {_num(hi, 5)}], "
-            f"p = {_num(gt['p_value'], 3)}: {verdict}"
+            f"  global test (two-sided, alpha = {_num(gt.alpha, 3)}): T = vᵀPv/σ0² = "
+            f"{_num(gt.statistic, 5)}, χ²({gt.dof}) interval [{_num(lo, 5)}, {_num(hi, 5)}], "
+            f"p = {_num(gt.p_value, 3)}: {verdict}"
         )
-        con.print(f"  m0/σ0 = {_num(gt['m0_ratio'], 4)}, accepted in [{_num(rlo, 4)}, "
-                  f"{_num(rhi, 4)}]")
-    elif rec.get("redundancy") == 0:
+        con.print(f"  m0/σ0 = {_num(float(np.sqrt(gt.statistic / gt.dof)), 4)}, accepted in "
+                  f"[{_num(rlo, 4)}, {_num(rhi, 4)}]")
+    elif res.redundancy == 0:
         con.print("  global test: not applicable (f = 0)")
     else:
         con.print("  global test: not applicable (no a priori sigma0; give --sigma0, "
                   "e.g. 1 when the sigma column is right)")
-    if st:
-        name = "Baarda w" if st.get("test") == "baarda_w" else "Pope τ"
-        con.print(
-            f"  single tests: {name}, two-sided, alpha0 = {_num(st['alpha0'], 3)}, critical "
-            f"value {_num(st.get('critical_value'), 4)};  MDB: beta = {_num(st['beta'], 3)}, "
-            f"delta0 = {_num(st['delta0'], 4)};  weak: r < {_num(st['weak_r'])}, "
-            f"uncontrolled: r < {_num(st['uncontrolled_r'])}"
-        )
-        if st.get("largest") is not None:
-            lv = st.get("largest_value")
-            sym = "w" if st.get("test") == "baarda_w" else "τ"
-            val = f"|{sym}| = {_num(abs(lv), 4)} ({sym} = {_num(lv, 4)})" if lv is not None else ""
-            over = ("over critical" if st.get("outliers") else "not over critical")
-            con.print(f"  largest {val} at point {st['largest']} ({over}); "
-                      f"{st.get('outliers', 0)} over critical")
-        if st.get("note"):
-            con.print(f"  [yellow]note:[/] {st['note']}")
+    st = obs.critical_values()
+    name = "Baarda w" if obs.test == "baarda_w" else "Pope τ"
+    con.print(
+        f"  single tests: {name}, two-sided, alpha0 = {_num(st['alpha0'], 3)}, critical "
+        f"value {_num(_value(obs.critical), 4)};  MDB: beta = {_num(st['beta'], 3)}, "
+        f"delta0 = {_num(st['delta0'], 4)};  weak: r < {_num(st['weak_r'])}, "
+        f"uncontrolled: r < {_num(st['uncontrolled_r'])}"
+    )
+    outliers = int(np.count_nonzero(obs.outlier))
+    if obs.largest >= 0:
+        lv = float(obs.w[obs.largest])
+        sym = "w" if obs.test == "baarda_w" else "τ"
+        val = f"|{sym}| = {_num(abs(lv), 4)} ({sym} = {_num(lv, 4)})"
+        over = "over critical" if outliers else "not over critical"
+        con.print(f"  largest {val} at point {res.points[obs.largest]} ({over}); "
+                  f"{outliers} over critical")
+    note = obs.note(res.points)
+    if note:
+        con.print(f"  [yellow]note:[/] {note}")
 
 
-def _render_residuals(con: Any, rec: dict[str, Any]) -> None:
+def _render_residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None:
     from rich.table import Table
 
-    units = rec["units"]
     lu = units["length"]
-    first = rec["residuals"][0]
-    test = "w" if first.get("test") == "baarda_w" else "τ"
+    obs = res.obs_stats
+    test = "w" if obs.test == "baarda_w" else "τ"
     r = Table(show_edge=False, pad_edge=False)
     r.add_column("point")
     r.add_column(f"v [{lu}]", justify="right")
     r.add_column("weight", justify="right")
-    has_stats = "r" in first
-    if has_stats:
-        r.add_column("r [%]", justify="right")
-        r.add_column(test, justify="right")
-        r.add_column("t", justify="right")
-        r.add_column(f"blunder [{lu}]", justify="right")
-        r.add_column(f"MDB [{lu}]", justify="right")
-        r.add_column("markers")
-    for res in rec["residuals"]:
-        row = [str(res["point"]), _num(res["v"], 4), _num(res.get("weight"), 4)]
-        if has_stats:
-            marks = res.get("markers") or []
-            style = "bold red" if res.get("outlier") else ""
-            mtext = " ".join(marks)
-            row += [_num(None if res.get("r") is None else 100 * res["r"], 3),
-                    _num(res.get("w"), 3), _num(res.get("t"), 3), _num(res.get("blunder"), 3),
-                    _num(res.get("mdb"), 3), f"[{style}]{mtext}[/]" if style else mtext]
-        r.add_row(*row)
+    r.add_column("r [%]", justify="right")
+    r.add_column(test, justify="right")
+    r.add_column("t", justify="right")
+    r.add_column(f"blunder [{lu}]", justify="right")
+    r.add_column(f"MDB [{lu}]", justify="right")
+    r.add_column("markers")
+    cols = {key: _scaled(getattr(obs, key), 1.0) for key in ("r", "w", "t", "blunder", "mdb")}
+    v, weights = _scaled(res.v, 1.0), _scaled(res.weights, 1.0)
+    for i, point in enumerate(res.points):
+        marks = obs.markers(i)
+        style = "bold red" if obs.outlier[i] else ""
+        mtext = " ".join(marks)
+        ri = cols["r"][i]
+        r.add_row(str(point), _num(v[i], 4), _num(weights[i], 4),
+                  _num(None if ri is None else 100 * ri, 3), _num(cols["w"][i], 3),
+                  _num(cols["t"][i], 3), _num(cols["blunder"][i], 3), _num(cols["mdb"][i], 3),
+                  f"[{style}]{mtext}[/]" if style else mtext)
     con.print(r)
-    if has_stats:
-        e = Table(title=None, show_edge=False, pad_edge=False)
-        e.add_column("effect of an MDB-sized blunder")
-        for name in ELEMENTS:
-            unit = units["angle"] if name in ANGLES else lu
-            e.add_column(f"{PRETTY[name]} [{unit}]", justify="right")
-        e.add_column("(base-centred db_y, db_z)", justify="right")
-        for res in rec["residuals"]:
-            eff = res.get("mdb_effect") or {}
-            beff = res.get("mdb_effect_base") or {}
-            e.add_row(str(res["point"]), *[_num(eff.get(n), 3) for n in ELEMENTS],
-                      f"{_num(beff.get('db_y'), 3)}, {_num(beff.get('db_z'), 3)}")
-        con.print(e)
+    e = Table(title=None, show_edge=False, pad_edge=False)
+    e.add_column("effect of an MDB-sized blunder")
+    for name in ELEMENTS:
+        unit = units["angle"] if name in ANGLES else lu
+        e.add_column(f"{PRETTY[name]} [{unit}]", justify="right")
+    e.add_column("(base-centred db_y, db_z)", justify="right")
+    for i, point in enumerate(res.points):
+        eff = _scaled(obs.effect[i], k)
+        beff = _scaled(obs.base_effect[i], k)
+        e.add_row(str(point), *[_num(x, 3) for x in eff], f"{_num(beff[0], 3)}, {_num(beff[1], 3)}")
+    con.print(e)
 
 
 def _render_blunders(con: Any, rec: dict[str, Any]) -> None:
+    """The snooping and IRLS logs of a result (``AdjustmentResult.extra``)."""
     from rich.table import Table
 
     snoop = rec.get("snooping")

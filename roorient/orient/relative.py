@@ -54,11 +54,11 @@ import numpy as np
 from roorient.adjustment.options import AdjustOptions
 from roorient.adjustment.stream import adjust
 from roorient.errors import GeometryError, InputError, ModelError
-from roorient.io.parallax import ParsedModel
 from roorient.io.images import ImagePair
+from roorient.io.parallax import ParsedModel
 from roorient.model import ELEMENTS
 from roorient.orient.result import OrientResult
-from roorient.result import AdjustmentResult, FailedModel
+from roorient.result import AdjustmentResult
 from roorient.rotation import angles_from_matrix, rotation_matrix, small_rotation
 
 #: the totals, in this order: lengths (unit of c, model scale) and radians
