@@ -100,7 +100,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
     tpl.text('{"schema":' + dumps(SCHEMA) + ',"model":')
     tpl.strings([_name_json(name) for name in prep.names])
     tpl.text(',"source":')
-    tpl.strings([dumps(s) for s in prep.sources])
+    tpl.strings(_json_of(prep.sources))
     tpl.text(f',"n":{st.n},"redundancy":{st.redundancy},"status":"ok","error":null,'
              '"units":')
     units: dict[tuple[str, str], str] = {}
@@ -118,7 +118,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
     tpl.text(',"sigma0":{"value":')
     tpl.number(st.sigma0, like=m0_slot)
     tpl.text(',"source":' + dumps(st.sigma0_source) + '},"weighting":')
-    tpl.strings([dumps(w) for w in prep.weightings])
+    tpl.strings(_json_of(prep.weightings))
     slots: dict[tuple[int, str], int] = {}
     for which, x, dd in ((0, st.x, d), (1, st.base_x, bd)):
         tpl.text(',"elements":{' if which == 0 else ',"base_elements":{')
@@ -177,6 +177,12 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
         tpl.strings([_extra_json(e) for e in st.extras])
     tpl.text("}")
     return tpl.render()
+
+
+def _json_of(values: tuple[Any, ...]) -> list[str]:
+    """JSON of each value, each distinct value encoded once (sources, weightings)."""
+    done: dict[Any, str] = {}
+    return [done[v] if v in done else done.setdefault(v, dumps(v)) for v in values]
 
 
 def _extra_json(extra: dict[str, Any] | None) -> str:

@@ -51,12 +51,13 @@ def run_batch(
     lean = not residuals or summary
 
     def chunk_records(ch: Any) -> list[tuple[str, Any, bool]]:
-        """(json text, the result object, ok) for each model of a chunk."""
-        results = ch.results()
-        if fmt_name in ("table", "csv") and not summary:  # rendered from the objects
-            return [("", r, not isinstance(r, FailedModel)) for r in results]
+        """(json text, the result object or failed model, ok) for each model of a chunk;
+        the table and CSV are rendered from the objects, the rest is the records' text."""
+        if fmt_name in ("table", "csv") and not summary:
+            return [("", r, not isinstance(r, FailedModel)) for r in ch.results()]
         texts = ch.records(angle_unit=angle_unit, residuals=not lean)
-        return [(text, r, not isinstance(r, FailedModel)) for text, r in zip(texts, results)]
+        return [(text, e if isinstance(e, FailedModel) else None,
+                 not isinstance(e, FailedModel)) for text, e in zip(texts, ch.entries)]
 
     batches = (chunk_records(ch) for ch in chunks)
     first = next(batches, None)

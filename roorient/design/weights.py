@@ -2,7 +2,7 @@
 
 Every number here comes from the one implementation of eq. (1):
 ``roorient.model.design_matrix`` about ``diagonal_centre``, the weighted
-normal matrix A^T P A, Q = its inverse (``roorient.solve.solve_stack`` with
+normal matrix A^T P A, Q = its inverse (the adjust pipeline's solve, ``roorient.adjustment.pipeline``, with
 zero observations, column-scaled), and ``to_base_matrix`` (general eq. 2) for
 the base-centred elements.  The closed forms of the paper are a separate
 witness in ``roorient.design.closed_forms``.
@@ -36,10 +36,13 @@ from typing import Any
 
 import numpy as np
 
+from roorient.adjustment.options import AdjustOptions
+from roorient.adjustment.pipeline import solve_prepared
+from roorient.adjustment.stacks import PreparedStack
 from roorient.design.layouts import Layout
-from roorient.model import ELEMENTS, design_matrix, diagonal_centre, to_base_matrix
-from roorient.result import clean, max_offdiagonal_correlation
-from roorient.solve import solve_stack
+from roorient.model import ELEMENTS, design_matrix
+from roorient.record import clean
+from roorient.result import max_offdiagonal_correlation
 
 SCHEMA = "roorient/design/1"
 COEFFICIENTS = ("a_bz", "a_kappa", "a_phi", "a_omega")
@@ -153,13 +156,21 @@ def weight_numbers(
     """
     x, y, z = layout.x, layout.y, layout.z
     w = np.ones(layout.n) if p is None else np.asarray(p, dtype=float)
-    centre = diagonal_centre(x, y, z, w)
+    # the adjust pipeline's solve on the layout as a stack of one, with no parallaxes
+    prep = PreparedStack(
+        names=(layout.name,), sources=(layout.source,), units=(layout.unit,),
+        weightings=("unit" if p is None else "weight",), x=np.asarray(x, float)[None],
+        y=np.asarray(y, float)[None], z=np.asarray(z, float)[None],
+        py=np.zeros((1, layout.n)), p=w[None].copy(), base=np.array([float(layout.base)]),
+        points=np.array(list(layout.points) + [None], dtype=object)[None, :-1],
+        lines=np.full((1, layout.n), -1, dtype=np.int64),
+    )
+    solved, failures = solve_prepared(prep, AdjustOptions(sigma0=sigma0))
+    centre = solved.centre[0]
     a = design_matrix(x, y, z, centre)
     normal = np.einsum("n,ni,nj->ij", w, a, a)
-    sol = solve_stack(a, np.zeros(layout.n), w)
-    q = sol.Q[0].copy()
-    t = to_base_matrix(centre, layout.base)
-    base_q = t @ q @ t.T
+    q = solved.Q[0].copy()
+    base_q = solved.base_Q[0].copy()
     if reference is None:
         k_ref = float(np.max(np.abs(y))) if layout.n else math.nan
         if "k" in layout.params:
@@ -183,8 +194,8 @@ def weight_numbers(
         reference=(float(reference[0]), float(reference[1]), float(reference[2])),
         sigma0=sigma0,
         closed_centre=closed,
-        singular=bool(sol.singular[0]),
-        condition=float(sol.cond[0]),
+        singular=failures[0] is not None,
+        condition=float(solved.condition[0]),
     )
 
 
