@@ -2,9 +2,10 @@
 
 Every number here comes from the one implementation of eq. (1):
 ``roorient.model.design_matrix`` about ``diagonal_centre``, the weighted
-normal matrix A^T P A, Q = its inverse (the adjust pipeline's solve, ``roorient.adjustment.pipeline``, with
-zero observations, column-scaled), and ``to_base_matrix`` (general eq. 2) for
-the base-centred elements.  The closed forms of the paper are a separate
+normal matrix A^T P A, Q = its inverse (the adjust pipeline's solve,
+``roorient.adjustment.pipeline``, with zero observations, column-scaled), and
+``to_base_matrix`` (general eq. 2) for the base-centred elements.  The closed
+forms of the paper are a separate
 witness in ``roorient.design.closed_forms``.
 
 Eq. (20) defines dimensionless coefficients
