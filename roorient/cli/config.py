@@ -2,7 +2,10 @@
 
 Precedence, highest first: command-line flags > environment (``ROORIENT_KEY``)
 > ``--config FILE`` or ``./roorient.yaml`` > the user config
-(``$XDG_CONFIG_HOME/roorient/config.yaml``, default ``~/.config/...``) > defaults.
+(``$XDG_CONFIG_HOME/roorient/config.yaml``, default ``~/.config/...``) > what the
+input file says (``# base:``) > defaults.  ``roorient.cli.settings.resolve`` applies
+this for every command; the option declarations (``roorient.cli.options``) name
+the key each option reads, and flag values are checked by the same coercers.
 
 Files are read with ``yaml.safe_load`` only.  Values are coerced here, not by
 YAML: PyYAML reads ``1e-6`` as a string, and ``"90"`` from the environment
@@ -66,6 +69,15 @@ def _bool(value: Any) -> bool:
     raise ValueError("not a boolean")
 
 
+def _robust(value: Any) -> str | None:
+    text = _str(value).strip().lower()
+    if text == "none":
+        return None
+    if text not in ("huber", "danish", "igg3"):
+        raise ValueError("not one of the choices")
+    return text
+
+
 def _choice(*allowed: str) -> Callable[[Any], str]:
     def check(value: Any) -> str:
         text = _str(value).strip()
@@ -121,7 +133,7 @@ KEYS: dict[str, tuple[Callable[[Any], Any], str]] = {
     "chunk": (_int, "a whole number"),
     "residuals": (_bool, "true or false"),
     "snoop": (_bool, "true or false"),
-    "robust": (_choice("huber", "danish", "igg3"), "huber, danish or igg3"),
+    "robust": (_robust, "huber, danish, igg3 or none"),
 }
 
 

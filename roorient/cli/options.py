@@ -1,4 +1,13 @@
-"""Shared option decorators and the flag > env > config > default resolution."""
+"""Every option that more than one command takes, declared once.
+
+As in rasterio's ``rio/options.py``: a command is a stack of ``@options.x_opt``
+lines plus its own few.  An option that a configuration key can set names the
+key (``config_key``); ``roorient.cli.settings.resolve`` then applies flag >
+environment > config file > user config > the input file > default, for every
+command alike.  Flag values are checked by the coercer of their key
+(``roorient.cli.config.KEYS``), so a flag, a ``ROORIENT_*`` variable and a line
+of ``roorient.yaml`` obey one rule.
+"""
 
 from __future__ import annotations
 
@@ -10,40 +19,48 @@ import click
 from roorient.units import ANGLE_UNITS
 
 FORMATS = ("auto", "table", "json", "jsonl", "csv")
+PICTURE_FORMATS = ("png", "svg")
+PAPER_NS = ("6", "12", "20", "42", "110")
+
+Decorator = Callable[[Callable[..., Any]], Callable[..., Any]]
 
 
-def output_options(f: Callable[..., Any]) -> Callable[..., Any]:
-    f = click.option(
-        "--angle-unit", type=click.Choice(list(ANGLE_UNITS)), default=None,
-        help="Unit of the angles in the output (default rad; config key angle_unit).",
-    )(f)
-    f = click.option(
-        "-o", "--output", type=click.Path(dir_okay=False, writable=False), default=None,
-        help="Write to FILE (atomically: an existing file is replaced only on success). "
-        "'-' is stdout.",
-    )(f)
-    f = click.option(
-        "--format", "fmt", type=click.Choice(FORMATS), default=None,
-        help="auto: a table on a terminal, JSON Lines otherwise (or from the -o extension).",
-    )(f)
-    return f
+class SharedOption(click.Option):
+    """An option declared in this module; ``config_key`` is the key that can set it."""
+
+    def __init__(self, *args: Any, config_key: str | None = None, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.config_key = config_key
 
 
-def config_option(f: Callable[..., Any]) -> Callable[..., Any]:
-    return click.option(
-        "--config", "config_path", type=click.Path(dir_okay=False), default=None,
-        help="YAML config file (default ./roorient.yaml, then the user config).",
-    )(f)
+class Setting(click.ParamType):
+    """A flag value checked by the coercer of its configuration key."""
+
+    def __init__(self, key: str, name: str = "float") -> None:
+        self.key = key
+        self.name = name
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        from roorient.cli.config import KEYS
+
+        if not isinstance(value, str):
+            return value
+        coercer, expected = KEYS[self.key]
+        try:
+            return coercer(value)
+        except (ValueError, TypeError):
+            self.fail(f"{value!r}; expected {expected}", param, ctx)
 
 
-def resolve(flag: Any, cfg: Any, key: str, default: Any) -> Any:
-    """flag > environment/config (already merged in ``cfg``) > default."""
-    if flag is not None:
-        return flag
-    return cfg.get(key, default)
+def _option(*decls: str, config_key: str | None = None, **kwargs: Any) -> Decorator:
+    if config_key is not None:
+        env = f"ROORIENT_{config_key.upper()}"
+        kwargs["help"] = f"{kwargs['help']} [config: {config_key}, {env}]"
+    return click.option(*decls, cls=SharedOption, config_key=config_key, **kwargs)
 
 
 def parse_centre(text: str) -> str | tuple[float, float, float]:
+    """'diagonal', 'base' or X,Y,Z (as checked by the ``centre`` key) -> the centre spec."""
     t = text.strip().lower()
     if t in ("diagonal", "base"):
         return t
@@ -56,3 +73,117 @@ def parse_centre(text: str) -> str | tuple[float, float, float]:
             pass
     raise click.BadParameter(f"{text!r}; expected 'diagonal', 'base' or X,Y,Z",
                              param_hint="--centre")
+
+
+def parse_grid(text: str | None) -> tuple[int, int] | None:
+    """NX,NY (or NXxNY) -> (nx, ny)."""
+    if text is None:
+        return None
+    parts = text.replace("x", ",").split(",")
+    try:
+        nx, ny = (int(p) for p in parts)
+    except ValueError:
+        raise click.BadParameter(f"{text!r}; expected NX,NY such as 9,9",
+                                 param_hint="--grid") from None
+    if nx < 2 or ny < 2 or nx * ny > 1_000_000:
+        raise click.BadParameter(f"{text!r}; expected 2 <= NX, NY and NX*NY <= 1e6",
+                                 param_hint="--grid")
+    return nx, ny
+
+
+def _grid_callback(ctx: click.Context, param: click.Parameter, value: Any) -> Any:
+    return parse_grid(value)
+
+
+# ------------------------------------------------------------ the model
+
+
+base_opt = _option(
+    "--base", type=Setting("base"), default=None, config_key="base",
+    help="Base b (overrides the file's '# base:').")
+height_opt = _option(
+    "--height", type=Setting("height"), default=None, config_key="height",
+    help="Model height z for points without a z column (flat terrain).")
+centre_opt = _option(
+    "--centre", "centre", type=Setting("centre", "text"), default=None, config_key="centre",
+    help="Rotation centre: diagonal (default), base, or X,Y,Z.")
+
+# ------------------------------------------------------- the adjustment
+
+sigma0_opt = _option(
+    "--sigma0", type=Setting("sigma0"), default=None, config_key="sigma0",
+    help="A priori standard deviation of unit weight (one parallax reading): the std of "
+    "the elements then use it, not m0 (design needs it for the std).")
+method_opt = _option(
+    "--method", type=click.Choice(["auto", "qr", "cholesky"]), default=None,
+    config_key="method",
+    help="Solver for the column-scaled system: auto (default: Cholesky where the scaled "
+    "condition number is <= 1e6, else QR), qr or cholesky.")
+alpha_opt = _option(
+    "--alpha", type=Setting("alpha"), default=None, config_key="alpha",
+    help="Significance level of the global chi-square test (default 0.05).")
+alpha0_opt = _option(
+    "--alpha0", type=Setting("alpha0"), default=None, config_key="alpha0",
+    help="Significance level of the single-observation w/tau tests and of the MDB "
+    "(default 0.001).")
+beta_opt = _option(
+    "--beta", type=Setting("beta"), default=None, config_key="beta",
+    help="Power for the minimal detectable bias (default 0.80; delta0 = 4.13).")
+snoop_opt = _option(
+    "--snoop/--no-snoop", default=None, config_key="snoop",
+    help="Iterative data snooping: remove the worst observation over critical, adjust "
+    "again, until none is (f is kept >= 2).")
+robust_opt = _option(
+    "--robust", type=click.Choice(["huber", "danish", "igg3", "none"]), default=None,
+    config_key="robust",
+    help="Robust IRLS weight function (none: plain least squares); final statistics from "
+    "an ordinary adjustment of the accepted observations.")
+
+# ------------------------------------------------------------- output
+
+residuals_opt = _option(
+    "--residuals/--no-residuals", default=None, config_key="residuals",
+    help="--no-residuals: lean records, without residuals, points and matrices.")
+angle_unit_opt = _option(
+    "--angle-unit", type=click.Choice(list(ANGLE_UNITS)), default=None,
+    config_key="angle_unit", help="Unit of the angles in the output (default rad).")
+format_opt = _option(
+    "--format", "fmt", type=click.Choice(FORMATS), default=None, config_key="format",
+    help="auto: a table on a terminal, JSON Lines otherwise (or from the -o extension).")
+picture_format_opt = _option(
+    "--format", "picture_format", type=click.Choice(PICTURE_FORMATS), default="png",
+    show_default=True, help="Picture format of --per-model (with -o the extension decides).")
+output_opt = _option(
+    "-o", "--output", type=click.Path(dir_okay=False), default=None,
+    help="Write to FILE (atomically: an existing file is replaced only on success); "
+    "default and '-': stdout. A picture's extension (.png, .svg) decides its format.")
+config_opt = _option(
+    "--config", "config_path", type=click.Path(dir_okay=False), default=None,
+    help="YAML config file (default ./roorient.yaml), read over the user config "
+    "($XDG_CONFIG_HOME/roorient/config.yaml).")
+
+# ------------------------------------------------------------- layouts
+
+layout_opt = _option(
+    "--layout", type=click.Choice(PAPER_NS), default=None,
+    help="The paper's layout of N points (section 2) instead of a FILE (design and "
+    "simulate default to 20).")
+case_opt = _option(
+    "--case", type=click.Choice(["A", "M", "a", "m"]), default="M", show_default=True,
+    help="Case A (areas shrunk to their corners) or M (section 2.7) of --layout.")
+b_opt = _option("--b", "b", type=float, default=90.0, show_default=True,
+                help="Base b of a parametric layout (model units).")
+k_opt = _option("--k", "k", type=float, default=80.0, show_default=True,
+                help="Half-width k of a parametric layout: the outer points are at y = +-k.")
+z_opt = _option("--z", "z", type=float, default=None,
+                help="Model height z of a parametric layout (flat terrain; default 152).")
+d_opt = _option("--d", "d", type=float, default=None, help="Area extent d in y.")
+e_opt = _option("--e", "e", type=float, default=None, help="Area extent e in x.")
+d_prime_opt = _option("--d-prime", type=float, default=None,
+                      help="Spacing d' in y (default d).")
+e_prime_opt = _option("--e-prime", type=float, default=None,
+                      help="Spacing e' in x (default e).")
+grid_opt = _option("--grid", default=None, metavar="NX,NY", callback=_grid_callback,
+                   help="A regular NX,NY grid over x in [0, b], y in [-k, k].")
+unit_opt = _option("--unit", default="mm", show_default=True,
+                   help="Length unit label of a parametric layout.")

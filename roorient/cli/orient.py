@@ -6,7 +6,7 @@ from typing import Any
 
 import click
 
-from roorient.cli.options import config_option, output_options, resolve
+from roorient.cli import options
 
 PRETTY = {"by": "by", "bz": "bz", "omega": "ω", "phi": "φ", "kappa": "κ"}
 
@@ -94,21 +94,18 @@ def render(con: Any, rec: dict[str, Any]) -> None:
               "(overrides the file's '# focal:').")
 @click.option("--bx", type=float, default=None,
               help="Base component bx (default: the mean x-parallax mean(x1 - x2)).")
-@click.option("--sigma0", type=float, default=None,
-              help="A priori standard deviation of unit weight (std then uses it, not m0).")
+@options.sigma0_opt
 @click.option("--tol", type=float, default=None,
               help="Stop when every correction is below TOL: |db_y|/bx, |db_z|/bx and the "
               "angles in rad (default 1e-10).")
 @click.option("--max-iter", type=int, default=None, help="Most iterations (default 50).")
-@click.option("--no-residuals", is_flag=True, default=False,
-              help="Lean record: no points, no residuals, no matrices.")
-@output_options
-@config_option
-def orient(
-    file: str, focal: float | None, bx: float | None, sigma0: float | None,
-    tol: float | None, max_iter: int | None, no_residuals: bool, fmt: str | None,
-    output: str | None, angle_unit: str | None, config_path: str | None,
-) -> int:
+@options.residuals_opt
+@options.format_opt
+@options.output_opt
+@options.angle_unit_opt
+@options.config_opt
+@click.pass_context
+def orient(ctx: click.Context, **_: Any) -> int:
     """Relative orientation of the stereo pair in FILE from image coordinates.
 
     FILE is a CSV with columns point, x1, y1, x2, y2 (left and right image,
@@ -120,40 +117,34 @@ def orient(
     """
     import sys
 
-    from roorient.cli.main import error
-    from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, choose_format, console
+    from roorient.cli import settings
+    from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, console
     from roorient.cli.output import dumps as json_dumps
-    from roorient.cli.config import load_config
     from roorient.errors import ModelError
     from roorient.io.images import read_image_pair
     from roorient.orient.relative import MAX_ITER, TOL, orient_pair
     from roorient.orient.result import SCHEMA
-    from roorient.units import ANGLE_UNITS
 
-    cfg = load_config(config_path)
-    for w in cfg.warnings:
-        click.echo(f"roorient: warning: {w}", err=True)
-    for value, name in ((focal, "--focal"), (sigma0, "--sigma0"), (tol, "--tol"), (bx, "--bx")):
+    s = settings.resolve(ctx)
+    file, focal, bx, tol, max_iter = s["file"], s["focal"], s["bx"], s["tol"], s["max_iter"]
+    for value, name in ((focal, "--focal"), (tol, "--tol"), (bx, "--bx")):
         if value is not None and not value > 0:
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
     if max_iter is not None and max_iter < 1:
         raise click.BadParameter(f"{max_iter}; expected at least 1", param_hint="--max-iter")
-    unit = resolve(angle_unit, cfg, "angle_unit", "rad")
-    if unit not in ANGLE_UNITS:
-        raise click.BadParameter(f"{unit!r}; expected one of {', '.join(ANGLE_UNITS)}",
-                                 param_hint="angle_unit")
-    fmt_name = choose_format(resolve(fmt, cfg, "format", "auto"), output)
+    unit = settings.angle_unit(s)
+    fmt_name = settings.text_format(s)
+    no_residuals = s["residuals"] is False
     warnings: list[str] = []
     if file == "-":
         pair = read_image_pair(sys.stdin.buffer, name="<stdin>", warnings=warnings)
     else:
         pair = read_image_pair(file, warnings=warnings)
     for w in warnings:
-        click.echo(f"roorient: warning: {w}", err=True)
+        settings.warn(w)
     rec: dict[str, Any]
     try:
-        result = orient_pair(pair, focal=focal, bx=bx,
-                             sigma0=resolve(sigma0, cfg, "sigma0", None),
+        result = orient_pair(pair, focal=focal, bx=bx, sigma0=s["sigma0"],
                              tol=tol if tol is not None else TOL,
                              max_iter=max_iter if max_iter is not None else MAX_ITER)
         rec = result.to_dict(angle_unit=unit, residuals=not no_residuals)
@@ -164,8 +155,8 @@ def orient(
                "status": "failed", "error": str(exc), "line": exc.line, "n": pair.n,
                "redundancy": max(pair.n - 5, 0), "units": {"angle": unit}}
     if rec["status"] != "ok":
-        error(f"pair '{rec['model']}' failed: {rec['error']}")
-    with Output(output) as out:
+        settings.error(f"pair '{rec['model']}' failed: {rec['error']}")
+    with Output(s["output"]) as out:
         if fmt_name == "json":
             out.write(json_dumps(rec) + "\n")
         elif fmt_name == "jsonl":

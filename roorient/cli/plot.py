@@ -26,7 +26,7 @@ from typing import Any
 
 import click
 
-from roorient.cli.options import config_option, parse_centre, resolve
+from roorient.cli import options
 
 FORMATS = {".png": "png", ".svg": "svg"}
 KINDS = ("auto", "residuals", "layout", "sweep")
@@ -97,19 +97,54 @@ def _format_of(path: str) -> str:
 # ---------------------------------------------------------------- command
 
 
+#: what each kind of input draws with (besides COMMON); the input decides the mode
+PAPER = "--layout"
+CSV = "a parallax CSV"
+CSV_LAYOUT = "a parallax CSV drawn as a layout"
+PLANNED = "a layout CSV"
+RECORDS = "adjust records"
+RECORDS_LAYOUT = "adjust records drawn as a layout"
+SWEEP = "a design --sweep document"
+_ADJUST = ("base", "height", "centre", "sigma0", "method", "alpha", "alpha0", "beta", "snoop",
+           "robust")
+MODES: dict[str, tuple[str, ...]] = {
+    PAPER: ("layout", "case", "base", "height", "sigma0", "alpha0", "beta", "show"),
+    CSV: ("file", *_ADJUST, "scale", "model_id"),
+    CSV_LAYOUT: ("file", *_ADJUST, "show", "model_id"),
+    PLANNED: ("file", "base", "height", "sigma0", "alpha0", "beta", "show", "model_id"),
+    RECORDS: ("file", "coords_path", "height", "scale", "model_id"),
+    RECORDS_LAYOUT: ("file", "coords_path", "height", "alpha0", "beta", "show", "model_id"),
+    SWEEP: ("file",),
+}
+COMMON = ("output", "per_model", "picture_format", "kind", "dpi", "config_path")
+
+
+def _input_mode(path: str, chosen: str, jobs: list[Any]) -> str:
+    """Which of MODES a FILE is drawn in (after ``read_jobs``)."""
+    from roorient.cli.plot_input import looks_json
+
+    if chosen == "sweep":
+        return SWEEP
+    try:
+        with open(path, "rb") as fh:
+            is_json = looks_json(path, fh.read(64))
+    except OSError:
+        is_json = False
+    if is_json:
+        return RECORDS if chosen == "residuals" else RECORDS_LAYOUT
+    if chosen == "residuals":
+        return CSV
+    return CSV_LAYOUT if any(j.view.measured for j in jobs) else PLANNED
+
+
 @click.command()
 @click.argument("file", type=click.Path(dir_okay=True), required=False)
-@click.option("--layout", "paper", type=click.Choice(["6", "12", "20", "42", "110"]),
-              default=None, help="Draw the paper's layout of N points (section 2) instead of "
-              "a FILE, with --case (as roorient design does).")
-@click.option("--case", type=click.Choice(["A", "M", "a", "m"]), default="M", show_default=True,
-              help="Case A (areas shrunk to their corners) or M (section 2.7) for --layout.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Picture file; .png or .svg decides the format (written atomically).")
+@options.layout_opt
+@options.case_opt
+@options.output_opt
 @click.option("--per-model", "per_model", type=click.Path(file_okay=False), default=None,
               help="Write one picture per model into DIR (names from the model ids).")
-@click.option("--format", "fmt", type=click.Choice(["png", "svg"]), default="png",
-              show_default=True, help="Picture format for --per-model.")
+@options.picture_format_opt
 @click.option("--kind", type=click.Choice(KINDS), default="auto", show_default=True,
               help="auto: residuals for a measured model, layout for a CSV without py, "
               "sweep for a design --sweep document.")
@@ -118,96 +153,60 @@ def _format_of(path: str) -> str:
 @click.option("--model", "model_id", default=None, help="Draw only the model with this id.")
 @click.option("--coords", "coords_path", type=click.Path(dir_okay=False), default=None,
               help="CSV with the points' coordinates for a JSON result (default: its source).")
-@click.option("--base", type=float, default=None, help="Base b (overrides the file's).")
-@click.option("--height", type=float, default=None,
-              help="Model height z for files without a z column (flat terrain).")
-@click.option("--centre", "centre_text", default=None,
-              help="Rotation centre for adjusting a CSV: diagonal (default), base, or X,Y,Z.")
-@click.option("--sigma0", type=float, default=None,
-              help="A priori standard deviation of unit weight (for the MDB of a layout).")
-@click.option("--alpha", type=float, default=None,
-              help="Significance level of the global test, as in adjust (default 0.05).")
-@click.option("--alpha0", type=float, default=None,
-              help="Significance level of the single-observation tests and the MDB, as in "
-              "adjust (default 0.001).")
-@click.option("--beta", type=float, default=None,
-              help="Power of the MDB, as in adjust (default 0.80).")
-@click.option("--snoop", is_flag=True, default=None,
-              help="Adjust a CSV with iterative data snooping, as adjust --snoop does "
-              "(rejected points are crossed out).")
-@click.option("--robust", type=click.Choice(["huber", "danish", "igg3"]), default=None,
-              help="Adjust a CSV with a robust IRLS, as adjust --robust does.")
+@options.base_opt
+@options.height_opt
+@options.centre_opt
+@options.sigma0_opt
+@options.method_opt
+@options.alpha_opt
+@options.alpha0_opt
+@options.beta_opt
+@options.snoop_opt
+@options.robust_opt
 @click.option("--scale", type=float, default=None,
               help="Arrow scale: model length per residual unit (µm for mm models); "
               "default: chosen from the largest residual.")
 @click.option("--dpi", type=float, default=None, help="PNG resolution (default 100).")
-@config_option
-def plot(
-    file: str | None,
-    paper: str | None,
-    case: str,
-    output: str | None,
-    per_model: str | None,
-    fmt: str,
-    kind: str,
-    show: str,
-    model_id: str | None,
-    coords_path: str | None,
-    base: float | None,
-    height: float | None,
-    centre_text: str | None,
-    sigma0: float | None,
-    alpha: float | None,
-    alpha0: float | None,
-    beta: float | None,
-    snoop: bool | None,
-    robust: str | None,
-    scale: float | None,
-    dpi: float | None,
-    config_path: str | None,
-) -> int:
+@options.config_opt
+@click.pass_context
+def plot(ctx: click.Context, **_: Any) -> int:
     """Draw FILE: residuals over the model, a layout's reliability, or Figure 2.
 
     FILE is a parallax CSV (adjusted as by `roorient adjust`), a JSON/JSONL
     result of `roorient adjust`, a layout CSV (point, x, y, z and a base), or a
-    `roorient design --sweep` JSON; or --layout N draws the paper's layout.
+    `roorient design --sweep` JSON; or --layout N draws the paper's layout
+    (--base and --height set its b and z).
     The model is drawn in plan view from above: x along the base to the
     right, +y (right of the flight) downwards.
     Needs matplotlib: pip install 'roorient[plot]'.
     """
-    from roorient.adjustment.stream import AdjustOptions
-    from roorient.cli.adjust import _stat_options
-    from roorient.cli.main import error
+    from roorient.cli import settings
     from roorient.cli.plot_input import Job, paper_job, read_jobs
-    from roorient.cli.config import load_config
-    from roorient.plot.draw import DPI, _mpl
+    from roorient.plot.draw import DPI, require_matplotlib
 
+    s = settings.resolve(ctx)
+    file, paper, output, per_model = s["file"], s["layout"], s["output"], s["per_model"]
     if (file is None) == (paper is None):
         raise click.UsageError("give a FILE to draw, or --layout N for the paper's layout")
     if output is None and per_model is None:
         raise click.UsageError("give -o FILE.png|FILE.svg, or --per-model DIR")
     if output is not None and per_model is not None:
         raise click.UsageError("give -o FILE or --per-model DIR, not both")
-    out_fmt = _format_of(output) if output is not None else fmt
-    for name, value in (("--sigma0", sigma0), ("--scale", scale), ("--dpi", dpi)):
+    if output is not None and "picture_format" in s.given:
+        raise click.UsageError("--format cannot be used with -o; the extension of -o "
+                               "decides the picture format (--format is for --per-model)")
+    out_fmt = _format_of(output) if output is not None else s["picture_format"]
+    scale, dpi, show, kind = s["scale"], s["dpi"], s["show"], s["kind"]
+    for name, value in (("--scale", scale), ("--dpi", dpi)):
         if value is not None and not value > 0:
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
-    _mpl()  # a missing matplotlib is one line before any work is done
+    if paper is not None:
+        settings.check_mode(s, PAPER, MODES, COMMON, label=f"--layout {paper}")
+    require_matplotlib()  # a missing matplotlib is one line before any work is done
 
-    cfg = load_config(config_path)
-    for w in cfg.warnings:
-        click.echo(f"roorient: warning: {w}", err=True)
-    opts = AdjustOptions(
-        base=resolve(base, cfg, "base", None),
-        height=resolve(height, cfg, "height", None),
-        centre=parse_centre(resolve(centre_text, cfg, "centre", "diagonal")),
-        sigma0=resolve(sigma0, cfg, "sigma0", None),
-        method=resolve(None, cfg, "method", "auto"),
-        **_stat_options(cfg, alpha, alpha0, beta, snoop, robust),
-    )
+    opts = settings.adjust_options(s)
     # the MDB levels of a layout: given ones, else those of the record (adjust's)
-    a0 = resolve(alpha0, cfg, "alpha0", None)
-    b0 = resolve(beta, cfg, "beta", None)
+    a0, b0 = s["alpha0"], s["beta"]
     resolution = dpi if dpi is not None else DPI
 
     warnings: list[str] = []
@@ -215,21 +214,24 @@ def plot(
     if paper is not None:
         if kind not in ("auto", "layout"):
             raise click.UsageError("--layout draws a layout; it has no residuals or sweep")
-        chosen, jobs = "layout", [paper_job(int(paper), case, opts)]
+        chosen, jobs = "layout", [paper_job(int(paper), s["case"], opts)]
         file = f"--layout {paper}"
     else:
         assert file is not None
-        chosen, jobs = read_jobs(file, kind, coords_path, opts, warnings, failures)
+        chosen, jobs = read_jobs(file, kind, s["coords_path"], opts, warnings, failures)
+        if jobs:
+            settings.check_mode(s, _input_mode(file, chosen, jobs), MODES, COMMON)
     for w in warnings:
-        click.echo(f"roorient: warning: {w}", err=True)
+        settings.warn(w)
     for f in failures:
-        error(f)
+        settings.error(f)
+    model_id = s["model_id"]
     if model_id is not None:
         jobs = [j for j in jobs if j.name == model_id]
         if not jobs:
             raise click.UsageError(f"{file} has no model '{model_id}' that could be drawn")
     if not jobs:
-        error(f"{file}: no model could be drawn")
+        settings.error(f"{file}: no model could be drawn")
         return 1
     if output is not None and len(jobs) > 1:
         raise click.UsageError(f"{file} holds {len(jobs)} models; give --model ID for one, "

@@ -19,7 +19,7 @@ from typing import Any
 import click
 
 
-def _looks_json(path: str, head: bytes) -> bool:
+def looks_json(path: str, head: bytes) -> bool:
     if Path(path).suffix.lower() in (".json", ".jsonl", ".ndjson"):
         return True
     return head.lstrip().startswith(b"{")
@@ -185,7 +185,7 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
     from roorient.plot.data import view_from_record
 
     data = _read_bytes(path)
-    if _looks_json(path, data[:64]):
+    if looks_json(path, data[:64]):
         records = _json_documents(path, data)
         first_schema = records[0].get("schema")
         if first_schema == "roorient/sweep/1":

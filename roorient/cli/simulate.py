@@ -2,16 +2,32 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import click
 
-from roorient.cli.design import build_layout, layout_options
+from roorient.cli import layout_args, options
 
 DEFAULT_TRUTH = "db_y=0.012,db_z=-0.018,dkappa=1.2e-4,dphi=-2.1e-4,domega=1.6e-4"
+COMMON = ("truth_text", "truth_frame", "truth_angle_unit", "sigma", "relief", "seed", "models",
+          "output", "config_path")
 
 
 @click.command()
 @click.argument("file", required=False)
-@layout_options
+@options.layout_opt
+@options.case_opt
+@options.b_opt
+@options.k_opt
+@options.z_opt
+@options.d_opt
+@options.e_opt
+@options.d_prime_opt
+@options.e_prime_opt
+@options.grid_opt
+@options.base_opt
+@options.height_opt
+@options.unit_opt
 @click.option("--truth", "truth_text", default=DEFAULT_TRUTH, show_default=True,
               help="True elements NAME=VALUE,... (lengths in the layout unit; angles in "
                    "--truth-angle-unit); missing elements are 0.")
@@ -27,42 +43,40 @@ DEFAULT_TRUTH = "db_y=0.012,db_z=-0.018,dkappa=1.2e-4,dphi=-2.1e-4,domega=1.6e-4
 @click.option("--seed", type=int, default=None, help="Seed of the random numbers.")
 @click.option("--models", type=click.IntRange(1, 1_000_000), default=1, show_default=True,
               help="Number of models (a strip; adds a 'model' column).")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Write to FILE (atomically). Default stdout.")
-def simulate(
-    file: str | None, layout: str | None, case: str, b: float, k: float, z: float | None,
-    d: float | None, e: float | None, d_prime: float | None, e_prime: float | None,
-    grid_text: str | None, base: float | None, height: float | None, unit: str,
-    truth_text: str, truth_frame: str, truth_angle_unit: str, sigma: float, relief: float,
-    seed: int | None, models: int, output: str | None,
-) -> int:
+@options.output_opt
+@options.config_opt
+@click.pass_context
+def simulate(ctx: click.Context, **_: Any) -> int:
     """Write y-parallaxes of eq. (1) with known elements and noise for a layout.
 
     The layout is the paper's (--layout, --case), explicit (--b --k --d --e
     --d-prime --e-prime --z), a --grid, or a layout FILE (point,x,y,z).  The
     truth (in both frames) and the settings go into '# key: value' metadata.
     """
-    from roorient.cli.design import _grid
+    from roorient.cli import settings
     from roorient.cli.output import Output
     from roorient.design.simulate import parse_truth
     from roorient.design.simulate import simulate as run
     from roorient.units import angle_factor
 
+    s = settings.resolve(ctx)
     try:
-        factor = angle_factor(truth_angle_unit)
+        factor = angle_factor(s["truth_angle_unit"])
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--truth-angle-unit") from None
     try:
-        truth = parse_truth(truth_text, factor)
+        truth = parse_truth(s["truth_text"], factor)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--truth") from None
-    lay = build_layout(file, layout, case.upper(), b, k, z, d, e, d_prime, e_prime,
-                       _grid(grid_text), base, height, unit)
+    mode = layout_args.layout_mode(s)
+    settings.check_mode(s, mode, layout_args.MODES, COMMON,
+                        label=layout_args.mode_label(s, mode))
+    lay = layout_args.build_layout(s, mode)
     try:
-        sim = run(lay, truth, frame=truth_frame, sigma=sigma, relief=relief, seed=seed,
-                  models=models)
+        sim = run(lay, truth, frame=s["truth_frame"], sigma=s["sigma"], relief=s["relief"],
+                  seed=s["seed"], models=s["models"])
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
-    with Output(output) as out:
+    with Output(s["output"]) as out:
         sim.write_csv(out)
     return 0

@@ -67,6 +67,11 @@ def _mpl() -> Any:
     return matplotlib
 
 
+def require_matplotlib() -> None:
+    """Raise ``PlottingUnavailable`` (one line, exit code 2) if matplotlib is missing."""
+    _mpl()
+
+
 def new_figure(figsize: tuple[float, float] = FIGSIZE, dpi: float = DPI) -> Any:
     """A Figure on its own Agg canvas (no pyplot), with constrained layout."""
     _mpl()

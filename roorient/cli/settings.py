@@ -1,0 +1,132 @@
+"""How every command takes its settings, and what a command says on stderr.
+
+``resolve(ctx)`` is the one resolution of every command: for each option,
+the flag on the command line, else the environment (``ROORIENT_KEY``), else
+``--config FILE`` or ``./roorient.yaml``, else the user config (the last three
+merged by ``roorient.cli.config.load_config``), else ``None`` or the option's
+default, which leaves the input file's own metadata (``# base:``) and then the
+library's default to decide.
+
+``check_mode`` makes a flag that the command cannot use in the current mode a
+usage error naming both.  Only flags given on the command line count: a
+config file is shared between commands and modes, so a key that does not
+apply is simply not used.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import click
+from click.core import ParameterSource
+
+
+def error(message: str) -> None:
+    """One line on stderr."""
+    click.echo(f"roorient: error: {message}", err=True)
+
+
+def warn(message: str) -> None:
+    """One warning line on stderr."""
+    click.echo(f"roorient: warning: {message}", err=True)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The resolved value of every parameter of one command run."""
+
+    command: click.Command
+    values: dict[str, Any]
+    given: frozenset[str]  # the parameters given on the command line
+    origin: dict[str, str]  # parameter -> where a config value came from
+
+    def __getitem__(self, name: str) -> Any:
+        return self.values[name]
+
+    def flag(self, name: str) -> str:
+        """How the user writes the parameter ``name``: '--d-prime', 'FILE'."""
+        for p in self.command.params:
+            if p.name == name:
+                if isinstance(p, click.Argument):
+                    return p.human_readable_name
+                if p.secondary_opts and self.values.get(name) is False:
+                    return max(p.secondary_opts, key=len)
+                return max(p.opts, key=len)
+        raise KeyError(name)
+
+
+def resolve(ctx: click.Context) -> Settings:
+    """flag > environment > --config / ./roorient.yaml > user config > None/default."""
+    from roorient.cli.config import load_config
+
+    cfg = load_config(ctx.params.get("config_path"))
+    for w in cfg.warnings:
+        warn(w)
+    values: dict[str, Any] = {}
+    given: set[str] = set()
+    origin: dict[str, str] = {}
+    for p in ctx.command.params:
+        name = p.name
+        if name is None:
+            continue
+        value = ctx.params.get(name)
+        if ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
+            given.add(name)
+        else:
+            key = getattr(p, "config_key", None)
+            if key is not None and key in cfg.values:
+                value = cfg.values[key]
+                origin[name] = cfg.origin[key]
+        values[name] = value
+    return Settings(ctx.command, values, frozenset(given), origin)
+
+
+def check_mode(s: Settings, mode: str, modes: Mapping[str, Iterable[str]],
+               common: Iterable[str] = (), *, label: str | None = None) -> None:
+    """A flag given on the command line that ``mode`` cannot use is a usage error.
+
+    ``modes`` maps each mode's name (as the user selects it: '--table1', 'a
+    layout FILE') to the parameters it uses; ``common`` are used by every mode.
+    ``label`` names the current mode in the message (default: ``mode``).
+    """
+    allowed = set(common) | set(modes[mode])
+    for p in s.command.params:
+        name = p.name
+        if name is None or name not in s.given or name in allowed:
+            continue
+        flag = s.flag(name)
+        where = [m for m, names in modes.items() if name in set(names) and m != flag]
+        hint = f"; {flag} is for {' or '.join(where)}" if 0 < len(where) <= 3 else ""
+        raise click.UsageError(f"{flag} cannot be used with {label or mode}{hint}")
+
+
+def adjust_options(s: Settings) -> Any:
+    """The ``AdjustOptions`` of the settings (adjust, plot): unset ones keep the library's."""
+    from roorient.adjustment.stream import AdjustOptions
+    from roorient.cli.options import parse_centre
+
+    kwargs: dict[str, Any] = {}
+    for name in ("base", "height", "sigma0", "method", "alpha", "alpha0", "beta", "snoop",
+                 "robust"):
+        value = s.values.get(name)
+        if value is not None and not (name == "robust" and value == "none"):
+            kwargs[name] = value
+    centre = s.values.get("centre")
+    if centre is not None:
+        kwargs["centre"] = parse_centre(centre)
+    return AdjustOptions(**kwargs)
+
+
+def text_format(s: Settings) -> str:
+    """The output format: --format, else the config's, else from -o and the terminal."""
+    from roorient.cli.output import choose_format
+
+    return choose_format(s.values.get("fmt") or "auto", s.values.get("output"))
+
+
+def angle_unit(s: Settings) -> str:
+    """The unit of the angles in the output (default rad)."""
+    unit: str = s.values.get("angle_unit") or "rad"
+    return unit
