@@ -94,9 +94,25 @@ def test_missing_file_and_directory(tmp_path, capsys):
 
 
 def test_debug_shows_the_traceback(capsys):
-    with pytest.raises(Exception) as exc:
-        main(["--debug", "adjust", str(CORPUS / "binary.csv")])
-    assert "binary" in str(exc.value)
+    # F22 (issue 17): the traceback is shown, and the exit code stays the documented one
+    rc, out, err = run(["--debug", "adjust", str(CORPUS / "binary.csv")], capsys)
+    assert rc == 2 and out == ""
+    assert "Traceback (most recent call last)" in err and "InputError" in err
+    assert err.rstrip().splitlines()[-1].startswith("roorient: error:") and "binary" in err
+
+
+@pytest.mark.parametrize("args,code", [
+    (["adjust", "SAMPLE", "--debug"], 2),  # after the command: an unknown option, no traceback
+    (["--debug", "adjust", "SAMPLE", "--bogus"], 2),
+    (["--debug", "design", "--layout", "6", "--base", "200"], 2),
+    (["--debug", "adjust", "SAMPLE", "--format", "json"], 0),
+])
+def test_debug_keeps_the_exit_codes(capsys, args, code):
+    args = [str(SAMPLES / "gruber6.csv") if a == "SAMPLE" else a for a in args]
+    rc, _, err = run(args, capsys)
+    assert rc == code
+    if args[0] != "--debug":
+        assert "Traceback" not in err and err.count("\n") == 1 and "--debug" in err
 
 
 def test_no_nan_in_json(capsys):

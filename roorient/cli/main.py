@@ -3,8 +3,9 @@
 Commands are imported only when they run (``LazyGroup``), so that a single
 ``roorient adjust`` call starts about as fast as ``import numpy``.
 Errors raised by the library become one line on stderr and an exit code:
-0 all good, 1 some model failed, 2 usage or unreadable input, 130 interrupted.
-No traceback unless ``--debug``.
+0 all good, 1 some model failed, 2 usage or unreadable input, 70 a bug of ours,
+130 interrupted.  No traceback unless ``--debug`` (given before the command);
+with it the traceback comes first and the exit code stays the documented one.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import Any
 import click
 
 from roorient import __version__
+from roorient.cli.settings import error  # noqa: F401  (also imported by cli.batchrun)
 
 #: command name -> "module:attribute"
 COMMANDS: dict[str, str] = {
@@ -54,9 +56,24 @@ def cli(ctx: click.Context, debug: bool) -> None:
     ctx.obj["debug"] = debug
 
 
-def error(message: str) -> None:
-    """One line on stderr."""
-    click.echo(f"roorient: error: {message}", err=True)
+def _debug_requested(args: list[str]) -> bool:
+    """``--debug`` among the group's options (before the command name)."""
+    for arg in args:
+        if arg == "--debug":
+            return True
+        if not arg.startswith("-"):
+            return False
+    return False
+
+
+def _fail(message: str, code: int, debug: bool) -> None:
+    """One line on stderr (after the traceback under --debug) and the documented exit code."""
+    if debug:
+        import traceback
+
+        traceback.print_exc()
+    error(message)
+    sys.exit(code)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -64,28 +81,17 @@ def main(argv: list[str] | None = None) -> None:
     from roorient.errors import RoorientError
 
     args = sys.argv[1:] if argv is None else argv
-    debug = "--debug" in args
+    debug = _debug_requested(args)
     try:
         rv: Any = cli.main(args=args, prog_name="roorient", standalone_mode=False)
     except click.exceptions.Abort:
-        error("interrupted")
-        sys.exit(130)
+        _fail("interrupted", 130, debug)
     except KeyboardInterrupt:
-        if debug:
-            raise
-        error("interrupted")
-        sys.exit(130)
+        _fail("interrupted", 130, debug)
     except click.ClickException as exc:
-        if debug:
-            raise
-        text = exc.format_message().replace("\n", " ")
-        error(text)
-        sys.exit(exc.exit_code)
+        _fail(exc.format_message().replace("\n", " "), exc.exit_code, debug)
     except RoorientError as exc:
-        if debug:
-            raise
-        error(str(exc).replace("\n", " "))
-        sys.exit(exc.exit_code)
+        _fail(str(exc).replace("\n", " "), exc.exit_code, debug)
     except BrokenPipeError:
         # the reader of our stdout went away (e.g. `| head`): not an error of ours
         try:
@@ -93,14 +99,8 @@ def main(argv: list[str] | None = None) -> None:
         finally:
             sys.exit(0)
     except MemoryError:
-        if debug:
-            raise
-        error("out of memory; process the input in smaller parts")
-        sys.exit(2)
+        _fail("out of memory; process the input in smaller parts", 2, debug)
     except Exception as exc:  # a bug of ours: still one line, unless --debug
-        if debug:
-            raise
-        error(f"internal error: {type(exc).__name__}: {exc} (run with --debug for a traceback "
-              "and report it)")
-        sys.exit(70)
+        _fail(f"internal error: {type(exc).__name__}: {exc} (run with --debug for a traceback "
+              "and report it)", 70, debug)
     sys.exit(rv if isinstance(rv, int) else 0)
