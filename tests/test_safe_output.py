@@ -8,7 +8,6 @@ import pytest
 from conftest import SAMPLES, run
 from test_corpus import CORPUS
 
-from roorient.cli.main import main
 
 
 def test_failure_in_the_middle_of_a_batch_keeps_the_target(tmp_path, capsys):
