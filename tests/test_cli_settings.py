@@ -100,7 +100,7 @@ def test_help_names_the_config_key_once_per_option():
         for p in cmd.params:
             key = getattr(p, "config_key", None)
             if key:
-                assert p.help.count(f"[config: {key}, ROORIENT_{key.upper()}]") == 1
+                assert p.help.count(f"[config: {key}]") == 1
 
 
 # ------------------------------------------------------------------ (b)
@@ -428,3 +428,67 @@ def test_no_import_cycle_in_cli():
     for mod in sorted(graph):
         if mod not in state:
             visit(mod, [mod])
+
+
+# ------------------------------------------------- option values (issue 17, F20)
+
+
+@pytest.mark.parametrize("args,flag", [
+    (["adjust", G6, "--centre", "1e308,0,0"], "--centre"),
+    (["adjust", G6, "--centre", "nan,0,0"], "--centre"),
+    (["plot", G6, "--centre", "45,inf,0", "-o", "x.svg"], "--centre"),
+    (["adjust", G6, "--alpha0", "1e-17"], "--alpha0"),
+    (["adjust", G6, "--alpha", "1e-16"], "--alpha"),
+    (["adjust", G6, "--beta", "1"], "--beta"),
+    (["plot", "--layout", "20", "--alpha0", "1e-17", "-o", "x.svg"], "--alpha0"),
+    (["adjust", G6, "--base", "inf"], "--base"),
+    (["adjust", G6, "--base", "1e100"], "--base"),
+    (["adjust", G6, "--height", "inf"], "--height"),
+    (["adjust", G6, "--sigma0", "inf"], "--sigma0"),
+    (["orient", str(SAMPLES / "orient_pair.csv"), "--sigma0", "nan"], "--sigma0"),
+    (["design", "--sigma0", "-1"], "--sigma0"),
+    (["design", "--z", "1e-200"], "--z"),
+    (["design", "--b", "1e100"], "--b"),
+    (["design", "--k", "1e100", "--grid", "4,4"], "--k"),
+    (["design", "--d", "nan"], "--d"),
+    (["design", "--sweep", "--z", "0"], "--z"),
+    (["simulate", "--b", "-90"], "--b"),
+    (["simulate", "LAYOUT", "--base", "inf"], "--base"),
+])
+def test_a_bad_option_value_names_the_option(args, flag, _clean_settings, capsys):
+    argv = [_layout_file(_clean_settings) if a == "LAYOUT" else a for a in args]
+    code, out, err = run(argv, capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert f"'{flag}'" in err and "internal error" not in err and "layout" not in err
+
+
+@pytest.mark.parametrize("args", [
+    ["adjust", G6, "--alpha0", "1e-12"], ["adjust", G6, "--beta", "0.999999999999"],
+    ["adjust", G6, "--base", "1e12"], ["adjust", G6, "--sigma0", "1e-300"],
+    ["design", "--b", "1e12", "--k", "1e12", "--z", "1e-12"],
+    ["design", "--b", "1e-12", "--k", "1e-12", "--z", "1e12"],
+    ["design", "--grid", "5,5", "--b", "1e12", "--k", "1e-12", "--z", "1e-12"],
+])
+def test_the_limits_themselves_are_accepted(args, capsys):
+    code, _, err = run([*args, "--format", "json"], capsys)
+    assert code == 0, err
+
+
+def test_config_values_obey_the_same_limits(_clean_settings, capsys):
+    cfg = _clean_settings / "roorient.yaml"
+    cfg.write_text("base: 90\ncentre: 1e308,0,0\n")
+    code, _, err = run(["adjust", G6], capsys)
+    assert code == 2 and f"{cfg}:2: 'centre'" in err and err.count("\n") == 1
+    cfg.write_text("alpha0: 1e-17\n")
+    code, _, err = run(["design", "--layout", "6"], capsys)
+    assert code == 2 and f"{cfg}:1: 'alpha0'" in err
+
+
+def test_the_length_limit_is_the_readers():
+    from roorient.cli.config import KEYS, max_length
+    from roorient.io.parallax import MAX_MAGNITUDE
+
+    assert max_length() == MAX_MAGNITUDE
+    limit = f"{MAX_MAGNITUDE:.0e}".replace("e+", "e")  # the messages say 1e12
+    assert limit in KEYS["base"][1] and limit in KEYS["centre"][1]
+    assert limit in options.LAYOUT_LENGTH.expected

@@ -46,10 +46,30 @@ def _positive(value: Any) -> float:
     return f
 
 
+#: the smallest significance level or power (and 1 minus the largest) the quantiles resolve:
+#: 1 - 1e-16 is 1.0 in binary floating point
+MIN_PROBABILITY = 1e-12
+
+
 def _probability(value: Any) -> float:
     f = _float(value)
-    if not 0 < f < 1:
+    if not MIN_PROBABILITY <= f <= 1 - MIN_PROBABILITY:
         raise ValueError("not between 0 and 1")
+    return f
+
+
+def max_length() -> float:
+    """The largest length a setting may hold: the reader's limit for coordinates."""
+    from roorient.io.parallax import MAX_MAGNITUDE
+
+    return MAX_MAGNITUDE
+
+
+def length(value: Any) -> float:
+    """A positive length up to ``max_length()`` (a base, a height, a layout's b, k or z)."""
+    f = _positive(value)
+    if f > max_length():
+        raise ValueError("too large")
     return f
 
 
@@ -95,7 +115,8 @@ def _centre(value: Any) -> str:
     parts = text.split(",")
     if len(parts) == 3:
         for part in parts:
-            _float(part)
+            if abs(_float(part)) > max_length():
+                raise ValueError("too large")
         return text
     raise ValueError("not a centre")
 
@@ -120,16 +141,16 @@ def _int(value: Any) -> int:
 
 #: key -> (coercer, expected-description).  Other modules may register keys.
 KEYS: dict[str, tuple[Callable[[Any], Any], str]] = {
-    "base": (_positive, "a positive length"),
-    "height": (_positive, "a positive length"),
-    "centre": (_centre, "'diagonal', 'base' or 'X,Y,Z'"),
+    "base": (length, "a positive length up to 1e12"),
+    "height": (length, "a positive length up to 1e12"),
+    "centre": (_centre, "'diagonal', 'base' or 'X,Y,Z' with |X|, |Y|, |Z| <= 1e12"),
     "sigma0": (_positive, "a positive number"),
     "angle_unit": (_angle_unit, "rad, mrad, urad, gon, mgon, cc, deg or arcsec"),
     "format": (_choice("auto", "table", "json", "jsonl", "csv"), "auto, table, json, jsonl or csv"),
     "method": (_choice("auto", "qr", "cholesky"), "'auto', 'qr' or 'cholesky'"),
-    "alpha": (_probability, "a probability between 0 and 1"),
-    "beta": (_probability, "a probability between 0 and 1"),
-    "alpha0": (_probability, "a probability between 0 and 1"),
+    "alpha": (_probability, "a probability between 1e-12 and 1 - 1e-12"),
+    "beta": (_probability, "a probability between 1e-12 and 1 - 1e-12"),
+    "alpha0": (_probability, "a probability between 1e-12 and 1 - 1e-12"),
     "chunk": (_int, "a whole number"),
     "residuals": (_bool, "true or false"),
     "snoop": (_bool, "true or false"),

@@ -33,29 +33,62 @@ class SharedOption(click.Option):
         self.config_key = config_key
 
 
-class Setting(click.ParamType):
-    """A flag value checked by the coercer of its configuration key."""
+class Checked(click.ParamType):
+    """A flag value checked by ``coercer`` (which raises ValueError)."""
 
-    def __init__(self, key: str, name: str = "float") -> None:
-        self.key = key
+    def __init__(self, coercer: Callable[[Any], Any], expected: str, name: str = "float"):
+        self.coercer = coercer
+        self.expected = expected
         self.name = name
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
-        from roorient.cli.config import KEYS
-
         if not isinstance(value, str):
             return value
-        coercer, expected = KEYS[self.key]
         try:
-            return coercer(value)
+            return self.coercer(value)
         except (ValueError, TypeError):
-            self.fail(f"{value!r}; expected {expected}", param, ctx)
+            self.fail(f"{value!r}; expected {self.expected}", param, ctx)
+
+
+class Setting(Checked):
+    """A flag value checked by the coercer of its configuration key, as a config value is."""
+
+    def __init__(self, key: str, name: str = "float") -> None:
+        from roorient.cli.config import KEYS
+
+        self.key = key
+        super().__init__(*KEYS[key], name=name)
+
+
+#: a parametric layout's lengths (b, k, z): the closed forms hold z**2 and k**4
+MIN_LAYOUT_LENGTH = 1e-12
+
+
+def _layout_length(value: Any) -> float:
+    from roorient.cli.config import length
+
+    f = length(value)
+    if f < MIN_LAYOUT_LENGTH:
+        raise ValueError("too small")
+    return f
+
+
+def _extent(value: Any) -> float:
+    from roorient.cli.config import max_length
+
+    f = float(value)
+    if not 0 <= f <= max_length():
+        raise ValueError("out of range")
+    return f
+
+
+LAYOUT_LENGTH = Checked(_layout_length, "a length between 1e-12 and 1e12")
+EXTENT = Checked(_extent, "a length between 0 and 1e12")
 
 
 def _option(*decls: str, config_key: str | None = None, **kwargs: Any) -> Decorator:
     if config_key is not None:
-        env = f"ROORIENT_{config_key.upper()}"
-        kwargs["help"] = f"{kwargs['help']} [config: {config_key}, {env}]"
+        kwargs["help"] = f"{kwargs['help']} [config: {config_key}]"
     return click.option(*decls, cls=SharedOption, config_key=config_key, **kwargs)
 
 
@@ -160,7 +193,8 @@ output_opt = _option(
 config_opt = _option(
     "--config", "config_path", type=click.Path(dir_okay=False), default=None,
     help="YAML config file (default ./roorient.yaml), read over the user config "
-    "($XDG_CONFIG_HOME/roorient/config.yaml).")
+    "($XDG_CONFIG_HOME/roorient/config.yaml). An option marked [config: KEY] takes KEY from "
+    "there and ROORIENT_KEY from the environment; the flag wins.")
 
 # ------------------------------------------------------------- layouts
 
@@ -171,17 +205,17 @@ layout_opt = _option(
 case_opt = _option(
     "--case", type=click.Choice(["A", "M", "a", "m"]), default="M", show_default=True,
     help="Case A (areas shrunk to their corners) or M (section 2.7) of --layout.")
-b_opt = _option("--b", "b", type=float, default=90.0, show_default=True,
+b_opt = _option("--b", "b", type=LAYOUT_LENGTH, default=90.0, show_default=True,
                 help="Base b of a parametric layout (model units).")
-k_opt = _option("--k", "k", type=float, default=80.0, show_default=True,
+k_opt = _option("--k", "k", type=LAYOUT_LENGTH, default=80.0, show_default=True,
                 help="Half-width k of a parametric layout: the outer points are at y = +-k.")
-z_opt = _option("--z", "z", type=float, default=None,
+z_opt = _option("--z", "z", type=LAYOUT_LENGTH, default=None,
                 help="Model height z of a parametric layout (flat terrain; default 152).")
-d_opt = _option("--d", "d", type=float, default=None, help="Area extent d in y.")
-e_opt = _option("--e", "e", type=float, default=None, help="Area extent e in x.")
-d_prime_opt = _option("--d-prime", type=float, default=None,
+d_opt = _option("--d", "d", type=EXTENT, default=None, help="Area extent d in y.")
+e_opt = _option("--e", "e", type=EXTENT, default=None, help="Area extent e in x.")
+d_prime_opt = _option("--d-prime", type=EXTENT, default=None,
                       help="Spacing d' in y (default d).")
-e_prime_opt = _option("--e-prime", type=float, default=None,
+e_prime_opt = _option("--e-prime", type=EXTENT, default=None,
                       help="Spacing e' in x (default e).")
 grid_opt = _option("--grid", default=None, metavar="NX,NY", callback=_grid_callback,
                    help="A regular NX,NY grid over x in [0, b], y in [-k, k].")
