@@ -492,3 +492,13 @@ def test_the_length_limit_is_the_readers():
     limit = f"{MAX_MAGNITUDE:.0e}".replace("e+", "e")  # the messages say 1e12
     assert limit in KEYS["base"][1] and limit in KEYS["centre"][1]
     assert limit in options.LAYOUT_LENGTH.expected
+
+
+def test_plot_refuses_a_meaningless_flag_before_adjusting(capsys):
+    # the model of this file fails; a flag no CSV can use is refused before it is adjusted
+    bad = str(ROOT / "tests" / "corpus" / "too_few_points.csv")
+    code, _, err = run(["plot", bad, "-o", "x.svg"], capsys)
+    assert code == 1 and "failed" in err
+    for flag in (["--coords", G6], ["--case", "A"]):
+        code, _, err = run(["plot", bad, *flag, "-o", "x.svg"], capsys)
+        assert code == 2 and err.count("\n") == 1 and flag[0] in err and "CSV" in err

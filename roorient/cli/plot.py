@@ -119,18 +119,39 @@ MODES: dict[str, tuple[str, ...]] = {
 COMMON = ("output", "per_model", "picture_format", "kind", "dpi", "config_path")
 
 
-def _input_mode(path: str, chosen: str, jobs: list[Any]) -> str:
-    """Which of MODES a FILE is drawn in (after ``read_jobs``)."""
+def _is_json(path: str) -> bool:
     from roorient.cli.plot_input import looks_json
 
-    if chosen == "sweep":
-        return SWEEP
     try:
         with open(path, "rb") as fh:
-            is_json = looks_json(path, fh.read(64))
+            return looks_json(path, fh.read(64))
     except OSError:
-        is_json = False
-    if is_json:
+        return False  # read_jobs says why
+
+
+def _check_before_reading(s: Any, path: str, kind: str) -> None:
+    """The flags no mode of this kind of FILE can use, before any model is adjusted."""
+    from roorient.cli import settings
+
+    is_json = _is_json(path)
+    candidates = {RECORDS, RECORDS_LAYOUT, SWEEP} if is_json else {CSV, CSV_LAYOUT, PLANNED}
+    candidates &= {"residuals": {RECORDS, CSV}, "layout": {RECORDS_LAYOUT, CSV_LAYOUT, PLANNED},
+                   "sweep": {SWEEP}}.get(kind, candidates)
+    label = {(True, "auto"): "a JSON file (adjust records or a --sweep document)",
+             (True, "residuals"): RECORDS, (True, "layout"): RECORDS_LAYOUT,
+             (True, "sweep"): SWEEP, (False, "auto"): "a CSV file (a parallax or a layout CSV)",
+             (False, "residuals"): CSV, (False, "layout"): "a CSV drawn as a layout"
+             }.get((is_json, kind), "FILE")
+    if candidates:
+        union = {name for mode in candidates for name in MODES[mode]}
+        settings.check_mode(s, label, {**MODES, label: tuple(union)}, COMMON)
+
+
+def _input_mode(path: str, chosen: str, jobs: list[Any]) -> str:
+    """Which of MODES a FILE is drawn in (after ``read_jobs``)."""
+    if chosen == "sweep":
+        return SWEEP
+    if _is_json(path):
         return RECORDS if chosen == "residuals" else RECORDS_LAYOUT
     if chosen == "residuals":
         return CSV
@@ -218,6 +239,7 @@ def plot(ctx: click.Context, **_: Any) -> int:
         file = f"--layout {paper}"
     else:
         assert file is not None
+        _check_before_reading(s, file, kind)
         chosen, jobs = read_jobs(file, kind, s["coords_path"], opts, warnings, failures)
         if jobs:
             settings.check_mode(s, _input_mode(file, chosen, jobs), MODES, COMMON)
