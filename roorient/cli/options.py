@@ -145,8 +145,8 @@ centre_opt = _option(
 
 sigma0_opt = _option(
     "--sigma0", type=Setting("sigma0"), default=None, config_key="sigma0",
-    help="A priori standard deviation of unit weight (one parallax reading): the std of "
-    "the elements then use it, not m0 (design needs it for the std).")
+    help="A priori standard deviation of unit weight: the std of the elements then use "
+    "it, not m0 (design needs it to give the std).")
 method_opt = _option(
     "--method", type=click.Choice(["auto", "qr", "cholesky"]), default=None,
     config_key="method",
