@@ -94,9 +94,10 @@ def adjust(
     base-centred elements of eq. (2).
     """
     from roorient.adjustment.stream import AdjustOptions
-    from roorient.cli.output import choose_format
+    from roorient.cli.output import check_output, choose_format
     from roorient.cli.config import load_config
 
+    check_output(output, (*files, config_path))  # before anything is read
     cfg = load_config(config_path)
     for w in cfg.warnings:
         click.echo(f"roorient: warning: {w}", err=True)

@@ -39,6 +39,8 @@ def run_batch(
     from roorient.result import SCHEMA
 
     sources = inputs.expand(files)
+    # -o must not be one of the inputs (checked before any of them is read)
+    out_ctx = Output(output, inputs=[s.path for s in sources])
     warnings: list[str] = []
 
     def flush_warnings() -> None:
@@ -58,7 +60,6 @@ def run_batch(
         from roorient.adjustment.summary import Summary
 
         digest = Summary(angle_unit=angle_unit)
-    out_ctx = Output(output)
     with out_ctx as out, progress() as bar:
         writer: Any = None
         con: Any = None
@@ -127,9 +128,8 @@ def run_batch(
             writer.close()
         else:
             out.flush()
-        if output not in (None, "-") and failed == total:
-            out_ctx.discard = True
-            error(f"no model was adjusted; {output} left unchanged")
+        if failed == total:  # nothing succeeded: -o keeps its old target
+            out_ctx.keep("no model was adjusted")
     return 1 if failed else 0
 
 

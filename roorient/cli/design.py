@@ -129,8 +129,9 @@ def design(
     --sweep the data of Figure 2, --optimize N chooses N points.
     """
     from roorient.cli import design_report as render
-    from roorient.cli.output import Output, choose_format
+    from roorient.cli.output import Output, check_output, choose_format
 
+    check_output(output, (file,))  # before anything is read
     unit_a = angle_unit or "rad"
     fmt_name = choose_format(fmt or "auto", output)
     if sigma0 is not None and not sigma0 > 0:
@@ -175,7 +176,10 @@ def design(
         except ValueError as exc:
             raise click.BadParameter(str(exc), param_hint="--optimize") from None
         doc = res.to_dict(unit_a)
-        with Output(output) as out:
+        out_ctx = Output(output)
+        if doc["design"]["singular"]:  # nothing succeeded: -o keeps its old target
+            out_ctx.keep("the chosen layout is singular")
+        with out_ctx as out:
             render.emit_optimize(out, doc, fmt_name)
         return 1 if doc["design"]["singular"] else 0
 
@@ -192,6 +196,9 @@ def design(
     if rec["singular"]:
         click.echo("roorient: error: the layout leaves an element undetermined "
                    "(singular normal matrix)", err=True)
-    with Output(output) as out:
+    out_ctx = Output(output)
+    if rec["singular"]:  # nothing succeeded: -o keeps its old target
+        out_ctx.keep("the layout is singular")
+    with out_ctx as out:
         render.emit_design(out, rec, fmt_name)
     return 1 if rec["singular"] else 0

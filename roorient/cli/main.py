@@ -3,14 +3,19 @@
 Commands are imported only when they run (``LazyGroup``), so that a single
 ``roorient adjust`` call starts about as fast as ``import numpy``.
 Errors raised by the library become one line on stderr and an exit code:
-0 all good, 1 some model failed, 2 usage or unreadable input, 130 interrupted.
+0 all good, 1 some model failed, 2 usage or unreadable input or an output that
+cannot be written, 130 interrupted (Ctrl-C), 143 SIGTERM, 129 SIGHUP.  A reader
+of stdout that goes away (``| head``) ends the run quietly with 0.
 No traceback unless ``--debug``.
 """
 
 from __future__ import annotations
 
 import importlib
+import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import click
@@ -54,6 +59,75 @@ def cli(ctx: click.Context, debug: bool) -> None:
     ctx.obj["debug"] = debug
 
 
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP, raised where the program is, as Ctrl-C raises KeyboardInterrupt.
+
+    A ``BaseException`` so that it unwinds like Ctrl-C: every ``with Output``
+    on the way removes its temporary file and keeps the old target.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated(signum)
+
+
+@contextmanager
+def _signals() -> Iterator[None]:
+    """SIGTERM and SIGHUP unwind like SIGINT; an ignored signal (nohup) stays ignored."""
+    import signal
+
+    saved: list[tuple[int, Any]] = []
+    for name in ("SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is None:
+            continue
+        try:
+            if signal.getsignal(sig) == signal.SIG_DFL:
+                saved.append((sig, signal.signal(sig, _raise_terminated)))
+        except (OSError, ValueError):  # not the main thread
+            pass
+    try:
+        yield
+    finally:
+        for sig, handler in saved:
+            signal.signal(sig, handler)
+
+
+def _guard_standard_fds() -> None:
+    """A closed stdin/stdout/stderr gets /dev/null underneath.
+
+    Python then has ``sys.std*`` None (handled where they are used), and no
+    file roorient opens can land on descriptor 0, 1 or 2 by accident.
+    """
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            try:
+                null = os.open(os.devnull, os.O_RDWR)
+            except OSError:
+                return
+            if null != fd:
+                os.dup2(null, fd)
+                os.close(null)
+    if sys.stdin is None:
+        sys.stdin = open(os.devnull, encoding="utf-8")  # noqa: SIM115 -- lives with the process
+
+
+def _quiet_stdout() -> None:
+    """The reader of stdout went away: what is still buffered goes to /dev/null."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (AttributeError, OSError, ValueError):
+        pass
+
+
 def error(message: str) -> None:
     """One line on stderr."""
     click.echo(f"roorient: error: {message}", err=True)
@@ -61,12 +135,31 @@ def error(message: str) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: run the group and map every error to an exit code."""
+    from roorient.cli.writer import StdoutClosed
     from roorient.errors import RoorientError
 
     args = sys.argv[1:] if argv is None else argv
     debug = "--debug" in args
+    _guard_standard_fds()
     try:
-        rv: Any = cli.main(args=args, prog_name="roorient", standalone_mode=False)
+        with _signals():
+            rv: Any = cli.main(args=args, prog_name="roorient", standalone_mode=False)
+    except Terminated as exc:
+        import signal
+
+        error(f"terminated by {signal.Signals(exc.signum).name}")
+        sys.exit(128 + exc.signum)
+    except StdoutClosed:
+        # the reader of our stdout went away (e.g. `| head`): not an error of ours
+        _quiet_stdout()
+        sys.exit(0)
+    except SystemExit as exc:
+        if exc.code == 1 and type(sys.stdout).__name__ == "_PacifyFlushWrapper":
+            # click met EPIPE on stdout (click.echo) and chose exit 1, which means
+            # "a model failed" here: a closed pipe is exit 0
+            _quiet_stdout()
+            sys.exit(0)
+        raise
     except click.exceptions.Abort:
         error("interrupted")
         sys.exit(130)
@@ -88,10 +181,8 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(exc.exit_code)
     except BrokenPipeError:
         # the reader of our stdout went away (e.g. `| head`): not an error of ours
-        try:
-            sys.stdout = None
-        finally:
-            sys.exit(0)
+        _quiet_stdout()
+        sys.exit(0)
     except MemoryError:
         if debug:
             raise

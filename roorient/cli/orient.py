@@ -122,6 +122,7 @@ def orient(
 
     from roorient.cli.main import error
     from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, choose_format, console
+    from roorient.cli.output import check_output
     from roorient.cli.output import dumps as json_dumps
     from roorient.cli.config import load_config
     from roorient.errors import ModelError
@@ -130,6 +131,7 @@ def orient(
     from roorient.orient.result import SCHEMA
     from roorient.units import ANGLE_UNITS
 
+    check_output(output, (file, config_path))  # before anything is read
     cfg = load_config(config_path)
     for w in cfg.warnings:
         click.echo(f"roorient: warning: {w}", err=True)
@@ -165,7 +167,10 @@ def orient(
                "redundancy": max(pair.n - 5, 0), "units": {"angle": unit}}
     if rec["status"] != "ok":
         error(f"pair '{rec['model']}' failed: {rec['error']}")
-    with Output(output) as out:
+    out_ctx = Output(output, inputs=(file,))
+    if rec["status"] != "ok":  # nothing succeeded: -o keeps its old target
+        out_ctx.keep("the pair was not oriented")
+    with out_ctx as out:
         if fmt_name == "json":
             out.write(json_dumps(rec) + "\n")
         elif fmt_name == "jsonl":

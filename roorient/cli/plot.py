@@ -18,9 +18,7 @@ imported only here, through ``roorient.plot.draw``, and only when drawing.
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -41,49 +39,29 @@ def safe_name(model: str) -> str:
     return name[:120] or "model"
 
 
-def save_figure(fig: Any, path: Path, fmt: str) -> None:
-    """Write atomically (temp file in the same folder, ``os.replace`` on success).
+def save_figure(fig: Any, path: Path, fmt: str, inputs: tuple[str | None, ...] = ()) -> None:
+    """Write a picture through the one writer (``roorient.cli.writer.Output``).
 
-    On any failure the temp file is removed and an existing target is left
-    untouched, as ``roorient.cli.output.Output`` does for text.
+    Atomic for a regular file or a symlink's target (an existing file is left
+    untouched on any failure), a stream for a FIFO or device; never onto one of
+    ``inputs``.  The picture is drawn into memory first, so that a drawing
+    error never opens the target.
     """
+    import io
+
+    from roorient.cli.writer import Output
     from roorient.errors import RoorientError
 
-    folder = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise RoorientError("is a directory; expected a picture file name (.png or .svg)",
-                            source=str(path))
+    buffer = io.BytesIO()
     try:
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-    except FileNotFoundError:
-        raise RoorientError(f"cannot write: the folder {str(folder)!r} does not exist; "
-                            "expected an existing folder", source=str(path)) from None
+        meta = {"Date": None} if fmt == "svg" else {}
+        fig.savefig(buffer, format=fmt, dpi=fig.dpi, metadata=meta)
     except OSError as exc:
-        raise RoorientError(f"cannot write: {exc.strerror}; expected a writable folder",
-                            source=str(path)) from None
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            meta = {"Date": None} if fmt == "svg" else {}
-            fig.savefig(fh, format=fmt, dpi=fig.dpi, metadata=meta)
-        if path.exists():
-            try:
-                os.chmod(tmp, path.stat().st_mode & 0o7777)
-            except OSError:
-                pass
-        else:
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise RoorientError(f"cannot write the picture: {exc.strerror or exc}; "
-                                "an existing file is left as it was", source=str(path)) from None
-        raise
+        raise RoorientError(f"cannot write the picture: {exc.strerror or exc}; "
+                            "an existing file is left as it was", source=str(path)) from None
+    with Output(path, inputs=inputs, binary=True,
+                what="a picture file name (.png or .svg)") as fh:
+        fh.write(buffer.getbuffer())
 
 
 def _format_of(path: str) -> str:
@@ -192,6 +170,10 @@ def plot(
     for name, value in (("--sigma0", sigma0), ("--scale", scale), ("--dpi", dpi)):
         if value is not None and not value > 0:
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
+    from roorient.cli.output import check_output
+
+    inputs = (file, coords_path, config_path)
+    check_output(output, inputs)  # before anything is read
     _mpl()  # a missing matplotlib is one line before any work is done
 
     cfg = load_config(config_path)
@@ -250,7 +232,7 @@ def plot(
         return plotting.residual_figure(job.view, scale=s, dpi=resolution)
 
     if output is not None:
-        save_figure(draw(jobs[0]), Path(output), out_fmt)
+        save_figure(draw(jobs[0]), Path(output), out_fmt, inputs)
         return 1 if failures else 0
     assert per_model is not None
     folder = Path(per_model)
@@ -270,6 +252,6 @@ def plot(
             candidate = f"{stem}-{k}"
         used.add(candidate.lower())
         target = folder / f"{candidate}.{out_fmt}"
-        save_figure(draw(job), target, out_fmt)
+        save_figure(draw(job), target, out_fmt, inputs)
         click.echo(str(target))
     return 1 if failures else 0

@@ -31,7 +31,7 @@ class _Bar:
 def progress(enabled: bool | None = None) -> Iterator[Any]:
     """A bar with ``advance(models, failed)``; a no-op unless stderr is a terminal."""
     if enabled is None:
-        enabled = sys.stderr.isatty()
+        enabled = sys.stderr is not None and sys.stderr.isatty()
     if not enabled:
         yield _Quiet()
         return

@@ -43,11 +43,12 @@ def simulate(
     truth (in both frames) and the settings go into '# key: value' metadata.
     """
     from roorient.cli.design import _grid
-    from roorient.cli.output import Output
+    from roorient.cli.output import Output, check_output
     from roorient.design.simulate import parse_truth
     from roorient.design.simulate import simulate as run
     from roorient.units import angle_factor
 
+    check_output(output, (file,))  # before anything is read
     try:
         factor = angle_factor(truth_angle_unit)
     except ValueError as exc:

@@ -1,0 +1,390 @@
+"""The one writer of every file roorient writes: records, summaries, tables, pictures.
+
+``Output(path)`` is a context manager giving a stream (text, or bytes with
+``binary=True``).  What happens depends on what the path is:
+
+* a regular file, or a path that does not exist yet: a temporary file in the
+  target's folder, ``os.replace``d over the target when the command succeeds
+  and removed otherwise.  An existing target keeps its permissions and owner;
+  a new one gets 0666 less the umask.  When the final ``os.replace`` fails (a
+  bind-mounted single file) the finished output is copied into the target in
+  place;
+* a symbolic link: the file it points to is replaced in that file's folder as
+  above, and the link stays a link; a dangling link is created at its target;
+* anything else (FIFO, character or block device, socket, ``/dev/stdout``,
+  ``/proc/self/fd/N``): opened and written as a stream, like stdout, without a
+  temporary file and without ever replacing the path.  Atomicity does not
+  apply to such a target;
+* ``None`` or ``-``: stdout.
+
+An error while writing (a full disk, a closed pipe, EIO) is one line naming the
+target and exit code 2 (``WriteError``); a reader of stdout that goes away
+(``| head``) raises ``StdoutClosed``, which the CLI ends quietly.
+
+The failure rule, the same for every command: a replaceable target is replaced
+only when the command produced at least one successful result.  When nothing
+succeeded the command calls ``keep(reason)`` (or sets ``discard``), the old
+target stays, and stderr says "FILE left unchanged" (or "not written").
+An exception, Ctrl-C, SIGTERM or SIGHUP also keeps the old target and removes
+the temporary file.
+
+``check_output(path, inputs)`` refuses an output that is one of the inputs
+(the same file by ``os.stat``: symlinks and hard links included) before
+anything is read.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import stat
+import sys
+from collections.abc import Iterable
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any, cast
+
+from roorient.errors import RoorientError
+
+#: /proc/self/fd/N, /proc/<pid>/fd/N, /proc/thread-self/fd/N, /dev/fd/N
+_SELF_FD = re.compile(r"^/(?:proc/(?:self|thread-self|\d+)(?:/task/\d+)?|dev)/fd/(\d+)$")
+
+
+class WriteError(RoorientError):
+    """An output cannot be written (exit code 2)."""
+
+    exit_code = 2
+
+
+class StdoutClosed(Exception):
+    """The reader of stdout went away (``| head``): not an error of roorient's.
+
+    Deliberately not an ``OSError``: click turns an EPIPE ``OSError`` into exit 1.
+    """
+
+
+def _label(path: str | None) -> str:
+    return "stdout" if path is None else path
+
+
+def _message(exc: OSError) -> str:
+    return exc.strerror or str(exc)
+
+
+def check_output(output: str | os.PathLike[str] | None,
+                 inputs: Iterable[str | os.PathLike[str] | None]) -> None:
+    """A usage error (exit 2) when ``output`` is one of ``inputs``.
+
+    Compared by ``os.stat`` (device and inode), so symlinks and hard links to an
+    input count; ``-`` as an input is stdin.  Character devices (a terminal,
+    /dev/null) may be read and written at once.  Inputs that do not exist are
+    left to the reader, which names them.
+    """
+    import click
+
+    if output is None or str(output) == "-":
+        return
+    try:
+        target = os.stat(output)
+    except (OSError, ValueError):
+        return  # a new file (or an unwritable one: the writer says why)
+    if stat.S_ISCHR(target.st_mode):
+        return
+    for path in inputs:
+        if path is None:
+            continue
+        try:
+            if str(path) == "-":
+                if sys.stdin is None:
+                    continue
+                st = os.fstat(sys.stdin.fileno())
+            else:
+                st = os.stat(path)
+        except (OSError, ValueError, AttributeError):
+            continue
+        if (st.st_dev, st.st_ino) == (target.st_dev, target.st_ino):
+            name = "stdin" if str(path) == "-" else str(path)
+            same = "" if str(path) in (str(output), "-") else f" (the same file as {name})"
+            raise click.UsageError(f"-o {output} is one of the inputs{same}; expected "
+                                   "another file for the output, the input is left as it is")
+
+
+def _self_fd(path: str) -> tuple[int | None, bool]:
+    """(N when the path is, or links to, one of our own descriptors; whether it is in /proc)."""
+    p = os.path.abspath(path)
+    in_proc = False
+    for _ in range(40):
+        m = _SELF_FD.match(p)
+        if m is not None:
+            own = not p.startswith("/proc/") or p.split("/")[2] in (
+                "self", "thread-self", str(os.getpid()))
+            return (int(m.group(1)) if own else None), True
+        if p.startswith("/proc/") or os.path.realpath(os.path.dirname(p)).startswith("/proc/"):
+            in_proc = True
+        try:
+            link = os.readlink(p)
+        except OSError:
+            break
+        p = os.path.normpath(os.path.join(os.path.dirname(p), link))
+    return None, in_proc
+
+
+class _Guarded:
+    """A stream whose write errors become one line naming the target (exit 2)."""
+
+    def __init__(self, raw: Any, label: str, note: str = "", stdout: bool = False) -> None:
+        self._raw = raw
+        self._label = label
+        self._note = note
+        self._stdout = stdout
+
+    def _fail(self, exc: OSError) -> Exception:
+        import errno
+
+        if self._stdout and exc.errno == errno.EPIPE:
+            return StdoutClosed()
+        return WriteError(f"cannot write: {_message(exc)}{self._note}", source=self._label)
+
+    def write(self, data: Any) -> int:
+        try:
+            return cast(int, self._raw.write(data))
+        except OSError as exc:
+            raise self._fail(exc) from None
+
+    def writelines(self, lines: Iterable[Any]) -> None:
+        for line in lines:
+            self.write(line)
+
+    def flush(self) -> None:
+        try:
+            self._raw.flush()
+        except OSError as exc:
+            raise self._fail(exc) from None
+
+    def close(self) -> None:
+        """Closing is the writer's business (at the end of the ``with``)."""
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._raw, name)
+
+
+class Output:
+    """Context manager giving a stream for stdout, a file (atomic) or a special file.
+
+    ``inputs``: the files the command reads, checked by ``check_output`` here
+    (construct the writer before reading them).  ``binary``: a byte stream.
+    ``what``: what the path should be, for the message about a directory.
+    """
+
+    def __init__(self, path: str | os.PathLike[str] | None, *,
+                 inputs: Iterable[str | os.PathLike[str] | None] = (),
+                 binary: bool = False, what: str = "a file name for -o/--output") -> None:
+        self.path: Path | None = None if path is None or str(path) == "-" else Path(path)
+        self.binary = binary
+        self.what = what
+        self.stream: IO[Any] = sys.stdout
+        self._raw: Any = None
+        self._tmp: str | None = None
+        self._final: str | None = None  # the file replaced (a symlink's target)
+        self._existing: os.stat_result | None = None
+        self._reason: str | None = None
+        #: set when nothing succeeded (every model failed): the old target is kept
+        self.discard = False
+        check_output(self.path, inputs)
+
+    def keep(self, reason: str) -> None:
+        """Nothing succeeded: keep the old target (the failure rule), saying why."""
+        self.discard = True
+        self._reason = reason
+
+    # ------------------------------------------------------------------ open
+
+    def __enter__(self) -> IO[Any]:
+        if self.path is None:
+            if sys.stdout is None:
+                raise WriteError("stdout is closed; expected -o FILE, or an open stdout")
+            raw = sys.stdout.buffer if self.binary else sys.stdout
+            self.stream = cast(IO[Any], _Guarded(raw, "stdout", stdout=True))
+            return self.stream
+        name = str(self.path)
+        fd, in_proc = _self_fd(name)
+        if fd is not None:
+            try:
+                self._open_stream(os.dup(fd))
+            except OSError as exc:
+                raise WriteError(f"cannot write: {_message(exc)}", source=name) from None
+            return self.stream
+        try:
+            st: os.stat_result | None = os.stat(name)
+        except FileNotFoundError:
+            st = None  # a new file, or a dangling link: created where it points
+        except OSError as exc:
+            raise WriteError(f"cannot write: {_message(exc)}", source=name) from None
+        if st is not None and stat.S_ISDIR(st.st_mode):
+            raise WriteError(f"is a directory; expected {self.what}", source=name)
+        if st is not None and (in_proc or not stat.S_ISREG(st.st_mode)):
+            flags = os.O_WRONLY | getattr(os, "O_CLOEXEC", 0)
+            if stat.S_ISREG(st.st_mode):
+                flags |= os.O_APPEND  # never truncate what a stream target holds
+            try:
+                self._open_stream(os.open(name, flags))
+            except OSError as exc:
+                raise WriteError(f"cannot open: {_message(exc)}", source=name) from None
+            return self.stream
+        self._existing = st
+        self._final = os.path.realpath(name)
+        self._open_temporary()
+        return self.stream
+
+    def _open_stream(self, fd: int) -> None:
+        if self.binary:
+            self._raw = os.fdopen(fd, "wb")
+        else:
+            self._raw = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+        self.stream = cast(IO[Any], _Guarded(self._raw, str(self.path)))
+
+    def _open_temporary(self) -> None:
+        import tempfile  # only needed for -o: kept off the start-up path
+
+        assert self._final is not None
+        final = Path(self._final)
+        folder = final.parent
+        if not folder.is_dir():
+            raise WriteError(f"cannot write: the folder {str(folder)!r} does not exist; "
+                             "expected an existing folder", source=str(self.path))
+        try:
+            fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=f".{final.name}.",
+                                             suffix=".tmp")
+        except OSError as exc:
+            raise WriteError(f"cannot write: {_message(exc)}; expected a writable folder",
+                             source=str(self.path)) from None
+        try:
+            if self.binary:
+                self._raw = os.fdopen(fd, "wb")
+            else:
+                self._raw = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+        except BaseException:
+            os.close(fd)
+            self._remove_temporary()
+            raise
+        note = "; the old file is left as it was" if self._existing is not None else ""
+        self.stream = cast(IO[Any], _Guarded(self._raw, str(self.path), note))
+
+    # ----------------------------------------------------------------- close
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        ok = exc_type is None or (
+            exc_type is SystemExit and getattr(exc, "code", 1) in (0, 1, None))
+        if self.path is None:
+            if ok:
+                self.stream.flush()
+            else:
+                try:
+                    self.stream.flush()
+                except Exception:
+                    pass  # the exception in flight says more
+            return
+        if self._tmp is None:  # a stream target
+            self._close(ok)
+            return
+        try:
+            closed = self._close(ok)
+            if not (ok and closed):
+                return
+            if self.discard:
+                old = "left unchanged" if self._existing is not None else "not written"
+                reason = self._reason or "nothing succeeded"
+                click_error(f"{reason}; {self.path} {old}")
+                return
+            self._commit()
+        finally:
+            self._remove_temporary()
+
+    def _close(self, ok: bool) -> bool:
+        """Close the stream; False when it failed while an exception is in flight."""
+        try:
+            self._raw.close()
+        except OSError as exc:
+            if not ok:
+                return False  # the exception in flight says more
+            note = ("; the old file is left as it was"
+                    if self._tmp is not None and self._existing is not None else "")
+            raise WriteError(f"cannot write: {_message(exc)}{note}",
+                             source=str(self.path)) from None
+        return True
+
+    def _commit(self) -> None:
+        assert self._tmp is not None and self._final is not None
+        old = self._existing
+        try:
+            if old is not None:
+                os.chmod(self._tmp, stat.S_IMODE(old.st_mode))
+                if hasattr(os, "chown"):
+                    try:
+                        os.chown(self._tmp, old.st_uid, old.st_gid)
+                    except OSError:
+                        pass  # only root may give a file away; keep ours
+            else:
+                umask = os.umask(0)
+                os.umask(umask)
+                os.chmod(self._tmp, 0o666 & ~umask)
+        except OSError:
+            pass
+        try:
+            os.replace(self._tmp, self._final)
+        except OSError as exc:
+            self._in_place(exc)
+
+    def _in_place(self, failed: OSError) -> None:
+        """``os.replace`` failed (a bind-mounted single file): write the target in place."""
+        assert self._tmp is not None and self._final is not None
+        try:
+            fd = os.open(self._final, os.O_WRONLY | os.O_CREAT | getattr(os, "O_CLOEXEC", 0),
+                         0o666)
+        except OSError as exc:
+            raise WriteError(f"cannot replace the file ({_message(failed)}) nor open it "
+                             f"({_message(exc)}); it is left as it was",
+                             source=str(self.path)) from None
+        written = False
+        try:
+            with open(self._tmp, "rb") as src:
+                while True:
+                    block = src.read(1 << 20)
+                    if not block:
+                        break
+                    written = True
+                    _write_all(fd, block)
+            os.ftruncate(fd, os.lseek(fd, 0, os.SEEK_CUR))
+        except OSError as exc:
+            state = "it may be incomplete" if written else "it is left as it was"
+            raise WriteError(f"cannot replace the file ({_message(failed)}) nor write it in "
+                             f"place ({_message(exc)}); {state}", source=str(self.path)) from None
+        finally:
+            os.close(fd)
+
+    def _remove_temporary(self) -> None:
+        if self._tmp is not None:
+            try:
+                os.unlink(self._tmp)
+            except OSError:
+                pass
+            self._tmp = None
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        n = os.write(fd, view)
+        view = view[n:]
+
+
+def click_error(message: str) -> None:
+    """One line on stderr (``roorient.cli.main.error``, without importing the group)."""
+    import click
+
+    click.echo(f"roorient: error: {message}", err=True)
