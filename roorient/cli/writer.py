@@ -103,8 +103,12 @@ def check_output(output: str | os.PathLike[str] | None,
         except (OSError, ValueError, AttributeError):
             continue
         if (st.st_dev, st.st_ino) == (target.st_dev, target.st_ino):
-            name = "stdin" if str(path) == "-" else str(path)
-            same = "" if str(path) in (str(output), "-") else f" (the same file as {name})"
+            if str(path) == "-":
+                same = " (stdin reads it)"
+            elif str(path) == str(output):
+                same = ""
+            else:
+                same = f" (the same file as {path})"
             raise click.UsageError(f"-o {output} is one of the inputs{same}; expected "
                                    "another file for the output, the input is left as it is")
 
@@ -237,10 +241,7 @@ class Output:
         return self.stream
 
     def _open_stream(self, fd: int) -> None:
-        if self.binary:
-            self._raw = os.fdopen(fd, "wb")
-        else:
-            self._raw = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+        self._raw = _fdopen(fd, self.binary)
         self.stream = cast(IO[Any], _Guarded(self._raw, str(self.path)))
 
     def _open_temporary(self) -> None:
@@ -259,10 +260,7 @@ class Output:
             raise WriteError(f"cannot write: {_message(exc)}; expected a writable folder",
                              source=str(self.path)) from None
         try:
-            if self.binary:
-                self._raw = os.fdopen(fd, "wb")
-            else:
-                self._raw = os.fdopen(fd, "w", encoding="utf-8", newline="\n")
+            self._raw = _fdopen(fd, self.binary)
         except BaseException:
             os.close(fd)
             self._remove_temporary()
@@ -374,6 +372,13 @@ class Output:
             except OSError:
                 pass
             self._tmp = None
+
+
+def _fdopen(fd: int, binary: bool) -> IO[Any]:
+    """The stream over a descriptor: UTF-8 text with "\\n" line ends, or bytes."""
+    if binary:
+        return os.fdopen(fd, "wb")
+    return os.fdopen(fd, "w", encoding="utf-8", newline="\n")
 
 
 def _write_all(fd: int, data: bytes) -> None:
