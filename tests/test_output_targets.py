@@ -183,6 +183,21 @@ def test_a_failed_run_streams_into_a_fifo_as_into_stdout(tmp_path, capsys):
     assert "left unchanged" not in err
 
 
+def test_json_into_a_fifo_stays_valid_when_a_later_input_is_unreadable(tmp_path, capsys):
+    import json
+
+    bad = write_csv(tmp_path / "abc.csv", "a,b,c\n1,2,3\n")
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)
+    reader = FifoReader(fifo)
+    code, _, err = run(["adjust", str(SAMPLES / "strip.csv"), str(bad), "--format", "json",
+                        "--no-residuals", "-o", str(fifo)], capsys)
+    data = reader.result()
+    assert code == 2 and "abc.csv:1" in err and data is not None
+    doc = json.loads(data)  # the models before the unreadable file, as a complete document
+    assert [m["model"] for m in doc["models"]] == ["M01", "M02", "M03", "M04", "M05"]
+
+
 @pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_a_null_device_is_written_and_stays_the_same_device(name, tmp_path, capsys):
     null = device(tmp_path, f"null{COMMANDS[name][1]}", 3)

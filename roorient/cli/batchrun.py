@@ -115,8 +115,8 @@ def run_batch(
                         break
         except RoorientError:
             # a later input is unreadable (exit 2): -o keeps its old target, but
-            # what already went to stdout is closed so that it stays valid JSON
-            if output in (None, "-") and isinstance(writer, JsonWriter):
+            # what already went to stdout (or a FIFO) is closed so that it stays valid JSON
+            if not out_ctx.atomic and isinstance(writer, JsonWriter):
                 writer.close()
             raise
         flush_warnings()

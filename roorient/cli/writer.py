@@ -35,6 +35,7 @@ anything is read.
 
 from __future__ import annotations
 
+import errno
 import os
 import re
 import stat
@@ -45,6 +46,9 @@ from types import TracebackType
 from typing import IO, Any, cast
 
 from roorient.errors import RoorientError
+
+#: errno values that mean "this folder does not let us create a file"
+_NOT_WRITABLE = {errno.EACCES, errno.EPERM, errno.EROFS}
 
 #: /proc/self/fd/N, /proc/<pid>/fd/N, /proc/thread-self/fd/N, /dev/fd/N
 _SELF_FD = re.compile(r"^/(?:proc/(?:self|thread-self|\d+)(?:/task/\d+)?|dev)/fd/(\d+)$")
@@ -143,8 +147,6 @@ class _Guarded:
         self._stdout = stdout
 
     def _fail(self, exc: OSError) -> Exception:
-        import errno
-
         if self._stdout and exc.errno == errno.EPIPE:
             return StdoutClosed()
         return WriteError(f"cannot write: {_message(exc)}{self._note}", source=self._label)
@@ -192,9 +194,19 @@ class Output:
         self._final: str | None = None  # the file replaced (a symlink's target)
         self._existing: os.stat_result | None = None
         self._reason: str | None = None
+        self._atomic = False
         #: set when nothing succeeded (every model failed): the old target is kept
         self.discard = False
         check_output(self.path, inputs)
+
+    @property
+    def atomic(self) -> bool:
+        """True when the output goes to a temporary file that replaces the target at the end.
+
+        False for stdout and stream targets (FIFOs, devices): what is written there
+        stays written, as on stdout.  Known once the ``with`` has been entered.
+        """
+        return self._atomic
 
     def keep(self, reason: str) -> None:
         """Nothing succeeded: keep the old target (the failure rule), saying why."""
@@ -257,7 +269,8 @@ class Output:
             fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=f".{final.name}.",
                                              suffix=".tmp")
         except OSError as exc:
-            raise WriteError(f"cannot write: {_message(exc)}; expected a writable folder",
+            hint = "; expected a writable folder" if exc.errno in _NOT_WRITABLE else ""
+            raise WriteError(f"cannot write: {_message(exc)}{hint}",
                              source=str(self.path)) from None
         try:
             self._raw = _fdopen(fd, self.binary)
@@ -265,6 +278,7 @@ class Output:
             os.close(fd)
             self._remove_temporary()
             raise
+        self._atomic = True
         note = "; the old file is left as it was" if self._existing is not None else ""
         self.stream = cast(IO[Any], _Guarded(self._raw, str(self.path), note))
 
