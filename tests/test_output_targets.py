@@ -183,6 +183,36 @@ def test_a_failed_run_streams_into_a_fifo_as_into_stdout(tmp_path, capsys):
     assert "left unchanged" not in err
 
 
+def test_a_unix_socket_receives_the_whole_output_and_stays_a_socket(tmp_path, capsys):
+    import socket
+
+    expected = reference("adjust", tmp_path, capsys)
+    path = tmp_path / "s.sock"
+    server = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    server.bind(str(path))
+    server.listen(1)
+    before = os.stat(path)
+    got: list[bytes] = []
+
+    def serve() -> None:
+        conn, _ = server.accept()
+        with conn:
+            while block := conn.recv(65536):
+                got.append(block)
+
+    t = threading.Thread(target=serve, daemon=True)
+    t.start()
+    try:
+        code, out, err = run([*COMMANDS["adjust"][0], "-o", str(path)], capsys)
+        t.join(10)
+    finally:
+        server.close()
+    assert code == 0 and out == "" and err == ""
+    assert b"".join(got) == expected
+    after = os.lstat(path)
+    assert stat.S_ISSOCK(after.st_mode) and after.st_ino == before.st_ino
+
+
 def test_json_into_a_fifo_stays_valid_when_a_later_input_is_unreadable(tmp_path, capsys):
     import json
 

@@ -67,10 +67,6 @@ class StdoutClosed(Exception):
     """
 
 
-def _label(path: str | None) -> str:
-    return "stdout" if path is None else path
-
-
 def _message(exc: OSError) -> str:
     return exc.strerror or str(exc)
 
@@ -113,8 +109,9 @@ def check_output(output: str | os.PathLike[str] | None,
                 same = ""
             else:
                 same = f" (the same file as {path})"
-            raise click.UsageError(f"-o {output} is one of the inputs{same}; expected "
-                                   "another file for the output, the input is left as it is")
+            raise click.UsageError(f"the output {output} is one of the inputs{same}; "
+                                   "expected another file for the output (the input is left "
+                                   "as it is)")
 
 
 def _self_fd(path: str) -> tuple[int | None, bool]:
@@ -243,7 +240,10 @@ class Output:
             if stat.S_ISREG(st.st_mode):
                 flags |= os.O_APPEND  # never truncate what a stream target holds
             try:
-                self._open_stream(os.open(name, flags))
+                if stat.S_ISSOCK(st.st_mode):
+                    self._open_stream(_connect(name))
+                else:
+                    self._open_stream(os.open(name, flags))
             except OSError as exc:
                 raise WriteError(f"cannot open: {_message(exc)}", source=name) from None
             return self.stream
@@ -386,6 +386,19 @@ class Output:
             except OSError:
                 pass
             self._tmp = None
+
+
+def _connect(path: str) -> int:
+    """A descriptor connected to the Unix stream socket at ``path`` (open() cannot)."""
+    import socket
+
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    try:
+        sock.connect(path)
+    except BaseException:
+        sock.close()
+        raise
+    return sock.detach()
 
 
 def _fdopen(fd: int, binary: bool) -> IO[Any]:
