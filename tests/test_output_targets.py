@@ -686,3 +686,23 @@ def test_a_closed_pipe_is_exit_0_not_1(tmp_path):
         code, err = _shell(f"set -o pipefail; ROORIENT adjust {strip} --format {fmt} "
                            "| head -1 > /dev/null")
         assert code == 0 and err == "", (fmt, err)
+
+
+def test_a_closed_pipe_met_by_click_echo_is_exit_0(tmp_path, capsys, monkeypatch):
+    """plot --per-model lists the pictures with click.echo; click makes EPIPE exit 1."""
+    pytest.importorskip("matplotlib")
+    import click
+
+    real = click.echo
+
+    def closed(message=None, *a, err=False, **k):
+        if err:
+            return real(message, *a, err=err, **k)
+        raise OSError(errno.EPIPE, "Broken pipe")
+
+    monkeypatch.setattr(sys, "stdout", sys.stdout)  # click replaces it: restored afterwards
+    monkeypatch.setattr(click, "echo", closed)
+    code, _, err = run(["plot", str(SAMPLES / "gruber6.csv"), "--per-model",
+                        str(tmp_path / "pics")], capsys)
+    assert code == 0 and err == ""
+    assert [p.name for p in (tmp_path / "pics").iterdir()] == ["gruber6.png"]

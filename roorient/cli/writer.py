@@ -266,7 +266,7 @@ class Output:
             raise WriteError(f"cannot write: the folder {str(folder)!r} does not exist; "
                              "expected an existing folder", source=str(self.path))
         try:
-            fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=f".{final.name}.",
+            fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=f".{final.name[:200]}.",
                                              suffix=".tmp")
         except OSError as exc:
             hint = "; expected a writable folder" if exc.errno in _NOT_WRITABLE else ""
