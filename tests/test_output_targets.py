@@ -706,3 +706,51 @@ def test_a_closed_pipe_met_by_click_echo_is_exit_0(tmp_path, capsys, monkeypatch
                         str(tmp_path / "pics")], capsys)
     assert code == 0 and err == ""
     assert [p.name for p in (tmp_path / "pics").iterdir()] == ["gruber6.png"]
+
+
+# ------------------------------------------------------ the writer as an API
+
+
+def test_output_api_discard_keep_and_atomic(tmp_path, capsys):
+    import click
+
+    from roorient.cli.output import Output  # where the other commands import it from
+
+    target = tmp_path / "out.txt"
+    target.write_text("old\n")
+    ctx = Output(target)
+    with ctx as out:
+        out.write("new\n")
+        assert ctx.atomic
+        ctx.discard = True
+    assert target.read_text() == "old\n" and leftovers(tmp_path) == []
+    assert capsys.readouterr().err == (f"roorient: error: nothing succeeded; {target} left "
+                                       "unchanged\n")
+    ctx = Output(tmp_path / "new.bin", binary=True)
+    with ctx as out:
+        out.write(b"\x00\x01")
+        ctx.keep("the pair was not oriented")
+    assert not (tmp_path / "new.bin").exists()
+    assert "the pair was not oriented; " in capsys.readouterr().err
+    with Output(target, binary=True) as out:
+        out.write(b"\x00\x01")
+    assert target.read_bytes() == b"\x00\x01"
+    with Output(None) as out:
+        out.write("to stdout\n")
+    assert capsys.readouterr().out == "to stdout\n"
+    with pytest.raises(click.UsageError, match="is one of the inputs"):
+        Output(target, inputs=[str(target)])
+    with pytest.raises(KeyError):
+        with Output(target) as out:
+            out.write("half")
+            raise KeyError("a bug in the middle")
+    assert target.read_bytes() == b"\x00\x01" and leftovers(tmp_path) == []
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    reader = FifoReader(fifo)
+    ctx = Output(fifo)
+    with ctx as out:
+        out.write("streamed\n")
+        assert not ctx.atomic
+        ctx.discard = True  # nothing can be kept on a stream: it has been written
+    assert reader.result() == b"streamed\n" and capsys.readouterr().err == ""
