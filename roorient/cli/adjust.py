@@ -94,8 +94,8 @@ def adjust(
     base-centred elements of eq. (2).
     """
     from roorient.adjustment.stream import AdjustOptions
-    from roorient.cli.output import check_output, choose_format
     from roorient.cli.config import load_config
+    from roorient.cli.output import check_output, choose_format
 
     check_output(output, (*files, config_path))  # before anything is read
     cfg = load_config(config_path)
