@@ -122,15 +122,9 @@ def orient(
 
     from roorient.cli.config import load_config
     from roorient.cli.main import error
-    from roorient.cli.output import (
-        CsvWriter,
-        JsonLinesWriter,
-        Output,
-        check_output,
-        choose_format,
-        console,
-    )
+    from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, choose_format, console
     from roorient.cli.output import dumps as json_dumps
+    from roorient.cli.writer import check_output
     from roorient.errors import ModelError
     from roorient.io.images import read_image_pair
     from roorient.orient.relative import MAX_ITER, TOL, orient_pair
