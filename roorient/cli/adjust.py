@@ -51,6 +51,10 @@ def adjust(ctx: click.Context, **_: Any) -> int:
     base-centred elements of eq. (2).
     """
     from roorient.cli import settings
+    from roorient.cli.writer import check_output
+
+    p = ctx.params
+    check_output(p.get("output"), (*p["files"], p.get("config_path")))  # before any read
     from roorient.cli.batchrun import run_batch
 
     s = settings.resolve(ctx)

@@ -39,6 +39,8 @@ def run_batch(
     from roorient.result import FailedModel
 
     sources = inputs.expand(files)
+    # -o must not be one of the inputs (checked before any of them is read)
+    out_ctx = Output(output, inputs=[s.path for s in sources])
     warnings: list[str] = []
 
     def flush_warnings() -> None:
@@ -68,7 +70,6 @@ def run_batch(
         from roorient.adjustment.summary import Summary
 
         digest = Summary(angle_unit=angle_unit)
-    out_ctx = Output(output)
     with out_ctx as out, progress() as bar:
         writer: Any = None
         con: Any = None
@@ -122,8 +123,8 @@ def run_batch(
                         break
         except RoorientError:
             # a later input is unreadable (exit 2): -o keeps its old target, but
-            # what already went to stdout is closed so that it stays valid JSON
-            if output in (None, "-") and isinstance(writer, JsonWriter):
+            # what already went to stdout (or a FIFO) is closed so that it stays valid JSON
+            if not out_ctx.atomic and isinstance(writer, JsonWriter):
                 writer.close()
             raise
         flush_warnings()
@@ -135,9 +136,8 @@ def run_batch(
             writer.close()
         else:
             out.flush()
-        if output not in (None, "-") and failed == total:
-            out_ctx.discard = True
-            error(f"no model was adjusted; {output} left unchanged")
+        if failed == total:  # nothing succeeded: -o keeps its old target
+            out_ctx.keep("no model was adjusted")
     return 1 if failed else 0
 
 

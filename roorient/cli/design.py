@@ -66,7 +66,10 @@ def design(ctx: click.Context, **_: Any) -> int:
     from roorient.cli import design_report as render
     from roorient.cli import settings
     from roorient.cli.output import Output
+    from roorient.cli.writer import check_output
 
+    check_output(ctx.params.get("output"), (ctx.params.get("file"),
+                                            ctx.params.get("config_path")))  # before any read
     s = settings.resolve(ctx)
     modes = [m for m, on in (("--table1", s["table1"]), ("--sweep", s["do_sweep"]),
                              ("--optimize", s["optimize_n"] is not None)) if on]
@@ -110,7 +113,10 @@ def design(ctx: click.Context, **_: Any) -> int:
         except ValueError as exc:
             raise click.BadParameter(str(exc), param_hint="--optimize") from None
         doc = res.to_dict(unit_a)
-        with Output(s["output"]) as out:
+        out_ctx = Output(s["output"])
+        if doc["design"]["singular"]:  # nothing succeeded: -o keeps its old target
+            out_ctx.keep("the chosen layout is singular")
+        with out_ctx as out:
             render.emit_optimize(out, doc, fmt_name)
         return 1 if doc["design"]["singular"] else 0
 
@@ -127,6 +133,9 @@ def design(ctx: click.Context, **_: Any) -> int:
     rec = result.to_dict(unit_a)
     if rec["singular"]:
         settings.error("the layout leaves an element undetermined (singular normal matrix)")
-    with Output(s["output"]) as out:
+    out_ctx = Output(s["output"])
+    if rec["singular"]:  # nothing succeeded: -o keeps its old target
+        out_ctx.keep("the layout is singular")
+    with out_ctx as out:
         render.emit_design(out, rec, fmt_name)
     return 1 if rec["singular"] else 0

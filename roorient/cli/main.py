@@ -3,15 +3,20 @@
 Commands are imported only when they run (``LazyGroup``), so that a single
 ``roorient adjust`` call starts about as fast as ``import numpy``.
 Errors raised by the library become one line on stderr and an exit code:
-0 all good, 1 some model failed, 2 usage or unreadable input, 70 a bug of ours,
-130 interrupted.  No traceback unless ``--debug`` (given before the command);
-with it the traceback comes first and the exit code stays the documented one.
+0 all good, 1 some model failed, 2 usage or unreadable input or an output that
+cannot be written, 70 a bug of ours, 130 interrupted (Ctrl-C), 143 SIGTERM,
+129 SIGHUP.  A reader of stdout that goes away (``| head``) ends the run quietly
+with 0.  No traceback unless ``--debug`` (given before the command); with it the
+traceback comes first and the exit code stays the documented one.
 """
 
 from __future__ import annotations
 
 import importlib
+import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import click
@@ -76,14 +81,103 @@ def _fail(message: str, code: int, debug: bool) -> None:
     sys.exit(code)
 
 
+class Terminated(BaseException):
+    """SIGTERM or SIGHUP, raised where the program is, as Ctrl-C raises KeyboardInterrupt.
+
+    A ``BaseException`` so that it unwinds like Ctrl-C: every ``with Output``
+    on the way removes its temporary file and keeps the old target.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated(signum)
+
+
+@contextmanager
+def _signals() -> Iterator[None]:
+    """SIGTERM and SIGHUP unwind like SIGINT; an ignored signal (nohup) stays ignored."""
+    import signal
+
+    saved: list[tuple[int, Any]] = []
+    for name in ("SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is None:
+            continue
+        try:
+            if signal.getsignal(sig) == signal.SIG_DFL:
+                saved.append((sig, signal.signal(sig, _raise_terminated)))
+        except (OSError, ValueError):  # not the main thread
+            pass
+    try:
+        yield
+    finally:
+        for sig, handler in saved:
+            signal.signal(sig, handler)
+
+
+def _guard_standard_fds() -> None:
+    """A closed stdin/stdout/stderr gets /dev/null underneath.
+
+    Python then has ``sys.std*`` None (handled where they are used), and no
+    file roorient opens can land on descriptor 0, 1 or 2 by accident.
+    """
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            try:
+                null = os.open(os.devnull, os.O_RDWR)
+            except OSError:
+                return
+            if null != fd:
+                os.dup2(null, fd)
+                os.close(null)
+    if sys.stdin is None:
+        sys.stdin = open(os.devnull, encoding="utf-8")  # noqa: SIM115 -- lives with the process
+
+
+def _quiet_stdout() -> None:
+    """The reader of stdout went away: what is still buffered goes to /dev/null."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (AttributeError, OSError, ValueError):
+        pass
+
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: run the group and map every error to an exit code."""
+    from roorient.cli.writer import StdoutClosed
     from roorient.errors import RoorientError
 
     args = sys.argv[1:] if argv is None else argv
     debug = _debug_requested(args)
+    _guard_standard_fds()
     try:
-        rv: Any = cli.main(args=args, prog_name="roorient", standalone_mode=False)
+        with _signals():
+            rv: Any = cli.main(args=args, prog_name="roorient", standalone_mode=False)
+    except Terminated as exc:
+        import signal
+
+        error(f"terminated by {signal.Signals(exc.signum).name}")
+        sys.exit(128 + exc.signum)
+    except StdoutClosed:
+        # the reader of our stdout went away (e.g. `| head`): not an error of ours
+        _quiet_stdout()
+        sys.exit(0)
+    except SystemExit as exc:
+        if exc.code == 1 and type(sys.stdout).__name__ == "_PacifyFlushWrapper":
+            # click met EPIPE on stdout (click.echo) and chose exit 1, which means
+            # "a model failed" here: a closed pipe is exit 0
+            _quiet_stdout()
+            sys.exit(0)
+        raise
     except click.exceptions.Abort:
         _fail("interrupted", 130, debug)
     except KeyboardInterrupt:
@@ -94,10 +188,8 @@ def main(argv: list[str] | None = None) -> None:
         _fail(str(exc).replace("\n", " "), exc.exit_code, debug)
     except BrokenPipeError:
         # the reader of our stdout went away (e.g. `| head`): not an error of ours
-        try:
-            sys.stdout = None
-        finally:
-            sys.exit(0)
+        _quiet_stdout()
+        sys.exit(0)
     except MemoryError:
         _fail("out of memory; process the input in smaller parts", 2, debug)
     except Exception as exc:  # a bug of ours: still one line, unless --debug

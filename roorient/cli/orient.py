@@ -120,11 +120,14 @@ def orient(ctx: click.Context, **_: Any) -> int:
     from roorient.cli import settings
     from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, console
     from roorient.cli.output import dumps as json_dumps
+    from roorient.cli.writer import check_output
     from roorient.errors import ModelError
     from roorient.io.images import read_image_pair
     from roorient.orient.relative import MAX_ITER, TOL, orient_pair
     from roorient.orient.result import SCHEMA
 
+    check_output(ctx.params.get("output"), (ctx.params.get("file"),
+                                            ctx.params.get("config_path")))  # before any read
     s = settings.resolve(ctx)
     file, focal, bx, tol, max_iter = s["file"], s["focal"], s["bx"], s["tol"], s["max_iter"]
     for value, name in ((focal, "--focal"), (tol, "--tol"), (bx, "--bx")):
@@ -156,7 +159,10 @@ def orient(ctx: click.Context, **_: Any) -> int:
                "redundancy": max(pair.n - 5, 0), "units": {"angle": unit}}
     if rec["status"] != "ok":
         settings.error(f"pair '{rec['model']}' failed: {rec['error']}")
-    with Output(s["output"]) as out:
+    out_ctx = Output(s["output"], inputs=(file,))
+    if rec["status"] != "ok":  # nothing succeeded: -o keeps its old target
+        out_ctx.keep("the pair was not oriented")
+    with out_ctx as out:
         if fmt_name == "json":
             out.write(json_dumps(rec) + "\n")
         elif fmt_name == "jsonl":

@@ -55,10 +55,13 @@ def simulate(ctx: click.Context, **_: Any) -> int:
     """
     from roorient.cli import settings
     from roorient.cli.output import Output
+    from roorient.cli.writer import check_output
     from roorient.design.simulate import parse_truth
     from roorient.design.simulate import simulate as run
     from roorient.units import angle_factor
 
+    check_output(ctx.params.get("output"), (ctx.params.get("file"),
+                                            ctx.params.get("config_path")))  # before any read
     s = settings.resolve(ctx)
     try:
         factor = angle_factor(s["truth_angle_unit"])
