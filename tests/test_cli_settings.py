@@ -372,10 +372,9 @@ def _cli_modules() -> dict[str, Path]:
             if p.stem != "__init__"}
 
 
-#: not owned by the settings work: batchrun still takes error() from main (one line to change
-#: to roorient.cli.settings); plot_input reads the CSV header with io.parallax's helpers
-#: until the one table reader serves it.  The tests below allow no other exception.
-KNOWN_MAIN_IMPORTS = {"roorient.cli.batchrun"}
+#: plot_input reads the CSV header with io.parallax's helpers until the one table reader
+#: serves it.  The tests below allow no other exception.
+KNOWN_MAIN_IMPORTS: set[str] = set()
 KNOWN_PRIVATE = {("roorient.cli.plot_input", "roorient.io.parallax._detect_delimiter"),
                  ("roorient.cli.plot_input", "roorient.io.parallax._split")}
 
@@ -418,9 +417,7 @@ def test_no_import_cycle_in_cli():
         for nxt in sorted(graph[node]):
             if state.get(nxt) == 1:
                 cycle = stack[stack.index(nxt):] + [nxt] if nxt in stack else [node, nxt]
-                known = {"roorient.cli.main", "roorient.cli.batchrun"}
-                assert known & set(cycle) == known, " -> ".join(cycle)
-                continue
+                raise AssertionError("import cycle: " + " -> ".join(cycle))
             if nxt not in state:
                 visit(nxt, [*stack, nxt])
         state[node] = 2

@@ -30,10 +30,10 @@ def run_batch(
 ) -> int:
     from roorient.adjustment.stream import adjust_chunks
     from roorient.cli import inputs
-    from roorient.cli.main import error
     from roorient.cli.output import CsvWriter, JsonWriter, Output, console
     from roorient.cli.progress import progress
     from roorient.cli.report import flatten, render_adjust
+    from roorient.cli.settings import error
     from roorient.errors import RoorientError
     from roorient.record import SCHEMA
     from roorient.result import FailedModel

@@ -22,7 +22,7 @@ from typing import Any
 import click
 
 from roorient import __version__
-from roorient.cli.settings import error  # noqa: F401  (also imported by cli.batchrun)
+from roorient.cli.settings import error
 
 #: command name -> "module:attribute"
 COMMANDS: dict[str, str] = {
