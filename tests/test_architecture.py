@@ -18,8 +18,11 @@ PACKAGE = Path(__file__).resolve().parents[1] / "roorient"
 MAX_LINES = 400
 #: what the library (everything outside roorient/cli) may import from outside the
 #: standard library
-LIBRARY_THIRD_PARTY = {"numpy": None, "matplotlib": "roorient.plot.draw",
-                       "yaml": "roorient.io.manifest"}  # None: anywhere; else that module
+LIBRARY_THIRD_PARTY: dict[str, set[str] | None] = {
+    "numpy": None,  # anywhere
+    "matplotlib": {"roorient.plot.canvas", "roorient.plot.draw"},  # inside functions
+    "yaml": {"roorient.io.manifest"},  # inside its reader
+}
 
 
 def _modules() -> dict[str, Path]:
@@ -192,7 +195,8 @@ def test_library_depends_on_numpy_only():
             top = target.split(".")[0]
             if top in ("roorient", "__future__") or top in std:
                 continue
-            if top not in LIBRARY_THIRD_PARTY or LIBRARY_THIRD_PARTY[top] not in (None, m):
+            allowed = LIBRARY_THIRD_PARTY.get(top, set())
+            if allowed is not None and m not in allowed:
                 bad.append(f"{m}:{line} imports {target}")
     assert not bad, "\n".join(bad)
 

@@ -87,7 +87,7 @@ def test_no_module_but_plotting_imports_matplotlib():
     users = sorted(p.name for p in Path(roorient.__file__).parent.rglob("*.py")
                    if re.search(r"^\s*(import|from)\s+matplotlib", p.read_text("utf-8"),
                                 re.M))
-    assert users == ["draw.py"]
+    assert users == ["canvas.py", "draw.py"]
 
 
 def test_one_arrow_per_point_along_y_to_the_stated_scale():

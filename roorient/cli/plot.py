@@ -182,7 +182,7 @@ def plot(ctx: click.Context, **_: Any) -> int:
     from roorient.cli import settings
     from roorient.cli.plot_input import Job, paper_job, read_jobs
     from roorient.cli.writer import check_output
-    from roorient.plot.draw import DPI, require_matplotlib
+    from roorient.plot.canvas import DPI, require_matplotlib
 
     p = ctx.params
     inputs = (p.get("file"), p.get("coords_path"), p.get("config_path"))
@@ -248,7 +248,7 @@ def plot(ctx: click.Context, **_: Any) -> int:
             return plotting.sweep_figure(job.sweep or {}, dpi=resolution)
         if chosen == "layout":
             return plotting.layout_figure(job.view, show, alpha0=a0, beta=b0, dpi=resolution)
-        from roorient.plot.draw import residual_unit
+        from roorient.plot.canvas import residual_unit
 
         s = None
         if scale is not None:

@@ -1,8 +1,8 @@
 """Pictures: residuals over the model, a layout with its reliability, Figure 2.
 
-This is the only module of roorient that imports matplotlib, and it does so
-inside the functions that draw (``_mpl``), so ``import roorient.plot.draw``
-costs nothing and works without matplotlib.  The figures are built on the Agg
+With ``roorient.plot.canvas`` this is the only module of roorient that imports
+matplotlib, and it does so inside the functions that draw, so ``import
+roorient.plot.draw`` costs nothing and works without matplotlib.  The figures are built on the Agg
 canvas (no display, no pyplot state) and returned as ``matplotlib.figure.Figure``
 objects; saving them is the caller's business (the CLI writes them atomically).
 
@@ -24,12 +24,30 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from roorient.errors import RoorientError
+from roorient.plot.canvas import (  # noqa: F401  (DPI, FIGSIZE ... re-exported)
+    DPI,
+    FIGSIZE,
+    INSTALL_HINT,
+    SWEEP_FIGSIZE,
+    PlottingUnavailable,
+    arrow_scale,
+    draw_frame,
+    draw_labels,
+    fmt,
+    matplotlib_module,
+    new_figure,
+    nice_step,
+    origin_text,
+    require_matplotlib,
+    residual_unit,
+    subtitle,
+    unit_label,
+)
 from roorient.plot.data import (  # noqa: F401  (the data of the pictures, re-exported)
     ALPHA0,
     BETA,
@@ -40,153 +58,6 @@ from roorient.plot.data import (  # noqa: F401  (the data of the pictures, re-ex
     redundancy_numbers,
     view_from_record,
 )
-
-#: figure size in inches and resolution of the pictures (PNG: size * dpi pixels)
-FIGSIZE: tuple[float, float] = (7.0, 7.5)
-DPI: float = 100.0
-SWEEP_FIGSIZE: tuple[float, float] = (8.0, 5.5)
-INSTALL_HINT = "plotting needs matplotlib: pip install 'roorient[plot]'"
-
-
-class PlottingUnavailable(RoorientError):
-    """matplotlib is not installed (exit code 2, one line)."""
-
-    exit_code = 2
-
-
-def _mpl() -> Any:
-    """Import matplotlib, or raise PlottingUnavailable.
-
-    The global backend is not touched (a caller's notebook keeps its own):
-    every figure here gets its own Agg canvas in ``new_figure``.
-    """
-    try:
-        import matplotlib
-    except ImportError:
-        raise PlottingUnavailable(INSTALL_HINT) from None
-    return matplotlib
-
-
-def require_matplotlib() -> None:
-    """Raise ``PlottingUnavailable`` (one line, exit code 2) if matplotlib is missing."""
-    _mpl()
-
-
-def new_figure(figsize: tuple[float, float] = FIGSIZE, dpi: float = DPI) -> Any:
-    """A Figure on its own Agg canvas (no pyplot), with constrained layout."""
-    _mpl()
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=figsize, dpi=dpi, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-# ------------------------------------------------------------- the drawing
-
-
-def residual_unit(unit: str) -> tuple[str, float]:
-    """The unit residuals are shown in and its factor from the length unit."""
-    u = unit.lower()
-    if u == "mm":
-        return "µm", 1e3
-    if u == "m":
-        return "mm", 1e3
-    if u in ("µm", "um"):
-        return "µm", 1.0
-    return unit, 1.0
-
-
-def _nice(value: float) -> float:
-    """The largest 1, 2 or 5 × 10^k not above value."""
-    if not value > 0 or not math.isfinite(value):
-        return 1.0
-    e = math.floor(math.log10(value))
-    for m in (5.0, 2.0, 1.0):
-        if m * 10.0**e <= value * (1 + 1e-12):
-            return m * 10.0**e
-    return 10.0**e
-
-
-def _fmt(v: float | None, digits: int = 4) -> str:
-    return "—" if v is None or not math.isfinite(v) else f"{v:.{digits}g}"
-
-
-def arrow_scale(view: ModelView, fraction: float = 0.2) -> float:
-    """Model length per length of residual: the largest |v| becomes about
-    ``fraction`` of the model's extent, rounded down to a 1-2-5 number of
-    model units per residual unit."""
-    assert view.v is not None
-    ru, f = residual_unit(view.unit)
-    extent = max(view.base, float(np.ptp(np.append(view.y, 0.0))), 1e-300)
-    vmax = float(np.max(np.abs(view.v))) if view.v.size else 0.0
-    if not vmax > 0:
-        return 1.0 * f
-    per_res_unit = _nice(fraction * extent / (vmax * f))  # model units per residual unit
-    return per_res_unit * f
-
-
-def _unit_label(unit: str) -> str:
-    return "" if unit == "unspecified" else f" [{unit}]"
-
-
-def _frame(ax: Any, view: ModelView) -> None:
-    """Base, projection centres, rotation centre, axes, plan orientation."""
-    b = view.base
-    u = _unit_label(view.unit)
-    ax.plot([0.0, b], [0.0, 0.0], color="0.35", lw=2.5, zorder=1, solid_capstyle="butt",
-            label=f"base b = {_fmt(b)}{u}")
-    ax.plot([0.0, b], [0.0, 0.0], ls="none", marker="^", ms=11, mfc="none", mec="black",
-            mew=1.5, zorder=4, label="projection centres O′ (0, 0), O″ (b, 0)", gid="centres")
-    ax.annotate("O′", (0.0, 0.0), xytext=(-16, 6), textcoords="offset points", fontsize=9)
-    ax.annotate("O″", (b, 0.0), xytext=(7, 6), textcoords="offset points", fontsize=9)
-    x_d, y_d, z_d = view.centre
-    ax.plot([x_d], [y_d], ls="none", marker="+", ms=16, mew=2.2, color="darkgreen",
-            zorder=5, gid="rotation-centre",
-            label=f"rotation centre x_d = {_fmt(x_d)}, y_d = {_fmt(y_d)} (z_d = {_fmt(z_d)})")
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel(f"x{u}  along the base, flight direction →")
-    ax.set_ylabel(f"y{u}  (+y downwards = right of the flight)")
-    ax.grid(True, color="0.9", lw=0.6, zorder=0)
-    ax.set_axisbelow(True)
-    ymin = min(float(np.min(view.y)), 0.0)
-    ymax = max(float(np.max(view.y)), 0.0)
-    xmin = min(float(np.min(view.x)), 0.0)
-    xmax = max(float(np.max(view.x)), b)
-    pad = 0.12 * max(xmax - xmin, ymax - ymin, 1e-300)
-    ax.set_xlim(xmin - pad, xmax + pad)
-    ax.set_ylim(ymax + pad, ymin - pad)  # inverted: +y down, the plan view from above
-
-
-def _labels(ax: Any, view: ModelView, texts: Sequence[str] | None = None) -> None:
-    from matplotlib import patheffects
-
-    halo = [patheffects.withStroke(linewidth=2.5, foreground="white")]
-    for i, pid in enumerate(view.points):
-        t = pid if texts is None else texts[i]
-        ax.annotate(t, (view.x[i], view.y[i]), xytext=(5, -4), textcoords="offset points",
-                    fontsize=8, color="0.1", va="top", zorder=6, path_effects=halo)
-
-
-def _origin(view: ModelView) -> str:
-    kind = "measured" if view.measured else "planned layout"
-    return kind if not view.source else f"{kind}, {view.source}"
-
-
-def _subtitle(view: ModelView) -> str:
-    f = view.n - 5
-    parts = [f"N = {view.n}", f"f = {f}"]
-    if view.measured:
-        if view.weighting == "unit":
-            ru, factor = residual_unit(view.unit)
-            m0 = None if view.m0 is None else view.m0 * factor
-            parts.append(f"m0 = {_fmt(m0)}" + ("" if ru == "unspecified" else f" {ru}"))
-        else:
-            parts.append(f"m0 = {_fmt(view.m0)} (ratio to σ)")
-        if view.sigma0_source == "a priori":
-            parts.append(f"σ0 = {_fmt(view.sigma0)} a priori")
-    return ",  ".join(parts)
 
 
 def residual_figure(
@@ -205,19 +76,19 @@ def residual_figure(
     """
     if view.v is None:
         raise ValueError("residual_figure needs a measured model (view.v)")
-    _mpl()
+    matplotlib_module()
     from matplotlib.lines import Line2D
     from matplotlib.patches import FancyArrowPatch
 
     fig = new_figure(figsize, dpi)
     ax = fig.add_subplot()
-    _frame(ax, view)
+    draw_frame(ax, view)
     s = arrow_scale(view) if scale is None else float(scale)
     ru, f = residual_unit(view.unit)
     per = s / f  # model units per residual unit
     mu = "" if view.unit == "unspecified" else f" {view.unit}"
-    scale_text = (f"1 {ru} = {_fmt(per)}{mu}" if ru != view.unit
-                  else f"residual × {_fmt(per)}")
+    scale_text = (f"1 {ru} = {fmt(per)}{mu}" if ru != view.unit
+                  else f"residual × {fmt(per)}")
     ax.scatter(view.x, view.y, s=14, color="black", zorder=3, label="parallax points (id)")
     colour = "tab:blue"
     for i, pid in enumerate(view.points):
@@ -226,7 +97,7 @@ def residual_figure(
                                 arrowstyle="-|>", mutation_scale=9, lw=1.4, color=colour,
                                 shrinkA=0, shrinkB=0, zorder=4, gid=f"residual:{pid}")
         ax.add_patch(arrow)
-    _labels(ax, view)
+    draw_labels(ax, view)
     handles, _ = ax.get_legend_handles_labels()
     handles.append(Line2D([], [], color=colour, marker=r"$\downarrow$", ls="none", ms=11,
                           label=f"residual v along y (arrow scale {scale_text})"))
@@ -235,9 +106,9 @@ def residual_figure(
     test = {"baarda_w": "|w|", "pope_tau": "|τ|"}.get(str(view.test), "|test|")
     for flags, gid, marker, size, colour, label in (
         (view.outlier, "outliers", "o", 230, "tab:red",
-         f"outlier ({test} > {_fmt(crit, 3)})" if crit is not None else "outlier"),
+         f"outlier ({test} > {fmt(crit, 3)})" if crit is not None else "outlier"),
         (view.weak, "weak", "s", 190, "tab:orange",
-         f"weakly controlled (r < {_fmt(weak_r)})" if weak_r is not None
+         f"weakly controlled (r < {fmt(weak_r)})" if weak_r is not None
          else "weakly controlled (small r)"),
         (view.uncontrolled, "uncontrolled", "D", 190, "tab:purple",
          "uncontrolled (r ≈ 0: a blunder here cannot be detected)"),
@@ -259,7 +130,7 @@ def residual_figure(
     fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     fig.suptitle(f"Model {view.model}: residual y-parallaxes", fontsize=12, weight="bold")
     lines = [view.source or "adjusted",
-             f"{_subtitle(view)};  plan view from above (towards the nadir)"]
+             f"{subtitle(view)};  plan view from above (towards the nadir)"]
     lines += _test_lines(view, test)
     ax.set_title("\n".join(lines), fontsize=9)
     return fig
@@ -276,12 +147,12 @@ def _test_lines(view: ModelView, test: str) -> list[str]:
     if (lv.get("largest") is not None and lv.get("largest_value") is not None
             and crit is not None and math.isfinite(float(crit))):
         parts.append(f"largest {test} = {abs(float(lv['largest_value'])):.2f} at point "
-                     f"{lv['largest']} (critical {_fmt(lv.get('critical_value'), 3)}, "
-                     f"α0 = {_fmt(lv.get('alpha0'))})")
+                     f"{lv['largest']} (critical {fmt(lv.get('critical_value'), 3)}, "
+                     f"α0 = {fmt(lv.get('alpha0'))})")
     gt = view.global_test
     if gt is not None and gt.get("passed") is not None:
         parts.append(f"global test {'passed' if gt['passed'] else 'failed'} "
-                     f"(p = {_fmt(gt.get('p_value'), 2)})")
+                     f"(p = {fmt(gt.get('p_value'), 2)})")
     if parts:
         out.append(";  ".join(parts))
     if lv.get("note"):
@@ -301,13 +172,13 @@ def _reference_arrow(ax: Any, view: ModelView, s: float, ru: str, f: float) -> N
 
     assert view.v is not None
     vmax = float(np.max(np.abs(view.v))) * f if view.v.size else 0.0
-    ref = _nice(vmax) if vmax > 0 else 1.0  # residual units
+    ref = nice_step(vmax) if vmax > 0 else 1.0  # residual units
     length = ref / f * s
     box = AuxTransformBox(ax.transData)
     box.add_artist(FancyArrowPatch((0.0, 0.0), (0.0, length), arrowstyle="-|>",
                                    mutation_scale=9, lw=1.4, color="tab:blue", shrinkA=0,
                                    shrinkB=0, gid="reference-arrow"))
-    text = TextArea(f"key:\n{_fmt(ref)} {ru}", textprops={"fontsize": 8, "color": "0.2"})
+    text = TextArea(f"key:\n{fmt(ref)} {ru}", textprops={"fontsize": 8, "color": "0.2"})
     packed = HPacker(children=[box, text], align="center", pad=0, sep=4)
     anchored = AnchoredOffsetbox(loc="lower left", child=packed, frameon=False, pad=0.0,
                                  borderpad=0.0, bbox_to_anchor=(1.02, 0.0),
@@ -329,10 +200,10 @@ def layout_figure(
     The points are one scatter collection (gid ``points``) coloured by the
     quantity, with a colour bar; each point is labelled with its id and value.
     """
-    _mpl()
+    matplotlib_module()
     fig = new_figure(figsize, dpi)
     ax = fig.add_subplot()
-    _frame(ax, view)
+    draw_frame(ax, view)
     r = redundancy_numbers(view)
     if show == "r":
         values = r
@@ -355,7 +226,7 @@ def layout_figure(
                       f"(α0 = {alpha0:g}, β = {beta:.2f})")
         texts = [f"{pid}\n{val:#.3g}" if np.isfinite(val) else f"{pid}\n∞ (uncontrolled)"
                  for pid, val in zip(view.points, values)]
-        note = (f"σ0 = {_fmt(view.sigma0)} ({view.sigma0_source})" if not rel
+        note = (f"σ0 = {fmt(view.sigma0)} ({view.sigma0_source})" if not rel
                 else "σ0 not given: MDB in units of σ0")
     else:
         raise ValueError(f"show={show!r}; expected 'r' or 'mdb'")
@@ -363,13 +234,13 @@ def layout_figure(
     sc = ax.scatter(view.x, view.y, c=plotted, cmap=cmap, vmin=vmin, vmax=vmax, s=90,
                     edgecolors="black", linewidths=0.6, zorder=3, gid="points",
                     label="points, coloured by " + ("r_i" if show == "r" else "MDB"))
-    _labels(ax, view, texts)
+    draw_labels(ax, view, texts)
     cb = fig.colorbar(sc, ax=ax, shrink=0.85, pad=0.02)
     cb.set_label(cbar_label, fontsize=8)
     fig.legend(loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     fig.suptitle(f"{'Model' if view.measured else 'Layout'} {view.model}: {what} of each point",
                  fontsize=12, weight="bold")
-    ax.set_title(f"{_origin(view)};  {note}\n{_subtitle(view)};  plan view from above "
+    ax.set_title(f"{origin_text(view)};  {note}\n{subtitle(view)};  plan view from above "
                  "(towards the nadir)", fontsize=9)
     return fig
 
@@ -394,7 +265,7 @@ def sweep_figure(
     One line (gid ``sweep:<name>``) per coefficient a_bz, a_κ, a_φ, a_ω of
     eq. (20) against t (t = 0 case A, t = 1 case M).
     """
-    _mpl()
+    matplotlib_module()
     steps = sweep["steps"]
     t = np.array([float(s["t"]) for s in steps])
     fig = new_figure(figsize, dpi)
@@ -424,7 +295,7 @@ def sweep_figure(
     fig.suptitle(f"Figure 2: weight numbers against the distribution of points, N = {n}",
                  fontsize=12, weight="bold")
     sub = [str(sweep["parametrisation"])] if sweep.get("parametrisation") else []
-    dims = [f"{key} = {_fmt(float(sweep[key]))}" for key in ("b", "k", "z")
+    dims = [f"{key} = {fmt(float(sweep[key]))}" for key in ("b", "k", "z")
             if isinstance(sweep.get(key), (int, float))]
     if dims:
         sub.append(", ".join(dims) + " (flat terrain: the coefficients do not depend on them)")
