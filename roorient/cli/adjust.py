@@ -51,7 +51,7 @@ def adjust(ctx: click.Context, **_: Any) -> int:
     base-centred elements of eq. (2).
     """
     from roorient.cli import settings
-    from roorient.cli.writer import check_output
+    from roorient.cli.same_file import check_output
 
     p = ctx.params
     check_output(p.get("output"), (*p["files"], p.get("config_path")))  # before any read

@@ -66,7 +66,7 @@ def design(ctx: click.Context, **_: Any) -> int:
     from roorient.cli import design_report as render
     from roorient.cli import settings
     from roorient.cli.output import Output
-    from roorient.cli.writer import check_output
+    from roorient.cli.same_file import check_output
 
     check_output(ctx.params.get("output"), (ctx.params.get("file"),
                                             ctx.params.get("config_path")))  # before any read

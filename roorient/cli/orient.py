@@ -120,7 +120,7 @@ def orient(ctx: click.Context, **_: Any) -> int:
     from roorient.cli import settings
     from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, console
     from roorient.cli.output import dumps as json_dumps
-    from roorient.cli.writer import check_output
+    from roorient.cli.same_file import check_output
     from roorient.errors import ModelError
     from roorient.io.images import read_image_pair
     from roorient.orient.relative import MAX_ITER, TOL, orient_pair

@@ -14,7 +14,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
 
-from roorient.cli.writer import Output, StdoutClosed, WriteError, check_output
+from roorient.cli.same_file import check_output
+from roorient.cli.writer import Output, StdoutClosed, WriteError
 
 __all__ = ["CsvWriter", "EXTENSIONS", "JsonLinesWriter", "JsonWriter", "Output",
            "StdoutClosed", "WriteError", "check_output", "choose_format", "console",

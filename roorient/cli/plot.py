@@ -181,7 +181,7 @@ def plot(ctx: click.Context, **_: Any) -> int:
     """
     from roorient.cli import settings
     from roorient.cli.plot_input import Job, paper_job, read_jobs
-    from roorient.cli.writer import check_output
+    from roorient.cli.same_file import check_output
     from roorient.plot.canvas import DPI, require_matplotlib
 
     p = ctx.params

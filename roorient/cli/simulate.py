@@ -55,7 +55,7 @@ def simulate(ctx: click.Context, **_: Any) -> int:
     """
     from roorient.cli import settings
     from roorient.cli.output import Output
-    from roorient.cli.writer import check_output
+    from roorient.cli.same_file import check_output
     from roorient.design.simulate import parse_truth
     from roorient.design.simulate import simulate as run
     from roorient.units import angle_factor

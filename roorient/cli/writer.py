@@ -28,9 +28,8 @@ target stays, and stderr says "FILE left unchanged" (or "not written").
 An exception, Ctrl-C, SIGTERM or SIGHUP also keeps the old target and removes
 the temporary file.
 
-``check_output(path, inputs)`` refuses an output that is one of the inputs
-(the same file by ``os.stat``: symlinks and hard links included) before
-anything is read.
+``roorient.cli.same_file.check_output`` refuses an output that is one of the
+inputs before anything is read.
 """
 
 from __future__ import annotations
@@ -45,6 +44,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, cast
 
+from roorient.cli.same_file import check_output
 from roorient.errors import RoorientError
 
 #: errno values that mean "this folder does not let us create a file"
@@ -69,49 +69,6 @@ class StdoutClosed(Exception):
 
 def _message(exc: OSError) -> str:
     return exc.strerror or str(exc)
-
-
-def check_output(output: str | os.PathLike[str] | None,
-                 inputs: Iterable[str | os.PathLike[str] | None]) -> None:
-    """A usage error (exit 2) when ``output`` is one of ``inputs``.
-
-    Compared by ``os.stat`` (device and inode), so symlinks and hard links to an
-    input count; ``-`` as an input is stdin.  Character devices (a terminal,
-    /dev/null) may be read and written at once.  Inputs that do not exist are
-    left to the reader, which names them.
-    """
-    import click
-
-    if output is None or str(output) == "-":
-        return
-    try:
-        target = os.stat(output)
-    except (OSError, ValueError):
-        return  # a new file (or an unwritable one: the writer says why)
-    if stat.S_ISCHR(target.st_mode):
-        return
-    for path in inputs:
-        if path is None:
-            continue
-        try:
-            if str(path) == "-":
-                if sys.stdin is None:
-                    continue
-                st = os.fstat(sys.stdin.fileno())
-            else:
-                st = os.stat(path)
-        except (OSError, ValueError, AttributeError):
-            continue
-        if (st.st_dev, st.st_ino) == (target.st_dev, target.st_ino):
-            if str(path) == "-":
-                same = " (stdin reads it)"
-            elif str(path) == str(output):
-                same = ""
-            else:
-                same = f" (the same file as {path})"
-            raise click.UsageError(f"the output {output} is one of the inputs{same}; "
-                                   "expected another file for the output (the input is left "
-                                   "as it is)")
 
 
 def _self_fd(path: str) -> tuple[int | None, bool]:
