@@ -1,0 +1,273 @@
+"""Every example in README.md and docs/*.md runs as shown and prints what it quotes.
+
+The convention (also stated in docs/development.md):
+
+* A fenced block whose info string is ``console`` is a shell session.  A line
+  starting with ``$ `` is a command (a line ending in `` \\`` continues on the
+  next line); the lines after it, up to the next ``$ `` line or the end of the
+  block, are its expected standard output.  A line ``...`` stands for any
+  number of omitted lines (none included).  A command with no lines after it
+  is run, but its output is not compared.
+* Each command runs with ``bash -o pipefail -c`` and must exit 0.  To show a
+  failing command, show its status: ``$ roorient adjust nothing.csv; echo "exit code $?"``.
+  Standard error is not compared; show it with ``2>&1``.
+* The commands of one block run in order in a fresh temporary folder holding
+  copies of ``samples/``, ``scripts/`` and ``docs/`` (so ``-o`` never touches
+  the checkout), with this interpreter's ``bin`` first on PATH, no
+  ``ROORIENT_*`` variables and an empty user config.
+* A quoted line matches an output line when the two are equal after
+  collapsing runs of spaces and of table rules (``━``, ``─``): every number
+  is compared exactly as printed, in order, and so is every word.
+* A ``pycon`` block (``>>> `` lines) is run by doctest in such a folder; a
+  ``python`` block is run as a script there and must not fail.
+* Commands that are not meant to be run here (``pip install``, ``git clone``)
+  go in ``sh`` blocks, without ``$ `` prompts; a ``$ `` prompt anywhere else
+  fails the lint test below.
+"""
+
+from __future__ import annotations
+
+import doctest
+import os
+import re
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
+         ROOT / "benchmarks" / "README.md"]
+PAGES = [p for p in PAGES if p.exists()]
+COPIED = ("samples", "scripts", "docs")
+NUMBER = re.compile(r"[-+−]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*([\w+-]*)")
+
+
+@dataclass
+class Command:
+    text: str
+    line: int                     # line of the page where the command starts
+    expected: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Block:
+    page: Path
+    line: int                     # line of the opening fence
+    lang: str
+    body: list[str]
+
+    @property
+    def where(self) -> str:
+        return f"{self.page.relative_to(ROOT)}:{self.line}"
+
+
+def blocks(page: Path) -> list[Block]:
+    """The fenced code blocks of a Markdown page."""
+    out: list[Block] = []
+    lines = page.read_text(encoding="utf-8").splitlines()
+    i = 0
+    while i < len(lines):
+        m = FENCE.match(lines[i])
+        if not m:
+            i += 1
+            continue
+        indent, fence, lang = m.group(1), m.group(2), m.group(3)
+        start = i
+        body = []
+        i += 1
+        while i < len(lines) and not lines[i].strip().startswith(fence):
+            text = lines[i]
+            body.append(text[len(indent):] if text.startswith(indent) else text.lstrip())
+            i += 1
+        out.append(Block(page, start + 1, lang, body))
+        i += 1
+    return out
+
+
+def commands(block: Block) -> list[Command]:
+    cmds: list[Command] = []
+    lines = block.body
+    i = 0
+    while i < len(lines):
+        text = lines[i]
+        if text.startswith("$ "):
+            cmd = Command(text[2:], block.line + 1 + i)
+            while cmd.text.endswith("\\") and i + 1 < len(lines):
+                i += 1
+                cmd.text = cmd.text[:-1] + " " + lines[i].strip()
+            cmds.append(cmd)
+        elif cmds:
+            cmds[-1].expected.append(text)
+        else:
+            raise AssertionError(f"{block.where}: output before the first '$ ' command")
+        i += 1
+    for cmd in cmds:                       # a blank line closing the output is layout
+        while cmd.expected and not cmd.expected[-1].strip():
+            cmd.expected.pop()
+    return cmds
+
+
+def normalise(line: str) -> str:
+    line = re.sub(r"[━─]+", "─", line)
+    return " ".join(line.split())
+
+
+def match(expected: list[str], actual: list[str]) -> str | None:
+    """None when the quoted lines match the output; else what went wrong."""
+    act = [normalise(a) for a in actual]
+    while act and not act[-1]:
+        act.pop()
+    segments: list[list[str]] = [[]]
+    for line in expected:
+        if line.strip() == "...":
+            segments.append([])
+        else:
+            segments[-1].append(normalise(line))
+    open_start = expected[0].strip() == "..."
+    open_end = expected[-1].strip() == "..."
+    pos = 0
+    for k, seg in enumerate(segments):
+        if not seg:
+            continue
+        first = k == 0 and not open_start
+        last = k == len(segments) - 1 and not open_end
+        found = None
+        for p in range(pos, len(act) - len(seg) + 1):
+            if act[p:p + len(seg)] == seg and (not first or p == 0) \
+                    and (not last or p + len(seg) == len(act)):
+                found = p
+                break
+            if first:
+                break
+        if found is None:
+            return explain(seg, act[pos:], first, last)
+        pos = found + len(seg)
+    return None
+
+
+def explain(seg: list[str], act: list[str], first: bool, last: bool) -> str:
+    """The quoted line that was not found, and the closest output line by numbers."""
+    for want in seg:
+        if want in act:
+            continue
+        wnum = NUMBER.findall(want)
+        words = set(NUMBER.sub(" ", want).split())
+        best, score = None, -1
+        for a in act:
+            s = len(words & set(NUMBER.sub(" ", a).split()))
+            if s > score:
+                best, score = a, s
+        msg = f"quoted line not in the output:\n    quoted: {want}\n    closest: {best}"
+        if best is not None:
+            anum = NUMBER.findall(best)
+            diff = [f"{w} != {a}" for w, a in zip(wnum, anum) if w != a]
+            if diff or len(wnum) != len(anum):
+                msg += f"\n    numbers: {', '.join(diff) or 'a different count'}"
+        return msg
+    where = "at the start" if first else "at the end" if last else "in this order"
+    return "the quoted lines are each in the output, but not together " + where + ":\n    " + \
+        "\n    ".join(seg)
+
+
+def sandbox(tmp_path: Path) -> tuple[Path, dict[str, str]]:
+    for name in COPIED:
+        if (ROOT / name).is_dir():
+            shutil.copytree(ROOT / name, tmp_path / name,
+                            ignore=shutil.ignore_patterns("__pycache__"))
+    env = {k: v for k, v in os.environ.items() if not k.startswith("ROORIENT_")}
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env["HOME"] = str(tmp_path / "home")
+    env["XDG_CONFIG_HOME"] = str(tmp_path / "home" / ".config")
+    env["MPLBACKEND"] = "Agg"
+    env.pop("COLUMNS", None)
+    return tmp_path, env
+
+
+def all_blocks(langs: tuple[str, ...]) -> list[Block]:
+    return [b for p in PAGES for b in blocks(p) if b.lang in langs]
+
+
+def test_pages_exist():
+    names = {p.name for p in PAGES}
+    assert "README.md" in names and len(PAGES) > 5
+    assert all_blocks(("console",)), "no console blocks found"
+
+
+@pytest.mark.parametrize("block", all_blocks(("console",)), ids=lambda b: b.where)
+def test_console_block(block: Block, tmp_path: Path):
+    cwd, env = sandbox(tmp_path)
+    problems = []
+    for cmd in commands(block):
+        proc = subprocess.run(["bash", "-o", "pipefail", "-c", cmd.text], cwd=cwd, env=env,
+                              capture_output=True, text=True, timeout=300)
+        where = f"{block.page.relative_to(ROOT)}:{cmd.line}: $ {cmd.text}"
+        if proc.returncode != 0:
+            problems.append(f"{where}\n  exit code {proc.returncode}\n  stderr: {proc.stderr}")
+            break
+        if cmd.expected:
+            why = match(cmd.expected, proc.stdout.splitlines())
+            if why:
+                problems.append(f"{where}\n  {why}")
+    assert not problems, "\n\n".join(problems)
+
+
+@pytest.mark.parametrize("block", all_blocks(("pycon",)), ids=lambda b: b.where)
+def test_pycon_block(block: Block, tmp_path: Path, monkeypatch):
+    cwd, env = sandbox(tmp_path)
+    monkeypatch.chdir(cwd)
+    text = "\n".join(block.body) + "\n"
+    test = doctest.DocTestParser().get_doctest(text, {}, block.where, str(block.page), block.line)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    out: list[str] = []
+    runner.run(test, out=out.append)
+    assert runner.failures == 0, "".join(out)
+
+
+@pytest.mark.parametrize("block", all_blocks(("python",)), ids=lambda b: b.where)
+def test_python_block(block: Block, tmp_path: Path):
+    cwd, env = sandbox(tmp_path)
+    proc = subprocess.run([sys.executable, "-c", "\n".join(block.body)], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, f"{block.where}\n{proc.stderr}"
+
+
+def test_prompts_only_in_console_blocks():
+    """A '$ ' command outside a console block would never be checked."""
+    bad = []
+    for page in PAGES:
+        fenced = set()
+        for b in blocks(page):
+            fenced.update(range(b.line, b.line + len(b.body) + 2))
+            if b.lang != "console" and any(x.startswith("$ ") for x in b.body):
+                bad.append(f"{b.where}: '$ ' prompt in a '{b.lang or 'plain'}' block")
+        for n, line in enumerate(page.read_text(encoding="utf-8").splitlines(), 1):
+            if n not in fenced and line.lstrip().startswith("$ roorient"):
+                bad.append(f"{page.relative_to(ROOT)}:{n}: '$ roorient' outside a console block")
+    assert not bad, "\n".join(bad)
+
+
+def test_ci_runs_the_readme_test_command():
+    """.ci/run runs the README's second Quick-start command verbatim."""
+    sh = [b for b in blocks(ROOT / "README.md") if b.lang == "sh"]
+    quick = [b.body[0] for b in sh[:2]]
+    assert len(quick) == 2 and "pytest" in quick[1], quick
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    assert quick[1] in ci, f".ci/run does not run {quick[1]!r}"
+
+
+def test_the_matcher_is_strict():
+    out = ["a = 1.5", "b = 2", "c = 3"]
+    assert match(["a = 1.5", "b = 2", "c = 3"], out) is None
+    assert match(["a  =  1.5", "...", "c = 3"], out) is None
+    assert match(["...", "b = 2", "..."], out) is None
+    assert match(["a = 1.50", "..."], out) is not None        # as printed, not as a value
+    assert match(["a = 1.5", "c = 3"], out) is not None       # an omission needs '...'
+    assert match(["b = 2", "..."], out) is not None           # anchored at the start
+    assert match(["...", "b = 2"], out) is not None           # and at the end
+    assert match(["...", "c = 3", "...", "a = 1.5"], out) is not None   # in order
+    assert "2 != 7" in match(["...", "b = 7", "..."], out)
