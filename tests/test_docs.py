@@ -8,8 +8,9 @@ The convention (also stated in docs/development.md):
   block, are its expected standard output.  A line ``...`` stands for any
   number of omitted lines (none included).  A command with no lines after it
   is run, but its output is not compared.
-* Each command runs with ``bash -o pipefail -c`` and must exit 0.  To show a
-  failing command, show its status: ``$ roorient adjust nothing.csv; echo "exit code $?"``.
+* Each command runs with ``bash -o pipefail -c`` and must exit 0, unless it
+  ends in a shell comment ``# exit N``: then it must exit N.  A failing command
+  can also show its status: ``$ roorient adjust nothing.csv; echo "exit code $?"``.
   Standard error is not compared; show it with ``2>&1``.
 * The commands of one block run in order in a fresh temporary folder holding
   copies of ``samples/``, ``scripts/`` and ``docs/`` (so ``-o`` never touches
@@ -44,6 +45,7 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
 PAGES = [p for p in PAGES if p.exists()]
 COPIED = ("samples", "scripts", "docs")
 NUMBER = re.compile(r"[-+−]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+EXIT = re.compile(r"\s#\s*exit\s+(\d+)\s*$")
 FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*([\w+-]*)")
 
 
@@ -52,6 +54,12 @@ class Command:
     text: str
     line: int                     # line of the page where the command starts
     expected: list[str] = field(default_factory=list)
+
+    @property
+    def status(self) -> int:
+        """The exit status the command must have: 0, or N from a trailing '# exit N'."""
+        m = EXIT.search(self.text)
+        return int(m.group(1)) if m else 0
 
 
 @dataclass
@@ -165,7 +173,7 @@ def explain(seg: list[str], act: list[str], first: bool, last: bool) -> str:
         msg = f"quoted line not in the output:\n    quoted: {want}\n    closest: {best}"
         if best is not None:
             anum = NUMBER.findall(best)
-            diff = [f"{w} != {a}" for w, a in zip(wnum, anum) if w != a]
+            diff = [f"quoted {w}, printed {a}" for w, a in zip(wnum, anum) if w != a]
             if diff or len(wnum) != len(anum):
                 msg += f"\n    numbers: {', '.join(diff) or 'a different count'}"
         return msg
@@ -206,8 +214,9 @@ def test_console_block(block: Block, tmp_path: Path):
         proc = subprocess.run(["bash", "-o", "pipefail", "-c", cmd.text], cwd=cwd, env=env,
                               capture_output=True, text=True, timeout=300)
         where = f"{block.page.relative_to(ROOT)}:{cmd.line}: $ {cmd.text}"
-        if proc.returncode != 0:
-            problems.append(f"{where}\n  exit code {proc.returncode}\n  stderr: {proc.stderr}")
+        if proc.returncode != cmd.status:
+            problems.append(f"{where}\n  exit code {proc.returncode}, expected {cmd.status}"
+                            f"\n  stderr: {proc.stderr}")
             break
         if cmd.expected:
             why = match(cmd.expected, proc.stdout.splitlines())
@@ -270,4 +279,4 @@ def test_the_matcher_is_strict():
     assert match(["b = 2", "..."], out) is not None           # anchored at the start
     assert match(["...", "b = 2"], out) is not None           # and at the end
     assert match(["...", "c = 3", "...", "a = 1.5"], out) is not None   # in order
-    assert "2 != 7" in match(["...", "b = 7", "..."], out)
+    assert "quoted 7, printed 2" in match(["...", "b = 7", "..."], out)
