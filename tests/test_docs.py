@@ -19,8 +19,9 @@ The convention (also stated in docs/development.md):
 * A quoted line matches an output line when the two are equal after
   collapsing runs of spaces and of table rules (``━``, ``─``): every number
   is compared exactly as printed, in order, and so is every word.
-* A ``pycon`` block (``>>> `` lines) is run by doctest in such a folder; a
-  ``python`` block is run as a script there and must not fail.
+* The ``pycon`` blocks (``>>> `` lines) of a page are one Python session, run
+  in order by doctest in such a folder; a ``python`` block is run as a script
+  there and must not fail.
 * Commands that are not meant to be run here (``pip install``, ``git clone``)
   go in ``sh`` blocks, without ``$ `` prompts; a ``$ `` prompt anywhere else
   fails the lint test below.
@@ -225,15 +226,23 @@ def test_console_block(block: Block, tmp_path: Path):
     assert not problems, "\n\n".join(problems)
 
 
-@pytest.mark.parametrize("block", all_blocks(("pycon",)), ids=lambda b: b.where)
-def test_pycon_block(block: Block, tmp_path: Path, monkeypatch):
+PYCON_PAGES = [p for p in PAGES if any(b.lang == "pycon" for b in blocks(p))]
+
+
+@pytest.mark.parametrize("page", PYCON_PAGES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_pycon_blocks(page: Path, tmp_path: Path, monkeypatch):
+    """The pycon blocks of a page are one Python session, run in order."""
     cwd, env = sandbox(tmp_path)
     monkeypatch.chdir(cwd)
-    text = "\n".join(block.body) + "\n"
-    test = doctest.DocTestParser().get_doctest(text, {}, block.where, str(block.page), block.line)
+    globs: dict = {}
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     out: list[str] = []
-    runner.run(test, out=out.append)
+    for block in (b for b in blocks(page) if b.lang == "pycon"):
+        text = "\n".join(block.body) + "\n"
+        test = doctest.DocTestParser().get_doctest(text, globs, block.where, str(page),
+                                                   block.line)
+        test.globs = globs                 # DocTest copies them; share one namespace
+        runner.run(test, out=out.append, clear_globs=False)
     assert runner.failures == 0, "".join(out)
 
 
