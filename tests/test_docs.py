@@ -188,8 +188,11 @@ def sandbox(tmp_path: Path) -> tuple[Path, dict[str, str]]:
         if (ROOT / name).is_dir():
             shutil.copytree(ROOT / name, tmp_path / name,
                             ignore=shutil.ignore_patterns("__pycache__"))
+    bindir = Path(sys.executable).parent
+    assert shutil.which("roorient", path=str(bindir)), \
+        f"no roorient command in {bindir}: install the package (pip install -e '.[test]')"
     env = {k: v for k, v in os.environ.items() if not k.startswith("ROORIENT_")}
-    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env["PATH"] = str(bindir) + os.pathsep + env.get("PATH", "")
     env["HOME"] = str(tmp_path / "home")
     env["XDG_CONFIG_HOME"] = str(tmp_path / "home" / ".config")
     env["MPLBACKEND"] = "Agg"
@@ -258,7 +261,7 @@ def test_prompts_only_in_console_blocks():
     """A '$ ' command outside a console block would never be checked."""
     bad = []
     for page in PAGES:
-        fenced = set()
+        fenced: set[int] = set()
         for b in blocks(page):
             fenced.update(range(b.line, b.line + len(b.body) + 2))
             if b.lang != "console" and any(x.startswith("$ ") for x in b.body):
@@ -288,4 +291,4 @@ def test_the_matcher_is_strict():
     assert match(["b = 2", "..."], out) is not None           # anchored at the start
     assert match(["...", "b = 2"], out) is not None           # and at the end
     assert match(["...", "c = 3", "...", "a = 1.5"], out) is not None   # in order
-    assert "quoted 7, printed 2" in match(["...", "b = 7", "..."], out)
+    assert "quoted 7, printed 2" in (match(["...", "b = 7", "..."], out) or "")
