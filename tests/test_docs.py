@@ -22,6 +22,7 @@ The convention (also stated in docs/development.md):
 * The ``pycon`` blocks (``>>> `` lines) of a page are one Python session, run
   in order by doctest in such a folder; a ``python`` block is run as a script
   there and must not fail.
+* Relative links and their #anchors must resolve.
 * Commands that are not meant to be run here (``pip install``, ``git clone``)
   go in ``sh`` blocks, without ``$ `` prompts; a ``$ `` prompt anywhere else
   fails the lint test below.
@@ -292,3 +293,39 @@ def test_the_matcher_is_strict():
     assert match(["...", "b = 2"], out) is not None           # and at the end
     assert match(["...", "c = 3", "...", "a = 1.5"], out) is not None   # in order
     assert "quoted 7, printed 2" in (match(["...", "b = 7", "..."], out) or "")
+
+
+LINK = re.compile(r"\]\(([^)\s]+)\)")
+
+
+def slug(heading: str) -> str:
+    """GitHub's anchor of a Markdown heading."""
+    text = heading.strip().lower().replace("`", "")
+    text = re.sub(r"[^\w\- ]", "", text)
+    return text.replace(" ", "-")
+
+
+def anchors(page: Path) -> set[str]:
+    inside = False
+    out = set()
+    for line in page.read_text(encoding="utf-8").splitlines():
+        if FENCE.match(line):
+            inside = not inside
+        elif not inside and line.startswith("#"):
+            out.add(slug(line.lstrip("#")))
+    return out
+
+
+def test_links_and_anchors_resolve():
+    bad = []
+    for page in PAGES:
+        for target in LINK.findall(page.read_text(encoding="utf-8")):
+            if re.match(r"[a-z]+:", target):
+                continue
+            path, _, anchor = target.partition("#")
+            dest = (page.parent / path).resolve() if path else page
+            if not dest.exists():
+                bad.append(f"{page.relative_to(ROOT)}: {target}: no such file")
+            elif anchor and dest.suffix == ".md" and anchor not in anchors(dest):
+                bad.append(f"{page.relative_to(ROOT)}: {target}: no such heading")
+    assert not bad, "\n".join(bad)
