@@ -23,6 +23,8 @@ The convention (also stated in docs/development.md):
   in order by doctest in such a folder; a ``python`` block is run as a script
   there and must not fail.
 * Relative links and their #anchors must resolve.
+* No ``| head`` after a command: a reader that stops early makes the writer's
+  exit status a race (``head FILE`` is fine); a lint test below checks it.
 * Commands that are not meant to be run here (``pip install``, ``git clone``)
   go in ``sh`` blocks, without ``$ `` prompts; a ``$ `` prompt anywhere else
   fails the lint test below.
@@ -328,4 +330,11 @@ def test_links_and_anchors_resolve():
                 bad.append(f"{page.relative_to(ROOT)}: {target}: no such file")
             elif anchor and dest.suffix == ".md" and anchor not in anchors(dest):
                 bad.append(f"{page.relative_to(ROOT)}: {target}: no such heading")
+    assert not bad, "\n".join(bad)
+
+
+def test_no_pipe_into_head():
+    """`cmd | head` races: the writer may see a broken pipe (exit status not 0)."""
+    bad = [f"{b.where}: $ {c.text}" for b in all_blocks(("console",)) for c in commands(b)
+           if re.search(r"\|\s*head\b", c.text)]
     assert not bad, "\n".join(bad)
