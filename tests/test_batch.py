@@ -13,6 +13,8 @@ from roorient.adjustment import stream as api
 
 from roorient.io import fast as fastcsv
 from roorient.io import parallax as rio
+from roorient.io.careful import read_careful
+from roorient.io.table import stream_lines
 from roorient.adjustment.batch import adjust_batches, results
 from roorient.cli.main import main
 from roorient.cli.records import Renderer
@@ -68,7 +70,7 @@ def same_models(a, b):
 def careful(path):
     warnings: list[str] = []
     with open(path, "rb") as fh:
-        return list(rio._read(fh, str(path), warnings)), warnings
+        return list(read_careful(stream_lines(fh), str(path), warnings)), warnings
 
 
 @pytest.mark.parametrize("chunk", [64, 301, 700, 5000, 1 << 20])

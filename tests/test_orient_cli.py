@@ -156,7 +156,8 @@ def test_reader_duplicate_point_and_empty(tmp_path):
     assert pair.error is not None and "appears twice" in pair.error and pair.error_line == 3
     g = tmp_path / "e.csv"
     g.write_text("# only comments\n")
-    with pytest.raises(InputError, match="empty"):
+    # the one table reader's message, as for a parallax file of only comments
+    with pytest.raises(InputError, match="only comments; expected a header row"):
         read_image_pair(g)
 
 

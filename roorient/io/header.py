@@ -1,0 +1,256 @@
+"""The column specs of a file kind, the preamble and the header of a table.
+
+Part of the one table reader (``roorient.io.table`` re-exports every name here).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from functools import cached_property
+
+from roorient.errors import InputError
+from roorient.io.fields import (
+    DELIMITERS,
+    MAX_MAGNITUDE,
+    detect_delimiter,
+    parse_number,
+    split_fields,
+    within_magnitude,
+)
+
+META_RE = re.compile(r"^#\s*([A-Za-z_][A-Za-z0-9_]*)\s*[:=]\s*(.*?)\s*$")
+
+
+# -- the column specs ------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Column:
+    """One column of a file kind: its canonical name, aliases and checks."""
+
+    name: str
+    aliases: tuple[str, ...] = ()
+    numeric: bool = True
+    required: bool = False
+    positive: str | None = None  # values must be > 0; what the message expects
+    constant: bool = False  # one value per group (the base of a model)
+    read: bool = True  # False: a known column that this kind skips without a warning
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A file kind: its columns, and the words its messages use."""
+
+    name: str
+    columns: tuple[Column, ...]
+    example: str  # a header, for "expected a header row such as ..."
+    expected: str  # what a header must hold, for "header has no column ..."
+    rows: str  # what the data rows are, for "header but no data rows"
+    group: str | None = None  # the column naming the group of a row (a model id)
+    point: str | None = None  # the column of point ids
+    exclusive: tuple[str, ...] = ()  # at most one of these columns
+
+    @cached_property
+    def aliases(self) -> dict[str, str]:
+        """Alias (lower case, ``_`` for spaces) -> canonical name."""
+        out: dict[str, str] = {}
+        for c in self.columns:
+            for a in (c.name, *c.aliases):
+                out[a] = c.name
+        return out
+
+    @cached_property
+    def by_name(self) -> dict[str, Column]:
+        return {c.name: c for c in self.columns}
+
+    def canonical(self, raw: str) -> str | None:
+        """The canonical name of a header cell, or None for an unknown column."""
+        return self.aliases.get(raw.lower().replace(" ", "_"))
+
+
+
+# -- the preamble ------------------------------------------------------------------------
+
+@dataclass
+class Preamble:
+    """What comes before the data: metadata lines, the header and its delimiter."""
+
+    meta: dict[str, str] = field(default_factory=dict)
+    meta_lines: dict[str, int] = field(default_factory=dict)
+    header: list[str] | None = None  # None: no header row in the file
+    header_line: int = 0
+    header_text: str = ""
+    delim: str = ","
+    last_line: int = 0  # the last line read (0: the file is empty)
+
+
+def read_preamble(it: Iterator[tuple[int, str]]) -> Preamble:
+    """Read ``# key: value`` metadata and comments up to and including the header row."""
+    pre = Preamble()
+    for number, text in it:
+        pre.last_line = number
+        stripped = text.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            m = META_RE.match(stripped)
+            if m:
+                pre.meta[m.group(1).lower()] = m.group(2)
+                pre.meta_lines[m.group(1).lower()] = number
+            continue
+        pre.delim = detect_delimiter(stripped)
+        pre.header = split_fields(stripped, pre.delim)
+        pre.header_line = number
+        pre.header_text = stripped
+        break
+    return pre
+
+
+def meta_float(pre: Preamble, key: str, source: str) -> float | None:
+    """The number of metadata line ``key`` (None when there is none); ``90,5`` is 90.5."""
+    if key not in pre.meta:
+        return None
+    line = pre.meta_lines.get(key, 0)
+    text = pre.meta[key]
+    if text.count(",") == 1 and "." not in text:
+        text = text.replace(",", ".")  # a decimal comma
+    try:
+        value = float(text)
+    except ValueError:
+        raise InputError(
+            f"metadata '{key}' is {pre.meta[key]!r}; expected a number", source=source, line=line
+        ) from None
+    if not math.isfinite(value):
+        raise InputError(f"metadata '{key}' is {pre.meta[key]!r}; expected a finite number",
+                         source=source, line=line)
+    return value
+
+
+
+# -- the header --------------------------------------------------------------------------
+
+@dataclass
+class Header:
+    """The header of a file, resolved against its kind."""
+
+    kind: Kind
+    names: list[str]  # as written
+    index: dict[str, int]  # canonical name -> column
+    line: int
+    delim: str
+    label: str
+
+    @property
+    def ncols(self) -> int:
+        return len(self.names)
+
+    @property
+    def decimal_comma(self) -> bool:
+        return self.delim in (";", "\t")
+
+    @cached_property
+    def numeric(self) -> list[tuple[str, int]]:
+        """(name, column) of the numeric columns read, in the order of the kind."""
+        return [(c.name, self.index[c.name]) for c in self.kind.columns
+                if c.numeric and c.read and c.name in self.index]
+
+    def col(self, name: str | None) -> int | None:
+        return None if name is None else self.index.get(name)
+
+    def require(self, also: tuple[str, ...] = ()) -> None:
+        """Refuse a header without the kind's required columns (and ``also``)."""
+        need = [c.name for c in self.kind.columns if c.required] + list(also)
+        missing = [c for c in need if c not in self.index]
+        if missing:
+            found = ",".join(self.names) if self.names else "(nothing)"
+            raise InputError(
+                f"header has no column {' or '.join(repr(c) for c in missing)}; found "
+                f"'{found}', {self.kind.expected}",
+                source=self.label, line=self.line,
+            )
+
+    def count_error(self, fields: list[str], text: str) -> str | None:
+        """Trim trailing empty fields beyond the header; a message if the count is wrong."""
+        ncols = len(self.names)
+        while len(fields) > ncols and fields[-1] == "":
+            fields.pop()
+        if len(fields) == ncols:
+            return None
+        others = [d for d in DELIMITERS if d != self.delim and d in text]
+        hint = ""
+        if others:
+            hint = (f" (the row contains {others[0]!r} but the header is delimited by "
+                    f"{self.delim!r}: mixed delimiters?)")
+        return (f"found {len(fields)} field{'s' if len(fields) != 1 else ''}; expected "
+                f"{ncols} as in the header{hint}")
+
+    def values(self, fields: list[str]) -> list[float] | tuple[str, int]:
+        """The numbers of a row, or (message, column) for the first bad cell."""
+        out: list[float] = []
+        decimal_comma = self.delim in (";", "\t")
+        for _name, col in self.numeric:
+            cell = fields[col]
+            try:
+                value = parse_number(cell, decimal_comma)
+            except ValueError:
+                return (f"column {col + 1} ('{self.names[col]}'): found {cell[:40]!r}; "
+                        "expected a number", col + 1)
+            if not within_magnitude(value):
+                return (f"column {col + 1} ('{self.names[col]}'): found {cell[:40]!r}; "
+                        f"expected a finite number of magnitude below {MAX_MAGNITUDE:g}",
+                        col + 1)
+            out.append(value)
+        return out
+
+
+def _looks_numeric(fields: list[str]) -> bool:
+    try:
+        for f in fields:
+            float(f.replace(",", "."))
+    except ValueError:
+        return False
+    return bool(fields)
+
+
+def resolve_header(kind: Kind, pre: Preamble, label: str, sink: list[str]) -> Header:
+    """The header of ``pre`` against ``kind``: unknown columns go to ``sink`` as warnings;
+    no header, a row of numbers, a duplicated or an exclusive column raise ``InputError``.
+    Required columns are checked by ``Header.require``."""
+    if pre.header is None:
+        what = "the file is empty" if pre.last_line == 0 else "the file has only comments"
+        raise InputError(f"{what}; expected a header row such as '{kind.example}'",
+                         source=label, line=max(pre.last_line, 1))
+    names = list(pre.header)
+    while names and names[-1] == "":
+        names.pop()  # trailing delimiter
+    if _looks_numeric(names):
+        raise InputError(
+            f"the first row {pre.header_text[:60]!r} looks like data; expected a header row "
+            f"naming the columns, such as '{kind.example}'",
+            source=label, line=pre.header_line,
+        )
+    index: dict[str, int] = {}
+    for i, raw_name in enumerate(names):
+        canon = kind.canonical(raw_name)
+        if canon is None:
+            what = f"unknown column '{raw_name}'" if raw_name else f"column {i + 1} has no name;"
+            sink.append(f"{label}:{pre.header_line}: {what} ignored")
+            continue
+        if canon in index:
+            raise InputError(
+                f"column '{raw_name}' duplicates column {index[canon] + 1} "
+                f"('{names[index[canon]]}'); expected each column once",
+                source=label, line=pre.header_line, column=i + 1,
+            )
+        index[canon] = i
+    both = [c for c in kind.exclusive if c in index]
+    if len(both) > 1:
+        raise InputError(
+            f"both {' and '.join(repr(c) for c in both)} columns given; expected one of them",
+            source=label, line=pre.header_line,
+        )
+    return Header(kind, names, index, pre.header_line, pre.delim, label)
+
+

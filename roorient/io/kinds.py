@@ -1,0 +1,73 @@
+"""The file kinds of the table reader (``roorient.io.table``), declared as data.
+
+Each kind names its columns, their aliases (lower case, ``_`` for a space) and their
+checks.  The readers of ``roorient.io.parallax``, ``roorient.io.images`` and
+``roorient.io.layout`` read their files with these; ``docs/`` lists the aliases.
+"""
+
+from __future__ import annotations
+
+from roorient.io.table import Column, Kind
+
+POINT = Column("point", ("pt", "id", "name", "point_id"), numeric=False)
+SIGMA_PY = Column("sigma", ("std", "sd", "sigma_py"), positive="expected a positive number")
+WEIGHT = Column("weight", ("w",), positive="expected a positive number")
+MODEL = Column("model", ("model_id", "pair"), numeric=False)
+BASE = Column("base", ("b",), constant=True)
+PY = Column("py", ("p_y", "pary", "parallax", "y_parallax"), required=True)
+
+#: parallax files (``roorient adjust``): one or many models of y-parallaxes
+PARALLAX = Kind(
+    name="parallax",
+    columns=(
+        POINT,
+        Column("x", required=True),
+        Column("y", required=True),
+        Column("z"),  # optional when a height is given
+        PY,
+        SIGMA_PY,
+        WEIGHT,
+        MODEL,
+        BASE,
+    ),
+    example="point,x,y,z,py",
+    expected="expected at least x, y, py (and z unless a height is given)",
+    rows="rows of parallaxes",
+    group="model",
+    point="point",
+    exclusive=("sigma", "weight"),
+)
+
+#: layout files (``roorient design FILE``): planned points; a parallax file is a layout too
+LAYOUT = Kind(
+    name="layout",
+    columns=(
+        POINT,
+        Column("x", required=True),
+        Column("y", required=True),
+        Column("z", positive="expected z > 0 (z points to the nadir)"),
+        *(Column(c.name, c.aliases, c.numeric, read=False)
+          for c in (PY, SIGMA_PY, WEIGHT, MODEL, BASE)),
+    ),
+    example="point,x,y,z",
+    expected="expected point,x,y,z",
+    rows="points",
+    point="point",
+)
+
+#: image-coordinate files (``roorient orient``): one stereo pair
+IMAGE_PAIR = Kind(
+    name="image pair",
+    columns=(
+        POINT,
+        Column("x1", ("xl", "x'", "x_1", "x_left", "xleft"), required=True),
+        Column("y1", ("yl", "y'", "y_1", "y_left", "yleft"), required=True),
+        Column("x2", ("xr", "x''", "x_2", "x_right", "xright"), required=True),
+        Column("y2", ("yr", "y''", "y_2", "y_right", "yright"), required=True),
+        Column("sigma", ("std", "sd"), positive="expected a positive number"),
+    ),
+    example="point,x1,y1,x2,y2",
+    expected="expected point, x1, y1, x2, y2 (or xl, yl, xr, yr) and optionally sigma",
+    rows="rows of image coordinates",
+    point="point",
+)

@@ -1,0 +1,134 @@
+"""Where the table reader's text comes from: opening a source and decoding its lines.
+
+Part of the one table reader (``roorient.io.table`` re-exports these names): a path or
+a stream becomes numbered lines of text.  The first line may carry a UTF-8 BOM; UTF-16
+text, a NUL byte and a line longer than ``MAX_LINE`` are refused (``InputError``); text
+that is not UTF-8 is read as Latin-1 with one warning.  Lines are read with a limit, so
+input without newlines is refused without being held in memory.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from typing import IO
+
+from roorient.errors import InputError
+
+MAX_LINE = 1 << 20  # characters; longer lines are refused
+_MEASURE = 64 << 20  # how far an over-long line is measured for its message
+
+
+def open_source(
+    source: str | Path | IO[bytes] | IO[str], name: str | None = None
+) -> tuple[IO[bytes], str, bool]:
+    """A binary stream for a path or a stream, its label for messages, and whether
+    the caller owns (must close) it.  Unopenable paths raise ``InputError``."""
+    if isinstance(source, (str, Path)):
+        label = str(source)
+        try:
+            return open(source, "rb"), label, True  # noqa: SIM115
+        except IsADirectoryError:
+            raise InputError("is a directory; expected a CSV file", source=label) from None
+        except FileNotFoundError:
+            raise InputError("no such file", source=label) from None
+        except PermissionError:
+            raise InputError("permission denied: cannot read the file", source=label) from None
+        except OSError as exc:
+            raise InputError(f"cannot open the file: {exc.strerror}", source=label) from None
+    label = name or getattr(source, "name", None) or "<stream>"
+    if isinstance(source, io.TextIOBase):
+        return io.BytesIO(source.read().encode("utf-8")), str(label), False
+    return source, str(label), False  # type: ignore[return-value]
+
+
+class LongLine(bytes):
+    """The first bytes of a line longer than ``MAX_LINE``, with the line's ``size``."""
+
+    size: int
+
+
+def stream_lines(stream: IO[bytes]) -> Iterator[tuple[int, bytes]]:
+    """The raw lines of a binary stream, numbered from 1, each read with a limit: a line
+    longer than ``MAX_LINE`` comes as a ``LongLine`` (its first bytes and its size,
+    measured up to ``_MEASURE`` bytes) for ``Lines`` to refuse, never whole."""
+    readline = getattr(stream, "readline", None)
+    if readline is None:  # any iterable of lines
+        yield from enumerate(stream, start=1)
+        return
+    number = 0
+    while True:
+        raw = readline(MAX_LINE + 1)
+        if not raw:
+            return
+        number += 1
+        if len(raw) > MAX_LINE and not raw.endswith(b"\n"):
+            size = len(raw)
+            while size <= _MEASURE:
+                more = readline(1 << 16)
+                size += len(more)
+                if not more or more.endswith(b"\n"):
+                    break
+            raw = LongLine(raw)
+            raw.size = size
+        yield number, raw
+
+
+def split_lines(data: bytes) -> list[bytes]:
+    """Lines as a binary file iterates them: split at b'\\n' only, ends kept."""
+    if not data:
+        return []
+    parts = data.split(b"\n")
+    last = parts.pop()
+    out = [p + b"\n" for p in parts]
+    if last:
+        out.append(last)
+    return out
+
+
+class Lines:
+    """Decoded lines (without their line end) of numbered raw lines, with the numbers."""
+
+    def __init__(self, numbered: Iterable[tuple[int, bytes]], source: str) -> None:
+        self.numbered = numbered
+        self.source = source
+        self.warnings: list[str] = []
+        self._latin1_warned = False
+
+    @classmethod
+    def of_stream(cls, stream: IO[bytes], source: str) -> Lines:
+        return cls(stream_lines(stream), source)
+
+    def __iter__(self) -> Iterator[tuple[int, str]]:
+        for number, raw in self.numbered:
+            size = getattr(raw, "size", len(raw))
+            if number == 1 and raw.startswith(b"\xef\xbb\xbf"):
+                raw = raw[3:]
+            if number == 1 and raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+                raise InputError(
+                    "the file is UTF-16 text (a spreadsheet's 'Unicode text'?); expected UTF-8 "
+                    "or Latin-1: save it as 'CSV UTF-8'",
+                    source=self.source, line=1,
+                )
+            if b"\x00" in raw:
+                raise InputError(
+                    "found a NUL byte: this looks like a binary file; expected a CSV text file",
+                    source=self.source, line=number,
+                )
+            if size > MAX_LINE:
+                length = f"over {_MEASURE}" if size > _MEASURE else str(size)
+                raise InputError(
+                    f"line is {length} bytes long; expected a CSV row of at most {MAX_LINE}",
+                    source=self.source, line=number,
+                )
+            try:
+                text = raw.decode("utf-8")
+            except UnicodeDecodeError:
+                text = raw.decode("latin-1")
+                if not self._latin1_warned:
+                    self._latin1_warned = True
+                    self.warnings.append(
+                        f"{self.source}:{number}: text is not UTF-8; read as Latin-1"
+                    )
+            yield number, text.rstrip("\r\n")

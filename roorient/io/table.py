@@ -1,0 +1,208 @@
+"""The one table reader: every CSV that roorient reads goes through here.
+
+A file kind (``roorient.io.kinds``: parallax files, image pairs, layouts) declares its
+columns as data, a ``Kind`` of ``Column`` specs; this module owns everything else:
+
+* the lines (``Lines``, from ``roorient.io.source``): BOM, UTF-16 refused, NUL bytes,
+  the line-length limit, the Latin-1 fallback with one warning;
+* the preamble (``read_preamble``): ``# key: value`` metadata, comments, the header row;
+* the header (``resolve_header``): aliases, case-insensitive, duplicates refused,
+  unknown columns warned, the delimiter (``,`` ``;`` tab) and the decimal comma;
+* the rows (``data_fields``, ``Header.values``): quoted fields, blank rows (also rows of
+  bare delimiters), numbers finite and of magnitude at most ``MAX_MAGNITUDE``;
+* the groups (``read_groups``, ``check_group``): the rows of one model, the ids, the
+  rules that span a group (unique point ids, a constant column, positive values);
+* the messages, ``FILE:LINE[:COL]: found X; expected Y``.  Whole-file problems raise
+  ``InputError``; a bad row fails only its group.
+
+The fast numpy path of big strip files (``roorient.io.fast``) uses the same rules: the
+array functions below (``within_magnitude``, ``first_repeat``, ``first_change``,
+``first_not_positive``, ``data_fields``) serve a row, a group and a chunk of groups alike.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from roorient.errors import InputError
+from roorient.io.fields import (  # noqa: F401  (the table reader's interface)
+    DELIMITERS,
+    MAX_MAGNITUDE,
+    data_fields,
+    detect_delimiter,
+    first_change,
+    first_not_positive,
+    first_repeat,
+    has_data,
+    parse_number,
+    split_fields,
+    within_magnitude,
+)
+from roorient.io.header import (  # noqa: F401  (the table reader's interface)
+    META_RE,
+    Column,
+    Header,
+    Kind,
+    Preamble,
+    meta_float,
+    read_preamble,
+    resolve_header,
+)
+from roorient.io.source import (  # noqa: F401  (the table reader's interface)
+    MAX_LINE,
+    Lines,
+    open_source,
+    split_lines,
+    stream_lines,
+)
+
+# -- groups of rows ----------------------------------------------------------------------
+
+class Group:
+    """The rows of one group (a model, a pair, a layout), as read."""
+
+    __slots__ = ("name", "first_line", "points", "rows", "lines", "error", "error_line",
+                 "error_column")
+
+    def __init__(self, name: str, first_line: int) -> None:
+        self.name = name
+        self.first_line = first_line
+        self.points: list[str] = []
+        self.rows: list[list[float]] = []
+        self.lines: list[int] = []
+        self.error: str | None = None
+        self.error_line: int | None = None
+        self.error_column: int | None = None
+
+    def fail(self, message: str, line: int, column: int | None = None) -> None:
+        """Keep the first failure of the group."""
+        if self.error is None:
+            self.error, self.error_line, self.error_column = message, line, column
+
+
+class SeenGroups:
+    """Where each group began; ``roorient.io.seen.SeenIds`` keeps millions compactly."""
+
+    def __init__(self) -> None:
+        self._first: dict[str, int] = {}
+
+    def get(self, name: str) -> int | None:
+        return self._first.get(name)
+
+    def add(self, name: str, line: int) -> None:
+        self._first[name] = line
+
+
+def appears_again(name: str, first_line: int) -> str:
+    """The failure of a block of a group whose rows began earlier, after other groups."""
+    return (f"model '{name}' appears again after other models (its first rows start at "
+            f"line {first_line}); expected the rows of a model to be contiguous, so this "
+            "block is not merged")
+
+
+def read_groups(
+    header: Header, lines: Iterator[tuple[int, str]], default_name: str,
+    seen: Any = None,
+) -> Iterator[Group]:
+    """The groups of the data rows, in file order.  A group id that comes back after
+    other groups starts a failed block (``appears_again``).  ``seen`` (``get``, ``add``)
+    keeps where each group began, across calls; raises ``InputError`` when the file has
+    no data row at all."""
+    seen = seen if seen is not None else SeenGroups()
+    i_group = header.col(header.kind.group)
+    i_point = header.col(header.kind.point)
+    delim = header.delim
+    current: Group | None = None
+    for number, text in lines:
+        fields = data_fields(text, delim)
+        if fields is None:
+            continue
+        name = default_name
+        if i_group is not None and i_group < len(fields) and fields[i_group] != "":
+            name = fields[i_group]
+        if current is None or name != current.name:
+            if current is not None:
+                yield current
+            current = Group(name, number)
+            before = seen.get(name)
+            if before is not None:
+                current.fail(appears_again(name, before), number)
+            else:
+                seen.add(name, number)
+        message = header.count_error(fields, text)
+        if message is not None:
+            current.fail(message, number)
+            continue
+        values = header.values(fields)
+        if isinstance(values, tuple):
+            current.fail(values[0], number, values[1])
+            continue
+        point = fields[i_point] if i_point is not None else ""
+        if point == "":  # no point column, or a blank cell: the row number in the group
+            point = str(len(current.rows) + 1)
+        current.points.append(point)
+        current.rows.append(values)
+        current.lines.append(number)
+    if current is None:
+        raise InputError(
+            f"the file has a header but no data rows; expected at least 5 {header.kind.rows}",
+            source=header.label, line=header.line,
+        )
+    yield current
+
+
+@dataclass
+class Checked:
+    """A group's columns as arrays, with its first failure (row or group rule)."""
+
+    columns: dict[str, np.ndarray]
+    error: str | None
+    error_line: int | None
+    error_column: int | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def check_group(header: Header, g: Group, where: Callable[[str], str]) -> Checked:
+    """The group's arrays and the rules over a group, after the row failures: unique
+    point ids, constant columns, positive columns.  ``where(name)`` words the group
+    in a message ("model 'M02'", or "" for a file of one group)."""
+    names = [c for c, _ in header.numeric]
+    n = len(g.rows)
+    data = np.array(g.rows, dtype=float).reshape(n, len(names)) if n else np.empty((0, len(names)))
+    cols = {c: data[:, i] for i, c in enumerate(names)}
+    out = Checked(cols, g.error, g.error_line, g.error_column)
+    if out.error is not None:
+        return out
+    offsets = np.array([0, n])
+    kind = header.kind
+    label = where(g.name)
+    if kind.point is not None and kind.point in header.index and n:
+        keys = np.array(g.points)
+        i = first_repeat(keys, offsets)
+        if i is not None:
+            j = int(np.flatnonzero(keys == keys[i])[0])
+            out.error = (f"point '{g.points[i]}' appears twice{f' in {label}' if label else ''} "
+                         f"(lines {g.lines[j]} and {g.lines[i]}); expected unique point ids")
+            out.error_line = g.lines[i]
+            return out
+    for c in kind.columns:
+        if c.constant and c.name in cols:
+            i = first_change(cols[c.name], offsets)
+            if i is not None:
+                out.error = (f"column '{c.name}' changes within {label or 'the file'}; "
+                             f"expected one {c.name}{' per model' if kind.group else ''}")
+                out.error_line = g.lines[i]
+                return out
+    for c in kind.columns:
+        if c.positive is not None and c.name in cols:
+            i = first_not_positive(cols[c.name])
+            if i is not None:
+                out.error = f"{c.name} is {cols[c.name][i]:g}; {c.positive}"
+                out.error_line = g.lines[i]
+                return out
+    return out
+
