@@ -11,9 +11,9 @@ from roorient.design.layouts import (
     PAPER_COUNTS,
     counts_from_spacing,
     paper_layout,
-    read_layout,
     section2,
 )
+from roorient.io.layout import read_layout
 
 
 @pytest.mark.parametrize("n_points", sorted(PAPER_COUNTS))
@@ -72,7 +72,7 @@ def test_read_layout_height_and_py_ignored(tmp_path):
     ("# base: 90\npoint,x,y,z\n1,0,0\n", "fields", 3),
     ("# base: abc\npoint,x,y,z\n1,0,0,152\n", "expected a number", 1),
     ("# base: 90\npoint,x,y\n1,0,0\n", "no z column", 2),
-    ("", "empty", None),
+    ("", "empty", 1),  # the one table reader names line 1, as for a parallax file
 ])
 def test_read_layout_errors(tmp_path, text, needle, line):
     p = tmp_path / "bad.csv"

@@ -37,9 +37,9 @@ def build_layout(
         counts_from_spacing,
         grid_layout,
         paper_layout,
-        read_layout,
         section2,
     )
+    from roorient.io.layout import read_layout
 
     zz = z if z is not None else (height if height is not None else TYPICAL_Z)
     chosen = [name for name, v in (("FILE", file), ("--layout", layout), ("--grid", grid))
@@ -53,7 +53,11 @@ def build_layout(
         raise click.BadParameter(f"b={b}, k={k}, z={zz}; expected positive lengths")
     try:
         if file is not None:
-            return read_layout(file, base=base, height=height)
+            warnings: list[str] = []
+            lay = read_layout(file, base=base, height=height, warnings=warnings)
+            for w in warnings:
+                click.echo(f"roorient: warning: {w}", err=True)
+            return lay
         if grid is not None:
             return grid_layout(b, k, grid[0], grid[1], zz, unit=unit)
         if explicit:

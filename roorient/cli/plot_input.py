@@ -71,38 +71,42 @@ def _json_documents(path: str, data: bytes) -> list[dict[str, Any]]:
 
 
 def _has_py(path: str, data: bytes) -> bool:
-    from roorient.io.parallax import ALIASES, _detect_delimiter, _split
+    """Whether the header of a CSV names a py column (an alias of the parallax kind)."""
+    from roorient.io import table
+    from roorient.io.kinds import PARALLAX
 
-    for raw in data.decode("utf-8-sig", errors="replace").splitlines():
-        s = raw.strip()
-        if not s or s.startswith("#"):
-            continue
-        header = _split(s, _detect_delimiter(s))
-        return any(ALIASES.get(h.lower().replace(" ", "_")) == "py" for h in header)
-    return False
+    pre = table.read_preamble(iter(table.Lines(enumerate(table.split_lines(data), 1), path)))
+    return any(PARALLAX.canonical(h) == "py" for h in pre.header or [])
 
 
-def _with_zero_py(data: bytes) -> bytes:
-    """A layout CSV (no py) as a parallax CSV with py = 0, line numbers kept.
+def _with_zero_py(path: str, data: bytes) -> bytes:
+    """A layout CSV (no py) as a parallax CSV with py = 0, line numbers and bytes kept.
 
     The parallaxes do not enter Q or the redundancy numbers; this lets the
-    one reader of roorient (``roorient.io.parallax``) check the layout file.
+    one table reader of roorient (``roorient.io.parallax``) check the layout file.
+    Rows that are no data (``table.data_fields``: blank, comments, bare delimiters)
+    stay as they are.
     """
-    from roorient.io.parallax import _detect_delimiter
+    from roorient.io import table
 
-    out = []
-    delim: str | None = None
-    for raw in data.decode("utf-8-sig", errors="replace").splitlines():
-        s = raw.strip()
-        if not s or s.startswith("#"):
-            out.append(raw)
-            continue
-        if delim is None:
-            delim = _detect_delimiter(s)
-            out.append(raw.rstrip().rstrip(delim) + delim + "py")
-        else:
-            out.append(raw.rstrip().rstrip(delim) + delim + "0")
-    return ("\n".join(out) + "\n").encode("utf-8")
+    raw_lines = table.split_lines(data)
+    out = list(raw_lines)
+    lines = iter(table.Lines(enumerate(raw_lines, 1), path))
+    pre = table.read_preamble(lines)
+    if pre.header is None:
+        return data
+    delim = pre.delim
+    d = delim.encode()
+
+    def extend(number: int, cell: bytes) -> None:
+        raw = raw_lines[number - 1]
+        out[number - 1] = raw.rstrip(b"\r\n").rstrip().rstrip(d) + d + cell + b"\n"
+
+    extend(pre.header_line, b"py")
+    for number, text in lines:
+        if table.data_fields(text, delim) is not None:
+            extend(number, b"0")
+    return b"".join(out)
 
 
 class Job:
@@ -122,7 +126,7 @@ def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[
     from roorient.io.parallax import read_models
     from roorient.plot.data import layout_view, view_from_record
 
-    models = list(read_models(io.BytesIO(_with_zero_py(data) if planned else data),
+    models = list(read_models(io.BytesIO(_with_zero_py(path, data) if planned else data),
                               name=path, warnings=warnings))
     if planned:
         for m in models:

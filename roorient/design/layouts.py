@@ -25,15 +25,11 @@ so that d = 0 with several coincident rows (case A) is expressible.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from fractions import Fraction
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from roorient.errors import InputError
 
 #: rows (= d/d' + 1) and columns (= e/e' + 1) per area of the paper's layouts
 PAPER_COUNTS: dict[int, tuple[int, int]] = {
@@ -205,141 +201,3 @@ def subset(layout: Layout, index: np.ndarray | list[int], name: str | None = Non
     return Layout(name or f"{layout.name} (subset of {len(idx)})", x, y, z, layout.base,
                   tuple(layout.points[i] for i in idx), dict(layout.params, kind="subset"),
                   layout.unit, layout.source)
-
-
-# --------------------------------------------------------------------------- CSV
-
-def read_layout(
-    path: str | Path,
-    *,
-    base: float | None = None,
-    height: float | None = None,
-) -> Layout:
-    """A layout CSV: columns point (optional), x, y, z (or ``--height``), no py.
-
-    Metadata lines ``# base: ...``, ``# height: ...``, ``# unit: ...`` as in
-    parallax files (roorient.io.parallax); ``base``/``height`` arguments override them.
-    Errors raise ``InputError`` naming the file and line (exit code 2).  A py
-    column, if present, is ignored: a parallax file is also a layout.
-    """
-    from roorient.io.parallax import META_RE, _detect_delimiter, _split
-
-    label = str(path)
-    try:
-        text = Path(path).read_bytes()
-    except IsADirectoryError:
-        raise InputError("is a directory; expected a layout CSV file", source=label) from None
-    except FileNotFoundError:
-        raise InputError("no such file", source=label) from None
-    except OSError as exc:
-        raise InputError(f"cannot open the file: {exc.strerror}", source=label) from None
-    if b"\x00" in text:
-        raise InputError("found a NUL byte; expected a CSV text file", source=label)
-    try:
-        decoded = text.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        decoded = text.decode("latin-1")
-    meta: dict[str, str] = {}
-    meta_line: dict[str, int] = {}
-    header: list[str] | None = None
-    header_line = 0
-    delim = ","
-    rows: list[tuple[int, list[str]]] = []
-    for number, raw in enumerate(decoded.splitlines(), start=1):
-        s = raw.strip()
-        if not s:
-            continue
-        if s.startswith("#"):
-            if header is None:
-                m = META_RE.match(s)
-                if m:
-                    meta[m.group(1).lower()] = m.group(2)
-                    meta_line[m.group(1).lower()] = number
-            continue
-        if header is None:
-            delim = _detect_delimiter(s)
-            header = [h.lower() for h in _split(s, delim)]
-            header_line = number
-            continue
-        rows.append((number, _split(raw, delim)))
-    if header is None:
-        raise InputError("the file is empty; expected a header row such as 'point,x,y,z'",
-                         source=label)
-    col = {h: i for i, h in enumerate(header) if h}
-    for need in ("x", "y"):
-        if need not in col:
-            raise InputError(f"header has no column '{need}'; found '{','.join(header)}', "
-                             "expected point,x,y,z", source=label, line=header_line)
-
-    def meta_num(key: str) -> float | None:
-        if key not in meta:
-            return None
-        try:
-            v = float(meta[key].replace(",", ".") if "." not in meta[key] else meta[key])
-        except ValueError:
-            raise InputError(f"metadata '{key}' is {meta[key]!r}; expected a number",
-                             source=label, line=meta_line[key]) from None
-        if not math.isfinite(v):
-            raise InputError(f"metadata '{key}' is {meta[key]!r}; expected a finite number",
-                             source=label, line=meta_line[key])
-        return v
-
-    b = base if base is not None else meta_num("base")
-    h = height if height is not None else meta_num("height")
-    if b is None:
-        raise InputError("no base; give --base or a '# base: ...' line", source=label)
-    if not b > 0:
-        raise InputError(f"base is {b:g}; expected a positive length", source=label)
-    if "z" not in col and h is None:
-        raise InputError("no z column and no height; give --height or a '# height: ...' line",
-                         source=label, line=header_line)
-    if not rows:
-        raise InputError("the file has a header but no points; expected at least 5",
-                         source=label, line=header_line)
-    xs: list[float] = []
-    ys: list[float] = []
-    zs: list[float] = []
-    names: list[str] = []
-    decimal_comma = delim in (";", "\t")
-    seen: dict[str, int] = {}
-    for number, fields in rows:
-        while len(fields) > len(header) and fields[-1] == "":
-            fields.pop()
-        if len(fields) != len(header):
-            raise InputError(f"found {len(fields)} fields; expected {len(header)} as in the "
-                             "header", source=label, line=number)
-        vals = []
-        for key in ("x", "y", "z"):
-            if key not in col:
-                vals.append(float(h))  # type: ignore[arg-type]
-                continue
-            cell = fields[col[key]]
-            if decimal_comma:
-                cell = cell.replace(",", ".")
-            try:
-                v = float(cell)
-            except ValueError:
-                raise InputError(f"column {col[key] + 1} ('{key}'): found {cell[:40]!r}; "
-                                 "expected a number", source=label, line=number,
-                                 column=col[key] + 1) from None
-            if not math.isfinite(v) or abs(v) > 1e150:
-                raise InputError(f"column {col[key] + 1} ('{key}'): found {cell[:40]!r}; "
-                                 "expected a finite number", source=label, line=number,
-                                 column=col[key] + 1)
-            vals.append(v)
-        if not vals[2] > 0:
-            raise InputError(f"z is {vals[2]:g}; expected z > 0 (z points to the nadir)",
-                             source=label, line=number)
-        name = fields[col["point"]] if "point" in col else str(len(names) + 1)
-        if name in seen:
-            raise InputError(f"point '{name}' appears twice (lines {seen[name]} and {number}); "
-                             "expected unique point ids", source=label, line=number)
-        seen[name] = number
-        xs.append(vals[0])
-        ys.append(vals[1])
-        zs.append(vals[2])
-        names.append(name)
-    x, y, z = np.array(xs), np.array(ys), np.array(zs)
-    _freeze(x, y, z)
-    return Layout(Path(label).stem, x, y, z, float(b), tuple(names),
-                  {"kind": "file", "b": float(b)}, meta.get("unit", "unspecified"), label)

@@ -105,24 +105,27 @@ def _preamble(buf: bytes) -> int | None:
 
 
 def read_blocks(
-    stream: IO[bytes], label: str, sink: list[str], *, chunk_bytes: int | None = None
+    stream: IO[bytes], label: str, sink: list[str], *, chunk_bytes: int | None = None,
+    first_bytes: int | None = None,
 ) -> Iterator[ParsedBlock | ParsedModel | ChunkEnd]:
     """Yield ``ParsedBlock`` (clean chunks) and ``ParsedModel`` (the rest), in file order,
-    with ``CHUNK_END`` after the models of each carefully read chunk."""
+    with ``CHUNK_END`` after the models of each carefully read chunk.  ``chunk_bytes``
+    and ``first_bytes`` replace ``CHUNK_BYTES`` and ``FIRST_BYTES`` (tests use small ones)."""
     size = chunk_bytes or CHUNK_BYTES
+    first_size = first_bytes or FIRST_BYTES
     read = getattr(stream, "read", None)
     if read is None:
         yield from read_careful(table.stream_lines(stream), label, sink)
         return
-    buf: bytes = read(FIRST_BYTES)
+    buf: bytes = read(first_size)
     hend = _preamble(buf)
     while hend is None and buf:
-        more = read(FIRST_BYTES)
+        more = read(first_size)
         if not more:
             break
         buf += more
         hend = _preamble(buf)
-        if len(buf) > 4 * FIRST_BYTES and hend is None:
+        if len(buf) > 4 * first_size and hend is None:
             break
     head = None
     if hend is not None and not buf.startswith((b"\xff\xfe", b"\xfe\xff")):
@@ -132,7 +135,7 @@ def read_blocks(
         yield from read_careful(table.stream_lines(_Rest(buf, stream)), label,  # type: ignore[arg-type]
                                 sink)
         return
-    yield from _Chunked(stream, label, sink, head, preamble, buf[hend:], size).run()
+    yield from _Chunked(stream, label, sink, head, preamble, buf[hend:], size).run(first_size)
 
 
 class _Chunked:
@@ -200,11 +203,11 @@ class _Chunked:
     def _has_data(self, chunk: bytes) -> bool:
         return table.has_data(table.split_lines(chunk), ",")
 
-    def run(self) -> Iterator[ParsedBlock | ParsedModel | ChunkEnd]:
+    def run(self, first_size: int) -> Iterator[ParsedBlock | ParsedModel | ChunkEnd]:
         line0 = self.header_line + 1
         first = True
         eof = False
-        want = FIRST_BYTES
+        want = first_size
         while True:
             if not eof and len(self.pending) < want:
                 data = self.stream.read(max(want - len(self.pending), 1 << 16))
