@@ -162,7 +162,7 @@ def _mutate(rows: list[str], draw) -> list[str]:
     rows = list(rows)
     for _ in range(draw(st.integers(1, 6))):
         i = draw(st.integers(0, len(rows) - 1))
-        what = draw(st.integers(0, 17))
+        what = draw(st.integers(0, 18))
         row = rows[i]
         cells = row.split(",")
         if what == 0:
@@ -210,6 +210,9 @@ def _mutate(rows: list[str], draw) -> list[str]:
             rows[i] = ",".join(cells)
         elif what == 17:
             del rows[i]
+        elif what == 18:
+            k = draw(st.integers(0, len(row)))
+            rows[i] = row[:k] + "\x00" + row[k:]  # a NUL byte: the model fails
     return rows
 
 
@@ -319,3 +322,58 @@ def test_no_line_is_read_whole_beyond_the_limit(tmp_path, capsys):
     p.write_bytes(b"model,point,x,y,z,py\n" + b"7" * (3 << 20))
     code, _, err = run(["adjust", str(p)], capsys)
     assert code == 2 and f"{p}:2: line is {3 << 20} bytes long" in err
+
+
+# -- F5 and F10: a line that is no text fails its model; no line is read whole ----------
+
+def _strip_with(bad: bytes, delim: str = ",") -> tuple[bytes, int]:
+    """30 models of 12 points with ``bad`` in place of the 6th row of model M0017."""
+    rows = strip_rows(30, 12, seed=8)
+    at = 17 * 12 + 5
+    lines = [ln.encode() for ln in ["# base: 90.0", HEADER, *rows]]
+    lines[2 + at] = bad
+    data = b"\n".join(lines) + b"\n"
+    if delim != ",":
+        data = data.replace(b",", delim.encode())
+    return data, 3 + at
+
+
+@pytest.mark.parametrize("bad", [b"M0017,P06,1\x002,3,4,5", b"\x00" * 10,
+                                 b"M0017,P06," + b"7" * (1 << 20)])
+@pytest.mark.parametrize("delim", [",", ";"])  # the fast path and the careful path alone
+def test_a_line_that_is_no_text_fails_the_model_that_holds_it(tmp_path, capsys, bad, delim):
+    data, line = _strip_with(bad, delim)
+    path = tmp_path / "s.csv"
+    path.write_bytes(data)
+    code, out, err = run(["adjust", str(path), "--format", "jsonl", "--no-residuals"], capsys)
+    assert code == 1, err
+    recs = [json.loads(ln) for ln in out.splitlines()]
+    assert len(recs) == 30
+    failed = [r for r in recs if r["status"] != "ok"]
+    assert [r["model"] for r in failed] == ["M0017"]
+    what = "NUL byte" if b"\x00" in bad else "bytes long; expected a CSV row of at most"
+    assert f"{path}:{line}: " in failed[0]["error"] and what in failed[0]["error"]
+    assert all(r["n"] == 12 for r in recs if r["status"] == "ok")
+
+
+def test_a_nul_line_before_any_data_row_is_not_a_text_file(tmp_path, capsys):
+    path = tmp_path / "s.csv"
+    path.write_bytes(text_of(strip_rows(3, 6)).replace(b"M0000,P01", b"M0000\x00,P01", 1))
+    code, out, err = run(["adjust", str(path)], capsys)
+    assert code == 2 and out == "" and f"{path}:4: found a NUL byte" in err
+
+
+def test_an_endless_line_after_the_header_is_refused_without_holding_it(tmp_path, capsys):
+    """F10: the line is measured in pieces up to 64 MB, then the file is refused."""
+    path = tmp_path / "s.csv"
+    with open(path, "wb") as f:
+        f.write(b"# base: 90\nmodel,point,x,y,z,py\nM1,P1,1,2,150,0\n")
+        f.write(b"7" * (70 << 20))
+    code, out, err = run(["adjust", str(path)], capsys)
+    assert code == 2 and f"{path}:4: line is over {64 << 20} bytes long" in err
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/dev/zero"), reason="no /dev/zero")
+def test_dev_zero_is_not_a_text_file(capsys):
+    code, out, err = run(["adjust", "/dev/zero"], capsys)
+    assert code == 2 and "/dev/zero:1: found a NUL byte" in err

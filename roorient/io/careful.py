@@ -11,7 +11,6 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -78,7 +77,8 @@ def read_head(lines: Iterator[tuple[int, str]], label: str, sink: list[str]) -> 
 
 
 def read_careful(
-    numbered: Iterable[tuple[int, bytes]], label: str, sink: list[str], seen: Any = None,
+    numbered: Iterable[tuple[int, bytes]], label: str, sink: list[str],
+    seen: table.SeenIds | None = None,
 ) -> Iterator[ParsedModel]:
     """Yield the models of numbered raw lines (a whole file, or its preamble and one
     chunk with the file's line numbers).  ``seen`` keeps where each model began
@@ -90,6 +90,7 @@ def read_careful(
     finally:
         sink.extend(lines.warnings)
         lines.warnings.clear()
+    lines.tolerant = True  # a line that is no text fails its model, not the file
     try:
         for g in table.read_groups(head.header, it, head.default_name, seen):
             yield build_model(head, g, label)

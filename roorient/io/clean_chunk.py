@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import io as _stdio
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from roorient.io import table
 from roorient.io.blocks import MAX_ID, ParsedBlock, fixed_width
 from roorient.io.kinds import PARALLAX
+from roorient.io.seen import SeenIds
 
 _FORBIDDEN = (b'"', b"#", b" ")
 _PAD = 64  # padding bytes after a chunk, for the id windows (ids up to 63 bytes)
@@ -44,7 +44,7 @@ class FastHeader:
     meta: dict[str, str]
 
 
-def parse_clean(chunk: bytes, line0: int, lay: FastHeader, seen: Any,
+def parse_clean(chunk: bytes, line0: int, lay: FastHeader, seen: SeenIds,
                 label: str) -> ParsedBlock | None:
     """The models of a clean chunk (first row: line ``line0``), or None when the careful
     reader must read it.  The models' ids are added to ``seen``."""

@@ -29,7 +29,7 @@ few chunks, whatever the number of models.
 from __future__ import annotations
 
 import io as _stdio
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from itertools import chain
 from typing import IO
 
@@ -158,6 +158,8 @@ class _Chunked:
     # -- cutting the stream into chunks of whole models ---------------------------------
     def _model_of(self, raw: bytes) -> str | None:
         """The model id of a raw line, None for a line that is no data row."""
+        if table.line_problem(raw) is not None:
+            return None  # no text: it goes with the rows before it
         try:
             text = raw.decode("utf-8")
         except UnicodeDecodeError:
@@ -173,13 +175,17 @@ class _Chunked:
         return self.head.default_name
 
     def _cut(self) -> int | None:
-        """Offset in ``pending`` after the last line of the last-but-one model, or None."""
+        """Offset in ``pending`` of the first row of the last model, or None.
+
+        The lines that are no data rows between two models (blank, comments, bare
+        delimiters, lines that are no text) stay with the model before them."""
         data = self.pending
         end = data.rfind(b"\n") + 1
         if end == 0:
             return None
         last: str | None = None
         pos = end
+        start = end  # the first row of model ``last`` met so far
         stop = self._same_upto
         while pos > stop:
             s = data.rfind(b"\n", 0, pos - 1) + 1
@@ -189,14 +195,15 @@ class _Chunked:
                     last = mid
                 elif mid != last:
                     self._same_upto, self._same_id = 0, None
-                    return pos
+                    return start
+                start = s
             pos = s
         if last is None:
             last = self._same_id
         elif self._same_id is not None and last != self._same_id:
             # the new lines hold another model than the run scanned before them
             self._same_upto, self._same_id = 0, None
-            return stop
+            return start
         self._same_upto, self._same_id = end, last
         return None
 
@@ -213,6 +220,13 @@ class _Chunked:
                 data = self.stream.read(max(want - len(self.pending), 1 << 16))
                 if data:
                     self.pending += data
+                    if len(self.pending) - self.pending.rfind(b"\n") - 1 > table.MAX_LINE:
+                        # a line over the limit: the careful reader reads the rest, each
+                        # line with a limit (an endless line is not held in memory)
+                        rest = table.stream_lines(_Rest(self.pending, self.stream))  # type: ignore[arg-type]
+                        yield from self._careful(((line0 + k - 1, raw) for k, raw in rest), first)
+                        yield CHUNK_END
+                        return
                     continue
                 eof = True
             if eof:
@@ -230,7 +244,9 @@ class _Chunked:
                 if not first:
                     block = parse_clean(chunk, line0, self.head, self.seen, self.label)
                 if block is None:
-                    yield from self._careful(chunk, line0, first)
+                    if first or self._has_data(chunk):
+                        rows = enumerate(table.split_lines(chunk), start=line0)
+                        yield from self._careful(rows, first)
                     yield CHUNK_END
                     line0 += chunk.count(b"\n")
                 else:
@@ -241,12 +257,10 @@ class _Chunked:
                 return
 
     # -- the careful reader for one chunk -----------------------------------------------
-    def _careful(self, chunk: bytes, line0: int, first: bool) -> Iterator[ParsedModel]:
-        if not first and not self._has_data(chunk):
-            return
+    def _careful(self, rows: Iterable[tuple[int, bytes]], first: bool) -> Iterator[ParsedModel]:
+        """The models of numbered raw rows, read by the careful reader after the preamble."""
         local: list[str] = []
-        numbered = chain(enumerate(self.preamble, start=1),
-                         enumerate(table.split_lines(chunk), start=line0))
+        numbered = chain(enumerate(self.preamble, start=1), rows)
         yield from read_careful(numbered, self.label, local, self.seen)
         header_prefix = f"{self.label}:{self.header_line}:"
         for w in local:

@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from roorient.io.source import line_problem
+
 MAX_MAGNITUDE = 1e12  # larger values are taken as garbage (their squares would overflow sums)
 DELIMITERS = (",", ";", "\t")
 
@@ -53,8 +55,10 @@ def data_fields(text: str, delim: str) -> list[str] | None:
 
 
 def has_data(lines: list[bytes], delim: str) -> bool:
-    """Whether any of these raw lines is a data row."""
+    """Whether any of these raw lines is a data row (a line that is no text is none)."""
     for raw in lines:
+        if line_problem(raw) is not None:
+            continue
         try:
             text = raw.decode("utf-8")
         except UnicodeDecodeError:

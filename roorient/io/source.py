@@ -72,6 +72,9 @@ def stream_lines(stream: IO[bytes]) -> Iterator[tuple[int, bytes]]:
                     break
             raw = LongLine(raw)
             raw.size = size
+            if size > _MEASURE:
+                yield number, raw  # no end in sight: the reader refuses the file
+                return
         yield number, raw
 
 
@@ -87,13 +90,36 @@ def split_lines(data: bytes) -> list[bytes]:
     return out
 
 
+class BadLine(str):
+    """A line that is no text (a NUL byte, or too long), in place of its text: the
+    reader fails the group whose rows come before it (``roorient.io.table``)."""
+
+    message: str
+
+
+def line_problem(raw: bytes) -> str | None:
+    """Why a raw line is no CSV text (a NUL byte, longer than ``MAX_LINE``), or None."""
+    if b"\x00" in raw:
+        return "found a NUL byte: this looks like a binary file; expected a CSV text file"
+    size = getattr(raw, "size", len(raw))
+    if size > MAX_LINE:
+        length = f"over {_MEASURE}" if size > _MEASURE else str(size)
+        return f"line is {length} bytes long; expected a CSV row of at most {MAX_LINE}"
+    return None
+
+
 class Lines:
-    """Decoded lines (without their line end) of numbered raw lines, with the numbers."""
+    """Decoded lines (without their line end) of numbered raw lines, with the numbers.
+
+    A line that is no text raises ``InputError`` (the file is not a text file), unless
+    ``tolerant`` is set (the data rows of a parallax file): then it comes as a
+    ``BadLine``.  A line without end (over ``_MEASURE`` bytes) always raises."""
 
     def __init__(self, numbered: Iterable[tuple[int, bytes]], source: str) -> None:
         self.numbered = numbered
         self.source = source
         self.warnings: list[str] = []
+        self.tolerant = False
         self._latin1_warned = False
 
     @classmethod
@@ -102,26 +128,26 @@ class Lines:
 
     def __iter__(self) -> Iterator[tuple[int, str]]:
         for number, raw in self.numbered:
-            size = getattr(raw, "size", len(raw))
             if number == 1 and raw.startswith(b"\xef\xbb\xbf"):
+                size = getattr(raw, "size", None)
                 raw = raw[3:]
+                if size is not None:
+                    raw = LongLine(raw)
+                    raw.size = size - 3
             if number == 1 and raw.startswith((b"\xff\xfe", b"\xfe\xff")):
                 raise InputError(
                     "the file is UTF-16 text (a spreadsheet's 'Unicode text'?); expected UTF-8 "
                     "or Latin-1: save it as 'CSV UTF-8'",
                     source=self.source, line=1,
                 )
-            if b"\x00" in raw:
-                raise InputError(
-                    "found a NUL byte: this looks like a binary file; expected a CSV text file",
-                    source=self.source, line=number,
-                )
-            if size > MAX_LINE:
-                length = f"over {_MEASURE}" if size > _MEASURE else str(size)
-                raise InputError(
-                    f"line is {length} bytes long; expected a CSV row of at most {MAX_LINE}",
-                    source=self.source, line=number,
-                )
+            problem = line_problem(raw)
+            if problem is not None:
+                if not self.tolerant or getattr(raw, "size", 0) > _MEASURE:
+                    raise InputError(problem, source=self.source, line=number)
+                bad = BadLine()
+                bad.message = problem
+                yield number, bad
+                continue
             try:
                 text = raw.decode("utf-8")
             except UnicodeDecodeError:

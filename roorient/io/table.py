@@ -52,9 +52,12 @@ from roorient.io.header import (  # noqa: F401  (the table reader's interface)
     read_preamble,
     resolve_header,
 )
+from roorient.io.seen import SeenIds
 from roorient.io.source import (  # noqa: F401  (the table reader's interface)
     MAX_LINE,
+    BadLine,
     Lines,
+    line_problem,
     open_source,
     split_lines,
     stream_lines,
@@ -84,19 +87,6 @@ class Group:
             self.error, self.error_line, self.error_column = message, line, column
 
 
-class SeenGroups:
-    """Where each group began; ``roorient.io.seen.SeenIds`` keeps millions compactly."""
-
-    def __init__(self) -> None:
-        self._first: dict[str, int] = {}
-
-    def get(self, name: str) -> int | None:
-        return self._first.get(name)
-
-    def add(self, name: str, line: int) -> None:
-        self._first[name] = line
-
-
 def appears_again(name: str, first_line: int) -> str:
     """The failure of a block of a group whose rows began earlier, after other groups."""
     return (f"model '{name}' appears again after other models (its first rows start at "
@@ -106,18 +96,23 @@ def appears_again(name: str, first_line: int) -> str:
 
 def read_groups(
     header: Header, lines: Iterator[tuple[int, str]], default_name: str,
-    seen: Any = None,
+    seen: SeenIds | None = None,
 ) -> Iterator[Group]:
     """The groups of the data rows, in file order.  A group id that comes back after
-    other groups starts a failed block (``appears_again``).  ``seen`` (``get``, ``add``)
+    other groups starts a failed block (``appears_again``).  ``seen`` (a ``SeenIds``)
     keeps where each group began, across calls; raises ``InputError`` when the file has
     no data row at all."""
-    seen = seen if seen is not None else SeenGroups()
+    seen = seen if seen is not None else SeenIds()
     i_group = header.col(header.kind.group)
     i_point = header.col(header.kind.point)
     delim = header.delim
     current: Group | None = None
     for number, text in lines:
+        if isinstance(text, BadLine):  # a NUL byte or an over-long line
+            if current is None:  # before any data: not a text file
+                raise InputError(text.message, source=header.label, line=number)
+            current.fail(text.message, number)  # the group whose rows come before it
+            continue
         fields = data_fields(text, delim)
         if fields is None:
             continue
