@@ -92,16 +92,16 @@ def _fast_header(preamble: list[bytes], label: str) -> FastHeader | None:
 
 
 def _preamble(buf: bytes) -> int | None:
-    """Offset just after the header line in ``buf``, or None if it is not in there."""
-    pos = 3 if buf.startswith(b"\xef\xbb\xbf") else 0
-    while True:
-        end = buf.find(b"\n", pos)
-        if end < 0:
-            return None
-        line = buf[pos:end].strip()
-        if line and not line.startswith(b"#"):
-            return end + 1
-        pos = end + 1
+    """Offset just after the header line in ``buf``, or None if it is not in there
+    (or the preamble is unreadable: the careful reader then says why)."""
+    raw = table.split_lines(buf)
+    try:
+        pre = table.read_preamble(iter(table.Lines(enumerate(raw, start=1), "")))
+    except InputError:
+        return None
+    if pre.header is None or not raw[pre.header_line - 1].endswith(b"\n"):
+        return None
+    return sum(len(r) for r in raw[:pre.header_line])
 
 
 def read_blocks(
