@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 
 import numpy as np
 import pytest
@@ -221,9 +222,10 @@ def _encode(rows: list[str], latin1: bool) -> bytes:
     return text.encode("latin-1", errors="replace") if latin1 else text.encode("utf-8")
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=int(os.environ.get("ROORIENT_FUZZ_EXAMPLES", "60")), deadline=None)
 @given(st.data())
 def test_fast_and_careful_paths_give_the_same_models(data):
+    """A small budget in CI; ROORIENT_FUZZ_EXAMPLES=5000 for a longer search."""
     sizes = data.draw(st.sampled_from([(5,), (6, 8), (5, 12, 7)]))
     rows = []
     for k, n in enumerate([sizes[i % len(sizes)] for i in range(14)]):
@@ -373,7 +375,7 @@ def test_an_endless_line_after_the_header_is_refused_without_holding_it(tmp_path
     assert code == 2 and f"{path}:4: line is over {64 << 20} bytes long" in err
 
 
-@pytest.mark.skipif(not __import__("os").path.exists("/dev/zero"), reason="no /dev/zero")
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero")
 def test_dev_zero_is_not_a_text_file(capsys):
     code, out, err = run(["adjust", "/dev/zero"], capsys)
     assert code == 2 and "/dev/zero:1: found a NUL byte" in err

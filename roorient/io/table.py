@@ -1,30 +1,35 @@
 """The one table reader: every CSV that roorient reads goes through here.
 
 A file kind (``roorient.io.kinds``: parallax files, image pairs, layouts) declares its
-columns as data, a ``Kind`` of ``Column`` specs; this module owns everything else:
+columns as data, a ``Kind`` of ``Column`` specs; the table reader owns everything else.
+This module is its interface (it re-exports the names of its parts) and reads groups:
 
-* the lines (``Lines``, from ``roorient.io.source``): BOM, UTF-16 refused, NUL bytes,
-  the line-length limit, the Latin-1 fallback with one warning;
-* the preamble (``read_preamble``): ``# key: value`` metadata, comments, the header row;
-* the header (``resolve_header``): aliases, case-insensitive, duplicates refused,
-  unknown columns warned, the delimiter (``,`` ``;`` tab) and the decimal comma;
-* the rows (``data_fields``, ``Header.values``): quoted fields, blank rows (also rows of
-  bare delimiters), numbers finite and of magnitude at most ``MAX_MAGNITUDE``;
-* the groups (``read_groups``, ``check_group``): the rows of one model, the ids, the
-  rules that span a group (unique point ids, a constant column, positive values);
+* the lines (``Lines``, ``roorient.io.source``): BOM, UTF-16 refused, NUL bytes, the
+  line-length limit applied while reading, the Latin-1 fallback with one warning;
+* the preamble and the header (``read_preamble``, ``resolve_header``,
+  ``roorient.io.header``): ``# key: value`` metadata, comments, aliases, case-insensitive,
+  duplicates refused, unknown columns warned, the delimiter (``,`` ``;`` tab) and the
+  decimal comma;
+* the cells and rows (``roorient.io.fields``): quoted fields, blank rows (also rows of
+  bare delimiters: ``data_fields``), numbers finite and of magnitude at most
+  ``MAX_MAGNITUDE``;
+* the groups (``read_groups``, ``check_group``, here): the rows of one model, the ids,
+  a group id that appears again (``SeenIds``), the rules that span a group (unique point
+  ids, a constant column, positive values);
 * the messages, ``FILE:LINE[:COL]: found X; expected Y``.  Whole-file problems raise
-  ``InputError``; a bad row fails only its group.
+  ``InputError``; a bad row fails only its group, and so does a line that is no text
+  (a NUL byte, too long) after the first data row.
 
 The fast numpy path of big strip files (``roorient.io.fast``) uses the same rules: the
-array functions below (``within_magnitude``, ``first_repeat``, ``first_change``,
-``first_not_positive``, ``data_fields``) serve a row, a group and a chunk of groups alike.
+array functions (``within_magnitude``, ``first_repeat``, ``first_change``,
+``first_not_positive``) serve a row, a group and a chunk of groups alike, and where it
+cuts a file ``data_fields`` and ``line_problem`` decide what is a data row.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -158,7 +163,6 @@ class Checked:
     error: str | None
     error_line: int | None
     error_column: int | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def check_group(header: Header, g: Group, where: Callable[[str], str]) -> Checked:
