@@ -27,8 +27,8 @@ import click
 import numpy as np
 
 from roorient.io.fast import ParsedBlock
-from roorient.io.parallax import ParsedModel, read_models
 from roorient.io.manifest import ManifestEntry, is_manifest, read_manifest
+from roorient.io.parallax import ParsedModel, read_models
 
 GLOB_CHARS = set("*?[")
 

@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from roorient.design.weights import DesignResult, weight_numbers
 from roorient.design.layouts import PAPER_COUNTS, Layout, paper_layout, subset
+from roorient.design.weights import DesignResult, weight_numbers
 from roorient.model import design_matrix
 from roorient.result import clean
 

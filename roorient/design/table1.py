@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from roorient.design.weights import COEFFICIENTS, weight_numbers
 from roorient.design.layouts import CASE_M, CASE_M_LIMIT, PAPER_COUNTS, paper_layout, section2
+from roorient.design.weights import COEFFICIENTS, weight_numbers
 from roorient.result import clean
 
 #: The paper's Table 1 as printed: (N, case) -> (a_bz, a_kappa, a_phi, a_omega).

@@ -53,8 +53,8 @@ import numpy as np
 
 from roorient.adjustment.stream import AdjustOptions, prepare, solve_group
 from roorient.errors import GeometryError, InputError, ModelError
-from roorient.io.parallax import ParsedModel
 from roorient.io.images import ImagePair
+from roorient.io.parallax import ParsedModel
 from roorient.model import ELEMENTS
 from roorient.orient.result import OrientResult
 from roorient.result import AdjustmentResult, FailedModel
