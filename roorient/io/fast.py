@@ -28,7 +28,6 @@ few chunks, whatever the number of models.
 
 from __future__ import annotations
 
-import io as _stdio
 from collections.abc import Iterable, Iterator
 from itertools import chain
 from typing import IO
@@ -48,20 +47,6 @@ __all__ = ["CHUNK_BYTES", "CHUNK_END", "FIRST_BYTES", "MAX_ID", "ChunkEnd", "Par
 CHUNK_BYTES = 4 << 20
 #: bytes of the first chunk (read carefully)
 FIRST_BYTES = 64 << 10
-
-
-class _Rest:
-    """A stream with some bytes already read put back in front (for the careful reader)."""
-
-    def __init__(self, head: bytes, stream: IO[bytes]) -> None:
-        self.head = _stdio.BytesIO(head)
-        self.stream = stream
-
-    def readline(self, limit: int = -1) -> bytes:
-        line = self.head.readline(limit)
-        if line.endswith(b"\n") or (limit >= 0 and len(line) >= limit):
-            return line
-        return line + self.stream.readline(-1 if limit < 0 else limit - len(line))
 
 
 def _fast_header(preamble: list[bytes], label: str) -> FastHeader | None:
@@ -132,8 +117,7 @@ def read_blocks(
         preamble = table.split_lines(buf[:hend])
         head = _fast_header(preamble, label)
     if head is None or hend is None:
-        yield from read_careful(table.stream_lines(_Rest(buf, stream)), label,  # type: ignore[arg-type]
-                                sink)
+        yield from read_careful(table.stream_lines(stream, buf), label, sink)
         return
     yield from _Chunked(stream, label, sink, head, preamble, buf[hend:], size).run(first_size)
 
@@ -223,7 +207,7 @@ class _Chunked:
                     if len(self.pending) - self.pending.rfind(b"\n") - 1 > table.MAX_LINE:
                         # a line over the limit: the careful reader reads the rest, each
                         # line with a limit (an endless line is not held in memory)
-                        rest = table.stream_lines(_Rest(self.pending, self.stream))  # type: ignore[arg-type]
+                        rest = table.stream_lines(self.stream, self.pending)
                         yield from self._careful(((line0 + k - 1, raw) for k, raw in rest), first)
                         yield CHUNK_END
                         return

@@ -10,6 +10,7 @@ row (``data_fields``), the number (``parse_number``, ``within_magnitude``), uniq
 from __future__ import annotations
 
 import csv
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -84,8 +85,17 @@ def within_magnitude(value: Any) -> Any:
 
 # -- rules over groups of rows: offsets[i]:offsets[i + 1] are the rows of group i -------
 
-def first_repeat(keys: np.ndarray, offsets: np.ndarray) -> int | None:
-    """The first row whose id appeared before in its group, or None if ids are unique."""
+def first_repeat(keys: Sequence[Any] | np.ndarray, offsets: np.ndarray) -> int | None:
+    """The first row whose id appeared before in its group, or None if ids are unique.
+    ``keys`` is an array of ids (a chunk of groups), or a list (one group, read row by
+    row: then a set is quicker than sorting)."""
+    if not isinstance(keys, np.ndarray):
+        met: set[Any] = set()
+        for i, k in enumerate(keys):
+            if k in met:
+                return i
+            met.add(k)
+        return None
     counts = np.diff(offsets)
     if keys.size == 0:
         return None

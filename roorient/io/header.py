@@ -146,15 +146,19 @@ class Header:
     def ncols(self) -> int:
         return len(self.names)
 
-    @property
-    def decimal_comma(self) -> bool:
-        return self.delim in (";", "\t")
-
     @cached_property
     def numeric(self) -> list[tuple[str, int]]:
         """(name, column) of the numeric columns read, in the order of the kind."""
         return [(c.name, self.index[c.name]) for c in self.kind.columns
                 if c.numeric and c.read and c.name in self.index]
+
+    @cached_property
+    def numeric_columns(self) -> list[int]:
+        return [col for _, col in self.numeric]
+
+    @cached_property
+    def decimal_comma(self) -> bool:
+        return self.delim in (";", "\t")
 
     def col(self, name: str | None) -> int | None:
         return None if name is None else self.index.get(name)
@@ -189,15 +193,16 @@ class Header:
     def values(self, fields: list[str]) -> list[float] | tuple[str, int]:
         """The numbers of a row, or (message, column) for the first bad cell."""
         out: list[float] = []
-        decimal_comma = self.delim in (";", "\t")
-        for _name, col in self.numeric:
+        decimal_comma = self.decimal_comma
+        number, in_range = parse_number, within_magnitude
+        for col in self.numeric_columns:
             cell = fields[col]
             try:
-                value = parse_number(cell, decimal_comma)
+                value = number(cell, decimal_comma)
             except ValueError:
                 return (f"column {col + 1} ('{self.names[col]}'): found {cell[:40]!r}; "
                         "expected a number", col + 1)
-            if not within_magnitude(value):
+            if not in_range(value):
                 return (f"column {col + 1} ('{self.names[col]}'): found {cell[:40]!r}; "
                         f"expected a finite number of magnitude below {MAX_MAGNITUDE:g}",
                         col + 1)

@@ -49,17 +49,31 @@ class LongLine(bytes):
     size: int
 
 
-def stream_lines(stream: IO[bytes]) -> Iterator[tuple[int, bytes]]:
-    """The raw lines of a binary stream, numbered from 1, each read with a limit: a line
-    longer than ``MAX_LINE`` comes as a ``LongLine`` (its first bytes and its size,
-    measured up to ``_MEASURE`` bytes) for ``Lines`` to refuse, never whole."""
+def stream_lines(stream: IO[bytes], head: bytes = b"") -> Iterator[tuple[int, bytes]]:
+    """The raw lines of a binary stream (after ``head``, bytes already read from it),
+    numbered from 1, each read with a limit: a line longer than ``MAX_LINE`` comes as a
+    ``LongLine`` (its first bytes and its size, measured up to ``_MEASURE`` bytes) for
+    ``Lines`` to refuse, never whole."""
+    number = 0
+    partial = b""
+    if head:
+        lines = split_lines(head)
+        if not lines[-1].endswith(b"\n"):
+            partial = lines.pop()
+        for number, raw in enumerate(lines, start=1):
+            yield number, raw
     readline = getattr(stream, "readline", None)
     if readline is None:  # any iterable of lines
-        yield from enumerate(stream, start=1)
+        yield from enumerate(stream, start=number + 1)
         return
-    number = 0
     while True:
-        raw = readline(MAX_LINE + 1)
+        if partial:
+            raw = partial
+            if len(raw) <= MAX_LINE:
+                raw += readline(MAX_LINE + 1 - len(raw))
+            partial = b""
+        else:
+            raw = readline(MAX_LINE + 1)
         if not raw:
             return
         number += 1
@@ -140,7 +154,7 @@ class Lines:
                     "or Latin-1: save it as 'CSV UTF-8'",
                     source=self.source, line=1,
                 )
-            problem = line_problem(raw)
+            problem = line_problem(raw) if b"\x00" in raw or len(raw) > MAX_LINE else None
             if problem is not None:
                 if not self.tolerant or getattr(raw, "size", 0) > _MEASURE:
                     raise InputError(problem, source=self.source, line=number)

@@ -110,7 +110,7 @@ def read_groups(
     seen = seen if seen is not None else SeenIds()
     i_group = header.col(header.kind.group)
     i_point = header.col(header.kind.point)
-    delim = header.delim
+    delim, ncols = header.delim, header.ncols
     current: Group | None = None
     for number, text in lines:
         if isinstance(text, BadLine):  # a NUL byte or an over-long line
@@ -133,10 +133,11 @@ def read_groups(
                 current.fail(appears_again(name, before), number)
             else:
                 seen.add(name, number)
-        message = header.count_error(fields, text)
-        if message is not None:
-            current.fail(message, number)
-            continue
+        if len(fields) != ncols:  # else count_error has nothing to say
+            message = header.count_error(fields, text)
+            if message is not None:
+                current.fail(message, number)
+                continue
         values = header.values(fields)
         if isinstance(values, tuple):
             current.fail(values[0], number, values[1])
@@ -180,10 +181,9 @@ def check_group(header: Header, g: Group, where: Callable[[str], str]) -> Checke
     kind = header.kind
     label = where(g.name)
     if kind.point is not None and kind.point in header.index and n:
-        keys = np.array(g.points)
-        i = first_repeat(keys, offsets)
+        i = first_repeat(g.points, offsets)
         if i is not None:
-            j = int(np.flatnonzero(keys == keys[i])[0])
+            j = g.points.index(g.points[i])
             out.error = (f"point '{g.points[i]}' appears twice{f' in {label}' if label else ''} "
                          f"(lines {g.lines[j]} and {g.lines[i]}); expected unique point ids")
             out.error_line = g.lines[i]
