@@ -222,7 +222,7 @@ def _encode(rows: list[str], latin1: bool) -> bytes:
     return text.encode("latin-1", errors="replace") if latin1 else text.encode("utf-8")
 
 
-@settings(max_examples=int(os.environ.get("ROORIENT_FUZZ_EXAMPLES", "60")), deadline=None)
+@settings(max_examples=int(os.environ.get("ROORIENT_FUZZ_EXAMPLES", "150")), deadline=None)
 @given(st.data())
 def test_fast_and_careful_paths_give_the_same_models(data):
     """A small budget in CI; ROORIENT_FUZZ_EXAMPLES=5000 for a longer search."""
@@ -373,6 +373,32 @@ def test_an_endless_line_after_the_header_is_refused_without_holding_it(tmp_path
         f.write(b"7" * (70 << 20))
     code, out, err = run(["adjust", str(path)], capsys)
     assert code == 2 and f"{path}:4: line is over {64 << 20} bytes long" in err
+
+
+class Endless(io.RawIOBase):
+    """A header, one row, then '7' for ever (as `roorient adjust /dev/zero`, but text);
+    fails the test instead of running out of memory when read without a limit."""
+
+    def __init__(self) -> None:
+        self.head = b"# base: 90\nmodel,point,x,y,z,py\nM1,P1,1,2,150,0\n"
+        self.served = 0
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, b) -> int:  # type: ignore[override]
+        n = len(b)
+        self.served += n
+        assert self.served < 200 << 20, "read without a limit"
+        head, self.head = self.head[:n], self.head[n:]
+        b[:n] = head + b"7" * (n - len(head))
+        return n
+
+
+def test_an_endless_stream_is_refused_after_a_bounded_read():
+    stream = io.BufferedReader(Endless())
+    with pytest.raises(InputError, match=f"<stream>:4: line is over {64 << 20} bytes long"):
+        list(read_models(stream, name="<stream>"))
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero")
