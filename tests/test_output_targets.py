@@ -263,9 +263,13 @@ def test_a_fifo_whose_reader_goes_away_is_exit_2_naming_it(tmp_path, capsys):
         with open(fifo, "rb") as fh:
             fh.read(10)
 
+    # more records than a pipe's buffer (64 KiB) holds, so that some write comes after the
+    # reader has gone, whatever the timing
+    strip = tmp_path / "strip.csv"
+    assert run(["simulate", "--models", "40", "--seed", "3", "-o", str(strip)], capsys)[0] == 0
     t = threading.Thread(target=read_a_little, daemon=True)
     t.start()
-    code, out, err = run(["adjust", str(SAMPLES / "strip.csv"), "-o", str(fifo)], capsys)
+    code, out, err = run(["adjust", str(strip), "-o", str(fifo)], capsys)
     t.join(10)
     assert code == 2 and out == "" and err.count("\n") == 1 and str(fifo) in err
     assert "Broken pipe" in err and stat.S_ISFIFO(os.lstat(fifo).st_mode)
@@ -372,11 +376,11 @@ def test_the_output_is_refused_before_anything_is_read(tmp_path, capsys, monkeyp
         pytest.fail("an input was read before -o was checked")
 
     import roorient.cli.inputs
-    import roorient.design.layouts
+    import roorient.io.layout
     import roorient.io.images
 
     monkeypatch.setattr(roorient.io.images, "read_image_pair", never)
-    monkeypatch.setattr(roorient.design.layouts, "read_layout", never)
+    monkeypatch.setattr(roorient.io.layout, "read_layout", never)
     monkeypatch.setattr(roorient.cli.inputs, "items", never)
     f = tmp_path / "in.csv"
     f.write_text("point,x,y,z\n")

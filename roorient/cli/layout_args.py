@@ -52,20 +52,25 @@ def mode_label(s: Settings, mode: str) -> str:
 
 def build_layout(s: Settings, mode: str) -> Any:
     """The layout of ``mode`` (``layout_mode``) from the settings."""
+    from roorient.cli.settings import warn
     from roorient.design.layouts import (
         TYPICAL_Z,
         counts_from_spacing,
         grid_layout,
         paper_layout,
-        read_layout,
         section2,
     )
+    from roorient.io.layout import read_layout
 
     if mode == FILE:
+        warnings: list[str] = []
         try:
-            return read_layout(s["file"], base=s["base"], height=s["height"])
+            lay = read_layout(s["file"], base=s["base"], height=s["height"], warnings=warnings)
         except ValueError as exc:
             raise click.BadParameter(str(exc)) from None
+        for w in warnings:
+            warn(w)
+        return lay
     b, k, unit = s["b"], s["k"], s["unit"]
     z = s["z"] if s["z"] is not None else TYPICAL_Z
     if not (b > 0 and k > 0 and z > 0):
