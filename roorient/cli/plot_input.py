@@ -124,7 +124,8 @@ def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[
     from roorient.adjustment.stream import adjust_many, prepare
     from roorient.errors import ModelError
     from roorient.io.parallax import read_models
-    from roorient.plot.data import layout_view, view_from_record
+    from roorient.plot.data import layout_view, view_from_result
+    from roorient.result import FailedModel
 
     models = list(read_models(io.BytesIO(_with_zero_py(path, data) if planned else data),
                               name=path, warnings=warnings))
@@ -138,14 +139,12 @@ def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[
                 failures.append(f"model '{m.name}': {exc}")
         return
     for m, res in zip(models, adjust_many(models, opts)):
-        rec = res.to_dict()
-        if rec["status"] != "ok":
-            failures.append(f"model '{rec['model']}' failed: {rec['error']}")
+        if isinstance(res, FailedModel):
+            failures.append(f"model '{res.model}' failed: {res.error}")
             continue
-        prep = prepare(m, opts)
-        coords = {p: (float(x), float(y), float(z))
-                  for p, x, y, z in zip(prep.points, prep.x, prep.y, prep.z)}
-        yield view_from_record(rec, coords, where=path)
+        # the result object itself; the model's own rows place the rejected readings
+        yield view_from_result(res, {p: (float(x), float(y))
+                                     for p, x, y in zip(m.points, m.x, m.y)})
 
 
 def _coords_for(rec: dict[str, Any], json_path: str, coords_path: str | None, opts: Any,

@@ -158,6 +158,50 @@ def view_from_record(
     )
 
 
+def view_from_result(
+    res: Any,
+    coords: Mapping[str, tuple[float, float]] | None = None,
+) -> ModelView:
+    """A ``ModelView`` from an ``AdjustmentResult`` (the object, not its record).
+
+    ``coords`` (point id -> (x, y)) places the observations the adjustment
+    rejected (snooping, IRLS), which are not in the result's own arrays.
+    """
+    from roorient.record import clean
+
+    obs = res.obs_stats
+    points = res.points
+    x, y, z = res.coordinates
+    levels = dict(obs.critical_values())
+    levels.update({
+        "largest": points[obs.largest] if obs.largest >= 0 else None,
+        "largest_value": float(obs.w[obs.largest]) if obs.largest >= 0 else None,
+        "outliers": int(np.count_nonzero(obs.outlier)), "locatable": obs.locatable,
+        "note": obs.note(points),
+    })
+    rejected = []
+    for e in res.extra.get("rejected") or []:
+        pid = str(e.get("point"))
+        if coords is not None and pid in coords:
+            rejected.append((pid, float(coords[pid][0]), float(coords[pid][1])))
+    gt = res.global_test
+
+    def finite(a: np.ndarray) -> np.ndarray:
+        return np.where(np.isfinite(a), a, np.nan)
+
+    return ModelView(
+        model=res.model, source=res.source, unit=res.length_unit, base=res.base,
+        centre=res.centre, points=points, x=np.array(x, float), y=np.array(y, float),
+        z=np.array(z, float), p=np.array(res.weights, float), v=np.array(res.v, float),
+        Q=np.array(res.Q, float), m0=res.m0, sigma0=res.sigma0,
+        sigma0_source=res.sigma0_source, weighting=res.weighting, r=finite(obs.r),
+        w=finite(obs.w), test=obs.test, mdb=finite(obs.mdb), outlier=np.array(obs.outlier),
+        weak=np.array(obs.weak & ~obs.uncontrolled), uncontrolled=np.array(obs.uncontrolled),
+        levels=clean(levels), rejected=tuple(rejected),
+        global_test=None if gt is None else clean(gt.to_dict()),
+    )
+
+
 def layout_view(
     name: str,
     x: np.ndarray,
