@@ -1,8 +1,9 @@
 """Handling blunders: iterative data snooping and robust IRLS.
 
-Both reuse the ordinary adjustment (``roorient.adjustment.stream.solve_group``), one stacked
-call per iteration for all models of a group (models of equal N stay equal in
-N while they are snooped, so the group is solved as one stack each step).
+Both reuse the ordinary adjustment (``roorient.adjustment.pipeline``), one stacked
+solve per iteration for all the models of a stack that are still moving (models
+of equal N stay equal in N while they are snooped, so they are solved as one
+stack each step).
 
 Data snooping (``snoop=True``, Baarda): adjust; if the largest |w| (or |tau|)
 is over its critical value, remove that observation and adjust again; log the
