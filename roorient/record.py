@@ -354,8 +354,7 @@ class _Template:
             if not ok.any():
                 self._text.append("null")
                 return -1
-            return self._slot([repr(v) if good else "null"
-                               for v, good in zip(arr.tolist(), ok.tolist())])
+            return self._slot(spell(arr))
         if like is not None and like >= 0 and like in self.arrays \
                 and np.array_equal(self.arrays[like], arr):
             self._flush()
@@ -364,9 +363,10 @@ class _Template:
         if arr.size and np.all(arr == arr[0]):
             self._text.append(repr(float(arr[0])))
             return -1
-        slot = self._slot(list(map(repr, arr.tolist())))
+        slot = self._slot(spell(arr))
         self.arrays[slot] = arr
         return slot
+
 
     def render(self) -> list[str]:
         self._flush()
@@ -395,3 +395,35 @@ def _point_json(points: np.ndarray) -> np.ndarray:
         quoted = np.array([dumps(u.decode("utf-8")) for u in uniq.tolist()], dtype=object)
         return quoted[inv].reshape(g, n)
     return np.array([dumps(str(p)) for p in flat.tolist()], dtype=object).reshape(g, n)
+
+
+#: columns at least this long are spelled by orjson (with repr's spelling restored)
+BULK = 64
+#: orjson and repr spell these magnitudes differently (repr: 2.5e-05, orjson: 0.000025)
+_RESPELL = (1e-11, 1e-4)
+
+
+def spell(arr: np.ndarray) -> list[str]:
+    """Each float of a column as ``json.dumps`` (``float.__repr__``) writes it, non-finite
+    values as null.
+
+    Long columns are formatted in bulk by orjson (the shortest round-trip digits, as
+    repr), and the few magnitudes it spells otherwise (1e-11 <= |x| < 1e-4, where repr
+    writes an exponent) are respelled by repr, so the text is repr's whatever the
+    length of the column (a property test compares the two on random floats).
+    """
+    values = np.asarray(arr, dtype=float).ravel()
+    if values.size < BULK:
+        return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
+    try:
+        import orjson
+    except ImportError:  # pragma: no cover - orjson is a dependency; repr is the reference
+        return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
+    out = orjson.dumps(values, option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].decode().split(",")
+    with np.errstate(invalid="ignore"):
+        size = np.abs(values)
+        odd = np.flatnonzero((size >= _RESPELL[0]) & (size < _RESPELL[1]))
+    if odd.size:
+        for i, v in zip(odd.tolist(), values[odd].tolist()):
+            out[i] = repr(v)
+    return out
