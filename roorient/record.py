@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from roorient.adjustment.stacks import SolvedStack
+from roorient.jsontext import Template
 from roorient.model import ANGLES, ELEMENTS
 from roorient.stats import UNCONTROLLED_R, WEAK_R, split
 from roorient.units import angle_factor
@@ -88,7 +89,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
     g = len(st)
     prep = st.prepared
     f = angle_factor(angle_unit)
-    tpl = _Template(g)
+    tpl = Template(g)
     d = np.sqrt(np.diagonal(st.Q, axis1=1, axis2=2))
     bd = np.sqrt(np.diagonal(st.base_Q, axis1=1, axis2=2))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -192,7 +193,7 @@ def _extra_json(extra: dict[str, Any] | None) -> str:
     return "," + dumps(clean(extra))[1:-1]
 
 
-def _statistics(tpl: _Template, st: SolvedStack, points: np.ndarray,
+def _statistics(tpl: Template, st: SolvedStack, points: np.ndarray,
                 pj: np.ndarray | None) -> None:
     """The "global_test" and "statistics" fields (``roorient.stats``)."""
     g = len(st)
@@ -202,7 +203,7 @@ def _statistics(tpl: _Template, st: SolvedStack, points: np.ndarray,
     rows = np.arange(g)
     tpl.text(',"global_test":')
     if st.a_priori and f_dof >= 1:
-        sub = _Template(g)
+        sub = Template(g)
         sub.text('{"statistic":')
         sub.number(ss.statistic)
         sub.text(f',"dof":{f_dof},"alpha":{lv.alpha!r},"p_value":')
@@ -271,7 +272,7 @@ class _ResidualColumns:
                         (("mdb_effect", ss.effect), ("mdb_effect_base", ss.base_effect))]
         self.names = [("," if e else "") + f'"{name}":' for e, name in enumerate(ELEMENTS)]
 
-    def write(self, tpl: _Template, j: int) -> None:
+    def write(self, tpl: Template, j: int) -> None:
         for key, col in self.columns:
             tpl.text(key)
             tpl.number(col[:, j])
@@ -306,78 +307,6 @@ def _marker_json(code: int) -> str:
 _MARKERS = [_marker_json(c) for c in range(32)]
 
 
-class _Template:
-    """A %-template with one slot per distinct column of values.
-
-    A column whose values are all equal is written into the template once; a
-    column equal to an earlier one (``like``) reuses that column's strings.
-    """
-
-    def __init__(self, g: int) -> None:
-        self.g = g
-        self.parts: list[str] = []
-        self.columns: list[Any] = []  # per slot: list of strings (g,)
-        self.slot_of_part: list[int] = []
-        self.arrays: dict[int, np.ndarray] = {}
-        self._text: list[str] = []
-
-    def text(self, s: str) -> int:
-        self._text.append(s.replace("%", "%%"))
-        return -1
-
-    def _flush(self) -> None:
-        self.parts.append("".join(self._text))
-        self._text = []
-
-    def strings(self, col: Any) -> int:
-        col = list(col)
-        if col and all(c == col[0] for c in col):
-            self._text.append(str(col[0]).replace("%", "%%"))
-            return -1
-        return self._slot(col)
-
-    def _slot(self, col: list[str]) -> int:
-        self._flush()
-        self.columns.append(col)
-        self.slot_of_part.append(len(self.columns) - 1)
-        return len(self.columns) - 1
-
-    def number(self, arr: np.ndarray, like: int | None = None) -> int:
-        """A column of floats; non-finite values are written as null."""
-        if self.g == 1:  # a stack of one: every column is a constant
-            v = float(arr[0])
-            self._text.append(repr(v) if math.isfinite(v) else "null")
-            return -1
-        arr = np.asarray(arr, dtype=float)
-        ok = np.isfinite(arr)
-        if not ok.all():
-            if not ok.any():
-                self._text.append("null")
-                return -1
-            return self._slot(spell(arr))
-        if like is not None and like >= 0 and like in self.arrays \
-                and np.array_equal(self.arrays[like], arr):
-            self._flush()
-            self.slot_of_part.append(like)
-            return like
-        if arr.size and np.all(arr == arr[0]):
-            self._text.append(repr(float(arr[0])))
-            return -1
-        slot = self._slot(spell(arr))
-        self.arrays[slot] = arr
-        return slot
-
-
-    def render(self) -> list[str]:
-        self._flush()
-        head = self.parts[0]
-        template = head + "".join("%s" + p for p in self.parts[1:])
-        if not self.slot_of_part:
-            return [template % ()] * self.g
-        cols = [self.columns[s] for s in self.slot_of_part]
-        return [template % row for row in zip(*cols)]
-
-
 _PLAIN = re.compile(r"[A-Za-z0-9_.:/+\-]*\Z")
 
 
@@ -396,34 +325,3 @@ def _point_json(points: np.ndarray) -> np.ndarray:
         return quoted[inv].reshape(g, n)
     return np.array([dumps(str(p)) for p in flat.tolist()], dtype=object).reshape(g, n)
 
-
-#: columns at least this long are spelled by orjson (with repr's spelling restored)
-BULK = 64
-#: orjson and repr spell these magnitudes differently (repr: 2.5e-05, orjson: 0.000025)
-_RESPELL = (1e-11, 1e-4)
-
-
-def spell(arr: np.ndarray) -> list[str]:
-    """Each float of a column as ``json.dumps`` (``float.__repr__``) writes it, non-finite
-    values as null.
-
-    Long columns are formatted in bulk by orjson (the shortest round-trip digits, as
-    repr), and the few magnitudes it spells otherwise (1e-11 <= |x| < 1e-4, where repr
-    writes an exponent) are respelled by repr, so the text is repr's whatever the
-    length of the column (a property test compares the two on random floats).
-    """
-    values = np.asarray(arr, dtype=float).ravel()
-    if values.size < BULK:
-        return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
-    try:
-        import orjson
-    except ImportError:  # pragma: no cover - orjson is a dependency; repr is the reference
-        return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
-    out = orjson.dumps(values, option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].decode().split(",")
-    with np.errstate(invalid="ignore"):
-        size = np.abs(values)
-        odd = np.flatnonzero((size >= _RESPELL[0]) & (size < _RESPELL[1]))
-    if odd.size:
-        for i, v in zip(odd.tolist(), values[odd].tolist()):
-            out[i] = repr(v)
-    return out

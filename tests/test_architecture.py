@@ -22,6 +22,8 @@ LIBRARY_THIRD_PARTY: dict[str, set[str] | None] = {
     "numpy": None,  # anywhere
     "matplotlib": {"roorient.plot.canvas", "roorient.plot.draw"},  # inside functions
     "yaml": {"roorient.io.manifest"},  # inside its reader
+    # an optional accelerator with a fallback giving the same text (tests/test_record_spelling)
+    "orjson": {"roorient.jsontext"},
 }
 
 

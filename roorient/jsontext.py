@@ -1,0 +1,122 @@
+"""JSON text of numbers, fast: floats spelled as ``json.dumps`` spells them, and
+%-templates that fill the same text with the numbers of many records at once.
+
+``spell(column)`` writes every float of a column as ``float.__repr__`` does (the
+shortest text that reads back to the same float, which is what ``json.dumps``
+writes), non-finite values as null.  Long columns are formatted in bulk by
+orjson when it is installed (a dependency of the package; the library works
+without it, with the same text), with repr's spelling restored where the two
+spell a number differently.  ``Template`` is the record encoder's
+(``roorient.record``) way of filling one text per model from columns.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+
+class Template:
+    """A %-template with one slot per distinct column of values.
+
+    A column whose values are all equal is written into the template once; a
+    column equal to an earlier one (``like``) reuses that column's strings.
+    """
+
+    def __init__(self, g: int) -> None:
+        self.g = g
+        self.parts: list[str] = []
+        self.columns: list[Any] = []  # per slot: list of strings (g,)
+        self.slot_of_part: list[int] = []
+        self.arrays: dict[int, np.ndarray] = {}
+        self._text: list[str] = []
+
+    def text(self, s: str) -> int:
+        self._text.append(s.replace("%", "%%"))
+        return -1
+
+    def _flush(self) -> None:
+        self.parts.append("".join(self._text))
+        self._text = []
+
+    def strings(self, col: Any) -> int:
+        col = list(col)
+        if col and all(c == col[0] for c in col):
+            self._text.append(str(col[0]).replace("%", "%%"))
+            return -1
+        return self._slot(col)
+
+    def _slot(self, col: list[str]) -> int:
+        self._flush()
+        self.columns.append(col)
+        self.slot_of_part.append(len(self.columns) - 1)
+        return len(self.columns) - 1
+
+    def number(self, arr: np.ndarray, like: int | None = None) -> int:
+        """A column of floats; non-finite values are written as null."""
+        if self.g == 1:  # a stack of one: every column is a constant
+            v = float(arr[0])
+            self._text.append(repr(v) if math.isfinite(v) else "null")
+            return -1
+        arr = np.asarray(arr, dtype=float)
+        ok = np.isfinite(arr)
+        if not ok.all():
+            if not ok.any():
+                self._text.append("null")
+                return -1
+            return self._slot(spell(arr))
+        if like is not None and like >= 0 and like in self.arrays \
+                and np.array_equal(self.arrays[like], arr):
+            self._flush()
+            self.slot_of_part.append(like)
+            return like
+        if arr.size and np.all(arr == arr[0]):
+            self._text.append(repr(float(arr[0])))
+            return -1
+        slot = self._slot(spell(arr))
+        self.arrays[slot] = arr
+        return slot
+
+
+    def render(self) -> list[str]:
+        self._flush()
+        head = self.parts[0]
+        template = head + "".join("%s" + p for p in self.parts[1:])
+        if not self.slot_of_part:
+            return [template % ()] * self.g
+        cols = [self.columns[s] for s in self.slot_of_part]
+        return [template % row for row in zip(*cols)]
+
+
+#: columns at least this long are spelled by orjson (with repr's spelling restored)
+BULK = 64
+#: orjson and repr spell these magnitudes differently (repr: 2.5e-05, orjson: 0.000025)
+_RESPELL = (1e-11, 1e-4)
+
+
+def spell(arr: np.ndarray) -> list[str]:
+    """Each float of a column as ``json.dumps`` (``float.__repr__``) writes it, non-finite
+    values as null.
+
+    Long columns are formatted in bulk by orjson (the shortest round-trip digits, as
+    repr), and the few magnitudes it spells otherwise (1e-11 <= |x| < 1e-4, where repr
+    writes an exponent) are respelled by repr, so the text is repr's whatever the
+    length of the column (a property test compares the two on random floats).
+    """
+    values = np.asarray(arr, dtype=float).ravel()
+    if values.size < BULK:
+        return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
+    try:
+        import orjson
+    except ImportError:  # pragma: no cover - orjson is a dependency; repr is the reference
+        return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
+    out = orjson.dumps(values, option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].decode().split(",")
+    with np.errstate(invalid="ignore"):
+        size = np.abs(values)
+        odd = np.flatnonzero((size >= _RESPELL[0]) & (size < _RESPELL[1]))
+    if odd.size:
+        for i, v in zip(odd.tolist(), values[odd].tolist()):
+            out[i] = repr(v)
+    return out
