@@ -197,3 +197,33 @@ def test_progress_bar_draws_only_when_asked(capsys):
     with progress(enabled=True) as bar:
         bar.advance(10, 1)
         assert bar.done == 10 and bar.failed == 1
+
+
+def test_a_base_from_the_environment_or_a_config_yields_to_a_manifest_entry(
+        tmp_path, capsys, monkeypatch):
+    """flag > manifest entry > environment > config > the file's own (a stale ROORIENT_BASE
+    must not change the models a manifest gives a base)."""
+    import json
+
+    from conftest import SAMPLES, run
+
+    manifest = SAMPLES / "strip-manifest.yaml"
+
+    def bases(*args):
+        code, out, _ = run(["adjust", str(manifest), "--format", "jsonl", *args], capsys)
+        assert code == 0
+        return {r["model"]: r["base"] for r in map(json.loads, out.splitlines())}
+
+    plain = bases()
+    assert plain["model20"] == 90.0 and plain["G6"] == 90.0 and plain["M01"] == 88.0
+    monkeypatch.setenv("ROORIENT_BASE", "100")
+    assert bases() == plain
+    assert set(bases("--base", "95").values()) == {95.0}  # the flag wins over everything
+    monkeypatch.delenv("ROORIENT_BASE")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "roorient.yaml").write_text("base: 100\n")
+    assert bases() == plain
+    single = tmp_path / "g6.csv"
+    single.write_text((SAMPLES / "gruber6.csv").read_text())  # '# base: 90.0' in the file
+    code, out, _ = run(["adjust", str(single), "--format", "jsonl"], capsys)
+    assert code == 0 and json.loads(out)["base"] == 100.0  # config > the file's own

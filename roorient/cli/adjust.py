@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import click
@@ -59,7 +60,16 @@ def adjust(ctx: click.Context, **_: Any) -> int:
 
     s = settings.resolve(ctx)
     settings.check_mode(s, "--summary" if s["summary"] else "the records", MODES, COMMON)
-    return run_batch(s["files"], settings.adjust_options(s), fmt_name=settings.text_format(s),
+    options = settings.adjust_options(s)
+    # flag > manifest entry > environment > config > the file's own: a base or height that
+    # is not a flag is applied per input (inputs.with_defaults), below a manifest entry's
+    defaults = tuple(None if name in s.given else getattr(options, name)
+                     for name in ("base", "height"))
+    options = replace(options, **{name: None for name, value in zip(("base", "height"),
+                                                                    defaults)
+                                  if value is not None})
+    return run_batch(s["files"], options, defaults=defaults,  # type: ignore[arg-type]
+                     fmt_name=settings.text_format(s),
                      output=s["output"], angle_unit=settings.angle_unit(s),
                      residuals=s["residuals"] is not False, fail_fast=s["fail_fast"],
                      summary=s["summary"])

@@ -27,6 +27,7 @@ def run_batch(
     residuals: bool,
     fail_fast: bool,
     summary: bool,
+    defaults: tuple[float | None, float | None] = (None, None),
 ) -> int:
     from roorient.adjustment.stream import adjust_chunks
     from roorient.cli import inputs
@@ -38,7 +39,8 @@ def run_batch(
     from roorient.record import SCHEMA
     from roorient.result import FailedModel
 
-    sources = inputs.expand(files)
+    # a base/height from the environment or a config file yields to a manifest entry's own
+    sources = inputs.with_defaults(inputs.expand(files), *defaults)
     # -o must not be one of the inputs (checked before any of them is read)
     out_ctx = Output(output, inputs=[s.path for s in sources])
     warnings: list[str] = []

@@ -70,6 +70,21 @@ def expand(args: tuple[str, ...]) -> list[Source]:
     return out
 
 
+def with_defaults(sources: list[Source], base: float | None, height: float | None
+                  ) -> list[Source]:
+    """Sources with a base/height from the environment or a config file: below a manifest
+    entry's own value, above the file's own (flag > entry > environment > config > file)."""
+    if base is None and height is None:
+        return sources
+    out = []
+    for src in sources:
+        e = src.entry or ManifestEntry(file=Path(src.path))
+        e = replace(e, base=e.base if e.base is not None else base,
+                    height=e.height if e.height is not None else height)
+        out.append(replace(src, entry=e))
+    return out
+
+
 def items(sources: list[Source], warnings: list[str]) -> Iterator[Any]:
     """Blocks and models of every source, in order (see ``roorient.adjustment.batch``)."""
     for src in sources:
