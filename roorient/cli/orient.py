@@ -31,11 +31,28 @@ def flatten(rec: dict[str, Any]) -> dict[str, Any]:
         row[key] = rec.get(key)
     row["angle_unit"] = (rec.get("units") or {}).get("angle")
     row["error"] = rec.get("error")
+    row["criterion"] = rec.get("criterion")
+    if "n_accepted" in rec:
+        row["n_accepted"] = rec["n_accepted"]
     return row
+
+
+def rejected_lines(rec: dict[str, Any]) -> list[str]:
+    """One line per rejected point: its id, line and test value."""
+    out = []
+    for e in rec.get("rejected") or []:
+        where = f" (line {e['line']})" if e.get("line") else ""
+        if e.get("w") is None:
+            why = e.get("reason") or "no test value"
+        else:
+            why = f"test value {e['w']:.3g}, residual {e['v']:.4g}"
+        out.append(f"point {e['point']}{where} rejected: {why}")
+    return out
 
 
 def render(con: Any, rec: dict[str, Any]) -> None:
     """The human-readable report of one orientation."""
+    from rich.markup import escape
     from rich.table import Table
 
     title = f"pair {rec.get('model')}"
@@ -46,13 +63,13 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         return
     units = rec["units"]
     state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
-    con.print(f"[bold]{title}[/]  {state}")
+    con.print(f"[bold]{title}[/]  {state}   criterion: {rec.get('criterion', 'parallax')}")
     con.print(f"  N = {rec['n']}   redundancy = {rec['redundancy']}   focal c = "
               f"{_num(rec['focal'])}   bx = {_num(rec['bx'])} (fixed)   unit: {units['image']}")
     s0 = rec.get("sigma0") or {}
     con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']})   tolerance = "
               f"{_num(rec['tolerance'], 3)} (largest |db_y|/bx, |db_z|/bx, |dκ|, |dφ|, |dω| rad)")
-    con.print(f"  m0 = {_num(rec.get('m0'))} [{units['m0']}]   sigma0 used = "
+    con.print(f"  m0 = {_num(rec.get('m0'))} [{escape(units['m0'])}]   sigma0 used = "
               f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
     con.print("  convention: image plane z = -c; M = Mκ·Mφ·Mω (object to image); left image "
               "fixed; model X along bx, Z up")
@@ -65,22 +82,40 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         unit = units["angle"] if name in ("omega", "phi", "kappa") else units["image"]
         t.add_row(label, unit, _num(e["value"], 8), _num(e["std"], 3))
     con.print(t)
-    h = Table(title="iterations", show_edge=False, pad_edge=False)
-    for col in ("k", "largest correction", "rms p_y", "m0"):
-        h.add_column(col, justify="right")
-    for row in rec.get("history") or []:
-        h.add_row(str(row["iteration"]), _num(row["max_correction"], 3),
-                  _num(row["rms_py"], 4), _num(row.get("m0"), 4))
-    con.print(h)
+    if rec.get("history"):
+        h = Table(title="iterations", show_edge=False, pad_edge=False)
+        for col in ("k", "largest correction", "rms p_y", "m0"):
+            h.add_column(col, justify="right")
+        for row in rec["history"]:
+            h.add_row(str(row["iteration"]), _num(row["max_correction"], 3),
+                      _num(row["rms_py"], 4), _num(row.get("m0"), 4))
+        con.print(h)
+    if rec.get("image_rms"):
+        rms = rec["image_rms"]
+        con.print(f"  image residual rms: x1 {_num(rms['x1'], 4)}  y1 {_num(rms['y1'], 4)}  "
+                  f"x2 {_num(rms['x2'], 4)}  y2 {_num(rms['y2'], 4)}  all {_num(rms['all'], 4)}")
+    for line in rejected_lines(rec):
+        con.print(f"  {line}")
     if rec.get("points"):
         p = Table(title="model points (Kraus system: X along bx, Z up) and final residuals",
                   show_edge=False, pad_edge=False)
         p.add_column("point")
-        for col in ("X", "Y", "Z", "p_y", "v"):
+        cols = ["X", "Y", "Z", "σX", "σY", "σZ", "p_y"]
+        keys = ["X", "Y", "Z", "sX", "sY", "sZ", "py"]
+        if rec.get("criterion") == "collinearity":
+            cols += ["vx1", "vy1", "vx2", "vy2"]
+            keys += ["vx1", "vy1", "vx2", "vy2"]
+        else:
+            cols.append("v")
+            keys.append("v")
+        for col in cols:
             p.add_column(col, justify="right")
         for row in rec["points"]:
-            p.add_row(str(row["point"]), _num(row["X"], 7), _num(row["Y"], 7),
-                      _num(row["Z"], 7), _num(row["py"], 4), _num(row.get("v"), 4))
+            cells = [_num(row.get(k), 7 if k in ("X", "Y", "Z") else (3 if k[0] == "s" else 4))
+                     for k in keys]
+            if row.get("accepted") is False:
+                cells[-1] += " rejected"
+            p.add_row(str(row["point"]), *cells)
         con.print(p)
     if rec.get("error"):
         con.print(f"  [bold red]error:[/] {rec['error']}")
@@ -95,6 +130,13 @@ def render(con: Any, rec: dict[str, Any]) -> None:
 @click.option("--bx", type=float, default=None,
               help="Base component bx (default: the mean x-parallax mean(x1 - x2)).")
 @options.sigma0_opt
+@click.option("--criterion", type=click.Choice(["parallax", "coplanarity", "collinearity"]),
+              default="parallax", show_default=True,
+              help="Estimation criterion: parallax (Jochmann's eq. (1) iterated on the model "
+              "y-parallaxes), coplanarity (least squares on det[B; r_L; M_R^T r_R] = 0, the "
+              "textbook method) or collinearity (a bundle with the model points as unknowns).")
+@options.snoop_opt
+@options.robust_opt
 @click.option("--tol", type=float, default=None,
               help="Stop when every correction is below TOL: |db_y|/bx, |db_z|/bx and the "
               "angles in rad (default 1e-10).")
@@ -111,9 +153,10 @@ def orient(ctx: click.Context, **_: Any) -> int:
     FILE is a CSV with columns point, x1, y1, x2, y2 (left and right image,
     reduced to the principal point, in the unit of c) and optionally sigma
     (the std of each image coordinate); '-' reads stdin.  Dependent relative
-    orientation (by, bz, ω, φ, κ; bx fixed) by iterating Jochmann's
-    eq. (1) about the diagonalising centre until the model is free of
-    y-parallax.
+    orientation (by, bz, ω, φ, κ; bx fixed), by default by iterating
+    Jochmann's eq. (1) about the diagonalising centre until the model is free of
+    y-parallax (--criterion picks another estimator).  --snoop / --robust reject
+    mismatched points through the same code as `roorient adjust`.
     """
     import sys
 
@@ -147,10 +190,16 @@ def orient(ctx: click.Context, **_: Any) -> int:
         settings.warn(w)
     rec: dict[str, Any]
     try:
+        robust = s["robust"] if s["robust"] not in (None, "none") else None
         result = orient_pair(pair, focal=focal, bx=bx, sigma0=s["sigma0"],
                              tol=tol if tol is not None else TOL,
-                             max_iter=max_iter if max_iter is not None else MAX_ITER)
+                             max_iter=max_iter if max_iter is not None else MAX_ITER,
+                             criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust)
+        for w in result.warnings:
+            settings.warn(w)
         rec = result.to_dict(angle_unit=unit, residuals=not no_residuals)
+        for line in rejected_lines(rec):
+            settings.warn(f"pair '{rec['model']}': {line}")
         if no_residuals:
             rec.pop("adjustment", None)
     except ModelError as exc:

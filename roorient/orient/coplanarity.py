@@ -1,4 +1,5 @@
-"""An independent check of ``roorient.orient.relative``: Gauss-Newton on the coplanarity condition.
+"""The coplanarity criterion: Gauss-Newton on the coplanarity condition (``--criterion
+coplanarity``), also an independent check of ``roorient.orient.relative``.
 
 Same convention and parametrisation as ``roorient.orient.relative`` (see there and
 ``roorient.rotation``): left ray r1 = (x1, y1, -c), right ray
@@ -17,8 +18,17 @@ iterate (iteratively reweighted, as in the Gauss-Helmert model):
 
 * ``sigma`` None: n = (r1 x r2)_Y, so f/n is exactly the Y gap between the
   two rays where they meet in X and Z, i.e. the y-parallax with unit weight;
+* ``sigma`` None and ``raw``: n = 1, the unweighted least squares of the
+  determinant itself: the textbook method (Lichti's ENGO 431 notes; it
+  reproduces their printed Calgary example, tests/test_orient_criteria.py);
 * ``sigma`` given (the std of each image coordinate): n = sigma |grad_u f|,
   the rigorous weight of a condition on four measured image coordinates.
+
+``fit_coplanarity`` is the criterion: the raw (or sigma-weighted) solution with
+its own statistics: the cofactor (J^T J)^-1 of its normal equations, m0 =
+sqrt(sum v^2 / (N - 5)) with v = f / n at the solution, and the redundancy
+numbers and w/tau of every condition from ``roorient.stats.stack_stats``.
+Unweighted, v and m0 are in (image unit)^3 (the determinant at model scale).
 """
 
 from __future__ import annotations
@@ -28,7 +38,11 @@ from typing import Any
 
 import numpy as np
 
+from roorient.orient.precision import image_sigma, with_precision
+from roorient.orient.rays import CheckedPair, intersect, rays
+from roorient.orient.result import Fit, OrientResult
 from roorient.rotation import rotation_derivatives, rotation_matrix
+from roorient.stats import Levels, stack_stats
 
 
 @dataclass(frozen=True)
@@ -39,6 +53,8 @@ class CoplanaritySolution:
     iterations: int
     converged: bool
     residuals: np.ndarray  # f / n at the solution
+    design: np.ndarray  # (N, 5) d(f / n) / d totals at the solution
+    condition: np.ndarray  # f at the solution
 
     @property
     def std(self) -> np.ndarray | None:
@@ -48,7 +64,7 @@ class CoplanaritySolution:
 
 
 def _terms(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c: float,
-           bx: float, t: np.ndarray, sigma: np.ndarray | None
+           bx: float, t: np.ndarray, sigma: np.ndarray | None, raw: bool = False
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     u1 = np.column_stack([x1, y1, np.full_like(x1, -c)])
     u2 = np.column_stack([x2, y2, np.full_like(x2, -c)])
@@ -64,17 +80,25 @@ def _terms(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c: fl
     for j, dm in enumerate(rotation_derivatives(t[2], t[3], t[4])):
         jac[:, 2 + j] = np.cross(r1, u2 @ dm) @ b
     if sigma is None:
-        norm = cross[:, 1]
+        norm = np.ones_like(f) if raw else cross[:, 1]
     else:
-        g1 = np.cross(r2, b)[:, :2]  # d f / d (x1, y1)
-        g2 = (np.cross(b, r1) @ m2.T)[:, :2]  # d f / d (x2, y2) = M2 (B x r1)
-        norm = sigma * np.sqrt((g1 ** 2).sum(axis=1) + (g2 ** 2).sum(axis=1))
+        g = image_gradient(r1, r2, m2, b)
+        norm = sigma * np.sqrt((g ** 2).sum(axis=1))
     return f, jac, norm
+
+
+def image_gradient(r1: np.ndarray, r2: np.ndarray, m2: np.ndarray, b: np.ndarray
+                   ) -> np.ndarray:
+    """d f / d (x1, y1, x2, y2), shape (N, 4): d f / d u1 = r2 x B, d f / d u2 = M2 (B x r1)."""
+    g1 = np.cross(r2, b)[:, :2]
+    g2 = (np.cross(b, r1) @ m2.T)[:, :2]
+    return np.column_stack([g1, g2])
 
 
 def solve_coplanarity(
     x1: Any, y1: Any, x2: Any, y2: Any, *, focal: float, bx: float,
     sigma: Any = None, start: Any = None, tol: float = 1e-12, max_iter: int = 50,
+    raw: bool = False,
 ) -> CoplanaritySolution:
     """Least squares for (by, bz, omega, phi, kappa) from the coplanarity condition."""
     a = [np.asarray(v, float).ravel() for v in (x1, y1, x2, y2)]
@@ -84,16 +108,58 @@ def solve_coplanarity(
     converged = False
     k = 0
     for k in range(1, max_iter + 1):  # noqa: B007
-        f, jac, norm = _terms(a[0], a[1], a[2], a[3], focal, bx, t, sig)
+        f, jac, norm = _terms(a[0], a[1], a[2], a[3], focal, bx, t, sig, raw)
         step = np.linalg.lstsq(jac / norm[:, None], -f / norm, rcond=None)[0]
         t = t + step
         scaled = max(abs(step[0]) / bx, abs(step[1]) / bx, *np.abs(step[2:]))
         if scaled < tol:
             converged = True
             break
-    f, jac, norm = _terms(a[0], a[1], a[2], a[3], focal, bx, t, sig)
+    f, jac, norm = _terms(a[0], a[1], a[2], a[3], focal, bx, t, sig, raw)
     jn = jac / norm[:, None]
     q = np.linalg.inv(jn.T @ jn)
     r = f / norm
     m0 = float(np.sqrt(r @ r / (n - 5))) if n > 5 else None
-    return CoplanaritySolution(t, q, m0, k, converged, r)
+    return CoplanaritySolution(t, q, m0, k, converged, r, jn, f)
+
+
+def fit_coplanarity(p: CheckedPair, *, sigma0: float | None = None, tol: float = 1e-10,
+                    max_iter: int = 50, start: Any = None, levels: Levels | None = None,
+                    warnings: tuple[str, ...] = ()) -> OrientResult:
+    """The coplanarity criterion on a checked pair, as an ``OrientResult``."""
+    sol = solve_coplanarity(p.x1, p.y1, p.x2, p.y2, focal=p.c, bx=p.bx, sigma=p.sigma,
+                            start=start, tol=tol, max_iter=max_iter, raw=True)
+    t = sol.totals
+    n = len(p.x1)
+    inter = intersect(p.x1, p.y1, p.x2, p.y2, p.c, p.bx, t)
+    error = None
+    if not sol.converged:
+        error = (f"did not converge in {max_iter} iterations (coplanarity criterion); "
+                 "check the point identifications and the focal length, or raise --max-iter")
+    elif not np.all((inter.lam1 > 0) & (inter.lam2 > 0)):
+        error = "a point lies behind a camera at the coplanarity solution"
+    f_dof = n - 5
+    v = sol.residuals
+    st = stack_stats(sol.design[None], np.ones((1, n)), v[None], sol.Q[None],
+                     np.array([float(v @ v)]), f_dof, sigma0_prior=sigma0, levels=levels)
+    s0 = float(st.sigma0[0]) if np.isfinite(st.sigma0[0]) else None
+    rows = []
+    for i in range(n):
+        rows.append({"point": p.points[i], "f": float(sol.condition[i]), "v": float(v[i]),
+                     "r": float(st.r[0, i]),
+                     "w": float(st.w[0, i]) if np.isfinite(st.w[0, i]) else None,
+                     "test": st.test, "outlier": bool(st.outlier[0, i])})
+    weighted = p.sigma is not None
+    fit = Fit(m0=sol.m0, sigma0=s0, sigma0_source=None if s0 is None else (
+        "a priori" if sigma0 is not None else "a posteriori"),
+        weighting="sigma" if weighted else "unit",
+        m0_unit=("1 (ratio to the image-coordinate sigma)" if weighted else
+                 f"{p.unit}^3 (the coplanarity determinant B . (r_L x r_R) at model scale)"),
+        residuals=tuple(rows), extra={"critical_value": float(st.critical[0])})
+    out = OrientResult(p.name, p.source, n, p.c, p.bx, p.unit, t, sol.Q, None,
+                       sol.converged and error is None, sol.iterations, tol, max_iter, (),
+                       error, p.points, p.lines, inter.X, inter.Y, inter.Z, -inter.pY, None,
+                       criterion="coplanarity", fit=fit, warnings=warnings)
+    r1, r2 = rays(p.x1, p.y1, p.x2, p.y2, p.c, t)
+    grad = image_gradient(r1, r2, rotation_matrix(t[2], t[3], t[4]), np.array([p.bx, t[0], t[1]]))
+    return with_precision(out, p, image_sigma(p, s0, grad))

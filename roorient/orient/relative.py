@@ -46,7 +46,7 @@ angles, all dimensionless) is below ``tol``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -57,110 +57,32 @@ from roorient.errors import GeometryError, InputError, ModelError
 from roorient.io.images import ImagePair
 from roorient.io.parallax import ParsedModel
 from roorient.model import ELEMENTS
-from roorient.orient.result import OrientResult
+from roorient.orient.collinearity import fit_collinearity
+from roorient.orient.coplanarity import fit_coplanarity, image_gradient
+from roorient.orient.degenerate import base_warnings, check_lines, image_warnings
+from roorient.orient.precision import image_sigma, with_precision
+from roorient.orient.ransac import ROUNDS, SEED, lmeds_step
+from roorient.orient.rays import (
+    CheckedPair,
+    Intersection,
+    check_front,
+    check_pair,
+    intersect,
+    parallax_gradient,
+    project_pair,
+    rays,
+)
+from roorient.orient.result import CRITERIA, OrientResult
 from roorient.result import AdjustmentResult
 from roorient.rotation import angles_from_matrix, rotation_matrix, small_rotation
+
+__all__ = ["CheckedPair", "Intersection", "check_pair", "differential", "intersect",
+           "orient", "orient_pair", "parallax_gradient", "project_pair", "rays"]
 
 #: the totals, in this order: lengths (unit of c, model scale) and radians
 TOTALS: tuple[str, ...] = ("by", "bz", "omega", "phi", "kappa")
 TOL = 1e-10
 MAX_ITER = 50
-
-
-@dataclass(frozen=True)
-class Intersection:
-    """The two rays of every point, intersected in X and Z (Kraus system)."""
-
-    X: np.ndarray
-    Y: np.ndarray  # mean of the two rays' Y
-    Z: np.ndarray
-    pY: np.ndarray  # Y_right - Y_left (Kraus); the paper's p_y is -pY
-    lam1: np.ndarray
-    lam2: np.ndarray
-
-
-def rays(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c: float,
-         theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Model-space rays r1 = u1 (left, M1 = I) and r2 = M2^T u2, shape (N, 3)."""
-    u1 = np.column_stack([x1, y1, np.full_like(x1, -c)])
-    u2 = np.column_stack([x2, y2, np.full_like(x2, -c)])
-    m2 = rotation_matrix(theta[2], theta[3], theta[4])
-    return u1, u2 @ m2  # rows: (M2^T u)^T = u^T M2
-
-
-def intersect(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c: float,
-              bx: float, theta: np.ndarray) -> Intersection:
-    """Solve lam1 r1 - lam2 r2 = B in X and Z; p_Y is the Y gap between the rays."""
-    r1, r2 = rays(x1, y1, x2, y2, c, theta)
-    by, bz = theta[0], theta[1]
-    d = r1[:, 2] * r2[:, 0] - r1[:, 0] * r2[:, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        lam1 = (r2[:, 0] * bz - r2[:, 2] * bx) / d
-        lam2 = (r1[:, 0] * bz - r1[:, 2] * bx) / d
-    y_left = lam1 * r1[:, 1]
-    y_right = by + lam2 * r2[:, 1]
-    return Intersection(lam1 * r1[:, 0], 0.5 * (y_left + y_right), lam1 * r1[:, 2],
-                        y_right - y_left, lam1, lam2)
-
-
-@dataclass(frozen=True)
-class CheckedPair:
-    """Checked input of one orientation."""
-
-    name: str
-    source: str | None
-    points: tuple[str, ...]
-    lines: tuple[int, ...]
-    x1: np.ndarray
-    y1: np.ndarray
-    x2: np.ndarray
-    y2: np.ndarray
-    sigma: np.ndarray | None
-    c: float
-    bx: float
-    unit: str
-
-    def where(self, i: int) -> str:
-        src = self.source or self.name
-        if self.lines:
-            return f"{src}:{self.lines[i]}"
-        return f"{src}: point {self.points[i]}"
-
-
-def _check_front(pair: CheckedPair, inter: Intersection, theta: np.ndarray) -> None:
-    bad = np.flatnonzero(~((inter.lam1 > 0) & (inter.lam2 > 0)))
-    if bad.size:
-        i = int(bad[0])
-        raise ModelError(
-            f"point '{pair.points[i]}' lies behind a camera or its rays do not meet "
-            f"(scale factors {inter.lam1[i]:.3g}, {inter.lam2[i]:.3g} at by={theta[0]:.4g}, "
-            f"bz={theta[1]:.4g}, omega={theta[2]:.4g}, phi={theta[3]:.4g}, "
-            f"kappa={theta[4]:.4g}); expected rays meeting in front of both cameras: check "
-            "the signs of the coordinates (image plane at z = -c), the focal length and "
-            "that the left image comes first",
-            model=pair.name, source=pair.where(i),
-        )
-
-
-def parallax_gradient(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
-    """d p_Y / d(x1, y1, x2, y2) for every point, shape (N, 4) (analytic).
-
-    p_Y = f / D with f = B . (r1 x r2) and D = (r1 x r2)_Y (the intersection in X
-    and Z solved by Cramer's rule), so d p_Y = (d f - p_Y d D) / D with
-    d f / d r1 = r2 x B, d D / d r1 = r2 x e_Y, d f / d r2 = B x r1,
-    d D / d r2 = e_Y x r1, and d / d u2 = M2 d / d r2.
-    """
-    r1, r2 = rays(pair.x1, pair.y1, pair.x2, pair.y2, pair.c, theta)
-    b = np.array([pair.bx, theta[0], theta[1]])
-    e_y = np.array([0.0, 1.0, 0.0])
-    cross = np.cross(r1, r2)
-    d = cross[:, 1]
-    py = (cross @ b) / d
-    g1 = (np.cross(r2, b) - py[:, None] * np.cross(r2, e_y)) / d[:, None]
-    g2 = (np.cross(b, r1) - py[:, None] * np.cross(e_y, r1)) / d[:, None]
-    m2 = rotation_matrix(theta[2], theta[3], theta[4])
-    g2 = g2 @ m2.T  # rows: (M2 g)^T
-    return np.column_stack([g1[:, :2], g2[:, :2]])
 
 
 def _sigma_py(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
@@ -181,7 +103,12 @@ def differential(pair: CheckedPair, theta: np.ndarray, options: AdjustOptions,
     the intersection and the y-parallax sigmas used (None: unit weights).
     """
     inter = intersect(pair.x1, pair.y1, pair.x2, pair.y2, pair.c, pair.bx, theta)
-    _check_front(pair, inter, theta)
+    if options.snoop or options.robust:  # robust: a mismatch may not even intersect
+        front = (inter.lam1 > 0) & (inter.lam2 > 0)
+        if not front.all() and np.count_nonzero(front) >= 6:
+            sub = None if sigma_py is None else sigma_py[front]
+            return differential(pair.subset(front), theta, options, sub)
+    check_front(pair, inter, theta)
     if pair.sigma is not None and sigma_py is None:
         sigma_py = _sigma_py(pair, theta)
     model = ParsedModel(
@@ -242,53 +169,12 @@ def total_jacobian(pair: CheckedPair, theta: np.ndarray, options: AdjustOptions,
     return np.linalg.inv(dxdt)
 
 
-def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = None) -> CheckedPair:
-    """Validate an ``ImagePair`` and fix c and bx; raises InputError/ModelError."""
-    if pair.error is not None:
-        raise ModelError(pair.error, model=pair.name, source=pair.source, line=pair.error_line)
-    c = focal if focal is not None else pair.focal
-    if c is None:
-        raise InputError(f"pair '{pair.name}' has no focal length; give --focal or a "
-                         "'# focal: ...' line", source=pair.source)
-    if not (np.isfinite(c) and c > 0):
-        raise ModelError(f"focal length is {c:g}; expected a positive principal distance",
-                         model=pair.name, source=pair.source)
-    n = pair.n
-    if n < 5:
-        raise ModelError(f"pair '{pair.name}' has {n} point{'s' if n != 1 else ''}; expected "
-                         "at least 5 to determine by, bz, omega, phi, kappa",
-                         model=pair.name, source=pair.source)
-    base = bx if bx is not None else (pair.bx if pair.bx is not None
-                                      else float(np.mean(pair.x1 - pair.x2)))
-    if not (np.isfinite(base) and base > 0):
-        what = "--bx" if bx is not None or pair.bx is not None else "the mean x-parallax x1 - x2"
-        raise ModelError(f"{what} is {base:g}; expected a positive base: the right image must "
-                         "be the second (x2, y2), taken in +X from the left one",
-                         model=pair.name, source=pair.source)
-    return CheckedPair(pair.name, pair.source, pair.points, pair.lines,
-                       np.asarray(pair.x1, float), np.asarray(pair.y1, float),
-                       np.asarray(pair.x2, float), np.asarray(pair.y2, float),
-                       None if pair.sigma is None else np.asarray(pair.sigma, float),
-                       float(c), float(base), pair.unit)
-
-
-def orient_pair(
-    pair: ImagePair,
-    *,
-    focal: float | None = None,
-    bx: float | None = None,
-    sigma0: float | None = None,
-    tol: float = TOL,
-    max_iter: int = MAX_ITER,
-    start: np.ndarray | None = None,
-    std: bool = True,
-) -> OrientResult:
-    """Orient one pair.  Raises InputError/ModelError for unusable input; a run
-    that does not converge returns a result with ``converged=False``,
-    ``status='failed'`` and the iteration history."""
-    p = check_pair(pair, focal, bx)
-    options = AdjustOptions(base=p.bx, centre="diagonal", sigma0=sigma0)
-    theta = np.zeros(5) if start is None else np.asarray(start, float).copy()
+def _iterate(p: CheckedPair, theta: np.ndarray, options: AdjustOptions, tol: float,
+             max_iter: int) -> tuple[np.ndarray, AdjustmentResult, Intersection,
+                                     np.ndarray | None, list[dict[str, Any]], bool,
+                                     str | None]:
+    """Steps 1-4 from ``theta``: (totals, last adjustment, intersection, sigmas, history,
+    converged, error)."""
     history: list[dict[str, Any]] = []
     error: str | None = None
     converged = False
@@ -317,17 +203,162 @@ def orient_pair(
                  f"{history[-1]['max_correction']:.3g} > tolerance {tol:g} (see the iteration "
                  "history); check the point identifications and the focal length, or raise "
                  "--max-iter")
+    return theta, res, inter, sig, history, converged, error
+
+
+def orient_pair(
+    pair: ImagePair,
+    *,
+    focal: float | None = None,
+    bx: float | None = None,
+    sigma0: float | None = None,
+    tol: float = TOL,
+    max_iter: int = MAX_ITER,
+    start: np.ndarray | None = None,
+    std: bool = True,
+    criterion: str = "parallax",
+    snoop: bool = False,
+    robust: str | None = None,
+) -> OrientResult:
+    """Orient one pair by ``criterion`` (parallax, coplanarity, collinearity; see
+    ``roorient.orient.result.CRITERIA``).  Raises InputError/ModelError for unusable
+    input; a run that does not converge returns a result with ``converged=False``,
+    ``status='failed'`` and the iteration history.
+
+    ``snoop``/``robust`` reject blunders through the adjust code
+    (``roorient.adjustment.robust``) on every iteration of eq. (1); see
+    ``roorient.orient.robust``.  With another criterion the points are rejected so, and
+    the criterion is then fitted on the accepted points.
+    """
+    if criterion not in CRITERIA:
+        raise InputError(f"criterion {criterion!r}; expected one of {', '.join(CRITERIA)}")
+    p = check_pair(pair, focal, bx)
+    check_lines(p)
+    warnings = image_warnings(p)
+    if snoop or robust:
+        out = orient_robust(p, sigma0=sigma0, tol=tol, max_iter=max_iter, start=start,
+                           std=std, criterion=criterion, snoop=snoop, robust=robust)
+    elif criterion == "coplanarity":
+        out = fit_coplanarity(p, sigma0=sigma0, tol=tol, max_iter=max_iter, start=start)
+    elif criterion == "collinearity":
+        out = fit_collinearity(p, sigma0=sigma0, tol=tol, max_iter=max_iter, start=start)
+    else:
+        out = orient_parallax(p, sigma0=sigma0, tol=tol, max_iter=max_iter, start=start,
+                              std=std)
+    if out.converged:
+        warnings += base_warnings(p, out.totals, out.Z)
+    return replace(out, warnings=warnings) if warnings else out
+
+
+def orient_parallax(p: CheckedPair, *, sigma0: float | None = None, tol: float = TOL,
+                    max_iter: int = MAX_ITER, start: np.ndarray | None = None,
+                    std: bool = True) -> OrientResult:
+    """The parallax criterion: eq. (1) iterated (steps 1-4 of the module docstring)."""
+    options = AdjustOptions(base=p.bx, centre="diagonal", sigma0=sigma0)
+    theta = np.zeros(5) if start is None else np.asarray(start, float).copy()
+    theta, res, inter, sig, history, converged, error = _iterate(p, theta, options, tol,
+                                                                 max_iter)
     k_mat = None
     if converged and std:
         k_mat = total_jacobian(p, theta, options, sig)
-    return OrientResult.build(p, theta, res, inter, k_mat, converged, len(history), tol,
-                              max_iter, tuple(history), error)
+    out = OrientResult.build(p, theta, res, inter, k_mat, converged, len(history), tol,
+                             max_iter, tuple(history), error)
+    if not converged:
+        return out
+    return with_precision(out, p, image_sigma(p, out.sigma0, parallax_gradient(p, theta)))
+
+
+def _fit(p: CheckedPair, criterion: str, start: np.ndarray, **kw: Any) -> OrientResult:
+    if criterion == "coplanarity":
+        return fit_coplanarity(p, start=start, **kw)
+    if criterion == "collinearity":
+        return fit_collinearity(p, start=start, **kw)
+    return orient_parallax(p, start=start, **kw)
+
+
+def _ransac(p: CheckedPair) -> dict[str, Any]:
+    """``ROUNDS`` least-median steps from zero (``roorient.orient.ransac``)."""
+    rng = np.random.default_rng(SEED)
+    theta = np.zeros(5)
+    rounds = []
+    for _ in range(ROUNDS):
+        x_base, log = lmeds_step(p, theta, rng)
+        theta = apply_correction(theta, p.bx, x_base)
+        rounds.append(log)
+    return {"totals": theta, "rounds": rounds}
+
+
+def orient_robust(p: CheckedPair, *, sigma0: float | None, tol: float, max_iter: int,
+                  start: np.ndarray | None, std: bool, criterion: str, snoop: bool,
+                  robust: str | None) -> OrientResult:
+    """Robust orientation: eq. (1) iterated with snooping / IRLS on every step.
+
+    Every differential adjustment goes through the adjust code with ``snoop`` /
+    ``robust`` (``roorient.adjustment.robust``: the same weight functions, tests and
+    rejection rule as ``roorient adjust``); points whose rays do not meet in front of
+    both cameras at the current totals are left out of that step.  From the
+    converged totals, the criterion is fitted again on the accepted points alone
+    (an ordinary solution: its statistics are those of the accepted points), and
+    the model coordinates and sigmas are given for every input point.  When the
+    iteration from zero does not converge, it restarts from a RANSAC start
+    (``roorient.orient.ransac``).
+    """
+    options = AdjustOptions(base=p.bx, centre="diagonal", sigma0=sigma0, snoop=snoop,
+                            robust=robust)
+    theta0 = np.zeros(5) if start is None else np.asarray(start, float).copy()
+    ransac = None
+    try:
+        theta, res, _, _, history, converged, error = _iterate(p, theta0, options, tol,
+                                                               max_iter)
+    except ModelError:
+        converged = False
+    if not converged and start is None:
+        ransac = _ransac(p)
+        theta, res, _, _, history, converged, error = _iterate(p, ransac["totals"],
+                                                               options, tol, max_iter)
+    if not converged:
+        out = orient_parallax(p, sigma0=sigma0, tol=tol, max_iter=max_iter, start=theta,
+                              std=False)
+        return replace(out, error=error)
+    kept = set(res.points)
+    accepted = np.array([q in kept for q in p.points])
+    extra = dict(res.extra)
+    rejected = list(extra.pop("rejected", []))
+    named = {e["point"] for e in rejected}
+    for i in np.flatnonzero(~accepted):
+        if p.points[i] not in named:
+            rejected.append({"point": p.points[i], "line": p.lines[i] if p.lines else None,
+                             "v": None, "w": None,
+                             "reason": "its rays do not meet in front of both cameras"})
+    sub = p.subset(accepted)
+    out = _fit(sub, criterion, theta, sigma0=sigma0, tol=tol, max_iter=max_iter,
+               **({"std": std} if criterion == "parallax" else {}))
+    inter = intersect(p.x1, p.y1, p.x2, p.y2, p.c, p.bx, out.totals)
+    X, Y, Z = inter.X.copy(), inter.Y.copy(), inter.Z.copy()
+    if criterion == "collinearity":  # the bundle's own points where it has them
+        idx = np.flatnonzero(accepted)
+        X[idx], Y[idx], Z[idx] = out.X, out.Y, out.Z
+    full = replace(out, points=p.points, lines=p.lines, X=X, Y=Y, Z=Z, py=-inter.pY,
+                   accepted=accepted, rejected=tuple(rejected),
+                   robust={**extra, "start": "LMedS" if ransac else "zero",
+                           "lmeds": ransac and ransac["rounds"], "history": history},
+                   point_std=None)
+    s0 = full.sigma0
+    if criterion == "parallax":
+        grad = parallax_gradient(p, full.totals)
+    else:
+        r1, r2 = rays(p.x1, p.y1, p.x2, p.y2, p.c, full.totals)
+        t = full.totals
+        grad = image_gradient(r1, r2, rotation_matrix(t[2], t[3], t[4]),
+                              np.array([p.bx, t[0], t[1]]))
+    return with_precision(full, p, image_sigma(p, s0, grad))
 
 
 def orient(
     x1: Any, y1: Any, x2: Any, y2: Any, *, focal: float, bx: float | None = None,
     sigma: Any = None, points: Any = None, name: str = "pair", sigma0: float | None = None,
     tol: float = TOL, max_iter: int = MAX_ITER, std: bool = True,
+    criterion: str = "parallax", snoop: bool = False, robust: str | None = None,
 ) -> OrientResult:
     """Orient a pair given as arrays (image coordinates in the unit of ``focal``)."""
     a = [np.asarray(v, float).ravel() for v in (x1, y1, x2, y2)]
@@ -339,19 +370,5 @@ def orient(
         sig = np.broadcast_to(np.asarray(sigma, float), (n,)).copy()
     pair = ImagePair(name=name, source=None, points=pts, x1=a[0], y1=a[1], x2=a[2], y2=a[3],
                      sigma=sig, focal=focal)
-    return orient_pair(pair, bx=bx, sigma0=sigma0, tol=tol, max_iter=max_iter, std=std)
-
-
-def project_pair(X: Any, Y: Any, Z: Any, *, focal: float, bx: float,
-                 totals: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Image coordinates of model points (Kraus system) in both images: the inverse of
-    the intersection, for synthetic data.  u ~ M (P - C), scaled to z = -c."""
-    pts = np.column_stack([np.asarray(X, float), np.asarray(Y, float), np.asarray(Z, float)])
-    t = np.asarray(totals, float)
-    m2 = rotation_matrix(t[2], t[3], t[4])
-    v1 = pts
-    v2 = (pts - np.array([bx, t[0], t[1]])) @ m2.T
-    if np.any(v1[:, 2] >= 0) or np.any(v2[:, 2] >= 0):
-        raise ValueError("a point is not in front of both cameras (needs u_z < 0)")
-    return (-focal * v1[:, 0] / v1[:, 2], -focal * v1[:, 1] / v1[:, 2],
-            -focal * v2[:, 0] / v2[:, 2], -focal * v2[:, 1] / v2[:, 2])
+    return orient_pair(pair, bx=bx, sigma0=sigma0, tol=tol, max_iter=max_iter, std=std,
+                       criterion=criterion, snoop=snoop, robust=robust)

@@ -28,9 +28,18 @@ from roorient.result import AdjustmentResult, clean, correlation_of
 from roorient.units import angle_factor
 
 if TYPE_CHECKING:
-    from roorient.orient.relative import CheckedPair, Intersection
+    from roorient.orient.rays import CheckedPair, Intersection
 
 SCHEMA = "roorient/orient/1"
+#: the estimation criteria of ``roorient orient --criterion``
+CRITERIA: dict[str, str] = {
+    "parallax": "Jochmann's eq. (1) on the model y-parallaxes, iterated (least squares of "
+                "p_y)",
+    "coplanarity": "least squares on the coplanarity condition det[B; r_L; M_R^T r_R] = 0 "
+                   "(unweighted, or each condition over its sigma from the image sigmas)",
+    "collinearity": "bundle: the model points are unknowns, least squares of the four "
+                    "image coordinates of every point (B. A. Dewitt's relor)",
+}
 TOTALS: tuple[str, ...] = ("by", "bz", "omega", "phi", "kappa")
 ANGLE_TOTALS = frozenset({"omega", "phi", "kappa"})
 CONVENTION = {
@@ -53,6 +62,19 @@ def record_schema() -> dict[str, Any]:
     text = resources.files("roorient").joinpath("schemas/orient-record.json").read_text("utf-8")
     schema: dict[str, Any] = json.loads(text)
     return schema
+
+
+@dataclass(frozen=True)
+class Fit:
+    """The criterion's own least squares, when it is not eq. (1) (coplanarity, collinearity)."""
+
+    m0: float | None
+    sigma0: float | None
+    sigma0_source: str | None
+    weighting: str  # "unit" | "sigma"
+    m0_unit: str
+    residuals: tuple[dict[str, Any], ...]  # per point (input order), JSON-ready fields
+    extra: dict[str, Any]  # criterion-specific summary fields (e.g. image rms)
 
 
 @dataclass(frozen=True)
@@ -80,7 +102,14 @@ class OrientResult:
     Y: np.ndarray
     Z: np.ndarray
     py: np.ndarray  # the paper's p_y at the final orientation
-    adjustment: AdjustmentResult  # the final differential adjustment (eq. 1)
+    adjustment: AdjustmentResult | None  # the final differential adjustment (eq. 1)
+    criterion: str = "parallax"
+    fit: Fit | None = None  # the criterion's own statistics (None: parallax, see adjustment)
+    point_std: np.ndarray | None = None  # (N, 3) sigma of X, Y, Z (roorient.orient.precision)
+    accepted: np.ndarray | None = None  # (N,) bool: used in the final solution (robust)
+    rejected: tuple[dict[str, Any], ...] = ()  # rejected points with their test values
+    robust: dict[str, Any] | None = None  # how points were rejected (snooping / IRLS logs)
+    warnings: tuple[str, ...] = ()  # the geometry in words (roorient.orient.degenerate)
 
     @classmethod
     def build(cls, pair: CheckedPair, theta: np.ndarray, res: AdjustmentResult,
@@ -99,11 +128,15 @@ class OrientResult:
 
     @property
     def m0(self) -> float | None:
-        return self.adjustment.m0
+        if self.fit is not None:
+            return self.fit.m0
+        return None if self.adjustment is None else self.adjustment.m0
 
     @property
     def sigma0(self) -> float | None:
-        return self.adjustment.sigma0
+        if self.fit is not None:
+            return self.fit.sigma0
+        return None if self.adjustment is None else self.adjustment.sigma0
 
     @property
     def std(self) -> np.ndarray | None:
@@ -116,6 +149,38 @@ class OrientResult:
         s = self.std
         return {name: (float(self.totals[i]), None if s is None else float(s[i]))
                 for i, name in enumerate(TOTALS)}
+
+    def _m0_unit(self) -> str:
+        if self.fit is not None:
+            return self.fit.m0_unit
+        assert self.adjustment is not None
+        return (f"{self.unit} (y-parallax at model scale)"
+                if self.adjustment.weighting == "unit"
+                else "1 (ratio to the image-coordinate sigma)")
+
+    def _point_rows(self, per_point: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        """One row per input point: model coordinates, p_y, sigmas, the residual fields."""
+        if self.fit is not None:
+            per_point = list(self.fit.residuals)
+        by_id: dict[str, dict[str, Any]] = {}
+        if len(per_point) != len(self.points):  # robust: the adjustment holds the accepted points
+            by_id = {str(r.get("point")): r for r in per_point}
+        pts = []
+        for i, p in enumerate(self.points):
+            row: dict[str, Any] = {"point": p, "X": self.X[i], "Y": self.Y[i],
+                                   "Z": self.Z[i], "py": self.py[i]}
+            if self.point_std is not None:
+                row.update({"sX": self.point_std[i, 0], "sY": self.point_std[i, 1],
+                            "sZ": self.point_std[i, 2]})
+            if self.accepted is not None:
+                row["accepted"] = bool(self.accepted[i])
+            extra = by_id.get(p) if by_id else (per_point[i] if i < len(per_point) else None)
+            if extra:
+                row.update({k: v for k, v in extra.items() if k not in ("point", "line")})
+            if self.lines:
+                row["line"] = self.lines[i]
+            pts.append(row)
+        return pts
 
     def to_dict(self, angle_unit: str = "rad", residuals: bool = True) -> dict[str, Any]:
         f = angle_factor(angle_unit)
@@ -131,21 +196,23 @@ class OrientResult:
             corr = {n: (v * f if n in ANGLES else v) for n, v in h["corrections"].items()}
             tot = {n: (v * f if n in ANGLE_TOTALS else v) for n, v in h["totals"].items()}
             history.append({**h, "corrections": corr, "totals": tot})
-        adj_rec = adj.to_dict(angle_unit=angle_unit, residuals=residuals)
+        adj_rec = None if adj is None else adj.to_dict(angle_unit=angle_unit,
+                                                       residuals=residuals)
+        fit = self.fit
         rec: dict[str, Any] = {
             "schema": SCHEMA,
             "model": self.model,
             "source": self.source,
             "status": self.status,
             "error": self.error,
+            "criterion": self.criterion,
             "n": self.n,
             "redundancy": self.n - 5,
             "units": {
                 "image": self.unit,
                 "length": f"{self.unit} (image unit at model scale)",
                 "angle": angle_unit,
-                "m0": (f"{self.unit} (y-parallax at model scale)" if adj.weighting == "unit"
-                       else "1 (ratio to the image-coordinate sigma)"),
+                "m0": self._m0_unit(),
                 "tolerance": "dimensionless: max(|db_y|/bx, |db_z|/bx, |dkappa|, |dphi|, "
                              "|domega| in rad)",
             },
@@ -158,24 +225,26 @@ class OrientResult:
             "tolerance": self.tolerance,
             "max_iter": self.max_iter,
             "m0": self.m0,
-            "sigma0": {"value": adj.sigma0, "source": adj.sigma0_source},
-            "weighting": adj.weighting,
+            "sigma0": ({"value": fit.sigma0, "source": fit.sigma0_source} if fit is not None
+                       else {"value": adj.sigma0 if adj else None,
+                             "source": adj.sigma0_source if adj else None}),
+            "weighting": fit.weighting if fit is not None else (adj.weighting if adj else None),
             "correlation": (None if self.cov_cofactor is None
                             else correlation_of(self.cov_cofactor)),
             "history": history,
         }
+        if fit is not None:
+            rec.update(fit.extra)
+        if self.warnings:
+            rec["warnings"] = list(self.warnings)
+        if self.accepted is not None:
+            rec["n_accepted"] = int(np.count_nonzero(self.accepted))
+            rec["rejected"] = list(self.rejected)
+            rec["robust"] = self.robust
         if residuals:
-            per_point = adj_rec.get("residuals") or []
-            pts = []
-            for i, p in enumerate(self.points):
-                row: dict[str, Any] = {"point": p, "X": self.X[i], "Y": self.Y[i],
-                                       "Z": self.Z[i], "py": self.py[i]}
-                if i < len(per_point):
-                    row.update({k: v for k, v in per_point[i].items() if k != "point"})
-                if self.lines:
-                    row["line"] = self.lines[i]
-                pts.append(row)
-            rec["points"] = pts
-            rec["residuals"] = per_point
-        rec["adjustment"] = adj_rec
+            per_point = (adj_rec.get("residuals") or []) if adj_rec else []
+            rec["points"] = self._point_rows(per_point)
+            rec["residuals"] = (per_point if fit is None else list(fit.residuals))
+        if adj_rec is not None:
+            rec["adjustment"] = adj_rec
         return clean(rec)

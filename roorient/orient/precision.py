@@ -1,0 +1,87 @@
+"""Precision of the model points: sigma X, Y, Z of every point.
+
+A model point P = (X, Y, Z) is the intersection of its two rays
+(``roorient.orient.rays.intersect``: X and Z where the rays meet, Y the mean of the
+two rays' Y), a function P(theta, u) of the five totals theta = (by, bz, omega,
+phi, kappa) and of the point's four image coordinates u = (x1, y1, x2, y2).  To
+first order
+
+    C_P = J_theta C_theta J_theta^T + sigma_u^2 J_u J_u^T,
+
+with C_theta = sigma0^2 Q_theta the covariance of the totals (the criterion's own,
+propagated) and sigma_u the std of one image coordinate of that point.  Both
+Jacobians are central differences of the intersection.  The small correlation
+between theta and the point's own measurements (it is one of the N points that
+determined theta) is neglected.  sigma_u is the image sigma of the point times the
+ratio m0 (or the a priori sigma0) when the file has a sigma column; without one it
+is the criterion's sigma0 turned into an image-coordinate std (see
+``image_sigma``).  The collinearity bundle has the points among its unknowns and
+gives C_P directly (``roorient.orient.collinearity``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from roorient.orient.rays import CheckedPair, intersect
+from roorient.orient.result import OrientResult
+
+
+def _point(p: CheckedPair, theta: np.ndarray, u: list[np.ndarray]) -> np.ndarray:
+    i = intersect(u[0], u[1], u[2], u[3], p.c, p.bx, theta)
+    return np.column_stack([i.X, i.Y, i.Z])
+
+
+def point_covariance(p: CheckedPair, theta: np.ndarray, cov_theta: np.ndarray | None,
+                     sigma_u: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) covariance of every model point (see the module docstring)."""
+    u = [p.x1, p.y1, p.x2, p.y2]
+    n = len(p.x1)
+    cov = np.zeros((n, 3, 3))
+    if cov_theta is not None:
+        steps = np.array([1e-6 * p.bx, 1e-6 * p.bx, 1e-6, 1e-6, 1e-6])
+        jt = np.empty((n, 3, 5))
+        for j in range(5):
+            up, dn = theta.copy(), theta.copy()
+            up[j] += steps[j]
+            dn[j] -= steps[j]
+            jt[:, :, j] = (_point(p, up, u) - _point(p, dn, u)) / (2 * steps[j])
+        cov += jt @ cov_theta @ np.swapaxes(jt, 1, 2)
+    h = 1e-6 * p.c
+    ju = np.empty((n, 3, 4))
+    for k in range(4):
+        uu = [a.copy() for a in u]
+        ud = [a.copy() for a in u]
+        uu[k] += h
+        ud[k] -= h
+        ju[:, :, k] = (_point(p, theta, uu) - _point(p, theta, ud)) / (2 * h)
+    cov += (sigma_u ** 2)[:, None, None] * (ju @ np.swapaxes(ju, 1, 2))
+    return cov
+
+
+def image_sigma(p: CheckedPair, sigma0: float | None, gradients: np.ndarray) -> np.ndarray | None:
+    """sigma_u of every point: sigma_i * sigma0 with a sigma column, else the one image
+    std that gives the condition's residuals the std sigma0 on average:
+    sigma0 / rms_i |d g_i / d u_i| (``gradients`` (N, 4): of p_y or of the coplanarity
+    determinant with respect to the image coordinates)."""
+    if sigma0 is None:
+        return None
+    if p.sigma is not None:
+        return np.asarray(p.sigma * sigma0, float)
+    g2 = float(np.mean((gradients ** 2).sum(axis=1)))
+    return np.full(len(p.x1), sigma0 / np.sqrt(g2) if g2 > 0 else np.nan)
+
+
+def with_precision(res: OrientResult, p: CheckedPair, sigma_u: np.ndarray | None
+                   ) -> OrientResult:
+    """``res`` with ``point_std`` (N, 3) filled in (None when there is no sigma0)."""
+    if sigma_u is None or not np.all(np.isfinite(res.totals)):
+        return res
+    cov_theta = None
+    if res.cov_cofactor is not None and res.sigma0 is not None:
+        cov_theta = res.cov_cofactor * res.sigma0 ** 2
+    cov = point_covariance(p, res.totals, cov_theta, sigma_u)
+    std = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None))
+    return replace(res, point_std=std)
