@@ -324,6 +324,8 @@ def orient_robust(p: CheckedPair, *, sigma0: float | None, tol: float, max_iter:
     accepted = np.array([q in kept for q in p.points])
     extra = dict(res.extra)
     rejected = list(extra.pop("rejected", []))
+    if "robust" in extra:
+        extra["irls"] = extra.pop("robust")
     named = {e["point"] for e in rejected}
     for i in np.flatnonzero(~accepted):
         if p.points[i] not in named:
