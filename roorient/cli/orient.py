@@ -63,13 +63,15 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         return
     units = rec["units"]
     state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
-    con.print(f"[bold]{title}[/]  {state}   criterion: {rec.get('criterion', 'parallax')}")
+    criterion = rec.get("criterion", "parallax")
+    shown = "" if criterion == "parallax" else f"   criterion: {criterion}"
+    con.print(f"[bold]{title}[/]  {state}{shown}")
     con.print(f"  N = {rec['n']}   redundancy = {rec['redundancy']}   focal c = "
               f"{_num(rec['focal'])}   bx = {_num(rec['bx'])} (fixed)   unit: {units['image']}")
     s0 = rec.get("sigma0") or {}
     con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']})   tolerance = "
               f"{_num(rec['tolerance'], 3)} (largest |db_y|/bx, |db_z|/bx, |dκ|, |dφ|, |dω| rad)")
-    con.print(f"  m0 = {_num(rec.get('m0'))} [{escape(units['m0'])}]   sigma0 used = "
+    con.print(f"  m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   sigma0 used = "
               f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
     con.print("  convention: image plane z = -c; M = Mκ·Mφ·Mω (object to image); left image "
               "fixed; model X along bx, Z up")
@@ -90,6 +92,12 @@ def render(con: Any, rec: dict[str, Any]) -> None:
             h.add_row(str(row["iteration"]), _num(row["max_correction"], 3),
                       _num(row["rms_py"], 4), _num(row.get("m0"), 4))
         con.print(h)
+    corr = rec.get("correlation")
+    if corr and rec.get("criterion", "parallax") != "parallax":
+        names = [PRETTY[n] for n in PRETTY]
+        con.print("  correlation (lower triangle): " + "   ".join(
+            f"{names[i]}: " + " ".join(f"{corr[i][j]:.2f}" for j in range(i))
+            for i in range(1, 5)))
     if rec.get("image_rms"):
         rms = rec["image_rms"]
         con.print(f"  image residual rms: x1 {_num(rms['x1'], 4)}  y1 {_num(rms['y1'], 4)}  "
