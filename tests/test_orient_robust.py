@@ -142,3 +142,12 @@ def test_cli_names_rejected_points_on_stderr_and_in_the_record(tmp_path, capsys)
     code, out, _ = run(["orient", str(f), "--bx", "90", "--snoop", "--format", "table"],
                        capsys)
     assert code == 0 and "rejected" in out
+
+
+def test_robust_collinearity_keeps_the_bundle_point_sigmas():
+    _, dirty, clean, bad = simulate(np.random.default_rng(12), 60, 0.2)
+    res = orient_pair(dirty, bx=BX, robust="huber", criterion="collinearity")
+    ref = orient_pair(clean, bx=BX, criterion="collinearity")
+    assert res.point_std is not None and ref.point_std is not None
+    assert res.point_std.shape == (60, 3) and np.all(np.isfinite(res.point_std))
+    assert np.allclose(res.point_std[~bad], ref.point_std, rtol=1e-6)

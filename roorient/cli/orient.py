@@ -212,7 +212,8 @@ def orient(ctx: click.Context, **_: Any) -> int:
             rec.pop("adjustment", None)
     except ModelError as exc:
         rec = {"schema": SCHEMA, "model": pair.name, "source": pair.source,
-               "status": "failed", "error": str(exc), "line": exc.line, "n": pair.n,
+               "status": "failed", "error": str(exc), "line": exc.line,
+               "criterion": s["criterion"], "n": pair.n,
                "redundancy": max(pair.n - 5, 0), "units": {"angle": unit}}
     if rec["status"] != "ok":
         settings.error(f"pair '{rec['model']}' failed: {rec['error']}")

@@ -1,5 +1,10 @@
 """Rigorous dependent relative orientation from image coordinates (Jochmann's method).
 
+``orient_pair`` is the entry for every criterion (``roorient.orient.result.CRITERIA``):
+``parallax`` is this module's iteration of eq. (1); ``coplanarity`` and
+``collinearity`` live in their own modules; ``--snoop`` / ``--robust`` run this
+iteration through the adjust code's snooping / IRLS (``orient_robust``).
+
 Convention (kept exactly; the README section "roorient orient" says the same):
 
 * Image coordinates (x, y) are reduced to the principal point, right-handed,
@@ -307,11 +312,12 @@ def orient_robust(p: CheckedPair, *, sigma0: float | None, tol: float, max_iter:
                             robust=robust)
     theta0 = np.zeros(5) if start is None else np.asarray(start, float).copy()
     ransac = None
+    theta, converged, error = theta0, False, None
     try:
         theta, res, _, _, history, converged, error = _iterate(p, theta0, options, tol,
                                                                max_iter)
-    except ModelError:
-        converged = False
+    except ModelError as exc:  # e.g. no 6 points in front of both cameras at the start
+        error = exc.message
     if not converged and start is None:
         ransac = _ransac(p)
         theta, res, _, _, history, converged, error = _iterate(p, ransac["totals"],
@@ -353,7 +359,12 @@ def orient_robust(p: CheckedPair, *, sigma0: float | None, tol: float, max_iter:
         t = full.totals
         grad = image_gradient(r1, r2, rotation_matrix(t[2], t[3], t[4]),
                               np.array([p.bx, t[0], t[1]]))
-    return with_precision(full, p, image_sigma(p, s0, grad))
+    full = with_precision(full, p, image_sigma(p, s0, grad))
+    if criterion == "collinearity" and out.point_std is not None and full.point_std is not None:
+        point_std = full.point_std.copy()  # the bundle's own where it has the points
+        point_std[np.flatnonzero(accepted)] = out.point_std
+        full = replace(full, point_std=point_std)
+    return full
 
 
 def orient(
