@@ -21,7 +21,7 @@ MAX_LINES = 400
 LIBRARY_THIRD_PARTY: dict[str, set[str] | None] = {
     "numpy": None,  # anywhere
     "matplotlib": {"roorient.plot.canvas", "roorient.plot.draw"},  # inside functions
-    "yaml": {"roorient.io.manifest"},  # inside its reader
+    "yaml": {"roorient.io.manifest", "roorient.io.camera"},  # inside its readers
 }
 
 
