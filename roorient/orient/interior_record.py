@@ -1,0 +1,88 @@
+"""The record of an interior orientation (schema ``roorient/interior/1``)."""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+from typing import Any
+
+import numpy as np
+
+from roorient.orient.interior import SCHEMA, TRANSFORMS, InteriorResult
+from roorient.record import clean
+from roorient.units import angle_factor
+
+CONVENTION = {
+    "measured": "u, v: the marks as measured (comparator or pixel units)",
+    "fiducial": "x, y: the calibrated fiducial system, mm",
+    "residual": "v = fitted - calibrated, mm",
+    "observations": "x1, y1, x2, y2, ... (the x and y of every fiducial)",
+}
+
+
+def record_schema() -> dict[str, Any]:
+    """The shipped JSON Schema of the record."""
+    text = resources.files("roorient.schemas").joinpath("interior-record.json").read_text()
+    schema: dict[str, Any] = json.loads(text)
+    return schema
+
+
+def to_dict(res: InteriorResult, angle_unit: str = "rad",
+            residuals: bool = True) -> dict[str, Any]:
+    """The JSON record of one photo (already JSON-clean: NaN -> null)."""
+    names = TRANSFORMS[res.transform]
+    std = res.std
+    fac = angle_factor(angle_unit)
+    der = res.derived()
+    for key in ("rotation", "non_orthogonality"):
+        der[key] = der[key] * fac
+    st = res.stats
+    n = len(res.fiducials)
+    rec: dict[str, Any] = {
+        "schema": SCHEMA, "photo": res.photo, "source": res.source, "status": "ok", "error": None,
+        "transform": res.transform, "n": n, "redundancy": res.redundancy,
+        "parameters": {k: {"value": float(res.params[i]), "std": float(std[i])}
+                       for i, k in enumerate(names)},
+        "derived": der,
+        "s0": res.s0,
+        "rmse": {"x": float(np.sqrt(np.mean(res.vx ** 2))),
+                 "y": float(np.sqrt(np.mean(res.vy ** 2)))},
+        "weighting": ({"sigma_fiducial": res.sigma_fiducial,
+                       "sigma_measured": res.sigma_measured} if res.weighted else None),
+        "sigma0": {"value": res.sigma0, "source": "a priori" if res.sigma0 is not None
+                   else ("s0" if res.s0 is not None else None)},
+        "iterations": res.iterations,
+        "statistics": {
+            **st.critical_values(),
+            "global_test": res.global_test.to_dict() if res.global_test is not None else None,
+            "outliers": res.outliers,
+            "largest": res.largest,
+            "rejected": list(res.rejected),
+            "note": st.note(tuple(f"{f}.{a}" for f in res.fiducials for a in "xy")),
+        },
+        "units": {"measured": "measured (comparator or pixel) units", "fiducial": "mm",
+                  "angle": angle_unit,
+                  "s0": "1 (ratio to the sigmas)" if res.weighted else "mm"},
+        "convention": CONVENTION,
+    }
+    if residuals:
+        rows = []
+        for i, fid in enumerate(res.fiducials):
+            row: dict[str, Any] = {
+                "fiducial": fid, "line": res.lines[i] if i < len(res.lines) else None,
+                "u": float(res.u[i]), "v": float(res.v[i]),
+                "x": float(res.x[i]), "y": float(res.y[i]),
+                "vx": float(res.vx[i]), "vy": float(res.vy[i]),
+                "outlier": bool(st.outlier[2 * i] or st.outlier[2 * i + 1]),
+            }
+            for axis, j in (("x", 2 * i), ("y", 2 * i + 1)):
+                row[f"r_{axis}"] = float(st.r[j])
+                row[f"w_{axis}"] = float(st.w[j])
+                row[f"mdb_{axis}"] = float(st.mdb[j])
+                row[f"markers_{axis}"] = st.markers(j)
+            rows.append(row)
+        rec["residuals"] = rows
+        rec["covariance"] = {"order": list(names),
+                             "matrix": res.cov.tolist() if res.cov is not None else None}
+    out: dict[str, Any] = clean(rec)
+    return out
