@@ -31,6 +31,8 @@ COMMANDS: dict[str, str] = {
     "simulate": "roorient.cli.simulate:simulate",
     "orient": "roorient.cli.orient:orient",
     "plot": "roorient.cli.plot:plot",
+    "interior": "roorient.cli.interior:interior",
+    "refine": "roorient.cli.refine:refine",
 }
 
 

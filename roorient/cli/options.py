@@ -221,3 +221,30 @@ grid_opt = _option("--grid", default=None, metavar="NX,NY", callback=_grid_callb
                    help="A regular NX,NY grid over x in [0, b], y in [-k, k].")
 unit_opt = _option("--unit", default="mm", show_default=True,
                    help="Length unit label of a parametric layout.")
+
+# ------------------------------------------------------------- the raw chain
+
+camera_opt = _option(
+    "--camera", "camera", type=click.Path(dir_okay=False), default=None,
+    help="Camera file (YAML): focal, principal point, calibrated fiducials, distortion, "
+    "refraction (docs/interior.md).")
+marks_opt = _option(
+    "--marks", "marks", type=click.Path(dir_okay=False), default=None,
+    help="Measured fiducial marks (CSV photo,fiducial,x,y): each photo first goes through "
+    "its interior orientation.")
+transform_opt = _option(
+    "--transform", type=click.Choice(["similarity", "affine", "projective"]),
+    default="affine", show_default=True,
+    help="Interior-orientation transform from the measured marks to the fiducial system.")
+mark_sigma_opt = _option(
+    "--mark-sigma", type=Checked(lambda v: _positive_float(v), "a positive number"),
+    default=None,
+    help="Std of each measured mark coordinate (marks units): with the camera's "
+    "fiducial_sigma, weights the interior orientation (default: unweighted, s0 in mm).")
+
+
+def _positive_float(value: Any) -> float:
+    f = float(value)
+    if not (f > 0 and f < float("inf")):
+        raise ValueError("not positive")
+    return f

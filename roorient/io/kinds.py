@@ -71,3 +71,37 @@ IMAGE_PAIR = Kind(
     rows="rows of image coordinates",
     point="point",
 )
+
+PHOTO = Column("photo", ("image", "photo_id", "image_id", "frame"), numeric=False, required=True)
+
+#: fiducial-mark files (``roorient interior``, ``--marks``): the marks as measured, by photo
+MARKS = Kind(
+    name="marks",
+    columns=(
+        PHOTO,
+        Column("fiducial", ("fid", "mark", "fiducial_id"), numeric=False, required=True),
+        Column("x", ("u", "col", "column", "px_x"), required=True),
+        Column("y", ("v", "row", "px_y"), required=True),
+    ),
+    example="photo,fiducial,x,y",
+    expected="expected photo, fiducial, x, y (the marks as measured)",
+    rows="rows of measured fiducial marks",
+    group="photo",
+    point="fiducial",
+)
+
+#: image observations in long form (``roorient refine``, ``orient``): one row per point
+OBSERVATIONS = Kind(
+    name="observations",
+    columns=(
+        PHOTO,
+        POINT,
+        Column("x", ("u", "col", "column", "px_x"), required=True),
+        Column("y", ("v", "row", "px_y"), required=True),
+    ),
+    example="photo,point,x,y",
+    expected="expected photo, point, x, y (one row per measured image point)",
+    rows="rows of image observations",
+    group="photo",
+    point="point",
+)

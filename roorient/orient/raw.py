@@ -1,0 +1,129 @@
+"""The raw chain: measured marks and points -> interior orientation -> refined coordinates.
+
+``interior_of`` fits one photo's interior orientation from its marks (``PhotoRows`` of a
+marks file) and the camera's calibrated fiducials; ``refine_photos`` takes the photos of
+an observations file through their interior orientation (when there are marks) and the
+refinement of ``roorient.orient.refine``; ``image_pair`` makes the ``ImagePair`` of two
+refined photos for ``roorient.orient.relative``.  Errors name the file and the line:
+``ModelError`` (exit 1) for a photo that cannot be oriented, ``InputError`` (exit 2) for
+observations that cannot be refined.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from roorient.errors import InputError, ModelError
+from roorient.io.camera import Camera
+from roorient.io.images import ImagePair
+from roorient.io.marks import PhotoRows
+from roorient.orient.interior import (
+    DEFAULT_TRANSFORM,
+    InteriorResult,
+    fit_interior,
+    snoop_interior,
+)
+from roorient.orient.refine import CORRECTIONS, Refined, refine
+from roorient.stats import Levels
+
+
+def interior_of(camera: Camera, photo: PhotoRows, *, transform: str = DEFAULT_TRANSFORM,
+                sigma_measured: float | None = None, sigma0: float | None = None,
+                snoop: bool = False, levels: Levels | None = None) -> InteriorResult:
+    """The interior orientation of one photo; ``ModelError`` naming file and line."""
+    if photo.error is not None:
+        raise ModelError(f"photo '{photo.photo}': {photo.error}", model=photo.photo,
+                         source=photo.source, line=photo.error_line)
+    if not camera.fiducials:
+        raise InputError(f"has no 'fiducials'; expected the calibrated marks for interior "
+                         f"orientation of {photo.source}", source=camera.source)
+    for fid, line in zip(photo.points, photo.lines):
+        if fid not in camera.fiducials:
+            known = ", ".join(sorted(camera.fiducials))
+            raise ModelError(f"photo '{photo.photo}': fiducial '{fid}' is not in the camera "
+                             f"file {camera.source}; expected one of {known}",
+                             model=photo.photo, source=photo.source, line=line)
+    xy = np.array([camera.fiducials[f] for f in photo.points], float).reshape(-1, 2)
+    fit = snoop_interior if snoop else fit_interior
+    return fit(photo.x, photo.y, xy[:, 0], xy[:, 1], transform=transform,
+               fiducials=photo.points, photo=photo.photo, sigma_fiducial=camera.fiducial_sigma,
+               sigma_measured=sigma_measured, sigma0=sigma0, levels=levels, source=photo.source,
+               lines=photo.lines)
+
+
+@dataclass(frozen=True)
+class RefinedPhoto:
+    """The refined points of one photo of an observations file."""
+
+    photo: str
+    source: str
+    points: tuple[str, ...]
+    lines: tuple[int, ...]
+    refined: Refined
+    interior: InteriorResult | None
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One row per point: the columns of the ``roorient/refine/1`` record."""
+        r = self.refined
+        out = []
+        for i, pt in enumerate(self.points):
+            row: dict[str, Any] = {"photo": self.photo, "point": pt,
+                                   "x_fiducial": float(r.x_fiducial[i]),
+                                   "y_fiducial": float(r.y_fiducial[i])}
+            for name in CORRECTIONS:
+                row[f"dx_{name}"] = float(r.corrections[name][0][i])
+                row[f"dy_{name}"] = float(r.corrections[name][1][i])
+            row["x"], row["y"] = float(r.x[i]), float(r.y[i])
+            out.append(row)
+        return out
+
+
+def refine_photos(camera: Camera, photos: list[PhotoRows],
+                  interiors: dict[str, InteriorResult] | None = None,
+                  marks_source: str | None = None) -> list[RefinedPhoto]:
+    """Refine every photo of an observations file.  With ``interiors`` (from marks) each
+    photo first goes through its interior orientation; without, the coordinates are
+    taken to be in the fiducial system (mm).  ``InputError`` names file and line."""
+    out = []
+    for ph in photos:
+        if ph.error is not None:
+            raise InputError(f"photo '{ph.photo}': {ph.error}", source=ph.source,
+                             line=ph.error_line)
+        io = None
+        x, y = ph.x, ph.y
+        if interiors is not None:
+            io = interiors.get(ph.photo)
+            if io is None:
+                raise InputError(f"photo '{ph.photo}' has no marks in {marks_source}; "
+                                 f"expected its fiducials there as rows "
+                                 f"'{ph.photo},FIDUCIAL,x,y'",
+                                 source=ph.source, line=ph.first_line)
+            x, y = io.to_fiducial(x, y)
+        out.append(RefinedPhoto(ph.photo, ph.source, ph.points, ph.lines,
+                                refine(camera, x, y), io))
+    return out
+
+
+def image_pair(left: RefinedPhoto, right: RefinedPhoto, *, focal: float,
+               name: str | None = None) -> ImagePair:
+    """The points measured in both photos, in the left photo's order, as an ``ImagePair``
+    of refined coordinates (mm, reduced to the principal point)."""
+    where = {p: i for i, p in enumerate(right.points)}
+    common = [i for i, p in enumerate(left.points) if p in where]
+    j = [where[left.points[i]] for i in common]
+    lx, ly, rx, ry = left.refined.x, left.refined.y, right.refined.x, right.refined.y
+    return ImagePair(name=name or f"{left.photo}-{right.photo}", source=left.source,
+                     points=tuple(left.points[i] for i in common),
+                     x1=lx[common], y1=ly[common], x2=rx[j], y2=ry[j], focal=focal,
+                     unit="mm", lines=tuple(left.lines[i] for i in common))
+
+
+def single_points(left: RefinedPhoto, right: RefinedPhoto) -> list[tuple[str, str, int]]:
+    """(point, photo, line) of every point measured in only one of the two photos."""
+    lp, rp = set(left.points), set(right.points)
+    out = [(p, left.photo, ln) for p, ln in zip(left.points, left.lines) if p not in rp]
+    out += [(p, right.photo, ln) for p, ln in zip(right.points, right.lines) if p not in lp]
+    return out

@@ -1,0 +1,129 @@
+"""The raw chain on a simulated camera and pair: pixels -> interior -> refine -> orient
+recovers the pair exactly without noise (1e-9) and within its std with noise."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import parse_jsonl, run
+
+from roorient.io.marks import PhotoRows
+from roorient.orient.raw import image_pair, interior_of, refine_photos, single_points
+from roorient.orient.relative import orient_pair
+from roorient.orient.synthetic import FIDUCIALS, raw_pair
+
+
+def _rows(photo, ids, uv):
+    u, v = uv
+    n = len(u)
+    return PhotoRows(photo, "sim.csv", tuple(ids), np.asarray(u), np.asarray(v),
+                     tuple(range(2, n + 2)), 2)
+
+
+def chain(raw, transform="affine"):
+    cam = raw.camera
+    ios = {p: interior_of(cam, _rows(p, FIDUCIALS, raw.marks[p]), transform=transform)
+           for p in ("L", "R")}
+    photos = [_rows(p, raw.points, raw.pixels[p]) for p in ("L", "R")]
+    left, right = refine_photos(cam, photos, ios, marks_source="marks.csv")
+    pair = image_pair(left, right, focal=cam.focal)
+    return ios, left, right, orient_pair(pair, bx=raw.bx)
+
+
+@pytest.mark.parametrize("transform", ["affine", "projective"])
+def test_zero_noise_recovers_everything_exactly(transform):
+    raw = raw_pair(seed=3)
+    ios, left, right, res = chain(raw, transform)
+    for p in ("L", "R"):
+        np.testing.assert_allclose(ios[p].params[:6], raw.affine[p], rtol=1e-9, atol=1e-9)
+    for rp in (left, right):
+        x, y = raw.refined[rp.photo]
+        assert np.max(np.abs(rp.refined.x - x)) < 1e-9
+        assert np.max(np.abs(rp.refined.y - y)) < 1e-9
+    assert res.converged
+    got = np.array([res.elements[k][0] for k in ("by", "bz", "omega", "phi", "kappa")])
+    np.testing.assert_allclose(got, raw.truth, rtol=0, atol=1e-9)
+
+
+def test_the_corrections_matter():
+    """Without the refinement the same data give a different pair: the test can fail."""
+    raw = raw_pair(seed=3)
+    cam = raw.camera
+    from dataclasses import replace
+
+    bare = replace(cam, radial_k=None, decentering=None, refraction=None)
+    ios = {p: interior_of(bare, _rows(p, FIDUCIALS, raw.marks[p])) for p in ("L", "R")}
+    photos = [_rows(p, raw.points, raw.pixels[p]) for p in ("L", "R")]
+    left, right = refine_photos(bare, photos, ios, marks_source="m")
+    res = orient_pair(image_pair(left, right, focal=cam.focal), bx=raw.bx)
+    got = np.array([res.elements[k][0] for k in ("by", "bz", "omega", "phi", "kappa")])
+    assert np.max(np.abs(got - raw.truth)) > 1e-5
+
+
+def test_with_noise_the_pair_is_recovered_within_its_std():
+    z = []
+    for seed in range(30):
+        raw = raw_pair(seed=seed, n=15, noise_px=0.15)
+        _, _, _, res = chain(raw)
+        got = np.array([res.elements[k][0] for k in ("by", "bz", "omega", "phi", "kappa")])
+        z.append((got - raw.truth) / res.std)
+    z = np.array(z)
+    # standardised errors: mean 0 and rms about 1 (the interior orientation adds a
+    # little correlated noise that the pair's own std does not carry, so allow 1.6)
+    assert np.all(np.abs(z.mean(axis=0)) < 3 / np.sqrt(30) * 1.6)
+    assert np.all(np.sqrt((z ** 2).mean(axis=0)) < 1.6)
+    assert np.all(np.sqrt((z ** 2).mean(axis=0)) > 0.5)
+
+
+def test_points_in_one_photo_only_are_named():
+    raw = raw_pair(seed=1, n=6)
+    cam = raw.camera
+    photos = [_rows("L", raw.points, raw.pixels["L"]),
+              _rows("R", raw.points[:5] + ("X9",), raw.pixels["R"])]
+    ios = {p: interior_of(cam, _rows(p, FIDUCIALS, raw.marks[p])) for p in ("L", "R")}
+    left, right = refine_photos(cam, photos, ios, marks_source="m")
+    assert single_points(left, right) == [("P06", "L", 7), ("X9", "R", 7)]
+    assert image_pair(left, right, focal=cam.focal).n == 5
+
+
+def _write_raw(tmp_path, raw):
+    marks = ["photo,fiducial,x,y"]
+    obs = ["photo,point,x,y"]
+    for p in ("L", "R"):
+        for fid, u, v in zip(FIDUCIALS, *raw.marks[p]):
+            marks.append(f"{p},{fid},{float(u)!r},{float(v)!r}")
+        for pt, u, v in zip(raw.points, *raw.pixels[p]):
+            obs.append(f"{p},{pt},{float(u)!r},{float(v)!r}")
+    cam = raw.camera
+    fids = "\n".join(f'  "{k}": [{x!r}, {y!r}]' for k, (x, y) in cam.fiducials.items())
+    text = (f"focal: {cam.focal}\nprincipal_point: [{cam.principal_point[0]}, "
+            f"{cam.principal_point[1]}]\nfiducials:\n{fids}\nradial:\n  k: "
+            f"{list(cam.radial_k)}\ndecentering: {{p1: {cam.decentering[0]}, p2: "
+            f"{cam.decentering[1]}}}\nrefraction: {{flying_height: {cam.refraction[0]}, "
+            f"terrain_height: {cam.refraction[1]}}}\n")
+    (tmp_path / "camera.yaml").write_text(text)
+    (tmp_path / "marks.csv").write_text("\n".join(marks) + "\n")
+    (tmp_path / "obs.csv").write_text("\n".join(obs) + "\n")
+
+
+def test_the_commands_give_the_library_chain(tmp_path, capsys):
+    raw = raw_pair(seed=4)
+    _write_raw(tmp_path, raw)
+    code, out, err = run(["refine", str(tmp_path / "obs.csv"), "--camera",
+                          str(tmp_path / "camera.yaml"), "--marks", str(tmp_path / "marks.csv"),
+                          "--format", "jsonl"], capsys)
+    assert code == 0, err
+    rows = parse_jsonl(out)
+    assert [r["photo"] for r in rows] == ["L"] * 12 + ["R"] * 12
+    for p in ("L", "R"):
+        x, y = raw.refined[p]
+        got = [r for r in rows if r["photo"] == p]
+        assert np.max(np.abs(np.array([r["x"] for r in got]) - x)) < 1e-9
+        assert np.max(np.abs(np.array([r["y"] for r in got]) - y)) < 1e-9
+    code, out, err = run(["interior", str(tmp_path / "marks.csv"), "--camera",
+                          str(tmp_path / "camera.yaml"), "--format", "jsonl"], capsys)
+    assert code == 0, err
+    recs = parse_jsonl(out)
+    assert [r["photo"] for r in recs] == ["L", "R"]
+    assert recs[0]["parameters"]["a"]["value"] == pytest.approx(raw.affine["L"][0], rel=1e-9)
+    assert recs[0]["derived"]["mirrored"] is True  # rows counted downwards
