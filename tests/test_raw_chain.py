@@ -127,3 +127,41 @@ def test_the_commands_give_the_library_chain(tmp_path, capsys):
     assert [r["photo"] for r in recs] == ["L", "R"]
     assert recs[0]["parameters"]["a"]["value"] == pytest.approx(raw.affine["L"][0], rel=1e-9)
     assert recs[0]["derived"]["mirrored"] is True  # rows counted downwards
+
+
+def test_orient_reads_the_long_form_from_raw_pixels(tmp_path, capsys):
+    raw = raw_pair(seed=4)
+    _write_raw(tmp_path, raw)
+    code, out, err = run(["orient", str(tmp_path / "obs.csv"), "--camera",
+                          str(tmp_path / "camera.yaml"), "--marks", str(tmp_path / "marks.csv"),
+                          "--bx", "90", "--format", "json"], capsys)
+    assert code == 0, err
+    rec = parse_jsonl(out)[0]
+    assert rec["model"] == "L-R" and rec["focal"] == raw.camera.focal
+    got = np.array([rec["elements"][k]["value"] for k in ("by", "bz", "omega", "phi", "kappa")])
+    np.testing.assert_allclose(got, raw.truth, rtol=0, atol=1e-9)
+    # --left/--right swapped: a different (negative-base) pair, refused as such
+    code, _, err = run(["orient", str(tmp_path / "obs.csv"), "--camera",
+                        str(tmp_path / "camera.yaml"), "--marks", str(tmp_path / "marks.csv"),
+                        "--left", "R", "--right", "L"], capsys)
+    assert code == 1 and "positive base" in err
+
+
+def test_orient_long_form_errors_name_file_and_line(tmp_path, capsys):
+    raw = raw_pair(seed=4)
+    _write_raw(tmp_path, raw)
+    obs = tmp_path / "obs.csv"
+    base = ["orient", str(obs), "--camera", str(tmp_path / "camera.yaml"), "--marks",
+            str(tmp_path / "marks.csv")]
+    code, _, err = run(base + ["--right", "Q"], capsys)
+    assert code == 2 and f"{obs}: has no photo 'Q' (--right)" in err
+    lines = obs.read_text().splitlines()
+    obs.write_text("\n".join(lines[:-1] + ["R,Z99,1,1"]) + "\n")  # P12 only in L, Z99 only in R
+    code, _, err = run(base, capsys)
+    assert code == 2
+    assert err.strip() == (f"roorient: error: {obs}:13: point 'P12' of photo 'L' is not "
+                           "measured in photo 'R' (and 1 more); expected every point in both "
+                           "photos")
+    (tmp_path / "m1.csv").write_text("photo,fiducial,x,y\nL,1,1,1\nL,2,2,2\nL,3,3,1\n")
+    code, _, err = run(base[:4] + ["--marks", str(tmp_path / "m1.csv")], capsys)
+    assert code == 2 and f"{obs}:" in err and "photo 'R' has no marks in" in err

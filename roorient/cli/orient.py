@@ -94,6 +94,12 @@ def render(con: Any, rec: dict[str, Any]) -> None:
               "(overrides the file's '# focal:').")
 @click.option("--bx", type=float, default=None,
               help="Base component bx (default: the mean x-parallax mean(x1 - x2)).")
+@click.option("--left", default=None, help="Long form (photo, point, x, y): the left photo "
+              "(default: the first in the file).")
+@click.option("--right", default=None, help="Long form: the right photo (default: the second).")
+@options.camera_opt
+@options.marks_opt
+@options.transform_opt
 @options.sigma0_opt
 @click.option("--tol", type=float, default=None,
               help="Stop when every correction is below TOL: |db_y|/bx, |db_z|/bx and the "
@@ -115,18 +121,18 @@ def orient(ctx: click.Context, **_: Any) -> int:
     eq. (1) about the diagonalising centre until the model is free of
     y-parallax.
     """
-    import sys
 
     from roorient.cli import settings
+    from roorient.cli.orient_input import read_pair
     from roorient.cli.output import CsvWriter, JsonLinesWriter, Output, console
     from roorient.cli.output import dumps as json_dumps
     from roorient.cli.same_file import check_output
     from roorient.errors import ModelError
-    from roorient.io.images import read_image_pair
     from roorient.orient.relative import MAX_ITER, TOL, orient_pair
     from roorient.orient.result import SCHEMA
 
-    check_output(ctx.params.get("output"), (ctx.params.get("file"),
+    check_output(ctx.params.get("output"), (ctx.params.get("file"), ctx.params.get("camera"),
+                                            ctx.params.get("marks"),
                                             ctx.params.get("config_path")))  # before any read
     s = settings.resolve(ctx)
     file, focal, bx, tol, max_iter = s["file"], s["focal"], s["bx"], s["tol"], s["max_iter"]
@@ -139,10 +145,7 @@ def orient(ctx: click.Context, **_: Any) -> int:
     fmt_name = settings.text_format(s)
     no_residuals = s["residuals"] is False
     warnings: list[str] = []
-    if file == "-":
-        pair = read_image_pair(sys.stdin.buffer, name="<stdin>", warnings=warnings)
-    else:
-        pair = read_image_pair(file, warnings=warnings)
+    pair = read_pair(s, warnings)  # a pair file, or the long form (cli/orient_input.py)
     for w in warnings:
         settings.warn(w)
     rec: dict[str, Any]
