@@ -144,3 +144,12 @@ def test_record_is_valid_against_the_shipped_schema():
     assert rec["schema"] == "roorient/interior/1"
     assert [r["fiducial"] for r in rec["residuals"]] == ["1", "2", "3", "4"]
     assert rec["parameters"]["tx"]["value"] == pytest.approx(-123.432, abs=5e-4)
+
+
+def test_weights_from_the_measurement_sigma_alone():
+    # only the marks' sigma (pixels): C = 0.3² J Jᵀ; the first step is unweighted (J = 0 at
+    # the zero start); then the fit is the unweighted one (same C for every mark)
+    res = _noobeed(sigma_measured=0.3)
+    np.testing.assert_allclose(res.params, _noobeed().params, rtol=1e-12)
+    # s0 is a ratio: the residuals (about 0.014 mm) over 0.3 px * 0.06 mm/px = 0.018 mm
+    assert 0.5 < res.s0 < 2.5 and res.weighted

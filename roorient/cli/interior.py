@@ -44,7 +44,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     st = rec["statistics"]
     gt = st.get("global_test")
     con.print(f"  N = {rec['n']} fiducials   redundancy = {rec['redundancy']}   s0 = "
-              f"{_num(rec['s0'], 4)} [{units['s0']}]   rmse x = {_num(rec['rmse']['x'], 4)}"
+              f"{_num(rec['s0'], 4)} ({units['s0']})   rmse x = {_num(rec['rmse']['x'], 4)}"
               f"  y = {_num(rec['rmse']['y'], 4)} mm")
     if gt is not None:
         con.print(f"  global test: T = {_num(gt['statistic'], 4)}, chi2({gt['dof']}) interval "

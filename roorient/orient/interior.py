@@ -183,7 +183,7 @@ def fit_interior(
     iterations = 0
     for _ in range(MAX_ITER):
         iterations += 1
-        if weighted:
+        if weighted and iterations > 1:  # the first step is unweighted: J needs a solution
             whiten = _whitening(transform, p, uu, vv, sigma_fiducial, sigma_measured)
         a = _white(whiten, _design(transform, p, uu, vv))
         fx, fy = apply(transform, p, uu, vv)
@@ -193,8 +193,8 @@ def fit_interior(
         scale[scale == 0] = 1.0
         dp = np.linalg.lstsq(a / scale, _white(whiten, mis[:, None])[:, 0], rcond=None)[0] / scale
         p = p + dp
-        if np.all(np.abs(dp) <= 1e-13 * np.maximum(np.abs(p), 1e-300)) or (
-                transform != "projective" and not weighted):
+        if iterations > 1 and np.all(np.abs(dp) <= 1e-13 * np.maximum(np.abs(p), 1e-300)) \
+                or (transform != "projective" and not weighted):
             break
     if weighted:
         whiten = _whitening(transform, p, uu, vv, sigma_fiducial, sigma_measured)

@@ -62,7 +62,7 @@ def to_dict(res: InteriorResult, angle_unit: str = "rad",
         },
         "units": {"measured": "measured (comparator or pixel) units", "fiducial": "mm",
                   "angle": angle_unit,
-                  "s0": "1 (ratio to the sigmas)" if res.weighted else "mm"},
+                  "s0": "ratio to the sigmas" if res.weighted else "mm"},
         "convention": CONVENTION,
     }
     if residuals:
