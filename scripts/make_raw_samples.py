@@ -1,4 +1,4 @@
-"""Write samples/camera.yaml, samples/marks.csv and samples/obs.csv: raw scanner
+"""Write samples/raw/camera.yaml, marks.csv and obs.csv: raw scanner
 measurements of a synthetic stereo pair, for docs/interior.md.
 
     python scripts/make_raw_samples.py [FOLDER]
@@ -61,4 +61,4 @@ def main(folder: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parents[1] / "samples")
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parents[1] / "samples" / "raw")

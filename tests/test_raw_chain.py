@@ -165,3 +165,14 @@ def test_orient_long_form_errors_name_file_and_line(tmp_path, capsys):
     (tmp_path / "m1.csv").write_text("photo,fiducial,x,y\nL,1,1,1\nL,2,2,2\nL,3,3,1\n")
     code, _, err = run(base[:4] + ["--marks", str(tmp_path / "m1.csv")], capsys)
     assert code == 2 and f"{obs}:" in err and "photo 'R' has no marks in" in err
+
+
+def test_the_raw_samples_are_what_the_script_writes(tmp_path):
+    import runpy
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    script = runpy.run_path(str(root / "scripts" / "make_raw_samples.py"))
+    script["main"](tmp_path)
+    for name in ("camera.yaml", "marks.csv", "obs.csv"):
+        assert (tmp_path / name).read_text() == (root / "samples" / "raw" / name).read_text()
