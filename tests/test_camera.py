@@ -42,6 +42,15 @@ def test_reads_every_key(tmp_path):
     assert cam.decentering == (1e-6, -2e-6)
     assert cam.refraction == (3000.0, 500.0)
     assert cam.earth_curvature == (3000.0, 500.0)
+    assert cam.fiducial_sigma == 0.003
+
+
+def test_earth_curvature_with_its_own_heights_and_false(tmp_path):
+    cam = read_camera(write(tmp_path, "focal: 150\nearth_curvature: {flying_height: 2000, "
+                                      "terrain_height: 100}\n"))
+    assert cam.earth_curvature == (2000.0, 100.0) and cam.refraction is None
+    off = read_camera(write(tmp_path, "focal: 150\nearth_curvature: false\n", "b.yaml"))
+    assert off.earth_curvature is None
 
 
 @pytest.mark.parametrize("text, line, words", [

@@ -153,6 +153,8 @@ def test_orient_long_form_errors_name_file_and_line(tmp_path, capsys):
     obs = tmp_path / "obs.csv"
     base = ["orient", str(obs), "--camera", str(tmp_path / "camera.yaml"), "--marks",
             str(tmp_path / "marks.csv")]
+    code, _, err = run(["orient", str(obs), "--transform", "affine"], capsys)
+    assert code == 2 and "--transform cannot be used without --marks" in err
     code, _, err = run(base + ["--right", "Q"], capsys)
     assert code == 2 and f"{obs}: has no photo 'Q' (--right)" in err
     lines = obs.read_text().splitlines()

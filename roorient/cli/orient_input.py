@@ -44,6 +44,11 @@ def read_pair(s: Any, warnings: list[str]) -> ImagePair:
     """The ``ImagePair`` that the existing orient code runs on."""
     from roorient.io.images import read_image_pair
 
+    if "transform" in s.given and s["marks"] is None:
+        import click
+
+        raise click.UsageError("--transform cannot be used without --marks: it is the "
+                               "interior orientation of the marks")
     file = s["file"]
     long_form = any(s[k] is not None for k in LONG_FLAGS) or (
         file != "-" and _has_photo_column(file))
