@@ -152,3 +152,12 @@ def test_refine_without_marks_takes_fiducial_coordinates(files, capsys):
     jsonschema.validate(row, json.loads(
         (__import__("pathlib").Path(__file__).parents[1] / "roorient/schemas/refine-record.json")
         .read_text()))
+
+
+def test_refine_stops_on_a_photo_whose_interior_orientation_fails(files, capsys):
+    (files / "m2.csv").write_text("photo,fiducial,x,y\nnb,1,227.5,2038.5\nnb,2,2062.5,205.5\n")
+    code, out, err = run(["refine", str(files / "obs.csv"), "--camera", str(files / "cam.yaml"),
+                          "--marks", str(files / "m2.csv")], capsys)
+    assert code == 1 and out == ""
+    assert err.strip() == (f"roorient: error: {files / 'm2.csv'}:2: photo 'nb' has 2 fiducials; "
+                           "the affine transform (6 parameters) needs at least 3")
