@@ -26,6 +26,7 @@ from roorient.cli.settings import error
 
 #: command name -> "module:attribute"
 COMMANDS: dict[str, str] = {
+    "absolute": "roorient.cli.absolute:absolute",
     "adjust": "roorient.cli.adjust:adjust",
     "design": "roorient.cli.design:design",
     "simulate": "roorient.cli.simulate:simulate",

@@ -71,3 +71,54 @@ IMAGE_PAIR = Kind(
     rows="rows of image coordinates",
     point="point",
 )
+
+#: object-space points: ground control (``roorient absolute --control``, ``strip --control``)
+#: with optional sigmas and a role (control, check, horizontal, vertical)
+CONTROL = Kind(
+    name="control points",
+    columns=(
+        POINT,
+        Column("X", ("x", "e", "east", "easting"), required=True),
+        Column("Y", ("y", "n", "north", "northing"), required=True),
+        Column("Z", ("z", "h", "height", "elevation"), required=True),
+        Column("sx", ("sigma_x", "std_x", "sdx"), positive="expected a positive number"),
+        Column("sy", ("sigma_y", "std_y", "sdy"), positive="expected a positive number"),
+        Column("sz", ("sigma_z", "std_z", "sdz", "sh"), positive="expected a positive number"),
+        Column("role", ("type", "use", "kind"), numeric=False),
+    ),
+    example="point,X,Y,Z",
+    expected="expected point, X, Y, Z and optionally sx, sy, sz, role",
+    rows="control points",
+    point="point",
+)
+
+#: model points (``roorient absolute MODEL.csv``): coordinates in the model system
+MODEL_POINTS = Kind(
+    name="model points",
+    columns=(
+        POINT,
+        Column("X", ("x",), required=True),
+        Column("Y", ("y",), required=True),
+        Column("Z", ("z",), required=True),
+    ),
+    example="point,X,Y,Z",
+    expected="expected point, X, Y, Z",
+    rows="model points",
+    point="point",
+)
+
+#: image observations of a strip (``roorient strip``), long form: one row per photo and point
+OBSERVATIONS = Kind(
+    name="strip observations",
+    columns=(
+        Column("photo", ("image", "photo_id", "image_id"), numeric=False, required=True),
+        Column("point", ("pt", "id", "name", "point_id"), numeric=False, required=True),
+        Column("x", required=True),
+        Column("y", required=True),
+        Column("sigma", ("std", "sd"), positive="expected a positive number"),
+    ),
+    example="photo,point,x,y",
+    expected="expected photo, point, x, y and optionally sigma",
+    rows="image observations",
+    point=None,  # a point is seen on several photos: its id repeats
+)

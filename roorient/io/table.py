@@ -73,8 +73,8 @@ from roorient.io.source import (  # noqa: F401  (the table reader's interface)
 class Group:
     """The rows of one group (a model, a pair, a layout), as read."""
 
-    __slots__ = ("name", "first_line", "points", "rows", "lines", "error", "error_line",
-                 "error_column")
+    __slots__ = ("name", "first_line", "points", "rows", "lines", "texts", "error",
+                 "error_line", "error_column")
 
     def __init__(self, name: str, first_line: int) -> None:
         self.name = name
@@ -82,6 +82,7 @@ class Group:
         self.points: list[str] = []
         self.rows: list[list[float]] = []
         self.lines: list[int] = []
+        self.texts: dict[str, list[str]] = {}  # text columns (not the group, not the point)
         self.error: str | None = None
         self.error_line: int | None = None
         self.error_column: int | None = None
@@ -111,6 +112,9 @@ def read_groups(
     i_group = header.col(header.kind.group)
     i_point = header.col(header.kind.point)
     delim, ncols = header.delim, header.ncols
+    texts = [(c.name, header.index[c.name]) for c in header.kind.columns
+             if not c.numeric and c.read and c.name in header.index
+             and c.name not in (header.kind.group, header.kind.point)]
     current: Group | None = None
     for number, text in lines:
         if isinstance(text, BadLine):  # a NUL byte or an over-long line
@@ -146,6 +150,8 @@ def read_groups(
         if point == "":  # no point column, or a blank cell: the row number in the group
             point = str(len(current.rows) + 1)
         current.points.append(point)
+        for tname, tcol in texts:
+            current.texts.setdefault(tname, []).append(fields[tcol].strip())
         current.rows.append(values)
         current.lines.append(number)
     if current is None:

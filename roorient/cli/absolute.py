@@ -1,0 +1,166 @@
+"""``roorient absolute``: a model oriented to ground control (7-parameter similarity)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from roorient.cli import options
+
+
+def _num(v: Any, digits: int = 6) -> str:
+    return "—" if v is None else f"{v:.{digits}g}"
+
+
+def flatten(rec: dict[str, Any]) -> dict[str, Any]:
+    """One CSV row: the seven parameters and their std."""
+    row: dict[str, Any] = {"model": rec.get("model"), "status": rec.get("status"),
+                           "n_control": rec.get("n_control"), "dof": rec.get("dof"),
+                           "scale": rec["scale"]["value"], "scale_std": rec["scale"]["std"]}
+    for a in ("omega", "phi", "kappa"):
+        row[a], row[a + "_std"] = rec["rotation"][a]["value"], rec["rotation"][a]["std"]
+    for a in ("x", "y", "z"):
+        row["t" + a] = rec["translation"][a]["value"]
+        row["t" + a + "_std"] = rec["translation"][a]["std"]
+    row["m0"] = rec.get("m0")
+    row["outliers"] = ";".join(f"{o['point']}.{o['coordinate']}"
+                               for o in rec["statistics"]["outliers"])
+    row["angle_unit"] = rec["units"]["angle"]
+    return row
+
+
+def render(con: Any, rec: dict[str, Any]) -> None:
+    """The human-readable report."""
+    from rich.table import Table
+
+    u = rec["units"]
+    con.print(f"[bold]absolute orientation of {rec['model']}[/]  ({rec['source']} to "
+              f"{rec['control_source']})")
+    st = rec["statistics"]
+    gt = st["global_test"]
+    con.print(f"  {rec['n_control']} control points, {rec['n_observations']} coordinates, "
+              f"redundancy {rec['dof']}, m0 = {_num(rec['m0'], 4)}, "
+              f"{rec['iterations']} iterations from the {rec['start']['method']}")
+    if gt is not None:
+        con.print(f"  global test: T = {_num(gt['statistic'], 4)}, p = {_num(gt['p_value'], 3)}"
+                  f" -> {'passed' if gt['passed'] else 'FAILED'}")
+    con.print("  r_o = scale R r_m + t, R = R3(κ) R2(φ) R1(ω)")
+    t = Table(show_edge=False, pad_edge=False)
+    for col, j in (("parameter", "left"), ("unit", "left"), ("value", "right"),
+                   ("std", "right")):
+        t.add_column(col, justify=j)  # type: ignore[arg-type]
+    t.add_row("scale", "", _num(rec["scale"]["value"], 10), _num(rec["scale"]["std"], 3))
+    for a, lab in (("omega", "ω"), ("phi", "φ"), ("kappa", "κ")):
+        e = rec["rotation"][a]
+        t.add_row(lab, u["angle"], _num(e["value"], 8), _num(e["std"], 3))
+    for a in ("x", "y", "z"):
+        e = rec["translation"][a]
+        t.add_row("t" + a, u["length"], _num(e["value"], 10), _num(e["std"], 3))
+    con.print(t)
+    c = Table(title="control (v = transformed - known)", show_edge=False, pad_edge=False)
+    for col in ("point", "role", "vx", "vy", "vz", "w max"):
+        c.add_column(col, justify="left" if col in ("point", "role") else "right")
+    for row in rec["control"]:
+        ws = [abs(row[k]) for k in ("wx", "wy", "wz") if row.get(k) is not None]
+        c.add_row(row["point"], row["role"], _num(row["vx"], 4), _num(row["vy"], 4),
+                  _num(row["vz"], 4), _num(max(ws), 3) if ws else "—")
+    con.print(c)
+    r = rec["rmse"]
+    con.print(f"  rmse: x {_num(r['x'], 4)}  y {_num(r['y'], 4)}  z {_num(r['z'], 4)}")
+    if rec["check"]:
+        k = Table(title="check points (e = transformed - known)", show_edge=False,
+                  pad_edge=False)
+        for col in ("point", "ex", "ey", "ez"):
+            k.add_column(col, justify="left" if col == "point" else "right")
+        for row in rec["check"]:
+            k.add_row(row["point"], _num(row["ex"], 4), _num(row["ey"], 4), _num(row["ez"], 4))
+        con.print(k)
+        r = rec["check_rmse"]
+        con.print(f"  check rmse: x {_num(r['x'], 4)}  y {_num(r['y'], 4)}  "
+                  f"z {_num(r['z'], 4)}")
+    if st["outliers"]:
+        crit = _num(st["critical_value"], 3)
+        con.print(f"  [bold red]outliers[/] (|{st['test']}| > {crit}): "
+                  + ", ".join(f"{o['point']} {o['coordinate']} (w = {o['w']:.2f}, "
+                              f"estimated blunder {o['blunder']:.4g})" for o in st["outliers"]))
+    else:
+        con.print(f"  no outlier (|{st['test']}| <= {_num(st['critical_value'], 3)})")
+    for p in rec["photos"]:
+        con.print(f"  photo {p['photo']}: X {_num(p['X'], 9)}  Y {_num(p['Y'], 9)}  "
+                  f"Z {_num(p['Z'], 9)}  ω {_num(p['omega'], 6)}  φ {_num(p['phi'], 6)}  "
+                  f"κ {_num(p['kappa'], 6)} [{u['angle']}]")
+    con.print()
+
+
+def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
+    from roorient.cli.output import CsvWriter, JsonLinesWriter, console, dumps
+
+    if fmt_name == "json":
+        out.write(dumps(rec) + "\n")
+    elif fmt_name == "jsonl":
+        w: Any = JsonLinesWriter(out)
+        w.write(rec)
+        w.close()
+    elif fmt_name == "csv":
+        w = CsvWriter(out, flatten)
+        w.write(rec)
+        w.close()
+    else:
+        render(console(out), rec)
+
+
+def read_control(path: str) -> Any:
+    from roorient.cli import settings
+    from roorient.io.ground import read_control as read
+
+    warnings: list[str] = []
+    table = read(path, warnings=warnings)
+    for w in warnings:
+        settings.warn(w)
+    return table
+
+
+@click.command()
+@click.argument("model")
+@click.option("--control", "control", required=True, type=click.Path(dir_okay=False),
+              help="CSV of object points: point, X, Y, Z and optionally sx, sy, sz (std) "
+              "and role (control, check, horizontal, vertical).")
+@options.sigma0_opt
+@options.alpha_opt
+@options.alpha0_opt
+@options.format_opt
+@options.output_opt
+@options.angle_unit_opt
+@options.config_opt
+@click.pass_context
+def absolute(ctx: click.Context, **_: Any) -> int:
+    """Orient MODEL to ground control by a 7-parameter similarity.
+
+    MODEL is an orient record (roorient orient --format json or jsonl; its model
+    points and both projection centres are used) or a CSV point, X, Y, Z in model
+    coordinates.  r_o = scale R r_m + t with R = R3(κ) R2(φ) R1(ω), solved by
+    least squares from a closed-form start (SVD), with the statistics of adjust.
+    """
+    from roorient.cli import settings
+    from roorient.cli.output import Output
+    from roorient.cli.same_file import check_output
+    from roorient.io.model_input import read_model
+    from roorient.orient.absolute_result import orient_absolute
+    from roorient.stats import Levels
+
+    check_output(ctx.params.get("output"), (ctx.params.get("model"), ctx.params.get("control"),
+                                            ctx.params.get("config_path")))
+    s = settings.resolve(ctx)
+    unit = settings.angle_unit(s)
+    fmt_name = settings.text_format(s)
+    model = read_model(s["model"])
+    control = read_control(s["control"])
+    lv = Levels(**{k: s[k] for k in ("alpha", "alpha0") if s[k] is not None})
+    result = orient_absolute(model, control, sigma0=s["sigma0"], levels=lv)
+    for p in result.unmatched:
+        settings.warn(f"control point '{p}' is not a point of the model; not used")
+    rec = result.to_dict(angle_unit=unit)
+    with Output(s["output"], inputs=(s["model"], s["control"])) as out:
+        write(rec, fmt_name, out)
+    return 0

@@ -1,0 +1,145 @@
+"""Reading object-space tables: control points, model points and strip observations.
+
+* control points (``CONTROL`` of ``roorient.io.kinds``): ``point, X, Y, Z`` and optionally
+  ``sx, sy, sz`` (the std of each coordinate, in the unit of X, Y, Z) and ``role``:
+  ``control`` (the default; an empty cell too), ``check`` (not used in the fit; its
+  errors are reported), ``horizontal`` (only X and Y are used), ``vertical`` (only Z);
+* model points (``MODEL_POINTS``): ``point, X, Y, Z`` in the model system;
+* strip observations (``OBSERVATIONS``): the long form ``photo, point, x, y`` and
+  optionally ``sigma`` (the std of each image coordinate), one row per point per photo.
+
+All three go through the one table reader (``roorient.io.table``); a bad row or a bad
+role is an ``InputError`` naming FILE:LINE (exit 2): a table of points is one group, so
+one bad row spoils it all.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+
+from roorient.errors import InputError
+from roorient.io import table
+from roorient.io.header import Kind
+from roorient.io.kinds import CONTROL, MODEL_POINTS, OBSERVATIONS
+from roorient.io.table import Lines, open_source
+
+ROLES = ("control", "check", "horizontal", "vertical")
+
+
+@dataclass(frozen=True)
+class PointTable:
+    """Points with X, Y, Z (object or model space), as read."""
+
+    source: str
+    points: tuple[str, ...]
+    xyz: np.ndarray  # (N, 3)
+    sigma: np.ndarray | None = None  # (N, 3) or None (unit weights)
+    roles: tuple[str, ...] = ()
+    lines: tuple[int, ...] = ()
+    meta: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Observations:
+    """Image observations of a strip, long form, in file order."""
+
+    source: str
+    photos: tuple[str, ...]  # per row
+    points: tuple[str, ...]  # per row
+    x: np.ndarray
+    y: np.ndarray
+    sigma: np.ndarray | None
+    lines: tuple[int, ...]
+    meta: dict[str, str] = field(default_factory=dict)
+
+    def photo_order(self) -> tuple[str, ...]:
+        """The photos in the order of their first row."""
+        return tuple(dict.fromkeys(self.photos))
+
+
+def _one_group(source: str | Path | IO[bytes] | IO[str], kind: Kind, name: str | None,
+               warnings: list[str] | None) -> tuple[table.Group, table.Checked, table.Preamble,
+                                                    str]:
+    stream, label, owned = open_source(source, name)
+    sink = warnings if warnings is not None else []
+    lines = Lines.of_stream(stream, str(label))
+    try:
+        it: Iterator[tuple[int, str]] = iter(lines)
+        pre = table.read_preamble(it)
+        header = table.resolve_header(kind, pre, str(label), sink)
+        header.require()
+        groups = list(table.read_groups(header, it, "points"))
+    finally:
+        sink.extend(lines.warnings)
+        if owned:
+            stream.close()
+    g = groups[0]
+    checked = table.check_group(header, g, lambda _name: "")
+    if checked.error is not None:
+        raise InputError(checked.error, source=str(label), line=checked.error_line)
+    return g, checked, pre, str(label)
+
+
+def read_control(source: str | Path | IO[bytes] | IO[str], *, name: str | None = None,
+                 warnings: list[str] | None = None) -> PointTable:
+    """Read a control-point file (see the module docstring)."""
+    g, checked, pre, label = _one_group(source, CONTROL, name, warnings)
+    cols = checked.columns
+    n = len(g.points)
+    given = [c in cols for c in ("sx", "sy", "sz")]
+    sigma = None
+    if any(given):
+        if not all(given):
+            missing = [c for c, ok in zip(("sx", "sy", "sz"), given) if not ok]
+            has = [c for c, ok in zip(("sx", "sy", "sz"), given) if ok]
+            raise InputError(f"the header has {', '.join(has)} "
+                             f"but no {', '.join(missing)}; expected all of sx, sy, sz or none",
+                             source=label)
+        sigma = np.column_stack([cols["sx"], cols["sy"], cols["sz"]])
+    roles = []
+    for i, r in enumerate(g.texts.get("role", [""] * n)):
+        role = r.lower() or "control"
+        if role not in ROLES:
+            raise InputError(f"role is {r!r}; expected one of {', '.join(ROLES)}",
+                             source=label, line=g.lines[i])
+        roles.append(role)
+    return PointTable(label, tuple(g.points),
+                      np.column_stack([cols["X"], cols["Y"], cols["Z"]]), sigma, tuple(roles),
+                      tuple(g.lines), dict(pre.meta))
+
+
+def read_model_points(source: str | Path | IO[bytes] | IO[str], *, name: str | None = None,
+                      warnings: list[str] | None = None) -> PointTable:
+    """Read a CSV of model points ``point, X, Y, Z``."""
+    g, checked, pre, label = _one_group(source, MODEL_POINTS, name, warnings)
+    cols = checked.columns
+    return PointTable(label, tuple(g.points),
+                      np.column_stack([cols["X"], cols["Y"], cols["Z"]]),
+                      lines=tuple(g.lines), meta=dict(pre.meta))
+
+
+def read_observations(source: str | Path | IO[bytes] | IO[str], *, name: str | None = None,
+                      warnings: list[str] | None = None) -> Observations:
+    """Read a strip's image observations (long form ``photo, point, x, y``)."""
+    g, checked, pre, label = _one_group(source, OBSERVATIONS, name, warnings)
+    cols = checked.columns
+    photos = tuple(g.texts["photo"])
+    points = tuple(g.texts["point"])
+    seen: dict[tuple[str, str], int] = {}
+    for i, key in enumerate(zip(photos, points)):
+        if key in seen:
+            raise InputError(f"point '{key[1]}' appears twice on photo '{key[0]}' (lines "
+                             f"{seen[key]} and {g.lines[i]}); expected one row per photo "
+                             "and point", source=label, line=g.lines[i])
+        if key[0] == "" or key[1] == "":
+            what = "photo" if key[0] == "" else "point"
+            raise InputError(f"found an empty {what} id; expected photo and point ids",
+                             source=label, line=g.lines[i])
+        seen[key] = g.lines[i]
+    return Observations(label, photos, points, cols["x"], cols["y"], cols.get("sigma"),
+                        tuple(g.lines), dict(pre.meta))

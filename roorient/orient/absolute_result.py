@@ -1,0 +1,219 @@
+"""A model (or a strip) oriented to ground control; ``to_dict()`` is the record.
+
+Record layout (schema ``roorient/absolute/1``, JSON Schema in
+``roorient/schemas/absolute-record.json``)::
+
+    {"schema", "model", "source", "control_source", "status", "n_control",
+     "n_observations", "dof", "units", "convention", "start", "iterations",
+     "scale": {"value", "std"}, "rotation": {"omega"|"phi"|"kappa": {"value", "std"}},
+     "translation": {"x"|"y"|"z": {"value", "std"}}, "parameters", "correlation",
+     "m0", "sigma0": {"value", "source"},
+     "control": [{"point", "role", "vx", "vy", "vz", "used", per coordinate r, w, mdb,
+                  outlier}],
+     "rmse": {"x", "y", "z"}, "check": [{"point", "ex", "ey", "ez"}],
+     "check_rmse": {"x", "y", "z"}, "points": [{"point", "X", "Y", "Z"}],
+     "photos": [{"photo", "X", "Y", "Z", "omega", "phi", "kappa"}],
+     "statistics": {"test", "critical_value", "global_test", "redundancy",
+                    "outliers": [{"point", "coordinate", "v", "w", "r", "blunder"}]},
+     "unmatched": [point ids of the control file not in the model]}
+
+v = transformed - known, e = transformed - known for check points; lengths in the
+object unit, angles in ``units.angle``; unused coordinates have v but no test.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from roorient.errors import ModelError
+from roorient.io.ground import PointTable
+from roorient.io.model_input import ModelInput
+from roorient.orient.absolute import (
+    Similarity,
+    camera_in_object,
+    solve_similarity,
+    used_of_roles,
+)
+from roorient.record import clean
+from roorient.result import correlation_of
+from roorient.rotation import angles_from_matrix
+from roorient.stats import Levels
+from roorient.units import angle_factor
+
+SCHEMA = "roorient/absolute/1"
+AXES = ("x", "y", "z")
+CONVENTION = {
+    "transformation": "r_o = scale R r_m + t (model point r_m to object point r_o)",
+    "rotation": "R = R3(kappa) R2(phi) R1(omega) = M_kappa M_phi M_omega of "
+                "roorient.rotation (Wolf & Dewitt elementary matrices)",
+    "cameras": "a camera with model rotation M_m has M_o = M_m R^T and centre "
+               "scale R C_m + t in object space",
+    "residuals": "v = transformed - known (control), e = transformed - known (check)",
+    "model": "model coordinates held fixed; the control coordinates are the observations, "
+             "weighted 1/s^2 (sx, sy, sz; else 1)",
+}
+
+
+def record_schema() -> dict[str, Any]:
+    """The JSON Schema of an absolute record, shipped in the package."""
+    import json
+    from importlib import resources
+
+    text = resources.files("roorient").joinpath("schemas/absolute-record.json").read_text(
+        "utf-8")
+    schema: dict[str, Any] = json.loads(text)
+    return schema
+
+
+@dataclass(frozen=True)
+class AbsoluteResult:
+    model: ModelInput
+    control: PointTable
+    sim: Similarity
+    roles: tuple[str, ...]  # of the matched control points (rows of sim)
+    known: np.ndarray  # (N, 3) of the matched control points
+    check_points: tuple[str, ...]
+    check_errors: np.ndarray  # (K, 3) transformed - known
+    unmatched: tuple[str, ...]
+
+    @property
+    def object_points(self) -> np.ndarray:
+        return self.sim.apply(self.model.xyz)
+
+    def photos(self) -> list[tuple[str, np.ndarray, tuple[float, float, float]]]:
+        out = []
+        for cam in self.model.cameras:
+            c, m = camera_in_object(self.sim, cam.centre, cam.rotation)
+            out.append((cam.name, c, angles_from_matrix(m)))
+        return out
+
+    def to_dict(self, angle_unit: str = "rad") -> dict[str, Any]:
+        return clean(encode(self, angle_unit))
+
+
+def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | None = None,
+                    levels: Levels | None = None) -> AbsoluteResult:
+    """Match the control to the model points by id and solve the similarity."""
+    index = {p: i for i, p in enumerate(model.points)}
+    rows, chk, unmatched = [], [], []
+    for j, p in enumerate(control.points):
+        if p not in index:
+            unmatched.append(p)
+        elif control.roles and control.roles[j] == "check":
+            chk.append(j)
+        else:
+            rows.append(j)
+    if not rows:
+        raise ModelError(f"no control point of {control.source} is a point of the model "
+                         f"{model.source}; expected matching point ids", model=model.name)
+    roles = tuple(control.roles[j] if control.roles else "control" for j in rows)
+    m_xyz = model.xyz[[index[control.points[j]] for j in rows]]
+    known = control.xyz[rows]
+    sig = None if control.sigma is None else control.sigma[rows]
+    sim = solve_similarity(tuple(control.points[j] for j in rows), m_xyz, known,
+                           used_of_roles(roles), sig, sigma0=sigma0, levels=levels)
+    chk_pts = tuple(control.points[j] for j in chk)
+    if chk:
+        e = sim.apply(model.xyz[[index[control.points[j]] for j in chk]]) - control.xyz[chk]
+    else:
+        e = np.zeros((0, 3))
+    return AbsoluteResult(model, control, sim, roles, known, chk_pts, e, tuple(unmatched))
+
+
+def _rmse(e: np.ndarray, mask: np.ndarray | None = None) -> dict[str, float | None]:
+    out: dict[str, float | None] = {}
+    for k, a in enumerate(AXES):
+        col = e[:, k] if mask is None else e[mask[:, k], k]
+        out[a] = float(np.sqrt(np.mean(col**2))) if len(col) else None
+    return out
+
+
+def encode(res: AbsoluteResult, angle_unit: str = "rad") -> dict[str, Any]:
+    """The record's fields (not yet cleaned of NaN)."""
+    f = angle_factor(angle_unit)
+    sim = res.sim
+    p, s = sim.params, sim.std
+    obs = sim.obs_stats
+    used = sim.used
+    flat_index = -np.ones(used.size, int)
+    flat_index[used.ravel()] = np.arange(int(used.sum()))
+    control, outliers = [], []
+    for i, pt in enumerate(sim.points):
+        row: dict[str, Any] = {"point": pt, "role": res.roles[i]}
+        for k, a in enumerate(AXES):
+            row["v" + a] = float(sim.v[i, k])
+        row["used"] = {a: bool(used[i, k]) for k, a in enumerate(AXES)}
+        for k, a in enumerate(AXES):
+            j = flat_index[i * 3 + k]
+            if j < 0:
+                continue
+            row["r" + a] = float(obs.r[j])
+            row["w" + a] = float(obs.w[j])
+            row["mdb" + a] = float(obs.mdb[j])
+            row["outlier_" + a] = bool(obs.outlier[j])
+            if obs.outlier[j]:
+                outliers.append({"point": pt, "coordinate": a.upper(), "v": float(sim.v[i, k]),
+                                 "w": float(obs.w[j]), "r": float(obs.r[j]),
+                                 "blunder": float(obs.blunder[j])})
+        control.append(row)
+    largest = None
+    if obs.largest >= 0:
+        i, k = divmod(int(np.flatnonzero(used.ravel())[obs.largest]), 3)
+        largest = {"point": sim.points[i], "coordinate": AXES[k].upper(),
+                   "w": float(obs.w[obs.largest])}
+    unit = res.control.meta.get("unit", "unspecified")
+    rec: dict[str, Any] = {
+        "schema": SCHEMA,
+        "model": res.model.name,
+        "source": res.model.source,
+        "control_source": res.control.source,
+        "status": "ok",
+        "n_control": len(sim.points),
+        "n_observations": int(used.sum()),
+        "dof": sim.dof,
+        "units": {"length": unit, "model_length": "the model's unit",
+                  "angle": angle_unit, "scale": "object unit per model unit"},
+        "convention": CONVENTION,
+        "start": {"method": sim.start, "scale": float(sim.start_params[0]),
+                  "omega": float(sim.start_params[1] * f),
+                  "phi": float(sim.start_params[2] * f),
+                  "kappa": float(sim.start_params[3] * f),
+                  "x": float(sim.start_params[4]), "y": float(sim.start_params[5]),
+                  "z": float(sim.start_params[6])},
+        "iterations": sim.iterations,
+        "scale": {"value": float(p[0]), "std": float(s[0])},
+        "rotation": {a: {"value": float(p[1 + k] * f), "std": float(s[1 + k] * f)}
+                     for k, a in enumerate(("omega", "phi", "kappa"))},
+        "translation": {a: {"value": float(p[4 + k]), "std": float(s[4 + k])}
+                        for k, a in enumerate(AXES)},
+        "parameters": ["scale", "omega", "phi", "kappa", "tx", "ty", "tz"],
+        "correlation": correlation_of(sim.cofactor).tolist(),
+        "m0": sim.m0,
+        "sigma0": {"value": sim.sigma0 if sim.sigma0 is not None else sim.m0,
+                   "source": "a priori" if sim.sigma0 is not None else "m0 (a posteriori)"},
+        "weighting": "unit" if res.control.sigma is None else "sigma",
+        "control": control,
+        "rmse": _rmse(sim.v, used),
+        "check": [{"point": pt, "ex": float(e[0]), "ey": float(e[1]), "ez": float(e[2])}
+                  for pt, e in zip(res.check_points, res.check_errors)],
+        "check_rmse": _rmse(res.check_errors),
+        "points": [{"point": pt, "X": float(x[0]), "Y": float(x[1]), "Z": float(x[2])}
+                   for pt, x in zip(res.model.points, res.object_points)],
+        "photos": [{"photo": name, "X": float(c[0]), "Y": float(c[1]), "Z": float(c[2]),
+                    "omega": ang[0] * f, "phi": ang[1] * f, "kappa": ang[2] * f}
+                   for name, c, ang in res.photos()],
+        "statistics": {
+            "test": obs.test,
+            "critical_value": obs.critical,
+            "alpha0": sim.levels.alpha0,
+            "global_test": None if sim.global_test is None else sim.global_test.to_dict(),
+            "redundancy": sim.dof,
+            "largest": largest,
+            "outliers": outliers,
+        },
+        "unmatched": list(res.unmatched),
+    }
+    return rec
