@@ -127,7 +127,8 @@ def _files(tmp_path, blunder=0.0):
     roles = ["control"] * 6 + ["horizontal", "vertical", "check"]
     ctl = tmp_path / "control.csv"
     ctl.write_text("# unit: m\npoint,X,Y,Z,sx,sy,sz,role\n" + "".join(
-        f"{p},{float(a)!r},{float(b)!r},{float(c)!r},0.02,0.02,0.02,{r}\n" for p, (a, b, c), r in zip(pts, o, roles)))
+        f"{p},{float(a)!r},{float(b)!r},{float(c)!r},0.02,0.02,0.02,{r}\n"
+        for p, (a, b, c), r in zip(pts, o, roles)))
     return model, ctl
 
 

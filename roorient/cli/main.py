@@ -30,6 +30,7 @@ COMMANDS: dict[str, str] = {
     "adjust": "roorient.cli.adjust:adjust",
     "design": "roorient.cli.design:design",
     "simulate": "roorient.cli.simulate:simulate",
+    "strip": "roorient.cli.strip_command:strip",
     "orient": "roorient.cli.orient:orient",
     "plot": "roorient.cli.plot:plot",
 }

@@ -1,0 +1,148 @@
+"""``roorient strip``: a strip of photos joined by successive model connection."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from roorient.cli import options
+
+
+def _num(v: Any, digits: int = 6) -> str:
+    return "—" if v is None else f"{v:.{digits}g}"
+
+
+def flatten(rec: dict[str, Any]) -> list[dict[str, Any]]:
+    """CSV: one row per photo."""
+    return [dict(p) for p in rec["photos"]]
+
+
+def render(con: Any, rec: dict[str, Any]) -> None:
+    from rich.table import Table
+
+    u = rec["units"]
+    s0 = rec["sigma0"]
+    con.print(f"[bold]strip of {len(rec['photos'])} photos, {len(rec['models'])} models[/]  "
+              f"(sigma0 = {_num(s0['value'], 4)}, {s0['source']}; lengths in {u['length']}, "
+              f"angles in {u['angle']})")
+    t = Table(title="models", show_edge=False, pad_edge=False)
+    for col in ("model", "N", "m0", "scale", "s(scale)", "transfer", "max |discrepancy|"):
+        t.add_column(col, justify="left" if col == "model" else "right")
+    for m in rec["models"]:
+        disc = [max(abs(d["dX"]), abs(d["dY"]), abs(d["dZ"])) for d in m["discrepancies"]]
+        t.add_row(f"{m['left']}-{m['right']}", str(m["n"]), _num(m["m0"], 4),
+                  _num(m["scale"]["value"], 8), _num(m["scale"]["std"], 3),
+                  str(len(m["transfer_points"])), _num(max(disc), 3) if disc else "—")
+    con.print(t)
+    p = Table(title="photos (projection centres and rotations, with their std)",
+              show_edge=False, pad_edge=False)
+    for col in ("photo", "X", "Y", "Z", "ω", "φ", "κ", "sX", "sY", "sZ", "sω", "sφ", "sκ"):
+        p.add_column(col, justify="left" if col == "photo" else "right")
+    for ph in rec["photos"]:
+        p.add_row(ph["photo"], *(_num(ph[k], 7) for k in ("X", "Y", "Z")),
+                  *(_num(ph[k], 5) for k in ("omega", "phi", "kappa")),
+                  *(_num(ph.get(k), 3) for k in ("sX", "sY", "sZ", "somega", "sphi",
+                                                 "skappa")))
+    con.print(p)
+    if rec.get("absolute"):
+        from roorient.cli.absolute import render as render_absolute
+
+        render_absolute(con, rec["absolute"])
+    if rec["stopped"]:
+        con.print(f"  [bold red]stopped:[/] {rec['stopped']}")
+    con.print()
+
+
+def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
+    from roorient.cli.output import CsvWriter, JsonLinesWriter, console, dumps
+
+    if fmt_name == "json":
+        out.write(dumps(rec) + "\n")
+    elif fmt_name == "jsonl":
+        w: Any = JsonLinesWriter(out)
+        w.write(rec)
+        w.close()
+    elif fmt_name == "csv":
+        w = CsvWriter(out, lambda r: r)
+        for row in flatten(rec):
+            w.write(row)
+        w.close()
+    else:
+        render(console(out), rec)
+
+
+@click.command()
+@click.argument("file")
+@click.option("--focal", "-c", type=float, default=None,
+              help="Principal distance c, in the unit of the image coordinates "
+              "(overrides the file's '# focal:').")
+@click.option("--bx", type=float, default=None,
+              help="The first base bx, the strip's scale (default: the first pair's mean "
+              "x-parallax).")
+@click.option("--photos", default=None, metavar="P1,P2,...",
+              help="The photos in strip order (default: the order of their first rows).")
+@click.option("--control", "control", type=click.Path(dir_okay=False), default=None,
+              help="Orient the strip to ground control (CSV point, X, Y, Z, optionally sx, "
+              "sy, sz, role), as roorient absolute does.")
+@options.sigma0_opt
+@options.format_opt
+@options.output_opt
+@options.angle_unit_opt
+@options.config_opt
+@click.pass_context
+def strip(ctx: click.Context, **_: Any) -> int:
+    """Join the models of a strip by successive model connection.
+
+    FILE is the long form photo, point, x, y (and optionally sigma, the std of
+    each image coordinate).  Every consecutive pair is oriented as roorient orient
+    does; each model's scale is transferred through the points it shares with the
+    previous one, and the common projection centre joins them.  The std come from
+    propagating every model's full covariance along the strip.
+    """
+    from roorient.cli import settings
+    from roorient.cli.absolute import read_control
+    from roorient.cli.output import Output
+    from roorient.cli.same_file import check_output
+    from roorient.io.ground import read_observations
+    from roorient.io.model_input import Camera, ModelInput
+    from roorient.orient.absolute_result import orient_absolute
+    from roorient.orient.strip import orient_strip
+    from roorient.orient.strip_result import to_dict
+
+    check_output(ctx.params.get("output"), (ctx.params.get("file"), ctx.params.get("control"),
+                                            ctx.params.get("config_path")))
+    s = settings.resolve(ctx)
+    for value, name in ((s["focal"], "--focal"), (s["bx"], "--bx")):
+        if value is not None and not value > 0:
+            raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
+    photos = None
+    if s["photos"]:
+        photos = tuple(p.strip() for p in s["photos"].split(",") if p.strip())
+        if len(set(photos)) != len(photos):
+            raise click.BadParameter(f"{s['photos']!r}; expected each photo once",
+                                     param_hint="--photos")
+    unit = settings.angle_unit(s)
+    fmt_name = settings.text_format(s)
+    warnings: list[str] = []
+    obs = read_observations(s["file"], warnings=warnings)
+    for w in warnings:
+        settings.warn(w)
+    control = read_control(s["control"]) if s["control"] else None
+    res = orient_strip(obs, photos, focal=s["focal"], bx=s["bx"], sigma0=s["sigma0"])
+    absolute = None
+    if control is not None and res.chained is not None:
+        ch = res.chained
+        cams = tuple(Camera(p, ch.centres[j], ch.rotations[j]) for j, p in enumerate(res.photos))
+        model = ModelInput(obs.source, "strip", ch.points, ch.xyz, cams)
+        absolute = orient_absolute(model, control, sigma0=s["sigma0"])
+    rec = to_dict(res, unit, absolute)
+    rec["source"] = obs.source
+    if res.stopped:
+        settings.error(f"the strip stopped: {res.stopped}")
+    out_ctx = Output(s["output"], inputs=(s["file"],))
+    if not res.models:
+        out_ctx.keep("no model was oriented")
+    with out_ctx as out:
+        write(rec, fmt_name, out)
+    return 0 if res.stopped is None else 1

@@ -1,0 +1,182 @@
+"""A strip of photos: every consecutive pair oriented by ``orient_pair``, the models joined
+by successive model connection (``roorient.orient.strip_chain``), and the precision
+propagated along the strip with every model's full covariance
+(``roorient.orient.strip_cov``).
+
+Weights: the image coordinates' std are the observations' ``sigma`` column, else 1 (equal
+weights; ``m0`` is then the image-coordinate std in the image unit).  sigma0 is the a
+priori one (``--sigma0``) when given, else the pooled m0 of the models,
+sqrt(sum f_k m0_k^2 / sum f_k).
+
+A model that fails (too few points, no convergence, rays that do not meet) or a transfer
+with fewer than 2 common points stops the strip at that model: the result holds the
+models before it and ``stopped`` says why.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from roorient.errors import InputError, RoorientError
+from roorient.io.ground import Observations
+from roorient.io.images import ImagePair
+from roorient.orient.relative import orient_pair
+from roorient.orient.result import OrientResult
+from roorient.orient.strip_chain import Chained, ModelGeometry, chain, transfer_points
+from roorient.orient.strip_cov import model_jacobian, propagate
+
+
+@dataclass(frozen=True)
+class StripResult:
+    photos: tuple[str, ...]  # the photos of the chained part
+    models: tuple[OrientResult, ...]
+    geometry: tuple[ModelGeometry, ...]
+    q: np.ndarray  # stacked parameters
+    chained: Chained | None
+    cov: np.ndarray | None  # covariance of strip_cov.outputs
+    sigma0: float | None
+    sigma0_source: str
+    model_std: tuple[np.ndarray, ...]  # std of each model's by, bz, omega, phi, kappa
+    stopped: str | None  # why the strip stopped early (None: every model joined)
+    requested: tuple[str, ...]  # every photo asked for
+    unit: str
+
+    @property
+    def status(self) -> str:
+        return "ok" if self.stopped is None else "partial"
+
+
+def pair_of(obs: Observations, left: str, right: str, focal: float | None) -> ImagePair:
+    """The points seen on both photos, in the order of the left photo's rows."""
+    rows: dict[str, dict[str, int]] = {left: {}, right: {}}
+    for i, (ph, pt) in enumerate(zip(obs.photos, obs.points)):
+        if ph in rows:
+            rows[ph][pt] = i
+    common = [p for p in rows[left] if p in rows[right]]
+    i1 = np.array([rows[left][p] for p in common], int)
+    i2 = np.array([rows[right][p] for p in common], int)
+    sig = None
+    if obs.sigma is not None:
+        sig = np.sqrt(0.5 * (obs.sigma[i1] ** 2 + obs.sigma[i2] ** 2))
+    else:
+        sig = np.ones(len(common))
+    unit = obs.meta.get("unit", "unspecified")
+    return ImagePair(name=f"{left}-{right}", source=obs.source, points=tuple(common),
+                     x1=obs.x[i1], y1=obs.y[i1], x2=obs.x[i2], y2=obs.y[i2], sigma=sig,
+                     focal=focal, unit=unit, lines=tuple(obs.lines[i] for i in i1))
+
+
+def obs_index(obs: Observations) -> dict[tuple[str, str], int]:
+    return {(ph, pt): i for i, (ph, pt) in enumerate(zip(obs.photos, obs.points))}
+
+
+def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
+                 focal: float | None = None, bx: float | None = None,
+                 sigma0: float | None = None, std: bool = True) -> StripResult:
+    """Orient every consecutive pair, join the models and propagate their covariance."""
+    order = photos if photos is not None else obs.photo_order()
+    known = set(obs.photos)
+    for p in order:
+        if p not in known:
+            raise InputError(f"photo '{p}' has no observation; expected one of "
+                             f"{', '.join(obs.photo_order())}", source=obs.source)
+    if len(order) < 2:
+        raise InputError(f"the strip has {len(order)} photo; expected at least 2",
+                         source=obs.source)
+    if focal is None and "focal" in obs.meta:
+        focal = float(obs.meta["focal"])
+    models: list[OrientResult] = []
+    geoms: list[ModelGeometry] = []
+    stopped = None
+    for k in range(len(order) - 1):
+        left, right = order[k], order[k + 1]
+        pair = pair_of(obs, left, right, focal)
+        try:
+            res = orient_pair(pair, focal=focal, bx=bx if k == 0 else None, sigma0=sigma0,
+                              std=False)
+        except RoorientError as exc:
+            stopped = f"model {left}-{right} failed: {exc.message}"
+            break
+        if res.status != "ok":
+            stopped = f"model {left}-{right} failed: {res.error}"
+            break
+        w = 1.0 / np.asarray(pair.sigma, float) ** 2
+        g = ModelGeometry(left, right, res.bx, res.points, w)
+        if geoms:
+            tp = transfer_points(geoms[-1], g)
+            if len(tp) < 2:
+                stopped = (f"model {left}-{right}: the transfer from model "
+                           f"{geoms[-1].left}-{geoms[-1].right} has {len(tp)} common "
+                           "point(s); expected at least 2 points seen on photos "
+                           f"{geoms[-1].left}, {left} and {right}")
+                break
+        models.append(res)
+        geoms.append(g)
+    unit = obs.meta.get("unit", "unspecified")
+    if not models:
+        return StripResult(tuple(order[:1]), (), (), np.zeros(0), None, None, None, "none",
+                           (), stopped, tuple(order), unit)
+    gt = tuple(geoms)
+    q = np.concatenate([np.concatenate([m.totals, np.column_stack([m.X, m.Y, m.Z]).ravel()])
+                        for m in models])
+    ch = chain(gt, q)
+    f = sum(m.n - 5 for m in models)
+    pooled = (float(np.sqrt(sum((m.n - 5) * (m.m0 or 0.0) ** 2 for m in models) / f))
+              if f > 0 else None)
+    s0, source = (sigma0, "a priori") if sigma0 is not None else (pooled, "pooled m0")
+    cov: np.ndarray | None = None
+    model_std: tuple[np.ndarray, ...] = ()
+    if std and s0 is not None:
+        cov, model_std = strip_covariance(obs, models, gt, q, s0)
+    return StripResult(tuple(order[:len(models) + 1]), tuple(models), gt, q, ch, cov, s0,
+                       source, model_std, stopped, tuple(order), unit)
+
+
+def strip_covariance(obs: Observations, models: list[OrientResult],
+                     geoms: tuple[ModelGeometry, ...], q: np.ndarray, s0: float
+                     ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
+    """Stack every model's d q_k / d obs over the strip's observations and propagate."""
+    index = obs_index(obs)
+    used: dict[int, int] = {}  # observation row -> column block (x, y at 2j, 2j + 1)
+    blocks = []
+    for m, g in zip(models, geoms):
+        cols = []
+        for p in g.points:
+            for ph in (g.left, g.right):
+                row = index[(ph, p)]
+                if row not in used:
+                    used[row] = len(used)
+                cols.append(used[row])
+        obs_k = np.column_stack([m_x for m_x in _pair_coords(obs, index, g)])
+        sig = np.sqrt(1.0 / g.weights)
+        blocks.append((model_jacobian(obs_k, m.focal, m.bx, m.totals, sig), cols))
+    n_obs = 2 * len(used)
+    d = np.zeros((len(q), n_obs))
+    i = 0
+    for (jac, cols), g in zip(blocks, geoms):
+        for a, col in enumerate(cols):  # point a // 2, photo a % 2 (left, right)
+            pt, side = divmod(a, 2)
+            d[i:i + g.size, 2 * col] += jac[:, 4 * pt + 2 * side]
+            d[i:i + g.size, 2 * col + 1] += jac[:, 4 * pt + 2 * side + 1]
+        i += g.size
+    sig_rows = np.ones(n_obs)
+    if obs.sigma is not None:
+        for row, j in used.items():
+            sig_rows[2 * j] = sig_rows[2 * j + 1] = obs.sigma[row]
+    ds = d * (s0 * sig_rows)[None, :]
+    model_std = []
+    i = 0
+    for g in geoms:
+        blk = ds[i:i + 5]
+        model_std.append(np.sqrt(np.diag(blk @ blk.T)))
+        i += g.size
+    return propagate(geoms, q, d, s0 * sig_rows), tuple(model_std)
+
+
+def _pair_coords(obs: Observations, index: dict[tuple[str, str], int], g: ModelGeometry
+                 ) -> tuple[np.ndarray, ...]:
+    i1 = np.array([index[(g.left, p)] for p in g.points], int)
+    i2 = np.array([index[(g.right, p)] for p in g.points], int)
+    return obs.x[i1], obs.y[i1], obs.x[i2], obs.y[i2]

@@ -1,0 +1,47 @@
+"""Make samples/strip6.csv (image observations of a simulated strip of 6 photos) and
+samples/strip6-control.csv (ground control in metres, with check points), seeded.
+
+    python scripts/make_strip_samples.py
+
+Truth: roorient.orient.strip_sim.simulate_strip(6, seed=20261215, noise=0.005): 152 mm
+focal, 1:10000, 60 % overlap, relief +-8 %, image noise 0.005 mm (rounded to 0.001 mm).
+Control at the start of the strip only: the nadir points of photos 1, 2 (full) and the
+middle one of photo 3 (height), noise 0.02 m, given sigmas sx = sy = 0.08 m, sz = 0.15 m
+(the control's own 0.02 m and the model points' precision at object scale: the model
+coordinates are held fixed in the similarity); check points: the nadir points of photos 5
+and 6, which show the error carried to the far end of the strip.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from roorient.orient.strip_sim import simulate_strip
+
+SEED = 20261215
+HERE = Path(__file__).resolve().parent.parent / "samples"
+
+
+def main() -> None:
+    obs, truth = simulate_strip(6, seed=SEED, noise=0.005)
+    lines = [f"# a simulated strip of 6 photos (scripts/make_strip_samples.py, seed {SEED})",
+             "# focal: 152.0", "# unit: mm", "photo,point,x,y,sigma"]
+    for ph, pt, x, y in zip(obs.photos, obs.points, obs.x, obs.y):
+        lines.append(f"{ph},{pt},{x:.3f},{y:.3f},0.005")
+    (HERE / "strip6.csv").write_text("\n".join(lines) + "\n")
+    rng = np.random.default_rng(SEED + 1)
+    rows = ["# ground control of samples/strip6.csv, metres (scripts/make_strip_samples.py)",
+            "# unit: m", "point,X,Y,Z,sx,sy,sz,role"]
+    roles = {0: "control", 1: "control", 2: "control", 3: "control", 4: "control",
+             5: "control", 7: "vertical", 12: "check", 13: "check", 14: "check",
+             15: "check", 16: "check", 17: "check"}
+    for i, role in roles.items():
+        x = truth.xyz[i] + rng.normal(0, 0.02, 3)
+        rows.append(f"{truth.points[i]},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.08,0.08,0.15,{role}")
+    (HERE / "strip6-control.csv").write_text("\n".join(rows) + "\n")
+
+
+if __name__ == "__main__":
+    main()
