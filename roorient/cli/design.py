@@ -18,6 +18,8 @@ MODES: dict[str, tuple[str, ...]] = {
     "--sweep": ("do_sweep", "steps", "b", "k", "z"),
     OPT_GRID: ("optimize_n", "objective", "grid", *layout_args.PARAMETRIC, *_MEASURED),
     OPT_FILE: ("optimize_n", "objective", "file", "base", "height", *_MEASURED),
+    "--strip": ("strip_k", "target", *{n for names in layout_args.MODES.values()
+                                       for n in names}, *_MEASURED),
 }
 COMMON = ("fmt", "output", "config_path")
 
@@ -47,6 +49,12 @@ COMMON = ("fmt", "output", "config_path")
               help="Choose N points from the candidates (grid or FILE).")
 @click.option("--objective", type=click.Choice(["dphi", "dkappa", "domega", "trace", "det"]),
               default="dphi", show_default=True, help="What --optimize minimises.")
+@click.option("--strip", "strip_k", type=click.IntRange(1, 200), default=None,
+              help="Predict how the std grow along a strip of K models of the layout "
+              "(sigma0: the image-coordinate std).")
+@click.option("--target", type=float, default=None,
+              help="With --strip: the smallest paper layout (--case, --b, --k, --z) whose "
+              "end-of-strip std (last projection centre) is at most TARGET.")
 @options.format_opt
 @options.output_opt
 @options.angle_unit_opt
@@ -72,7 +80,8 @@ def design(ctx: click.Context, **_: Any) -> int:
                                             ctx.params.get("config_path")))  # before any read
     s = settings.resolve(ctx)
     modes = [m for m, on in (("--table1", s["table1"]), ("--sweep", s["do_sweep"]),
-                             ("--optimize", s["optimize_n"] is not None)) if on]
+                             ("--optimize", s["optimize_n"] is not None),
+                             ("--strip", s["strip_k"] is not None)) if on]
     if len(modes) > 1:
         raise click.UsageError(f"{' and '.join(modes)}: expected one of them")
     fmt_name = settings.text_format(s)
@@ -95,6 +104,8 @@ def design(ctx: click.Context, **_: Any) -> int:
         with Output(s["output"]) as out:
             render.emit_sweep(out, doc, fmt_name)
         return 0
+    if s["strip_k"] is not None or s["target"] is not None:
+        return _strip_mode(s, fmt_name, unit_a)
     if s["optimize_n"] is not None:
         from roorient.design.layouts import grid_layout
         from roorient.design.optimize import optimize
@@ -139,3 +150,39 @@ def design(ctx: click.Context, **_: Any) -> int:
     with out_ctx as out:
         render.emit_design(out, rec, fmt_name)
     return 1 if rec["singular"] else 0
+
+
+def _strip_mode(s: Any, fmt_name: str, unit_a: str) -> int:
+    """``--strip K [--target T]`` (roorient.cli.design_strip)."""
+    from roorient.cli import design_strip, settings
+    from roorient.cli.output import Output
+    from roorient.design.layouts import TYPICAL_Z
+    from roorient.design.strip_growth import points_for_target, strip_growth
+
+    if s["strip_k"] is None:
+        raise click.UsageError("--target needs --strip K (the number of models)")
+    settings.check_mode(s, "--strip", MODES, COMMON)
+    sigma0 = s["sigma0"] if s["sigma0"] is not None else 1.0
+    k_models = s["strip_k"]
+    try:
+        if s["target"] is not None:
+            if not s["target"] > 0:
+                raise click.BadParameter(f"{s['target']}; expected a positive length",
+                                         param_hint="--target")
+            mode = layout_args.layout_mode(s)
+            if mode != layout_args.PAPER or s["layout"] is not None:
+                raise click.UsageError("--target chooses among the paper's layouts; expected "
+                                       "no layout FILE, --layout, --grid or --d/--e")
+            z = s["z"] if s["z"] is not None else TYPICAL_Z
+            n, tried = points_for_target(s["case"].upper(), s["b"], s["k"], z, k_models,
+                                         sigma0, s["target"], unit=s["unit"])
+            shown = next((g for g in tried if g.n == n), tried[-1])
+            doc = design_strip.document(shown, unit_a, s["target"], n, tried)
+        else:
+            lay = layout_args.build_layout(s, layout_args.layout_mode(s))
+            doc = design_strip.document(strip_growth(lay, k_models, sigma0), unit_a)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--strip") from None
+    with Output(s["output"]) as out:
+        design_strip.emit(out, doc, fmt_name)
+    return 0 if s["target"] is None or doc["target"]["n"] is not None else 1

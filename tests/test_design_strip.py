@@ -1,0 +1,61 @@
+"""``roorient design --strip K``: the growth of the std along a strip of one layout, and
+the --target answer."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+from conftest import run
+
+from roorient.design.layouts import paper_layout
+from roorient.design.strip_growth import strip_growth, strip_observations
+from roorient.orient.strip import orient_strip
+from roorient.orient.strip_cov import outputs
+
+
+def test_strip_of_a_layout_has_the_triple_overlap():
+    lay = paper_layout(6, "M", 90.0, 80.0, 152.0)
+    obs, c = strip_observations(lay, 3, 0.005)
+    assert c == 152.0 and obs.photo_order() == ("1", "2", "3", "4")
+    res = orient_strip(obs, focal=c, bx=90.0, std=False)
+    assert res.stopped is None
+    assert [len(t) for t in res.chained.transfer] == [0, 3, 3]  # the column x = 0 of N = 6
+    assert np.allclose(res.chained.centres[:, 0], 90.0 * np.arange(4), atol=1e-8)
+
+
+def test_growth_agrees_with_a_small_monte_carlo():
+    """The design's std of the last projection centre against 25 noisy strips of the same
+    layout (within 45 %: 3 standard errors of a std from 25 runs)."""
+    lay = paper_layout(6, "M", 90.0, 80.0, 152.0)
+    g = strip_growth(lay, 3, 0.005)
+    obs, c = strip_observations(lay, 3, 0.005)
+    rng = np.random.default_rng(14)
+    last = []
+    for _ in range(25):
+        o = replace(obs, x=obs.x + rng.normal(0, 0.005, len(obs.x)),
+                    y=obs.y + rng.normal(0, 0.005, len(obs.x)))
+        r = orient_strip(o, focal=c, bx=90.0, sigma0=1.0, std=False)
+        last.append(outputs(r.geometry, r.q)[3 + 18:3 + 21])
+    spread = np.std(np.array(last), axis=0, ddof=1)
+    pred = np.array([g.rows[-1][k] for k in ("sX", "sY", "sZ")])
+    assert np.all(np.abs(spread / pred - 1) < 0.45), spread / pred
+
+
+def test_cli_table_grows_and_target(capsys):
+    code, out, err = run(["design", "--strip", "4", "--layout", "6", "--sigma0", "0.005",
+                          "--format", "json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    sz = [r["sZ"] for r in doc["photos"]]
+    assert len(sz) == 4 and all(b > a for a, b in zip(sz, sz[1:]))
+    code, out, err = run(["design", "--strip", "4", "--target", "1.0", "--sigma0", "0.005",
+                          "--format", "json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["target"]["n"] == 6 and doc["end_error"] <= 1.0
+    code, out, err = run(["design", "--target", "1.0"], capsys)
+    assert code == 2 and "--target needs --strip" in err
+    code, out, err = run(["design", "--strip", "3", "--optimize", "6"], capsys)
+    assert code == 2
