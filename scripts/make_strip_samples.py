@@ -1,5 +1,5 @@
-"""Make samples/strip6.csv (image observations of a simulated strip of 6 photos) and
-samples/strip6-control.csv (ground control in metres, with check points), seeded.
+"""Make samples/strips/strip6.csv (image observations of a simulated strip of 6 photos) and
+samples/strips/strip6-control.csv (ground control in metres, with check points), seeded.
 
     python scripts/make_strip_samples.py
 
@@ -30,9 +30,9 @@ def main() -> None:
              "# focal: 152.0", "# unit: mm", "photo,point,x,y,sigma"]
     for ph, pt, x, y in zip(obs.photos, obs.points, obs.x, obs.y):
         lines.append(f"{ph},{pt},{x:.3f},{y:.3f},0.005")
-    (HERE / "strip6.csv").write_text("\n".join(lines) + "\n")
+    (HERE / "strips" / "strip6.csv").write_text("\n".join(lines) + "\n")
     rng = np.random.default_rng(SEED + 1)
-    rows = ["# ground control of samples/strip6.csv, metres (scripts/make_strip_samples.py)",
+    rows = ["# ground control of samples/strips/strip6.csv, metres (scripts/make_strip_samples.py)",
             "# unit: m", "point,X,Y,Z,sx,sy,sz,role"]
     roles = {0: "control", 1: "control", 2: "control", 3: "control", 4: "control",
              5: "control", 7: "vertical", 12: "check", 13: "check", 14: "check",
@@ -40,7 +40,33 @@ def main() -> None:
     for i, role in roles.items():
         x = truth.xyz[i] + rng.normal(0, 0.02, 3)
         rows.append(f"{truth.points[i]},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.08,0.08,0.15,{role}")
-    (HERE / "strip6-control.csv").write_text("\n".join(rows) + "\n")
+    (HERE / "strips" / "strip6-control.csv").write_text("\n".join(rows) + "\n")
+    pair_control()
+
+
+def pair_control() -> None:
+    """samples/strips/orient_pair-control.csv: the model of samples/orient_pair.csv (bx = 92) taken
+    to object space by a known similarity (scale 50, omega 3, phi -4, kappa 120 degrees,
+    t = (5000, 8000, 900) m), with 0.05 m noise, a 1 m blunder in P03's Z, and P06 a check
+    point."""
+    from roorient.io.images import read_image_pair
+    from roorient.orient.absolute import transform
+    from roorient.orient.relative import orient_pair
+
+    r = orient_pair(read_image_pair(HERE / "orient_pair.csv"), bx=92.0, std=False)
+    truth = np.array([50.0, *np.radians([3.0, -4.0, 120.0]), 5000.0, 8000.0, 900.0])
+    rng = np.random.default_rng(SEED + 2)
+    roles = ["control", "control", "control", "horizontal", "vertical", "check", "control",
+             "vertical", "control"]
+    rows = ["# ground control of samples/orient_pair.csv (scripts/make_strip_samples.py)",
+            "# truth: scale 50, omega 3, phi -4, kappa 120 deg, t = 5000, 8000, 900 m; "
+            "P03 Z off by +1 m", "# unit: m", "point,X,Y,Z,sx,sy,sz,role"]
+    for i, role in enumerate(roles):
+        x = transform(truth, np.array([[r.X[i], r.Y[i], r.Z[i]]]))[0] + rng.normal(0, 0.05, 3)
+        if i == 2:
+            x[2] += 1.0
+        rows.append(f"{r.points[i]},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.25,0.25,0.25,{role}")
+    (HERE / "strips" / "orient_pair-control.csv").write_text("\n".join(rows) + "\n")
 
 
 if __name__ == "__main__":

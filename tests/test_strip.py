@@ -111,8 +111,8 @@ def test_a_transfer_with_fewer_than_two_points_stops():
     assert len(res.models) == 1
 
 
-def _write(path, obs, sigma=True):
-    lines = ["# focal: 152.0", "# unit: mm", "photo,point,x,y" + (",sigma" if sigma else "")]
+def _write(path, obs, sigma=True, bx=None):
+    lines = ["# focal: 152.0", "# unit: mm", *([f"# bx: {bx}"] if bx else []), "photo,point,x,y" + (",sigma" if sigma else "")]
     for ph, pt, x, y in zip(obs.photos, obs.points, obs.x, obs.y):
         lines.append(f"{ph},{pt},{float(x)!r},{float(y)!r}" + (",0.005" if sigma else ""))
     path.write_text("\n".join(lines) + "\n")
@@ -121,8 +121,8 @@ def _write(path, obs, sigma=True):
 
 def test_cli_record_is_valid(tmp_path, capsys):
     obs, truth = simulate_strip(6, seed=1, noise=0.005)
-    f = _write(tmp_path / "obs.csv", obs)
-    code, out, err = run(["strip", str(f), "--bx", str(BX), "--format", "json",
+    f = _write(tmp_path / "obs.csv", obs, bx=BX)
+    code, out, err = run(["strip", str(f), "--format", "json",
                           "--angle-unit", "deg"], capsys)
     assert code == 0, err
     rec = json.loads(out)

@@ -123,9 +123,7 @@ def read_control(path: str) -> Any:
 
 @click.command()
 @click.argument("model")
-@click.option("--control", "control", required=True, type=click.Path(dir_okay=False),
-              help="CSV of object points: point, X, Y, Z and optionally sx, sy, sz (std) "
-              "and role (control, check, horizontal, vertical).")
+@options.control_opt
 @options.sigma0_opt
 @options.alpha_opt
 @options.alpha0_opt
@@ -152,6 +150,8 @@ def absolute(ctx: click.Context, **_: Any) -> int:
     check_output(ctx.params.get("output"), (ctx.params.get("model"), ctx.params.get("control"),
                                             ctx.params.get("config_path")))
     s = settings.resolve(ctx)
+    if s["control"] is None:
+        raise click.UsageError("Missing option '--control' (the ground control CSV)")
     unit = settings.angle_unit(s)
     fmt_name = settings.text_format(s)
     model = read_model(s["model"])

@@ -19,7 +19,8 @@ MODES: dict[str, tuple[str, ...]] = {
     OPT_GRID: ("optimize_n", "objective", "grid", *layout_args.PARAMETRIC, *_MEASURED),
     OPT_FILE: ("optimize_n", "objective", "file", "base", "height", *_MEASURED),
     "--strip": ("strip_k", "target", *{n for names in layout_args.MODES.values()
-                                       for n in names}, *_MEASURED),
+                                       for n in names if n not in ("base", "height")},
+                *_MEASURED),
 }
 COMMON = ("fmt", "output", "config_path")
 

@@ -221,3 +221,8 @@ grid_opt = _option("--grid", default=None, metavar="NX,NY", callback=_grid_callb
                    help="A regular NX,NY grid over x in [0, b], y in [-k, k].")
 unit_opt = _option("--unit", default="mm", show_default=True,
                    help="Length unit label of a parametric layout.")
+# ------------------------------------------------------------- ground control
+control_opt = _option(
+    "--control", "control", type=click.Path(dir_okay=False), default=None,
+    help="CSV of ground control: point, X, Y, Z and optionally sx, sy, sz (std) and role "
+    "(control, check, horizontal, vertical).")

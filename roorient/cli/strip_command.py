@@ -74,17 +74,9 @@ def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
 
 @click.command()
 @click.argument("file")
-@click.option("--focal", "-c", type=float, default=None,
-              help="Principal distance c, in the unit of the image coordinates "
-              "(overrides the file's '# focal:').")
-@click.option("--bx", type=float, default=None,
-              help="The first base bx, the strip's scale (default: the first pair's mean "
-              "x-parallax).")
 @click.option("--photos", default=None, metavar="P1,P2,...",
               help="The photos in strip order (default: the order of their first rows).")
-@click.option("--control", "control", type=click.Path(dir_okay=False), default=None,
-              help="Orient the strip to ground control (CSV point, X, Y, Z, optionally sx, "
-              "sy, sz, role), as roorient absolute does.")
+@options.control_opt
 @options.sigma0_opt
 @options.format_opt
 @options.output_opt
@@ -95,10 +87,13 @@ def strip(ctx: click.Context, **_: Any) -> int:
     """Join the models of a strip by successive model connection.
 
     FILE is the long form photo, point, x, y (and optionally sigma, the std of
-    each image coordinate).  Every consecutive pair is oriented as roorient orient
-    does; each model's scale is transferred through the points it shares with the
-    previous one, and the common projection centre joins them.  The std come from
-    propagating every model's full covariance along the strip.
+    each image coordinate), with '# focal: C' (the principal distance) and
+    optionally '# bx: B' (the first base, the strip's scale; default the first
+    pair's mean x-parallax) lines before the header.  Every consecutive pair
+    is oriented as roorient orient does; each model's scale is transferred
+    through the points it shares with the previous one, and the common
+    projection centre joins them.  The std come from propagating every
+    model's full covariance along the strip.
     """
     from roorient.cli import settings
     from roorient.cli.absolute import read_control
@@ -113,9 +108,6 @@ def strip(ctx: click.Context, **_: Any) -> int:
     check_output(ctx.params.get("output"), (ctx.params.get("file"), ctx.params.get("control"),
                                             ctx.params.get("config_path")))
     s = settings.resolve(ctx)
-    for value, name in ((s["focal"], "--focal"), (s["bx"], "--bx")):
-        if value is not None and not value > 0:
-            raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
     photos = None
     if s["photos"]:
         photos = tuple(p.strip() for p in s["photos"].split(",") if p.strip())
@@ -129,7 +121,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
     for w in warnings:
         settings.warn(w)
     control = read_control(s["control"]) if s["control"] else None
-    res = orient_strip(obs, photos, focal=s["focal"], bx=s["bx"], sigma0=s["sigma0"])
+    res = orient_strip(obs, photos, sigma0=s["sigma0"])
     absolute = None
     if control is not None and res.chained is not None:
         ch = res.chained

@@ -68,6 +68,18 @@ def pair_of(obs: Observations, left: str, right: str, focal: float | None) -> Im
                      focal=focal, unit=unit, lines=tuple(obs.lines[i] for i in i1))
 
 
+def meta_number(obs: Observations, key: str) -> float:
+    """A positive number of a ``# key: value`` line."""
+    try:
+        value = float(obs.meta[key].replace(",", "."))
+    except ValueError:
+        value = float("nan")
+    if not (np.isfinite(value) and value > 0):
+        raise InputError(f"metadata '{key}' is {obs.meta[key]!r}; expected a positive number",
+                         source=obs.source)
+    return value
+
+
 def obs_index(obs: Observations) -> dict[tuple[str, str], int]:
     return {(ph, pt): i for i, (ph, pt) in enumerate(zip(obs.photos, obs.points))}
 
@@ -86,7 +98,9 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
         raise InputError(f"the strip has {len(order)} photo; expected at least 2",
                          source=obs.source)
     if focal is None and "focal" in obs.meta:
-        focal = float(obs.meta["focal"])
+        focal = meta_number(obs, "focal")
+    if bx is None and "bx" in obs.meta:
+        bx = meta_number(obs, "bx")
     models: list[OrientResult] = []
     geoms: list[ModelGeometry] = []
     stopped = None
