@@ -160,3 +160,34 @@ def test_cli_flags_a_blunder_and_refuses_too_little_control(tmp_path, capsys):
     code, out, err = run(["absolute", str(model), "--control", str(ctl)], capsys)
     assert code == 1 and out == ""
     assert "expected at least 7" in err and "Traceback" not in err
+
+
+def test_cameras_of_an_orient_record_reproject_in_object_space(tmp_path, capsys):
+    """The object-space photos (M_o = M_m R^T, C_o = scale R C_m + t) see the object
+    points where the pair's images have them: the convention holds end to end."""
+    from roorient.io.model_input import read_model
+    from roorient.orient.absolute_result import orient_absolute
+    from roorient.orient.relative import orient, project_pair
+    from roorient.rotation import rotation_matrix as rot
+
+    rng = np.random.default_rng(3)
+    n = 12
+    X, Y = rng.uniform(0, 90, n), rng.uniform(-80, 80, n)
+    Z = -152 + rng.uniform(-15, 15, n)
+    totals = np.array([2.0, -1.5, *np.radians([2.0, -1.0, 3.0])])
+    x1, y1, x2, y2 = project_pair(X, Y, Z, focal=152.0, bx=90.0, totals=totals)
+    rec = orient(x1, y1, x2, y2, focal=152.0, bx=90.0,
+                 points=[f"C{i}" for i in range(n)]).to_dict()
+    f = tmp_path / "pair.json"
+    f.write_text(json.dumps(rec))
+    model = read_model(str(f))
+    o = transform(TRUE, model.xyz)
+    ctl = tmp_path / "c.csv"
+    ctl.write_text("point,X,Y,Z\n" + "".join(f"{p},{float(a)!r},{float(b)!r},{float(c)!r}\n"
+                                             for p, (a, b, c) in zip(model.points, o)))
+    res = orient_absolute(model, read_control(str(ctl)))
+    assert np.allclose(res.sim.params, TRUE, rtol=1e-9, atol=1e-9)
+    for (name, c, ang), (xs, ys) in zip(res.photos(), ((x1, y1), (x2, y2))):
+        u = (res.object_points - c) @ rot(*ang).T
+        assert np.allclose(-152.0 * u[:, 0] / u[:, 2], xs, atol=1e-9), name
+        assert np.allclose(-152.0 * u[:, 1] / u[:, 2], ys, atol=1e-9), name

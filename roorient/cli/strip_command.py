@@ -10,7 +10,7 @@ from roorient.cli import options
 
 
 def _num(v: Any, digits: int = 6) -> str:
-    return "—" if v is None else f"{v:.{digits}g}"
+    return "—" if v is None else f"{v + 0.0:.{digits}g}"  # + 0.0: no "-0"
 
 
 def flatten(rec: dict[str, Any]) -> list[dict[str, Any]]:
