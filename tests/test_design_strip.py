@@ -6,9 +6,11 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 
+import jsonschema
 import numpy as np
 from conftest import run
 
+from roorient.cli.design_strip import record_schema
 from roorient.design.layouts import paper_layout
 from roorient.design.strip_growth import strip_growth, strip_observations
 from roorient.orient.strip import orient_strip
@@ -54,6 +56,7 @@ def test_cli_table_grows_and_target(capsys):
                           "--format", "json"], capsys)
     assert code == 0, err
     doc = json.loads(out)
+    jsonschema.validate(doc, record_schema())
     assert doc["target"]["n"] == 6 and doc["end_error"] <= 1.0
     code, out, err = run(["design", "--target", "1.0"], capsys)
     assert code == 2 and "--target needs --strip" in err

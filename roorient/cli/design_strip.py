@@ -9,6 +9,17 @@ from typing import Any
 SCHEMA = "roorient/design-strip/1"
 
 
+def record_schema() -> dict[str, Any]:
+    """The JSON Schema of a design --strip record, shipped in the package."""
+    import json
+    from importlib import resources
+
+    text = resources.files("roorient").joinpath("schemas/design-strip-record.json").read_text(
+        "utf-8")
+    schema: dict[str, Any] = json.loads(text)
+    return schema
+
+
 def _num(v: Any, digits: int = 4) -> str:
     return "—" if v is None else f"{v:.{digits}g}"
 
