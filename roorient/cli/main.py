@@ -26,9 +26,11 @@ from roorient.cli.settings import error
 
 #: command name -> "module:attribute"
 COMMANDS: dict[str, str] = {
+    "absolute": "roorient.cli.absolute:absolute",
     "adjust": "roorient.cli.adjust:adjust",
     "design": "roorient.cli.design:design",
     "simulate": "roorient.cli.simulate:simulate",
+    "strip": "roorient.cli.strip_command:strip",
     "orient": "roorient.cli.orient:orient",
     "plot": "roorient.cli.plot:plot",
     "interior": "roorient.cli.interior:interior",

@@ -248,3 +248,10 @@ def _positive_float(value: Any) -> float:
     if not (f > 0 and f < float("inf")):
         raise ValueError("not positive")
     return f
+
+
+# ------------------------------------------------------------- ground control
+control_opt = _option(
+    "--control", "control", type=click.Path(dir_okay=False), default=None,
+    help="CSV of ground control: point, X, Y, Z and optionally sx, sy, sz (std) and role "
+    "(control, check, horizontal, vertical).")

@@ -90,7 +90,8 @@ MARKS = Kind(
     point="fiducial",
 )
 
-#: image observations in long form (``roorient refine``, ``orient``): one row per point
+#: image observations in long form (``roorient refine``, ``orient``, ``strip``): one row per
+#: point of a photo, optionally with the std of each image coordinate
 OBSERVATIONS = Kind(
     name="observations",
     columns=(
@@ -98,10 +99,47 @@ OBSERVATIONS = Kind(
         POINT,
         Column("x", ("u", "col", "column", "px_x"), required=True),
         Column("y", ("v", "row", "px_y"), required=True),
+        Column("sigma", ("std", "sd"), positive="expected a positive number"),
     ),
     example="photo,point,x,y",
-    expected="expected photo, point, x, y (one row per measured image point)",
+    expected="expected photo, point, x, y and optionally sigma (one row per measured image "
+             "point, the rows of a photo together)",
     rows="rows of image observations",
     group="photo",
+    point="point",
+)
+
+#: object-space points: ground control (``roorient absolute --control``, ``strip --control``)
+#: with optional sigmas and a role (control, check, horizontal, vertical)
+CONTROL = Kind(
+    name="control points",
+    columns=(
+        POINT,
+        Column("X", ("x", "e", "east", "easting"), required=True),
+        Column("Y", ("y", "n", "north", "northing"), required=True),
+        Column("Z", ("z", "h", "height", "elevation"), required=True),
+        Column("sx", ("sigma_x", "std_x", "sdx"), positive="expected a positive number"),
+        Column("sy", ("sigma_y", "std_y", "sdy"), positive="expected a positive number"),
+        Column("sz", ("sigma_z", "std_z", "sdz", "sh"), positive="expected a positive number"),
+        Column("role", ("type", "use", "kind"), numeric=False),
+    ),
+    example="point,X,Y,Z",
+    expected="expected point, X, Y, Z and optionally sx, sy, sz, role",
+    rows="control points",
+    point="point",
+)
+
+#: model points (``roorient absolute MODEL.csv``): coordinates in the model system
+MODEL_POINTS = Kind(
+    name="model points",
+    columns=(
+        POINT,
+        Column("X", ("x",), required=True),
+        Column("Y", ("y",), required=True),
+        Column("Z", ("z",), required=True),
+    ),
+    example="point,X,Y,Z",
+    expected="expected point, X, Y, Z",
+    rows="model points",
     point="point",
 )

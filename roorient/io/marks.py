@@ -9,7 +9,7 @@ file that cannot be read raises ``InputError`` (exit 2); a bad row fails its pho
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
@@ -33,6 +33,8 @@ class PhotoRows:
     first_line: int
     error: str | None = None
     error_line: int | None = None
+    sigma: np.ndarray | None = None  # observations: the std of each image coordinate
+    meta: dict[str, str] = field(default_factory=dict)  # the file's '# key: value' lines
 
     @property
     def n(self) -> int:
@@ -76,5 +78,6 @@ def _read(kind: Kind, source: str | Path | IO[bytes] | IO[str], name: str | None
                 "the rows of a model", "the rows of a photo")
         out.append(PhotoRows(g.name, str(label), tuple(g.points), checked.columns["x"],
                              checked.columns["y"], tuple(g.lines), g.first_line, err,
-                             checked.error_line))
+                             checked.error_line, checked.columns.get("sigma"),
+                             dict(pre.meta)))
     return out
