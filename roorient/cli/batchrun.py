@@ -38,10 +38,10 @@ def run_batch(
     from roorient.record import SCHEMA
     from roorient.result import FailedModel
 
-    sources = inputs.expand(files)
+    warnings: list[str] = []
+    sources = inputs.expand(files, warnings)
     # -o must not be one of the inputs (checked before any of them is read)
     out_ctx = Output(output, inputs=[s.path for s in sources])
-    warnings: list[str] = []
 
     def flush_warnings() -> None:
         for w in warnings:

@@ -7,7 +7,8 @@ input file says (``# base:``) > defaults.  ``roorient.cli.settings.resolve`` app
 this for every command; the option declarations (``roorient.cli.options``) name
 the key each option reads, and flag values are checked by the same coercers.
 
-Files are read with ``yaml.safe_load`` only.  Values are coerced here, not by
+Files are read with ``yaml.safe_load`` only, after ``roorient.io.yaml_guard.check``
+(no aliases, bounded nesting and size).  Values are coerced here, not by
 YAML: PyYAML reads ``1e-6`` as a string, and ``"90"`` from the environment
 must become a float.  Unknown keys produce a warning; a value of the wrong
 type is a ``ConfigError`` naming the file, the line and the key.
@@ -167,8 +168,11 @@ def coerce(key: str, value: Any, where: str) -> Any:
     coercer, expected = KEYS[key]
     try:
         return coercer(value)
-    except (ValueError, TypeError):
-        raise ConfigError(f"'{key}' is {value!r}; expected {expected}", source=where) from None
+    except (ValueError, TypeError, OverflowError):
+        from roorient.io.yaml_guard import short
+
+        raise ConfigError(f"'{key}' is {short(value)}; expected {expected}",
+                          source=where) from None
 
 
 @dataclass
@@ -210,8 +214,16 @@ def load_file(path: Path, cfg: Config) -> None:
         raise ConfigError("config file is not UTF-8 text; expected YAML", source=label) from None
     except OSError as exc:
         raise ConfigError(f"cannot read the config file: {exc.strerror}", source=label) from None
+    from roorient.io.yaml_guard import YamlLimit, check
+
     try:
+        check(yaml.parse(text, Loader=yaml.SafeLoader))
         data = yaml.safe_load(text)
+    except YamlLimit as exc:
+        raise ConfigError(exc.message, source=label, line=exc.line) from None
+    except ValueError:  # PyYAML's int() of a number over Python's digit limit
+        raise ConfigError("found a number of too many digits; expected a YAML mapping of "
+                          "settings", source=label) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
@@ -228,7 +240,9 @@ def load_file(path: Path, cfg: Config) -> None:
         name = str(key).replace("-", "_")
         where = f"{label}:{lines[str(key)]}" if str(key) in lines else label
         if name not in KEYS:
-            cfg.warnings.append(f"{where}: unknown config key '{key}' ignored")
+            from roorient.io.yaml_guard import short
+
+            cfg.warnings.append(f"{where}: unknown config key {short(str(key))} ignored")
             continue
         cfg.values[name] = coerce(name, value, where)
         cfg.origin[name] = where

@@ -17,6 +17,7 @@ file (the contract of "Exit codes"); a bad *model* only fails that model.
 from __future__ import annotations
 
 import glob
+import os
 import sys
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
@@ -41,8 +42,15 @@ class Source:
     entry: ManifestEntry | None = None
 
 
-def expand(args: tuple[str, ...]) -> list[Source]:
-    """The input files named by the command line, in order."""
+def expand(args: tuple[str, ...], warnings: list[str] | None = None) -> list[Source]:
+    """The input files named by the command line, in order.
+
+    A ``**`` pattern walks the tree once by real path (``_glob``): a symlink
+    loop is reported in ``warnings`` and not followed again, and a file reached
+    twice (by a link) is read once.
+    """
+    if warnings is None:
+        warnings = []
     out: list[Source] = []
     for arg in args:
         if arg == "-":
@@ -63,10 +71,60 @@ def expand(args: tuple[str, ...]) -> list[Source]:
             else:
                 out.append(Source(arg))
         else:
-            files = sorted(f for f in glob.glob(arg, recursive=True) if Path(f).is_file())
+            files = _glob(arg, warnings)
             if not files:
                 raise click.UsageError(f"{arg}: no file matches this pattern")
             out.extend(Source(f) for f in files)
+    return out
+
+
+def _glob(pattern: str, warnings: list[str]) -> list[str]:
+    """The files a pattern matches, each real file once, symlink loops reported."""
+    if "**" not in pattern:
+        return sorted(f for f in glob.glob(pattern) if Path(f).is_file())
+    head, _, tail = pattern.partition("**")
+    root = head.rstrip("/") or ("/" if head.startswith("/") else ".")
+    rest = tail.lstrip("/") or "*"
+    matches: list[str] = []
+    seen_dirs: set[str] = set()
+    stack = sorted((r for r in glob.glob(root) if os.path.isdir(r)), reverse=True) \
+        if GLOB_CHARS & set(root) else [root]
+    while stack:
+        folder = stack.pop()
+        real = os.path.realpath(folder)
+        if real in seen_dirs:
+            warnings.append(f"{folder}: a symbolic link back to {real} (a loop or a second "
+                            "way into the same folder); not followed again")
+            continue
+        seen_dirs.add(real)
+        found = glob.glob(rest) if folder == "." else \
+            glob.glob(os.path.join(glob.escape(folder), rest))
+        matches.extend(f for f in found if Path(f).is_file())
+        try:
+            children = sorted(os.scandir(folder), key=lambda d: d.name, reverse=True)
+        except OSError:
+            continue
+        stack.extend(os.path.join(folder, d.name) if folder != "." else d.name
+                     for d in children if not d.name.startswith(".") and _is_dir(d))
+    return _unique(sorted(matches))
+
+
+def _is_dir(entry: os.DirEntry[str]) -> bool:
+    try:
+        return entry.is_dir()
+    except OSError:
+        return False
+
+
+def _unique(files: list[str]) -> list[str]:
+    """Each real file once, in the given order."""
+    seen: set[str] = set()
+    out = []
+    for f in files:
+        real = os.path.realpath(f)
+        if real not in seen:
+            seen.add(real)
+            out.append(f)
     return out
 
 

@@ -18,7 +18,9 @@ Precedence, highest first: command-line ``--base``/``--height`` > the entry's
 column.  Numbers are coerced here (PyYAML reads ``1e2`` as a string); a
 bad value is an ``InputError`` naming the manifest, the line and the key.
 The file is read with ``yaml.safe_load`` semantics (``yaml.compose`` with the
-safe loader, for the line numbers).
+safe loader, for the line numbers), after ``roorient.io.yaml_guard.check`` (no
+aliases, bounded nesting and size); ``strip``, ``file`` and ``model`` must be
+plain values (a list or null is refused with the line).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from roorient.errors import InputError
+from roorient.io.yaml_guard import YamlLimit, check, short
 
 SUFFIXES = (".yaml", ".yml")
 ENTRY_KEYS = ("file", "model", "base", "height")
@@ -57,19 +60,34 @@ def is_manifest(path: str) -> bool:
     return Path(path).suffix.lower() in SUFFIXES
 
 
+def _scalar(node: Any, key: str, label: str, expected: str) -> str:
+    """The text of a scalar node; a list, a mapping or null is an ``InputError``."""
+    import yaml
+
+    line = node.start_mark.line + 1
+    if isinstance(node, yaml.SequenceNode):
+        found = "a YAML list"
+    elif isinstance(node, yaml.MappingNode):
+        found = "a YAML mapping"
+    elif node.tag.endswith(":null"):
+        found = "empty (null)"
+    else:
+        return str(node.value)
+    raise InputError(f"'{key}' is {found}; expected {expected}", source=label, line=line)
+
+
 def _number(node: Any, key: str, label: str) -> float:
-    value = node.value
+    value = _scalar(node, key, label, "a positive number")
     line = node.start_mark.line + 1
     try:
-        if node.tag.endswith((":bool", ":null")):
+        if node.tag.endswith(":bool"):
             raise ValueError
-        f = float(str(value).strip())
+        f = float(value.strip())
     except ValueError:
-        raise InputError(f"'{key}' is {value!r}; expected a positive number", source=label,
-                         line=line) from None
+        f = math.nan
     if not math.isfinite(f) or f <= 0:
-        raise InputError(f"'{key}' is {value!r}; expected a positive number", source=label,
-                         line=line)
+        raise InputError(f"'{key}' is {short(value)}; expected a positive number",
+                         source=label, line=line)
     return f
 
 
@@ -81,6 +99,9 @@ def _mapping(node: Any, what: str, label: str) -> dict[str, Any]:
                          line=node.start_mark.line + 1)
     out: dict[str, Any] = {}
     for k, v in node.value:
+        if not isinstance(k, yaml.ScalarNode):
+            raise InputError(f"{what} has a key that is not a name; expected 'key: value' "
+                             "lines", source=label, line=k.start_mark.line + 1)
         out[str(k.value)] = v
     return out
 
@@ -101,8 +122,14 @@ def read_manifest(path: str | Path) -> Manifest:
     except OSError as exc:
         raise InputError(f"cannot read the file: {exc.strerror}", source=label) from None
     try:
+        check(yaml.parse(text, Loader=yaml.SafeLoader))
         root = yaml.compose(text, Loader=yaml.SafeLoader)
         yaml.safe_load(text)  # the same document, to reject what safe_load rejects
+    except YamlLimit as exc:
+        raise InputError(exc.message, source=label, line=exc.line) from None
+    except ValueError:  # PyYAML's int() of a number over Python's digit limit
+        raise InputError("found a number of too many digits; expected a YAML strip manifest",
+                         source=label) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
@@ -113,14 +140,15 @@ def read_manifest(path: str | Path) -> Manifest:
     top = _mapping(root, "the manifest", label)
     for key, node in top.items():
         if key not in ("strip", "defaults", "models"):
-            raise InputError(f"unknown key '{key}'; expected strip, defaults or models",
+            raise InputError(f"unknown key {short(key)}; expected strip, defaults or models",
                              source=label, line=node.start_mark.line + 1)
-    strip = str(top["strip"].value) if "strip" in top else None
+    strip = _scalar(top["strip"], "strip", label, "a name") if "strip" in top else None
     defaults: dict[str, float] = {}
     if "defaults" in top:
         for key, node in _mapping(top["defaults"], "'defaults'", label).items():
             if key not in DEFAULT_KEYS:
-                raise InputError(f"unknown key '{key}' in defaults; expected base or height",
+                raise InputError(f"unknown key {short(key)} in defaults; expected base or "
+                                 "height",
                                  source=label, line=node.start_mark.line + 1)
             defaults[key] = _number(node, key, label)
     if "models" not in top:
@@ -140,7 +168,7 @@ def read_manifest(path: str | Path) -> Manifest:
             fields = _mapping(node, "a models entry", label)
         for key, v in fields.items():
             if key not in ENTRY_KEYS:
-                raise InputError(f"unknown key '{key}' in a models entry; expected "
+                raise InputError(f"unknown key {short(key)} in a models entry; expected "
                                  f"{', '.join(ENTRY_KEYS)}", source=label,
                                  line=v.start_mark.line + 1)
         if "file" not in fields or not isinstance(fields["file"], yaml.ScalarNode) \
@@ -150,7 +178,8 @@ def read_manifest(path: str | Path) -> Manifest:
         f = Path(str(fields["file"].value).strip())
         if not f.is_absolute():
             f = folder / f
-        model = str(fields["model"].value) if "model" in fields else None
+        model = _scalar(fields["model"], "model", label, "a model id such as 'M02'") \
+            if "model" in fields else None
         base = _number(fields["base"], "base", label) if "base" in fields \
             else defaults.get("base")
         height = _number(fields["height"], "height", label) if "height" in fields \

@@ -1,0 +1,78 @@
+"""Limits on the YAML files roorient reads (config files and strip manifests).
+
+``yaml.safe_load`` refuses Python tags, but it keeps aliases shared: a 700-byte
+file of nested aliases stands for 9**9 nodes, and anything that walks or formats
+the value (a ``repr`` in an error message) expands them.  Deep nesting makes
+PyYAML's recursive composer raise RecursionError.  So, before composing, the
+event stream (read by PyYAML's iterative parser) is checked:
+
+* an alias (``*name``) is refused: roorient's files have no use for them;
+* nesting deeper than ``MAX_DEPTH`` lists/mappings is refused;
+* more than ``MAX_NODES`` nodes are refused.
+
+``short(value)`` is the one way a YAML value reaches an error message: at most
+``SHORT`` characters, and a list or mapping is named by its kind, never printed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+MAX_DEPTH = 50
+MAX_NODES = 100_000
+SHORT = 40
+
+
+class YamlLimit(Exception):
+    """A YAML document over a limit; ``line`` is 1-based or None."""
+
+    def __init__(self, message: str, line: int | None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.line = line
+
+
+def check(events: Iterable[Any]) -> None:
+    """Raise ``YamlLimit`` for an alias, too deep a nesting or too many nodes.
+
+    ``events`` is ``yaml.parse(text, Loader=yaml.SafeLoader)`` (the caller imports
+    yaml: this module does not); a syntax error is raised by it as YAMLError.
+    """
+    depth = 0
+    nodes = 0
+    for event in events:
+        kind = type(event).__name__
+        line = event.start_mark.line + 1 if event.start_mark is not None else None
+        if kind == "AliasEvent":
+            raise YamlLimit(f"found an alias *{str(event.anchor)[:SHORT]}; expected plain values "
+                            "(aliases are not allowed)", line)
+        if kind in ("SequenceStartEvent", "MappingStartEvent"):
+            depth += 1
+            nodes += 1
+            if depth > MAX_DEPTH:
+                raise YamlLimit(f"found lists or mappings nested more than {MAX_DEPTH} deep; "
+                                "expected a flat file of settings", line)
+        elif kind in ("SequenceEndEvent", "MappingEndEvent"):
+            depth -= 1
+        elif kind == "ScalarEvent":
+            nodes += 1
+        if nodes > MAX_NODES:
+            raise YamlLimit(f"found more than {MAX_NODES} values; expected a smaller file", line)
+
+
+def short(value: Any) -> str:
+    """A bounded description of a YAML value for an error message."""
+    if isinstance(value, (list, tuple)):
+        return "a YAML list"
+    if isinstance(value, dict):
+        return "a YAML mapping"
+    if value is None:
+        return "empty (null)"
+    try:
+        text = repr(value)
+    except ValueError:  # an int over Python's digit limit
+        text = "a number of too many digits"
+    if len(text) > SHORT:
+        text = text[: SHORT - 5] + "...'" if text.startswith("'") else text[: SHORT - 3] + "..."
+    return text
