@@ -131,3 +131,230 @@ def test_glob_without_links_matches_like_glob(tmp_path, capsys, monkeypatch):
         expected = sorted(f for f in glob.glob(pattern, recursive=True) if os.path.isfile(f))
         assert _glob(pattern, warnings) == expected, pattern
         assert warnings == []
+
+
+# --- F14 / F24: control characters and formula cells ------------------------------------
+
+ESC_ID = "\x1b]0;pwned\x07\x1b[31mEVIL\u202e"
+
+
+def _model_csv(path, name, bad_row=False):
+    rows = ["# base: 90", "model,x,y,z,py"]
+    name = name.replace('"', '""')
+    for i, (x, y) in enumerate([(0, 0), (90, 0), (0, 80), (90, 80), (0, -80), (90, -80)]):
+        rows.append(f'"{name}",{x},{y},150,0.0{i}')
+    if bad_row:
+        rows.append(f'"{name}",1,2')
+    path.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    return path
+
+
+def test_printable_escapes_controls_only():
+    from roorient.cli.output import printable
+
+    assert printable("M01 ä ß 東") == "M01 ä ß 東"
+    assert printable("a\x1b[31mb\x07\x7f\x9b\u2028\u202e") == \
+        "a\\x1b[31mb\\x07\\x7f\\x9b\\u2028\\u202e"
+    assert printable("[bold]x", markup=True) == "\\[bold]x"
+
+
+@pytest.mark.parametrize("fmt", ["table", "csv", "jsonl"])
+def test_escape_sequences_in_ids_are_shown_escaped(fmt, tmp_path, capsys):
+    path = _model_csv(tmp_path / "m.csv", ESC_ID, bad_row=True)
+    rc, out, err = run(["adjust", str(path), "--format", fmt], capsys)
+    assert rc == 1
+    assert "\x1b" not in err and "\x07" not in err and "\u202e" not in err
+    assert "\\x1b]0;pwned\\x07" in err
+    if fmt != "jsonl":  # JSON escapes them itself (\u001b), and is data, not a display
+        assert "\x1b" not in out and "\\x1b" in out
+
+
+def test_formula_cells_are_neutralised(tmp_path, capsys):
+    import csv
+    import io
+
+    name = '=HYPERLINK("http://evil.example","x")'
+    path = _model_csv(tmp_path / "m.csv", name)
+    rc, out, err = run(["adjust", str(path), "--format", "csv"], capsys)
+    assert rc == 0, err
+    (row,) = list(csv.DictReader(io.StringIO(out)))
+    assert row["model"] == "'" + name
+    assert float(row["db_y"]) == float(row["db_y"])  # numbers unchanged: still numbers
+    rc, out, _ = run(["adjust", str(path), "--format", "jsonl"], capsys)
+    assert json.loads(out)["model"] == name  # JSON keeps the id as it is
+
+
+def test_csv_cell_rules():
+    from roorient.cli.output import csv_cell
+
+    for cell in ("=1+1", "+A1", "-A1+2", "@SUM(A1)", "\tx", "\rx"):
+        assert csv_cell(cell).startswith("'"), cell
+    for cell in ("-1.5", "+2", "-1e-5", "M01", "a=b"):
+        assert csv_cell(cell) == cell
+    assert csv_cell(-1.5) == -1.5 and csv_cell(None) == ""
+
+
+# --- F18: numpy warnings, and a scale where squares underflow -----------------------------
+
+def _scaled_model(path, scale):
+    rows = [f"# base: {90 * scale!r}", "x,y,z,py"]
+    pts = [(0, 0), (90, 0), (0, 80), (90, 80), (0, -80), (90, -80), (45, 0), (45, 40)]
+    noise = [0.3, -0.2, 0.5, -0.1, 0.2, -0.4, 0.1, -0.3]
+    for (x, y), e in zip(pts, noise):
+        rows.append(f"{x * scale!r},{y * scale!r},{150 * scale!r},{(0.01 + 1e-3 * e) * scale!r}")
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def test_tiny_scale_is_a_clear_failure(tmp_path, capsys):
+    rc, out, err = run(["adjust", str(_scaled_model(tmp_path / "t.csv", 1e-160))], capsys)
+    msg = one_error(err, rc, 1)
+    assert "expected lengths of at least 1e-150" in msg and "RuntimeWarning" not in err
+    assert json.loads(out)["status"] == "failed"
+    rc, out, err = run(["adjust", str(_scaled_model(tmp_path / "u.csv", 1e-150))], capsys)
+    rc1, out1, _ = run(["adjust", str(_scaled_model(tmp_path / "v.csv", 1.0))], capsys)
+    assert rc == rc1 == 0 and err == ""
+    m0, m01 = json.loads(out)["m0"], json.loads(out1)["m0"]
+    assert m0 / 1e-150 == pytest.approx(m01, rel=1e-9)  # scale invariant down to the limit
+
+
+def test_numpy_warnings_are_one_line(capsys):
+    import numpy as np
+
+    from roorient.cli.main import _numeric_warnings
+
+    with _numeric_warnings(debug=False):
+        np.float64(1e308) * np.float64(10.0)
+        np.float64(1e308) * np.float64(10.0)
+    err = capsys.readouterr().err
+    assert err == "roorient: warning: numerical: overflow encountered in scalar multiply\n"
+
+
+# --- F11 / F15: plot on malformed or awkward JSON records --------------------------------
+
+def _record(capsys, name="M"):
+    from conftest import write_csv
+
+    rc, out, _ = run(["adjust", str(OK)], capsys)
+    rec = json.loads(out)
+    rec["model"] = name
+    return rec
+
+
+def _mutations(rec):
+    """(label, mutated record): the review's mutations and more, one field at a time."""
+    import copy
+
+    out = []
+    for key in ("residuals", "centre", "base", "model", "m0", "cofactor", "sigma0", "units",
+                "statistics", "global_test", "status", "rejected", "source"):
+        for value in ("abc", None, [], {}, 1.5, True, [1, 2]):
+            r = copy.deepcopy(rec)
+            r[key] = value
+            out.append((f"{key}={value!r}", r))
+    for key in ("v", "point", "r", "w", "mdb", "weight", "outlier", "markers", "x"):
+        for value in ("abc", None, [], {"a": 1}):
+            r = copy.deepcopy(rec)
+            r["residuals"][0][key] = value
+            out.append((f"residuals[0].{key}={value!r}", r))
+    r = copy.deepcopy(rec)
+    r["centre"]["x_d"] = "1"
+    out.append(("centre.x_d='1'", r))
+    r = copy.deepcopy(rec)
+    del r["centre"]
+    out.append(("no centre", r))
+    return out
+
+
+def test_record_check_agrees_with_jsonschema(capsys):
+    import jsonschema
+
+    from roorient.plot.record_check import problem
+    from roorient.result import record_schema
+
+    schema = record_schema()
+    rec = _record(capsys)
+    assert problem(rec) is None
+    jsonschema.validate(rec, schema)
+    for label, r in _mutations(rec):
+        valid = jsonschema.Draft202012Validator(schema).is_valid(r)
+        mine = problem(r)
+        # plot's own rule beyond the schema: a coordinate, when given, is a number
+        plot_extra = label.startswith("residuals[0].x=") and not label.endswith("None")
+        assert (mine is None) == (valid and not plot_extra), (label, mine)
+
+
+@pytest.mark.parametrize("case", ["residuals_string", "v_null", "centre_null", "deep_doc",
+                                  "deep_line", "x_string"])
+def test_plot_malformed_records_one_line_exit_2(case, tmp_path, capsys):
+    rec = _record(capsys)
+    path = tmp_path / "r.jsonl"
+    text = None
+    if case == "residuals_string":
+        rec["residuals"] = "abc"
+    elif case == "v_null":
+        rec["residuals"][2]["v"] = None
+    elif case == "centre_null":
+        rec["centre"] = None
+    elif case == "x_string":
+        rec["residuals"][0]["x"] = "abc"
+    elif case == "deep_doc":
+        text = "[" * 100_000 + "]" * 100_000
+    else:
+        text = json.dumps(rec) + "\n" + '{"a":' * 100_000 + "1" + "}" * 100_000 + "\n"
+    path.write_text(text if text is not None else json.dumps(rec) + "\n" + json.dumps(rec))
+    png = tmp_path / "p.png"
+    rc, out, err = run(["plot", str(path), "-o", str(png)], capsys)
+    msg = one_error(err, rc)
+    expected = {"residuals_string": "residuals is a string; expected an array",
+                "v_null": "residuals[2].v is null; expected a number",
+                "centre_null": "centre is null; expected an object",
+                "x_string": "residuals[0].x is a string; expected a number",
+                "deep_doc": "nested too deeply", "deep_line": "nested too deeply"}[case]
+    assert expected in msg, msg
+    line = {"deep_line": ":2", "deep_doc": ":"}.get(case, ":1")
+    assert f"{path}{line}" in msg, msg
+    assert not png.exists()
+
+
+def test_plot_reads_ids_with_line_separators(tmp_path, capsys):
+    """F15: JSON Lines end at \\n only (U+2028 in an id is roorient's own output)."""
+    pytest.importorskip("matplotlib")
+    rows = ["# base: 90", "model,x,y,z,py"]
+    for name in ("A\u2028B", "C\x1cD"):
+        for i, (x, y) in enumerate([(0, 0), (90, 0), (0, 80), (90, 80), (0, -80), (90, -80)]):
+            rows.append(f"{name},{x},{y},150,0.0{i}")
+    csv_path = tmp_path / "m.csv"
+    csv_path.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    jl = tmp_path / "r.jsonl"
+    rc, _, err = run(["adjust", str(csv_path), "-o", str(jl)], capsys)
+    assert rc == 0, err
+    assert len(jl.read_text(encoding="utf-8").splitlines()) > 2  # splitlines would cut them
+    rc, out, err = run(["plot", str(jl), "--per-model", str(tmp_path / "pics")], capsys)
+    assert rc == 0, err
+    assert len(list((tmp_path / "pics").glob("*.png"))) == 2
+
+
+# --- F23: a path that is not a CSV: its first line is not echoed ---------------------------
+
+def test_not_csv_file_is_not_echoed(tmp_path, capsys):
+    secret = tmp_path / "shadow"
+    secret.write_text("root:$6$s3cr3tHASHs3cr3tHASH:19000:0:99999:7:::\nbin:*:1:0::\n")
+    man = tmp_path / "strip.yaml"
+    man.write_text(f"models:\n  - file: {secret}\n")
+    rc, _, err = run(["adjust", str(man)], capsys)
+    msg = one_error(err, rc)
+    assert "s3cr3t" not in err and "root:$6$..." in msg and f"{secret}:1" in msg
+    rec = _record(capsys)
+    for e in rec["residuals"]:
+        for k in ("x", "y", "z"):
+            e.pop(k, None)
+    rec["source"] = str(secret)
+    jl = tmp_path / "r.jsonl"
+    jl.write_text(json.dumps(rec) + "\n")
+    rc, _, err = run(["plot", str(jl), "-o", str(tmp_path / "p.png")], capsys)
+    one_error(err, rc)
+    assert "s3cr3t" not in err
+    # a CSV of ours with one column missing still shows its header in full
+    rc, _, err = run(["adjust", str(CORPUS / "missing_py.csv")], capsys)
+    assert "found 'x,y,z'" in err

@@ -11,7 +11,9 @@ order (the first rule a model breaks is its message):
 4. a base that is not a positive finite length;
 5. no z column and no height: ``InputError``;
 6. z <= 0 at some point (the paper's z points to the nadir);
-7. coordinates or weights a float cannot square (y^2/z or the weights overflow).
+7. coordinates or weights a float cannot square (y^2/z or the weights overflow);
+8. a model so small (largest |x|, |y|, z below ``MIN_SIZE`` = 1e-150) that the
+   squares of its residuals underflow (m0 would be 0 and the statistics null).
 
 The models that pass are grouped by their number of points N into
 ``PreparedStack`` objects, ready for ``roorient.adjustment.stacked``.  Weights:
@@ -61,6 +63,11 @@ class _Rows:
     @property
     def counts(self) -> np.ndarray:
         return np.diff(self.offsets)
+
+
+#: the smallest largest-coordinate of a model: below it the squares of residuals (about
+#: 1e-3 of the size) underflow and m0 comes out as 0 (roorient is scale invariant above it)
+MIN_SIZE = 1e-150
 
 
 def _weights(sigma: np.ndarray | None, weight: np.ndarray | None, n: int,
@@ -250,6 +257,20 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
                           source=rows.sources[i])
 
     fail(overflow, overflows)
+
+    # 8. lengths whose squares do not underflow (scale 1e-160: m0 = 0, statistics null)
+    size = np.zeros(m)
+    with np.errstate(invalid="ignore"):
+        np.maximum.at(size, row_model, np.fmax(np.abs(rows.y), np.fmax(np.abs(rows.x), z)))
+    tiny = (size < MIN_SIZE) & (size > 0)
+
+    def underflows(i: int) -> RoorientError:
+        return ModelError(f"model '{rows.names[i]}': its largest coordinate is {size[i]:.1e}; "
+                          f"expected lengths of at least {MIN_SIZE:g} (their squares underflow "
+                          "in floating point): give the coordinates in a larger unit",
+                          model=rows.names[i], source=rows.sources[i])
+
+    fail(tiny, underflows)
 
     groups: list[tuple[PreparedStack, np.ndarray]] = []
     good = np.flatnonzero(~failed)

@@ -12,8 +12,6 @@ from __future__ import annotations
 import json
 from typing import Any
 
-import click
-
 from roorient.adjustment.stream import AdjustOptions
 
 
@@ -33,7 +31,7 @@ def run_batch(
     from roorient.cli.output import CsvWriter, JsonWriter, Output, console
     from roorient.cli.progress import progress
     from roorient.cli.report import flatten, render_adjust
-    from roorient.cli.settings import error
+    from roorient.cli.settings import error, warn
     from roorient.errors import RoorientError
     from roorient.record import SCHEMA
     from roorient.result import FailedModel
@@ -45,7 +43,7 @@ def run_batch(
 
     def flush_warnings() -> None:
         for w in warnings:
-            click.echo(f"roorient: warning: {w}", err=True)
+            warn(w)
         warnings.clear()
 
     chunks = adjust_chunks(inputs.items(sources, warnings), options)

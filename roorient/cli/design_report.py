@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import IO, Any
 
-from roorient.cli.output import CsvWriter, JsonLinesWriter, console, dumps
+from roorient.cli.output import CsvWriter, JsonLinesWriter, console, dumps, printable
 
 PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
 COEFS = ("a_bz", "a_kappa", "a_phi", "a_omega")
@@ -212,7 +212,8 @@ def emit_optimize(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
     for col in ("point", "x", "y", "z"):
         t.add_column(col, justify="right")
     for c in doc["chosen"]:
-        t.add_row(c["point"], f"{c['x']:.3f}", f"{c['y']:.3f}", f"{c['z']:.3f}")
+        t.add_row(printable(c["point"], markup=True), f"{c['x']:.3f}", f"{c['y']:.3f}",
+                  f"{c['z']:.3f}")
     con.print(t)
     for c in doc["comparisons"]:
         cc = c["coefficients"]

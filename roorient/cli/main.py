@@ -151,6 +151,29 @@ def _quiet_stdout() -> None:
 
 
 
+@contextmanager
+def _numeric_warnings(debug: bool) -> Iterator[None]:
+    """numpy's RuntimeWarnings (overflow, invalid value) as one line each, without the
+    source path and the code line, once per message; under --debug as Python shows them."""
+    import warnings
+
+    shown: set[str] = set()
+
+    def show(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
+        text = str(message)
+        if text not in shown:
+            shown.add(text)
+            from roorient.cli.settings import warn
+
+            warn(f"numerical: {text}")
+
+    with warnings.catch_warnings():
+        if not debug:
+            warnings.simplefilter("default", RuntimeWarning)
+            warnings.showwarning = show
+        yield
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: run the group and map every error to an exit code."""
     from roorient.cli.writer import StdoutClosed
@@ -160,7 +183,7 @@ def main(argv: list[str] | None = None) -> None:
     debug = _debug_requested(args)
     _guard_standard_fds()
     try:
-        with _signals():
+        with _signals(), _numeric_warnings(debug):
             rv: Any = cli.main(args=args, prog_name="roorient", standalone_mode=False)
     except Terminated as exc:
         import signal

@@ -38,11 +38,13 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     """The human-readable report of one orientation."""
     from rich.table import Table
 
-    title = f"pair {rec.get('model')}"
+    from roorient.cli.output import printable
+
+    title = f"pair {printable(rec.get('model'), markup=True)}"
     if rec.get("source"):
-        title += f"  ({rec['source']})"
+        title += f"  ({printable(rec['source'], markup=True)})"
     if "elements" not in rec:
-        con.print(f"[bold red]{title}: FAILED[/]  {rec.get('error')}")
+        con.print(f"[bold red]{title}: FAILED[/]  {printable(rec.get('error'), markup=True)}")
         return
     units = rec["units"]
     state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
@@ -79,11 +81,12 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         for col in ("X", "Y", "Z", "p_y", "v"):
             p.add_column(col, justify="right")
         for row in rec["points"]:
-            p.add_row(str(row["point"]), _num(row["X"], 7), _num(row["Y"], 7),
-                      _num(row["Z"], 7), _num(row["py"], 4), _num(row.get("v"), 4))
+            p.add_row(printable(row["point"], markup=True), _num(row["X"], 7),
+                      _num(row["Y"], 7), _num(row["Z"], 7), _num(row["py"], 4),
+                      _num(row.get("v"), 4))
         con.print(p)
     if rec.get("error"):
-        con.print(f"  [bold red]error:[/] {rec['error']}")
+        con.print(f"  [bold red]error:[/] {printable(rec['error'], markup=True)}")
     con.print()
 
 

@@ -19,7 +19,7 @@ from roorient.cli.writer import Output, StdoutClosed, WriteError
 
 __all__ = ["CsvWriter", "EXTENSIONS", "JsonLinesWriter", "JsonWriter", "Output",
            "StdoutClosed", "WriteError", "check_output", "choose_format", "console",
-           "dumps"]
+           "csv_cell", "dumps", "printable"]
 
 EXTENSIONS = {".json": "json", ".jsonl": "jsonl", ".ndjson": "jsonl", ".csv": "csv",
               ".txt": "table"}
@@ -32,6 +32,50 @@ def choose_format(fmt: str, output: str | None) -> str:
     if output not in (None, "-"):
         return EXTENSIONS.get(Path(output).suffix.lower(), "jsonl")
     return "table" if sys.stdout is not None and sys.stdout.isatty() else "jsonl"
+
+
+#: characters a terminal or a reader could act on: C0 and C1 controls, DEL, the line and
+#: paragraph separators and the bidirectional overrides
+_UNSAFE = {c: (f"\\x{c:02x}" if c < 0x100 else f"\\u{c:04x}")
+           for c in [*range(0x20), *range(0x7F, 0xA0), 0x2028, 0x2029, *range(0x202A, 0x202F),
+                     *range(0x2066, 0x206A)]}
+
+
+def printable(value: Any, *, markup: bool = False) -> str:
+    """``value`` as text with every control character shown escaped (ESC as ``\\x1b``).
+
+    The one function through which user text (model and point ids, file names, messages
+    that quote them) reaches stderr, a table or a CSV cell.  ``markup=True`` also escapes
+    rich markup (``[bold]``) for text printed through a rich console.
+    """
+    text = value if isinstance(value, str) else str(value)
+    if not text.isprintable():
+        text = text.translate(_UNSAFE)
+    if markup:
+        from rich.markup import escape
+
+        text = escape(text)
+    return text
+
+
+#: the first characters that make a spreadsheet evaluate a cell (a formula)
+FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_cell(value: Any) -> Any:
+    """A CSV cell: numbers as they are; text escaped (``printable``) and, when a spreadsheet
+    would evaluate it (it starts with = + - @ TAB or CR and is not a number), prefixed with
+    a single quote: ``=HYPERLINK(...)`` is written ``'=HYPERLINK(...)``."""
+    if value is None:
+        return ""
+    if not isinstance(value, str):
+        return value
+    if value.startswith(FORMULA_START):
+        try:
+            float(value)
+        except ValueError:
+            value = "'" + value
+    return printable(value)
 
 
 def dumps(record: Any) -> str:
@@ -86,7 +130,7 @@ class CsvWriter:
             self.writer = self._csv.DictWriter(self.stream, fieldnames=list(row),
                                                lineterminator="\n", extrasaction="ignore")
             self.writer.writeheader()
-        self.writer.writerow({k: "" if v is None else v for k, v in row.items()})
+        self.writer.writerow({k: csv_cell(v) for k, v in row.items()})
 
     def close(self) -> None:
         self.stream.flush()

@@ -38,8 +38,12 @@ def _read_bytes(path: str) -> bytes:
         raise InputError(f"cannot open the file: {exc.strerror}", source=path) from None
 
 
-def _json_documents(path: str, data: bytes) -> list[dict[str, Any]]:
-    """The records of a JSON document or of JSON Lines (one record per line)."""
+_TOO_DEEP = ("JSON nested too deeply; expected a roorient adjust record or a design --sweep "
+             "document")
+
+
+def _json_documents(path: str, data: bytes) -> list[tuple[int | None, dict[str, Any]]]:
+    """(line, record) of a JSON document (line None) or of JSON Lines (one record per line)."""
     from roorient.errors import InputError
 
     text = data.decode("utf-8-sig", errors="replace")
@@ -47,12 +51,15 @@ def _json_documents(path: str, data: bytes) -> list[dict[str, Any]]:
         doc = json.loads(text)
     except json.JSONDecodeError:
         doc = None
+    except RecursionError:
+        raise InputError(_TOO_DEEP, source=path) from None
     if isinstance(doc, dict):
         if isinstance(doc.get("models"), list):
-            return [r for r in doc["models"] if isinstance(r, dict)]
-        return [doc]
-    records = []
-    for number, line in enumerate(text.splitlines(), start=1):
+            return [(None, r) for r in doc["models"] if isinstance(r, dict)]
+        return [(None, doc)]
+    records: list[tuple[int | None, dict[str, Any]]] = []
+    # JSON Lines end at "\n" only: str.splitlines() would also cut at U+2028, \x1c...
+    for number, line in enumerate(text.split("\n"), start=1):
         if not line.strip():
             continue
         try:
@@ -60,10 +67,12 @@ def _json_documents(path: str, data: bytes) -> list[dict[str, Any]]:
         except json.JSONDecodeError as exc:
             raise InputError(f"not JSON ({exc.msg}); expected a roorient adjust record "
                              "or a design --sweep document", source=path, line=number) from None
+        except RecursionError:
+            raise InputError(_TOO_DEEP, source=path, line=number) from None
         if not isinstance(rec, dict):
             raise InputError("expected a JSON object (a roorient adjust record)",
                              source=path, line=number)
-        records.append(rec)
+        records.append((number, rec))
     if not records:
         raise InputError("no JSON records; expected the output of roorient adjust or "
                          "roorient design --sweep", source=path)
@@ -185,11 +194,14 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
           failures: list[str]) -> tuple[str, list[Job]]:
     """Read FILE and decide what to draw; returns (kind, jobs)."""
     from roorient.errors import InputError
+    from roorient.io.yaml_guard import short
     from roorient.plot.data import view_from_record
+    from roorient.plot.record_check import problem
 
     data = _read_bytes(path)
     if looks_json(path, data[:64]):
-        records = _json_documents(path, data)
+        numbered = _json_documents(path, data)
+        records = [rec for _, rec in numbered]
         first_schema = records[0].get("schema")
         if first_schema == "roorient/sweep/1":
             if kind not in ("auto", "sweep"):
@@ -200,15 +212,21 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
                                  "roorient design --sweep --format json", source=path)
             return "sweep", [Job("figure2", sweep=records[0])]
         if kind == "sweep":
-            raise InputError(f"schema is {first_schema!r}; expected 'roorient/sweep/1' "
+            raise InputError(f"schema is {short(first_schema)}; expected 'roorient/sweep/1' "
                              "(roorient design --sweep --format json)", source=path)
         cache: dict[str, list[Any]] = {}
         jobs = []
-        for rec in records:
+        for k, (number, rec) in enumerate(numbered, start=1):
             if rec.get("schema") != "roorient/adjust/1":
-                raise InputError(f"schema is {rec.get('schema')!r}; expected "
+                raise InputError(f"schema is {short(rec.get('schema'))}; expected "
                                  "'roorient/adjust/1' (roorient adjust) or 'roorient/sweep/1'",
-                                 source=path)
+                                 source=path, line=number)
+            bad = problem(rec)
+            if bad is not None:
+                which = "the record" if number is not None else f"record {k}"
+                raise InputError(f"{which} does not fit the adjust record schema "
+                                 f"(roorient/schemas/adjust-record.json): {bad}", source=path,
+                                 line=number)
             if rec.get("status") != "ok":
                 failures.append(f"model '{rec.get('model')}' failed in adjust: "
                                 f"{rec.get('error')}")

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from roorient.cli.output import printable
 from roorient.model import ANGLES, ELEMENTS
 from roorient.units import angle_factor
 
@@ -91,11 +92,11 @@ def render_adjust(con: Any, res: Any, angle_unit: str = "rad", residuals: bool =
     from roorient.record import units_of
     from roorient.result import FailedModel
 
-    title = f"model {res.model}"
+    title = f"model {printable(res.model, markup=True)}"
     if res.source:
-        title += f"  ({res.source})"
+        title += f"  ({printable(res.source, markup=True)})"
     if isinstance(res, FailedModel):
-        con.print(f"[bold red]{title}: FAILED[/]  {res.error}")
+        con.print(f"[bold red]{title}: FAILED[/]  {printable(res.error, markup=True)}")
         return
     units = units_of(res.length_unit, res.weighting, angle_unit)
     x_d, y_d, z_d = res.centre
@@ -234,7 +235,7 @@ def _render_residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) 
         style = "bold red" if obs.outlier[i] else ""
         mtext = " ".join(marks)
         ri = cols["r"][i]
-        r.add_row(str(point), _num(v[i], 4), _num(weights[i], 4),
+        r.add_row(printable(point, markup=True), _num(v[i], 4), _num(weights[i], 4),
                   _num(None if ri is None else 100 * ri, 3), _num(cols["w"][i], 3),
                   _num(cols["t"][i], 3), _num(cols["blunder"][i], 3), _num(cols["mdb"][i], 3),
                   f"[{style}]{mtext}[/]" if style else mtext)
@@ -248,7 +249,8 @@ def _render_residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) 
     for i, point in enumerate(res.points):
         eff = _scaled(obs.effect[i], k)
         beff = _scaled(obs.base_effect[i], k)
-        e.add_row(str(point), *[_num(x, 3) for x in eff], f"{_num(beff[0], 3)}, {_num(beff[1], 3)}")
+        e.add_row(printable(point, markup=True), *[_num(x, 3) for x in eff],
+                  f"{_num(beff[0], 3)}, {_num(beff[1], 3)}")
     con.print(e)
 
 
@@ -267,7 +269,7 @@ def _render_blunders(con: Any, rec: dict[str, Any]) -> None:
             s.add_column("m0 before", justify="right")
             s.add_column("m0 after", justify="right")
             for k, step in enumerate(snoop, 1):
-                s.add_row(str(k), str(step["point"]), _num(step["w"], 4),
+                s.add_row(str(k), printable(step["point"], markup=True), _num(step["w"], 4),
                           _num(step.get("critical"), 4), _num(step["m0_before"], 4),
                           _num(step["m0_after"], 4))
             con.print(s)

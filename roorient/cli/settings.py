@@ -24,13 +24,17 @@ from click.core import ParameterSource
 
 
 def error(message: str) -> None:
-    """One line on stderr."""
-    click.echo(f"roorient: error: {message}", err=True)
+    """One line on stderr, control characters shown escaped (``output.printable``)."""
+    from roorient.cli.output import printable
+
+    click.echo(f"roorient: error: {printable(message)}", err=True)
 
 
 def warn(message: str) -> None:
-    """One warning line on stderr."""
-    click.echo(f"roorient: warning: {message}", err=True)
+    """One warning line on stderr, control characters shown escaped."""
+    from roorient.cli.output import printable
+
+    click.echo(f"roorient: warning: {printable(message)}", err=True)
 
 
 @dataclass(frozen=True)

@@ -27,14 +27,16 @@ def write_summary(doc: dict[str, Any], fmt: str, out: IO[str]) -> None:
     elif fmt == "csv":
         import csv
 
+        from roorient.cli.output import csv_cell
+
         rows = doc["models"]
         names = ["model", "source", "status", "n", "m0", *ELEMENTS, "worst_test",
                  "worst_point", "test", "robust_z_m0", "flags", "error"]
         w = csv.DictWriter(out, fieldnames=names, lineterminator="\n", extrasaction="ignore")
         w.writeheader()
         for r in rows:
-            w.writerow({k: ("" if r.get(k) is None else
-                            ";".join(r[k]) if k == "flags" else r[k]) for k in names})
+            w.writerow({k: csv_cell(";".join(r[k]) if k == "flags" else r.get(k))
+                        for k in names})
     else:
         from roorient.cli.output import console
 
@@ -45,6 +47,8 @@ def write_summary(doc: dict[str, Any], fmt: str, out: IO[str]) -> None:
 def _table(con: Any, doc: dict[str, Any]) -> None:
     from rich.table import Table
 
+    from roorient.cli.output import printable
+
     strip = doc["strip"]
     unit = strip["angle_unit"]
     t = Table(title="models", show_edge=False, pad_edge=False)
@@ -53,8 +57,8 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
     for r in doc["models"]:
         worst = _num(r["worst_test"], 3)
         if r.get("worst_point") is not None:
-            worst += f" ({r['worst_point']})"
-        t.add_row(str(r["model"]), str(r["n"]), _num(r["m0"]),
+            worst += f" ({printable(r['worst_point'], markup=True)})"
+        t.add_row(printable(r["model"], markup=True), str(r["n"]), _num(r["m0"]),
                   *(_num(r[e]) for e in ELEMENTS), worst, ", ".join(r["flags"]))
     con.print(t)
     s = Table(title=f"strip: {strip['adjusted']} adjusted, {strip['failed']} failed "

@@ -21,6 +21,8 @@ from roorient.io.fields import (
     within_magnitude,
 )
 
+#: how much of the first line of a file with none of the kind's columns an error shows
+NOT_CSV_ECHO = 8
 META_RE = re.compile(r"^#\s*([A-Za-z_][A-Za-z0-9_]*)\s*[:=]\s*(.*?)\s*$")
 
 
@@ -169,6 +171,12 @@ class Header:
         missing = [c for c in need if c not in self.index]
         if missing:
             found = ",".join(self.names) if self.names else "(nothing)"
+            if not self.index:
+                # no column of the kind at all: likely not a CSV of ours (a manifest or a
+                # plot record may name any readable file): echo only its first characters
+                found = found[:NOT_CSV_ECHO] + "..." if len(found) > NOT_CSV_ECHO else found
+            elif len(found) > 200:
+                found = found[:197] + "..."
             raise InputError(
                 f"header has no column {' or '.join(repr(c) for c in missing)}; found "
                 f"'{found}', {self.kind.expected}",
