@@ -30,7 +30,7 @@ def one_error(err: str, rc: int, code: int = 2) -> str:
     assert "Traceback" not in err and "internal error" not in err
     errors = [ln for ln in err.splitlines() if ln.startswith("roorient: error:")]
     assert len(errors) == 1, err
-    assert len(errors[0]) < 300, errors[0]  # never an unbounded value in a message
+    assert len(errors[0]) < 450, errors[0]  # never an unbounded value in a message
     return errors[0]
 
 
@@ -88,10 +88,15 @@ def test_manifest_yaml_limits(name, tmp_path, capsys):
     assert target.read_text() == "precious\n"
 
 
-def test_yaml_guard_counts_nodes():
+def test_yaml_guard_counts_nodes(monkeypatch):
     import yaml
 
-    from roorient.io.yaml_guard import MAX_NODES, YamlLimit, check
+    from roorient.io import yaml_guard
+    from roorient.io.yaml_guard import YamlLimit, check
+
+    assert yaml_guard.MAX_NODES == 100_000
+    monkeypatch.setattr(yaml_guard, "MAX_NODES", 2000)  # the rule, at a size fast to parse
+    MAX_NODES = yaml_guard.MAX_NODES
 
     def events(text):
         return yaml.parse(text, Loader=yaml.SafeLoader)
@@ -358,3 +363,80 @@ def test_not_csv_file_is_not_echoed(tmp_path, capsys):
     # a CSV of ours with one column missing still shows its header in full
     rc, _, err = run(["adjust", str(CORPUS / "missing_py.csv")], capsys)
     assert "found 'x,y,z'" in err
+
+
+# --- F19: orient with points at infinity / the same image twice --------------------------
+
+SAMPLES = Path(__file__).parent.parent / "samples"
+
+
+def _pair_file(tmp_path, same_rows):
+    lines = (SAMPLES / "orient_pair.csv").read_text().splitlines()
+    hdr = next(i for i, ln in enumerate(lines) if not ln.startswith("#"))
+    cols = lines[hdr].split(",")
+    out = lines[: hdr + 1]
+    for k, ln in enumerate(lines[hdr + 1:]):
+        f = ln.split(",")
+        if same_rows is None or k in same_rows:
+            f[cols.index("x2")], f[cols.index("y2")] = f[cols.index("x1")], f[cols.index("y1")]
+        out.append(",".join(f))
+    path = tmp_path / "pair.csv"
+    path.write_text("\n".join(out) + "\n")
+    return path, hdr + 2  # the line of the first data row
+
+
+def test_orient_names_points_at_infinity(tmp_path, capsys):
+    path, first = _pair_file(tmp_path, {2, 5})
+    target = tmp_path / "o.json"
+    target.write_text("precious\n")
+    rc, _, err = run(["orient", str(path), "-o", str(target)], capsys)
+    assert rc == 1 and "Traceback" not in err
+    msg = err.splitlines()[0]  # then the -o rule's line: the target is left unchanged
+    assert "points 'P03', 'P06'" in msg and "no parallax" in msg and f"{path}:{first + 2}" in msg
+    assert "overflow" not in err and "numerical" not in err
+    assert target.read_text() == "precious\n"
+
+
+def test_orient_identical_images_with_bx(tmp_path, capsys):
+    path, first = _pair_file(tmp_path, None)
+    rc, _, err = run(["orient", str(path), "--bx", "90"], capsys)
+    msg = one_error(err, rc, 1)
+    assert "'P01', 'P02', 'P03', 'P04', 'P05' and 10 more of 15 have no parallax" in msg
+    assert "overflow" not in err
+
+
+# --- F21: simulate --sigma inf, a newline in --unit ----------------------------------------
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--sigma", "inf"], "--sigma: inf; expected a finite number >= 0"),
+    (["--sigma", "nan"], "--sigma: nan; expected a finite number >= 0"),
+    (["--sigma", "-1"], "expected a finite number >= 0"),
+    (["--relief", "inf"], "--relief: inf; expected a finite number >= 0"),
+    (["--unit", "mm\n# base: 1"], "'mm\\x0a# base: 1'; expected a short unit label"),
+    (["--unit", "mm,m"], "expected a short unit label"),
+])
+def test_simulate_refuses_bad_noise_and_units(args, fragment, tmp_path, capsys):
+    target = tmp_path / "sim.csv"
+    rc, out, err = run(["simulate", *args, "-o", str(target)], capsys)
+    msg = one_error(err, rc)
+    assert fragment in msg and out == "" and not target.exists()
+
+
+def test_design_refuses_newline_in_unit(capsys):
+    rc, _, err = run(["design", "--unit", "mm\r\n# base: 1"], capsys)
+    assert "expected a short unit label" in one_error(err, rc)
+
+
+# --- F25: a focal length in metres with coordinates in mm -------------------------------
+
+def test_focal_in_other_unit_warns(capsys):
+    rc, out, err = run(["orient", str(SAMPLES / "orient_pair.csv"), "--focal", "0.152",
+                        "--format", "json"], capsys)
+    assert rc == 0 and json.loads(out)["m0"] > 10  # converges to a wrong, flattened model
+    (w,) = [ln for ln in err.splitlines() if "warning" in ln]
+    assert "c = 0.152 (ratio 697" in w and "same unit" in w
+    rc, _, err = run(["orient", str(SAMPLES / "orient_pair.csv"), "--focal", "152000",
+                      "--format", "json"], capsys)
+    assert "same unit" in err
+    rc, _, err = run(["orient", str(SAMPLES / "orient_pair.csv"), "--format", "json"], capsys)
+    assert rc == 0 and err == ""  # c = 152 mm: no warning

@@ -219,5 +219,17 @@ e_prime_opt = _option("--e-prime", type=EXTENT, default=None,
                       help="Spacing e' in x (default e).")
 grid_opt = _option("--grid", default=None, metavar="NX,NY", callback=_grid_callback,
                    help="A regular NX,NY grid over x in [0, b], y in [-k, k].")
-unit_opt = _option("--unit", default="mm", show_default=True,
+def check_unit(ctx: click.Context, param: click.Parameter, value: str | None) -> str | None:
+    """A unit label is a short printable word: it is written into files (``# unit: mm``),
+    so a newline or another control character in it could add a metadata line."""
+    if value is not None and (not value.isprintable() or not value.strip()
+                              or len(value) > 32 or "," in value or "#" in value):
+        from roorient.cli.output import printable
+
+        raise click.BadParameter(f"'{printable(value)[:40]}'; expected a short unit label "
+                                 "such as mm, m or px (printable, no comma or '#')")
+    return value
+
+
+unit_opt = _option("--unit", default="mm", show_default=True, callback=check_unit,
                    help="Length unit label of a parametric layout.")

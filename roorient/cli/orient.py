@@ -146,6 +146,11 @@ def orient(ctx: click.Context, **_: Any) -> int:
         pair = read_image_pair(sys.stdin.buffer, name="<stdin>", warnings=warnings)
     else:
         pair = read_image_pair(file, warnings=warnings)
+    from roorient.orient.sanity import focal_warning
+
+    unit_warning = focal_warning(pair, focal)
+    if unit_warning:
+        warnings.append(unit_warning)
     for w in warnings:
         settings.warn(w)
     rec: dict[str, Any]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import click
@@ -75,6 +76,10 @@ def simulate(ctx: click.Context, **_: Any) -> int:
     settings.check_mode(s, mode, layout_args.MODES, COMMON,
                         label=layout_args.mode_label(s, mode))
     lay = layout_args.build_layout(s, mode)
+    for name in ("sigma", "relief"):
+        if not (math.isfinite(s[name]) and s[name] >= 0):
+            raise click.BadParameter(f"{s[name]!r}; expected a finite number >= 0 (layout unit)",
+                                     param_hint=f"--{name}")
     try:
         sim = run(lay, truth, frame=s["truth_frame"], sigma=s["sigma"], relief=s["relief"],
                   seed=s["seed"], models=s["models"])

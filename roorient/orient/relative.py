@@ -120,6 +120,10 @@ class CheckedPair:
     bx: float
     unit: str
 
+    @property
+    def n_points(self) -> int:
+        return len(self.points)
+
     def where(self, i: int) -> str:
         src = self.source or self.name
         if self.lines:
@@ -129,6 +133,14 @@ class CheckedPair:
 
 def _check_front(pair: CheckedPair, inter: Intersection, theta: np.ndarray) -> None:
     bad = np.flatnonzero(~((inter.lam1 > 0) & (inter.lam2 > 0)))
+    parallel = np.flatnonzero(~(np.isfinite(inter.lam1) & np.isfinite(inter.lam2)))
+    if parallel.size:  # rays parallel at these totals: the point is at infinity (F19)
+        i = int(parallel[0])
+        raise ModelError(
+            f"the rays of point '{pair.points[i]}' are parallel (at infinity) at by="
+            f"{theta[0]:.4g}, bz={theta[1]:.4g}, omega={theta[2]:.4g}, phi={theta[3]:.4g}, "
+            f"kappa={theta[4]:.4g}; expected points at a finite distance: remove it",
+            model=pair.name, source=pair.where(i))
     if bad.size:
         i = int(bad[0])
         raise ModelError(
@@ -265,11 +277,32 @@ def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = N
         raise ModelError(f"{what} is {base:g}; expected a positive base: the right image must "
                          "be the second (x2, y2), taken in +X from the left one",
                          model=pair.name, source=pair.source)
-    return CheckedPair(pair.name, pair.source, pair.points, pair.lines,
-                       np.asarray(pair.x1, float), np.asarray(pair.y1, float),
-                       np.asarray(pair.x2, float), np.asarray(pair.y2, float),
-                       None if pair.sigma is None else np.asarray(pair.sigma, float),
-                       float(c), float(base), pair.unit)
+    checked = CheckedPair(pair.name, pair.source, pair.points, pair.lines,
+                          np.asarray(pair.x1, float), np.asarray(pair.y1, float),
+                          np.asarray(pair.x2, float), np.asarray(pair.y2, float),
+                          None if pair.sigma is None else np.asarray(pair.sigma, float),
+                          float(c), float(base), pair.unit)
+    _check_parallax(checked)
+    return checked
+
+
+#: a point whose image coordinates differ by less than this fraction of c (x1 = x2 and
+#: y1 = y2) has parallel rays at the start (no rotation): it is "at infinity"
+MIN_PARALLAX = 1e-9
+
+
+def _check_parallax(p: CheckedPair) -> None:
+    """Points with (almost) no x-parallax have parallel rays: they lie at infinity, and the
+    model coordinates of the intersection overflow.  Name them (issue 17, F19)."""
+    far = np.flatnonzero(~(np.hypot(p.x1 - p.x2, p.y1 - p.y2) > MIN_PARALLAX * p.c))
+    if far.size:
+        names = ", ".join(f"'{p.points[i]}'" for i in far[:5].tolist())
+        more = f" and {far.size - 5} more" if far.size > 5 else ""
+        raise ModelError(
+            f"point{'s' if far.size > 1 else ''} {names}{more} of {p.n_points} "
+            f"{'have' if far.size > 1 else 'has'} no parallax (x1 = x2 and y1 = y2: at "
+            "infinity, or the same image twice); expected points at a finite distance, seen from two camera "
+            "positions: remove them", model=p.name, source=p.where(int(far[0])))
 
 
 def orient_pair(
