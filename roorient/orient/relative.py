@@ -301,8 +301,9 @@ def _check_parallax(p: CheckedPair) -> None:
         raise ModelError(
             f"point{'s' if far.size > 1 else ''} {names}{more} of {p.n_points} "
             f"{'have' if far.size > 1 else 'has'} no parallax (x1 = x2 and y1 = y2: at "
-            "infinity, or the same image twice); expected points at a finite distance, seen from two camera "
-            "positions: remove them", model=p.name, source=p.where(int(far[0])))
+            "infinity, or the same image twice); expected points at a finite distance, "
+            "seen from two camera positions: remove them",
+            model=p.name, source=p.where(int(far[0])))
 
 
 def orient_pair(
