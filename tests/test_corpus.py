@@ -40,16 +40,20 @@ BAD = {
     "z_negative.csv": (1, 3, "use z = -Z"),
     "negative_sigma.csv": (1, 8, "expected a positive number"),
     "base_changes.csv": (1, 3, "expected one base per model"),
+    # issue 17: hostile input, round two
+    "hostile_escape_id.csv": (1, 9, "found 3 fields; expected 5"),  # F14 (and see below)
+    "tiny_scale.csv": (1, 3, "expected lengths of at least 1e-150"),  # F18
 }
 GOOD = [
     "ok_semicolon_decimal_comma.csv", "ok_bom_crlf.csv", "ok_trailing_delimiters.csv",
     "ok_latin1_names.csv", "ok_unknown_column.csv", "ok_quoted.csv", "ok_tab.csv",
     "ok_blank_delimiter_rows.csv", "ok_blank_point_ids.csv",
+    "ok_formula_id.csv",  # F24 (and see below)
 ]
 
 
 def test_every_corpus_file_is_listed():
-    listed = set(BAD) | set(GOOD) | {"model_reappears.csv"}
+    listed = set(BAD) | set(GOOD) | {"model_reappears.csv", "hostile_line_separator_ids.csv"}
     assert {p.name for p in CORPUS.glob("*.csv")} == listed
 
 
@@ -114,3 +118,46 @@ def test_blank_point_ids_get_the_row_number(capsys):
     rc, out, _ = run(["adjust", str(CORPUS / "ok_blank_point_ids.csv")], capsys)
     rec = json.loads(out)
     assert rc == 0 and [r["point"] for r in rec["residuals"]] == ["P0", "2", "P2", "P3", "5", "P5"]
+
+
+ESC_ID = "\x1b]0;pwned\x07\x1b[31mEVIL\u202e"
+
+
+@pytest.mark.parametrize("fmt", ["table", "csv", "jsonl"])
+def test_escape_sequences_are_shown_escaped(fmt, capsys):
+    """F14: an id holding a terminal title sequence, a colour and a bidi override."""
+    rc, text, err = run(["adjust", str(CORPUS / "hostile_escape_id.csv"), "--format", fmt],
+                        capsys)
+    assert rc == 1
+    for raw in ("\x1b", "\x07", "\u202e"):
+        assert raw not in err
+    assert "model '\\x1b]0;pwned\\x07\\x1b[31mEVIL\\u202e' failed" in err
+    if fmt == "jsonl":
+        assert json.loads(text)["model"] == ESC_ID  # JSON is data: the id as it is
+    else:
+        assert "\x1b" not in text and "\\x1b]0;pwned" in text
+
+
+def test_formula_cells_are_quoted(capsys):
+    """F24: a cell a spreadsheet would evaluate gets a leading quote; numbers do not."""
+    import csv
+    import io
+
+    rc, out, _ = run(["adjust", str(CORPUS / "ok_formula_id.csv"), "--format", "csv"], capsys)
+    (row,) = list(csv.DictReader(io.StringIO(out)))
+    assert rc == 0 and row["model"] == "'=HYPERLINK(\"http://evil.example\",\"x\")"
+    assert float(row["m0"]) > 0 and not row["db_y"].startswith("'")
+
+
+def test_line_separators_in_ids_round_trip(tmp_path, capsys):
+    """F15: roorient's own JSON Lines with U+2028 and \\x1c in ids are read back by plot."""
+    pytest.importorskip("matplotlib")
+    jl = tmp_path / "r.jsonl"
+    rc, _, err = run(["adjust", str(CORPUS / "hostile_line_separator_ids.csv"), "-o", str(jl)],
+                     capsys)
+    assert rc == 0, err
+    recs = [json.loads(ln) for ln in jl.read_text(encoding="utf-8").split("\n") if ln]
+    assert [r["model"] for r in recs] == ["A\u2028B", "C\x1cD"]
+    rc, _, err = run(["plot", str(jl), "--per-model", str(tmp_path / "pics")], capsys)
+    assert rc == 0, err
+    assert len(list((tmp_path / "pics").iterdir())) == 2

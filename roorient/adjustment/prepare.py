@@ -268,7 +268,7 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
         return ModelError(f"model '{rows.names[i]}': its largest coordinate is {size[i]:.1e}; "
                           f"expected lengths of at least {MIN_SIZE:g} (their squares underflow "
                           "in floating point): give the coordinates in a larger unit",
-                          model=rows.names[i], source=rows.sources[i])
+                          model=rows.names[i], source=rows.sources[i], line=span(i)[1])
 
     fail(tiny, underflows)
 
