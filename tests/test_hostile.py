@@ -440,3 +440,25 @@ def test_focal_in_other_unit_warns(capsys):
     assert "same unit" in err
     rc, _, err = run(["orient", str(SAMPLES / "orient_pair.csv"), "--format", "json"], capsys)
     assert rc == 0 and err == ""  # c = 152 mm: no warning
+
+
+@pytest.mark.parametrize("doc,fragment", [
+    ({"schema": "roorient/sweep/1", "steps": [1, 2]}, "steps[0] is a number; expected an object"),
+    ({"schema": "roorient/sweep/1", "steps": [{"a": None}]}, "steps[0] has no 't'"),
+    ({"schema": "roorient/sweep/1", "steps": [{"t": 0, "a_bz": "x"}]},
+     "steps[0].a_bz is a string; expected a number"),
+    ({"schema": "roorient/adjust/1", "models": [1]}, "'models' holds no JSON object"),
+])
+def test_plot_malformed_sweep_documents(doc, fragment, tmp_path, capsys):
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(doc))
+    rc, _, err = run(["plot", str(path), "-o", str(tmp_path / "s.png")], capsys)
+    assert fragment in one_error(err, rc)
+
+
+def test_design_counts_lines_after_a_file_separator(tmp_path, capsys):
+    """F15, design: a \\x1c in a point id does not shift the line numbers."""
+    path = tmp_path / "lay.csv"
+    path.write_text("point,x,y,z\nA\x1cB,0,0,150\nP2,90,0,150\nP3,0,80,150\nP4,90,80,abc\n")
+    rc, _, err = run(["design", str(path), "--base", "90"], capsys)
+    assert f"{path}:5:4" in one_error(err, rc)

@@ -55,7 +55,12 @@ def _json_documents(path: str, data: bytes) -> list[tuple[int | None, dict[str, 
         raise InputError(_TOO_DEEP, source=path) from None
     if isinstance(doc, dict):
         if isinstance(doc.get("models"), list):
-            return [(None, r) for r in doc["models"] if isinstance(r, dict)]
+            found: list[tuple[int | None, dict[str, Any]]] = [
+                (None, r) for r in doc["models"] if isinstance(r, dict)]
+            if not found:
+                raise InputError("'models' holds no JSON object; expected the output of "
+                                 "roorient adjust --format json", source=path)
+            return found
         return [(None, doc)]
     records: list[tuple[int | None, dict[str, Any]]] = []
     # JSON Lines end at "\n" only: str.splitlines() would also cut at U+2028, \x1c...
@@ -196,7 +201,7 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
     from roorient.errors import InputError
     from roorient.io.yaml_guard import short
     from roorient.plot.data import view_from_record
-    from roorient.plot.record_check import problem
+    from roorient.plot.record_check import problem, sweep_problem
 
     data = _read_bytes(path)
     if looks_json(path, data[:64]):
@@ -210,6 +215,11 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
             if not isinstance(records[0].get("steps"), list) or not records[0]["steps"]:
                 raise InputError("sweep document has no steps; expected the output of "
                                  "roorient design --sweep --format json", source=path)
+            bad_sweep = sweep_problem(records[0])
+            if bad_sweep is not None:
+                raise InputError("the sweep document does not fit roorient/sweep/1 (roorient "
+                                 f"design --sweep --format json): {bad_sweep}", source=path,
+                                 line=numbered[0][0])
             return "sweep", [Job("figure2", sweep=records[0])]
         if kind == "sweep":
             raise InputError(f"schema is {short(first_schema)}; expected 'roorient/sweep/1' "

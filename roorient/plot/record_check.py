@@ -142,3 +142,27 @@ def problem(rec: Any, schema: dict[str, Any] | None = None) -> str | None:
     if found and found.startswith(" is"):
         found = "the record" + found
     return found
+
+
+#: the fields of a design --sweep step that Figure 2 reads (t required, the rest number/null)
+SWEEP_STEP = ("t", "a_bz", "a_kappa", "a_phi", "a_omega")
+
+
+def sweep_problem(doc: Any) -> str | None:
+    """The first way a roorient/sweep/1 document breaks what Figure 2 reads, or None."""
+    steps = doc.get("steps") if isinstance(doc, dict) else None
+    if not isinstance(steps, list) or not steps:
+        return "steps is not a non-empty list"
+    for i, step in enumerate(steps):
+        if not isinstance(step, dict):
+            return f"steps[{i}] is {_kind(step)}; expected an object"
+        for key in SWEEP_STEP:
+            value = step.get(key)
+            if key == "t" and value is None:
+                return f"steps[{i}] has no 't'"
+            if value is not None and not _is(value, "number"):
+                return f"steps[{i}].{key} is {_kind(value)}; expected a number"
+    extremes = doc.get("extremes")
+    if extremes is not None and not isinstance(extremes, dict):
+        return f"extremes is {_kind(extremes)}; expected an object"
+    return None
