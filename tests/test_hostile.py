@@ -94,7 +94,7 @@ def test_yaml_guard_counts_nodes(monkeypatch):
     from roorient.io import yaml_guard
     from roorient.io.yaml_guard import YamlLimit, check
 
-    assert yaml_guard.MAX_NODES == 100_000
+    assert yaml_guard.MAX_NODES == 1_000_000
     monkeypatch.setattr(yaml_guard, "MAX_NODES", 2000)  # the rule, at a size fast to parse
     MAX_NODES = yaml_guard.MAX_NODES
 

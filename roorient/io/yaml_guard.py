@@ -20,7 +20,7 @@ from collections.abc import Iterable
 from typing import Any
 
 MAX_DEPTH = 50
-MAX_NODES = 100_000
+MAX_NODES = 1_000_000
 SHORT = 40
 
 
