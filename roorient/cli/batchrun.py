@@ -12,8 +12,6 @@ from __future__ import annotations
 import json
 from typing import Any
 
-import click
-
 from roorient.adjustment.stream import AdjustOptions
 
 
@@ -34,20 +32,20 @@ def run_batch(
     from roorient.cli.output import CsvWriter, JsonWriter, Output, console
     from roorient.cli.progress import progress
     from roorient.cli.report import flatten, render_adjust
-    from roorient.cli.settings import error
+    from roorient.cli.settings import error, warn
     from roorient.errors import RoorientError
     from roorient.record import SCHEMA
     from roorient.result import FailedModel
 
+    warnings: list[str] = []
     # a base/height from the environment or a config file yields to a manifest entry's own
-    sources = inputs.with_defaults(inputs.expand(files), *defaults)
+    sources = inputs.with_defaults(inputs.expand(files, warnings), *defaults)
     # -o must not be one of the inputs (checked before any of them is read)
     out_ctx = Output(output, inputs=[s.path for s in sources])
-    warnings: list[str] = []
 
     def flush_warnings() -> None:
         for w in warnings:
-            click.echo(f"roorient: warning: {w}", err=True)
+            warn(w)
         warnings.clear()
 
     chunks = adjust_chunks(inputs.items(sources, warnings), options)

@@ -55,11 +55,13 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     from rich.markup import escape
     from rich.table import Table
 
-    title = f"pair {rec.get('model')}"
+    from roorient.cli.output import printable
+
+    title = f"pair {printable(rec.get('model'), markup=True)}"
     if rec.get("source"):
-        title += f"  ({rec['source']})"
+        title += f"  ({printable(rec['source'], markup=True)})"
     if "elements" not in rec:
-        con.print(f"[bold red]{title}: FAILED[/]  {rec.get('error')}")
+        con.print(f"[bold red]{title}: FAILED[/]  {printable(rec.get('error'), markup=True)}")
         return
     units = rec["units"]
     state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
@@ -123,10 +125,10 @@ def render(con: Any, rec: dict[str, Any]) -> None:
                      for k in keys]
             if row.get("accepted") is False:
                 cells[-1] += " rejected"
-            p.add_row(str(row["point"]), *cells)
+            p.add_row(printable(row["point"], markup=True), *cells)
         con.print(p)
     if rec.get("error"):
-        con.print(f"  [bold red]error:[/] {rec['error']}")
+        con.print(f"  [bold red]error:[/] {printable(rec['error'], markup=True)}")
     con.print()
 
 
@@ -197,6 +199,11 @@ def orient(ctx: click.Context, **_: Any) -> int:
     no_residuals = s["residuals"] is False
     warnings: list[str] = []
     pair = read_pair(s, warnings)  # a pair file, or the long form (cli/orient_input.py)
+    from roorient.orient.sanity import focal_warning
+
+    unit_warning = focal_warning(pair, focal)
+    if unit_warning:
+        warnings.append(unit_warning)
     for w in warnings:
         settings.warn(w)
     rec: dict[str, Any]
