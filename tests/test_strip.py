@@ -164,3 +164,23 @@ def test_pair_of_uses_only_common_points():
     on1 = {q for ph, q in zip(obs.photos, obs.points) if ph == "1"}
     on3 = {q for ph, q in zip(obs.photos, obs.points) if ph == "3"}
     assert set(p.points) == on1 & on3 and isinstance(p, ImagePair)
+
+
+def test_strip_takes_focal_and_bx_flags_over_the_file(capsys):
+    """--focal and --bx (declared once, shared with orient) override '# focal:'/'# bx:'."""
+    import json
+
+    from conftest import SAMPLES, run
+
+    f = str(SAMPLES / "strips" / "strip6.csv")
+    code, out, _ = run(["strip", f, "--format", "json"], capsys)
+    assert code == 0
+    plain = json.loads(out)
+    code, out, _ = run(["strip", f, "--bx", "2.5", "--format", "json"], capsys)
+    assert code == 0
+    scaled = json.loads(out)
+    x1 = [p["X"] for p in plain["photos"]][1]
+    x2 = [p["X"] for p in scaled["photos"]][1]
+    assert x2 == pytest.approx(2.5) and x1 != pytest.approx(2.5)
+    code, _, err = run(["strip", f, "--focal", "-1"], capsys)
+    assert code == 2 and "--focal" in err and err.count("\n") == 1

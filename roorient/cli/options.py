@@ -267,3 +267,15 @@ control_opt = _option(
     "--control", "control", type=click.Path(dir_okay=False), default=None,
     help="CSV of ground control: point, X, Y, Z and optionally sx, sy, sz (std) and role "
     "(control, check, horizontal, vertical).")
+
+
+# ------------------------------------------------------------- image pairs and strips
+
+focal_opt = _option(
+    "--focal", "-c", "focal", type=float, default=None,
+    help="Principal distance c, in the unit of the image coordinates "
+    "(overrides the file's '# focal:').")
+bx_opt = _option(
+    "--bx", "bx", type=float, default=None,
+    help="Base component bx, the model's scale (default: the mean x-parallax "
+    "mean(x1 - x2) of the (first) pair; overrides the file's '# bx:').")

@@ -134,11 +134,8 @@ def render(con: Any, rec: dict[str, Any]) -> None:
 
 @click.command()
 @click.argument("file")
-@click.option("--focal", "-c", type=float, default=None,
-              help="Principal distance c, in the unit of the image coordinates "
-              "(overrides the file's '# focal:').")
-@click.option("--bx", type=float, default=None,
-              help="Base component bx (default: the mean x-parallax mean(x1 - x2)).")
+@options.focal_opt
+@options.bx_opt
 @click.option("--left", default=None, help="Long form (photo, point, x, y): the left photo "
               "(default: the first in the file).")
 @click.option("--right", default=None, help="Long form: the right photo (default: the second).")

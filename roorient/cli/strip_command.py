@@ -76,6 +76,8 @@ def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
 @click.argument("file")
 @click.option("--photos", default=None, metavar="P1,P2,...",
               help="The photos in strip order (default: the order of their first rows).")
+@options.focal_opt
+@options.bx_opt
 @options.control_opt
 @options.sigma0_opt
 @options.format_opt
@@ -87,9 +89,9 @@ def strip(ctx: click.Context, **_: Any) -> int:
     """Join the models of a strip by successive model connection.
 
     FILE is the long form photo, point, x, y (and optionally sigma, the std of
-    each image coordinate), with '# focal: C' (the principal distance) and
-    optionally '# bx: B' (the first base, the strip's scale; default the first
-    pair's mean x-parallax) lines before the header.  Every consecutive pair
+    each image coordinate); the principal distance from --focal or a
+    '# focal: C' line, the first base (the strip's scale) from --bx or a
+    '# bx: B' line, by default the first pair's mean x-parallax.  Every consecutive pair
     is oriented as roorient orient does; each model's scale is transferred
     through the points it shares with the previous one, and the common
     projection centre joins them.  The std come from propagating every
@@ -121,7 +123,10 @@ def strip(ctx: click.Context, **_: Any) -> int:
     for w in warnings:
         settings.warn(w)
     control = read_control(s["control"]) if s["control"] else None
-    res = orient_strip(obs, photos, sigma0=s["sigma0"])
+    for value, name in ((s["focal"], "--focal"), (s["bx"], "--bx")):
+        if value is not None and not (value > 0 and value < float("inf")):
+            raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
+    res = orient_strip(obs, photos, focal=s["focal"], bx=s["bx"], sigma0=s["sigma0"])
     absolute = None
     if control is not None and res.chained is not None:
         ch = res.chained
