@@ -184,3 +184,35 @@ def test_strip_takes_focal_and_bx_flags_over_the_file(capsys):
     assert x2 == pytest.approx(2.5) and x1 != pytest.approx(2.5)
     code, _, err = run(["strip", f, "--focal", "-1"], capsys)
     assert code == 2 and "--focal" in err and err.count("\n") == 1
+
+
+def test_strip_from_raw_scans_equals_the_strip_of_refined_coordinates(tmp_path, capsys):
+    """strip --camera --marks runs the raw chain (interior orientation, refinement) and
+    orients the same strip as `refine` followed by a strip of its refined coordinates."""
+    import csv
+    import io
+    import json
+
+    from conftest import SAMPLES, run
+
+    raw = SAMPLES / "raw"
+    chain = ["--camera", str(raw / "camera.yaml"), "--marks", str(raw / "marks.csv")]
+    code, out, _ = run(["refine", str(raw / "obs.csv"), *chain, "--format", "csv"], capsys)
+    assert code == 0
+    rows = list(csv.DictReader(io.StringIO(out)))
+    refined = tmp_path / "refined.csv"
+    refined.write_text("photo,point,x,y\n" + "".join(
+        f"{r['photo']},{r['point']},{r['x']},{r['y']}\n" for r in rows))
+    code, out, _ = run(["strip", str(raw / "obs.csv"), *chain, "--format", "json"], capsys)
+    assert code == 0
+    direct = json.loads(out)
+    code, out, _ = run(["strip", str(refined), "--focal", "152.1", "--format", "json"],
+                       capsys)
+    assert code == 0
+    two_step = json.loads(out)
+    for a, b in zip(direct["photos"], two_step["photos"]):
+        for k in ("X", "Y", "Z", "omega", "phi", "kappa"):
+            assert a[k] == pytest.approx(b[k], rel=1e-9, abs=1e-12)
+    code, _, err = run(["strip", str(raw / "obs.csv"), "--marks", str(raw / "marks.csv")],
+                       capsys)
+    assert code == 2 and "--marks needs --camera" in err

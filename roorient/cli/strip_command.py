@@ -78,6 +78,9 @@ def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
               help="The photos in strip order (default: the order of their first rows).")
 @options.focal_opt
 @options.bx_opt
+@options.camera_opt
+@options.marks_opt
+@options.transform_opt
 @options.control_opt
 @options.sigma0_opt
 @options.format_opt
@@ -107,8 +110,9 @@ def strip(ctx: click.Context, **_: Any) -> int:
     from roorient.orient.strip import orient_strip
     from roorient.orient.strip_result import to_dict
 
-    check_output(ctx.params.get("output"), (ctx.params.get("file"), ctx.params.get("control"),
-                                            ctx.params.get("config_path")))
+    p = ctx.params
+    check_output(p.get("output"), (p.get("file"), p.get("control"), p.get("camera"),
+                                   p.get("marks"), p.get("config_path")))
     s = settings.resolve(ctx)
     photos = None
     if s["photos"]:
@@ -119,14 +123,34 @@ def strip(ctx: click.Context, **_: Any) -> int:
     unit = settings.angle_unit(s)
     fmt_name = settings.text_format(s)
     warnings: list[str] = []
-    obs = read_observations(s["file"], warnings=warnings)
+    focal = s["focal"]
+    if s["camera"] is not None:  # the raw chain: interior orientation, refinement
+        from roorient.io.camera import read_camera
+        from roorient.io.marks import read_marks
+        from roorient.io.marks import read_observations as read_photos
+        from roorient.orient.raw import interior_of, refined_observations
+
+        camera = read_camera(s["camera"])
+        rows = read_photos(s["file"], warnings=warnings)
+        interiors = None
+        if s["marks"] is not None:
+            interiors = {m.photo: interior_of(camera, m, transform=s["transform"])
+                         for m in read_marks(s["marks"], warnings=warnings)}
+        obs = refined_observations(camera, rows, interiors, s["marks"])
+        focal = focal if focal is not None else camera.focal
+    elif s["marks"] is not None:
+        raise click.UsageError("--marks needs --camera: the calibrated fiducials are in it")
+    elif "transform" in s.given:
+        raise click.UsageError("--transform needs --marks and --camera")
+    else:
+        obs = read_observations(s["file"], warnings=warnings)
     for w in warnings:
         settings.warn(w)
     control = read_control(s["control"]) if s["control"] else None
     for value, name in ((s["focal"], "--focal"), (s["bx"], "--bx")):
         if value is not None and not (value > 0 and value < float("inf")):
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
-    res = orient_strip(obs, photos, focal=s["focal"], bx=s["bx"], sigma0=s["sigma0"])
+    res = orient_strip(obs, photos, focal=focal, bx=s["bx"], sigma0=s["sigma0"])
     absolute = None
     if control is not None and res.chained is not None:
         ch = res.chained

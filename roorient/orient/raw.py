@@ -127,3 +127,34 @@ def single_points(left: RefinedPhoto, right: RefinedPhoto) -> list[tuple[str, st
     out = [(p, left.photo, ln) for p, ln in zip(left.points, left.lines) if p not in rp]
     out += [(p, right.photo, ln) for p, ln in zip(right.points, right.lines) if p not in lp]
     return out
+
+
+def refined_observations(camera: Camera, photos: list[PhotoRows],
+                         interiors: dict[str, InteriorResult] | None = None,
+                         marks_source: str | None = None) -> Any:
+    """A strip's observations (``roorient.io.ground.Observations``) after the raw chain:
+    every photo through its interior orientation (with marks) and the refinement.  A
+    sigma column in measured units is scaled to mm by each photo's transform (the square
+    root of the area scale of its linear part, at the centre of its marks)."""
+    from roorient.io.ground import Observations
+    from roorient.orient.interior import linear_part
+
+    refined = refine_photos(camera, photos, interiors, marks_source)
+    sigma = None
+    if photos and all(ph.sigma is not None for ph in photos):
+        parts = []
+        for ph, rp in zip(photos, refined):
+            k = 1.0
+            io = rp.interior
+            if io is not None:
+                j = linear_part(io.transform, io.params, float(np.mean(io.u)),
+                                float(np.mean(io.v)))
+                k = float(np.sqrt(abs(np.linalg.det(j))))
+            parts.append(np.asarray(ph.sigma, float) * k)
+        sigma = np.concatenate(parts)
+    return Observations(
+        photos[0].source, tuple(rp.photo for rp in refined for _ in rp.points),
+        tuple(p for rp in refined for p in rp.points),
+        np.concatenate([rp.refined.x for rp in refined]),
+        np.concatenate([rp.refined.y for rp in refined]),
+        sigma, tuple(line for rp in refined for line in rp.lines), dict(photos[0].meta))
