@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from typing import Any
 
 import numpy as np
@@ -24,7 +23,9 @@ import numpy as np
 from roorient.adjustment.stacks import SolvedStack
 from roorient.model import ANGLES, ELEMENTS
 from roorient.stats import UNCONTROLLED_R, WEAK_R, split
+from roorient.template import Template, name_json, point_json
 from roorient.units import angle_factor
+from roorient.verdict import verdicts
 
 #: schema identifier written into every adjust record
 SCHEMA = "roorient/adjust/1"
@@ -88,7 +89,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
     g = len(st)
     prep = st.prepared
     f = angle_factor(angle_unit)
-    tpl = _Template(g)
+    tpl = Template(g)
     d = np.sqrt(np.diagonal(st.Q, axis1=1, axis2=2))
     bd = np.sqrt(np.diagonal(st.base_Q, axis1=1, axis2=2))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -98,7 +99,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
         c[:, idx, idx] = 0.0
         max_corr = np.max(np.where(np.isnan(c), -np.inf, c), axis=(1, 2))  # as nanmax
     tpl.text('{"schema":' + dumps(SCHEMA) + ',"model":')
-    tpl.strings([_name_json(name) for name in prep.names])
+    tpl.strings([name_json(name) for name in prep.names])
     tpl.text(',"source":')
     tpl.strings(_json_of(prep.sources))
     tpl.text(f',"n":{st.n},"redundancy":{st.redundancy},"status":"ok","error":null,'
@@ -132,13 +133,24 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
                 std[:, i] * k, like=slots.get((0, name + "_std")))
             tpl.text("}")
         tpl.text("}")
+    # the values to set on the right projector to clear the parallax: minus the
+    # base-centred elements (the base_elements column's strings, negated)
+    tpl.text(',"corrections":{')
+    for i, name in enumerate(ELEMENTS):
+        k = f if name in ANGLES else 1.0
+        tpl.text(("," if i else "") + dumps(name) + ":")
+        tpl.negated(st.base_x[:, i] * k, slots[1, name])
+    tpl.text("}")
     tpl.text(',"condition":')
     tpl.number(st.condition)
     tpl.text(',"max_correlation":')
     tpl.number(max_corr)
-    tpl.text(',"warnings":' + dumps(list(st.warnings)))
+    tpl.text(',"warnings":' + dumps(list(st.warnings)) + ',"verdict":')
+    done: dict[int, str] = {}
+    tpl.strings([done[id(v)] if id(v) in done else done.setdefault(id(v), dumps(v))
+                 for v in verdicts(st)])
     points = prep.point_array()
-    pj = _point_json(points) if residuals else None
+    pj = point_json(points) if residuals else None
     _statistics(tpl, st, points, pj)
     if residuals:
         assert pj is not None
@@ -192,7 +204,7 @@ def _extra_json(extra: dict[str, Any] | None) -> str:
     return "," + dumps(clean(extra))[1:-1]
 
 
-def _statistics(tpl: _Template, st: SolvedStack, points: np.ndarray,
+def _statistics(tpl: Template, st: SolvedStack, points: np.ndarray,
                 pj: np.ndarray | None) -> None:
     """The "global_test" and "statistics" fields (``roorient.stats``)."""
     g = len(st)
@@ -202,7 +214,7 @@ def _statistics(tpl: _Template, st: SolvedStack, points: np.ndarray,
     rows = np.arange(g)
     tpl.text(',"global_test":')
     if st.a_priori and f_dof >= 1:
-        sub = _Template(g)
+        sub = Template(g)
         sub.text('{"statistic":')
         sub.number(ss.statistic)
         sub.text(f',"dof":{f_dof},"alpha":{lv.alpha!r},"p_value":')
@@ -231,15 +243,16 @@ def _statistics(tpl: _Template, st: SolvedStack, points: np.ndarray,
     tpl.number(ss.critical)
     tpl.text(',"weak_r":' + dumps(WEAK_R) + ',"uncontrolled_r":' + dumps(UNCONTROLLED_R)
              + ',"largest":')
-    has = ss.largest >= 0
+    # a point is named only when the tests can tell the points apart (locatable)
+    has = (ss.largest >= 0) & ss.locatable
     k = np.maximum(ss.largest, 0)
     if pj is not None:
         largest = pj[rows, k]
     else:  # only the largest point of each model
-        largest = _point_json(points[rows, k][:, None])[:, 0]
+        largest = point_json(points[rows, k][:, None])[:, 0]
     tpl.strings(np.where(has, largest, "null").tolist())
     tpl.text(',"largest_value":')
-    tpl.number(np.where(has, ss.w[rows, k], np.nan))
+    tpl.number(np.where(ss.largest >= 0, ss.w[rows, k], np.nan))
     tpl.text(',"outliers":')
     tpl.strings([str(c) for c in np.count_nonzero(ss.outlier, axis=1).tolist()])
     tpl.text(',"locatable":')
@@ -264,14 +277,15 @@ class _ResidualColumns:
                                                                       "mdb")]
         self.test = ',"test":' + dumps(ss.test) + ',"outlier":'
         self.outlier = ss.outlier
-        largest = np.arange(st.n)[None, :] == ss.largest[:, None]
+        largest = ((np.arange(st.n)[None, :] == ss.largest[:, None])
+                   & ss.locatable[:, None])  # named only when locatable
         self.markers = (ss.outlier.astype(int) + 2 * largest + 4 * ss.uncontrolled
                         + 8 * (ss.weak & ~ss.uncontrolled) + 16 * ss.ties)
         self.effects = [(f',"{key}":{{', eff * kf) for key, eff in
                         (("mdb_effect", ss.effect), ("mdb_effect_base", ss.base_effect))]
         self.names = [("," if e else "") + f'"{name}":' for e, name in enumerate(ELEMENTS)]
 
-    def write(self, tpl: _Template, j: int) -> None:
+    def write(self, tpl: Template, j: int) -> None:
         for key, col in self.columns:
             tpl.text(key)
             tpl.number(col[:, j])
@@ -304,94 +318,3 @@ def _marker_json(code: int) -> str:
 
 
 _MARKERS = [_marker_json(c) for c in range(32)]
-
-
-class _Template:
-    """A %-template with one slot per distinct column of values.
-
-    A column whose values are all equal is written into the template once; a
-    column equal to an earlier one (``like``) reuses that column's strings.
-    """
-
-    def __init__(self, g: int) -> None:
-        self.g = g
-        self.parts: list[str] = []
-        self.columns: list[Any] = []  # per slot: list of strings (g,)
-        self.slot_of_part: list[int] = []
-        self.arrays: dict[int, np.ndarray] = {}
-        self._text: list[str] = []
-
-    def text(self, s: str) -> int:
-        self._text.append(s.replace("%", "%%"))
-        return -1
-
-    def _flush(self) -> None:
-        self.parts.append("".join(self._text))
-        self._text = []
-
-    def strings(self, col: Any) -> int:
-        col = list(col)
-        if col and all(c == col[0] for c in col):
-            self._text.append(str(col[0]).replace("%", "%%"))
-            return -1
-        return self._slot(col)
-
-    def _slot(self, col: list[str]) -> int:
-        self._flush()
-        self.columns.append(col)
-        self.slot_of_part.append(len(self.columns) - 1)
-        return len(self.columns) - 1
-
-    def number(self, arr: np.ndarray, like: int | None = None) -> int:
-        """A column of floats; non-finite values are written as null."""
-        if self.g == 1:  # a stack of one: every column is a constant
-            v = float(arr[0])
-            self._text.append(repr(v) if math.isfinite(v) else "null")
-            return -1
-        arr = np.asarray(arr, dtype=float)
-        ok = np.isfinite(arr)
-        if not ok.all():
-            if not ok.any():
-                self._text.append("null")
-                return -1
-            return self._slot([repr(v) if good else "null"
-                               for v, good in zip(arr.tolist(), ok.tolist())])
-        if like is not None and like >= 0 and like in self.arrays \
-                and np.array_equal(self.arrays[like], arr):
-            self._flush()
-            self.slot_of_part.append(like)
-            return like
-        if arr.size and np.all(arr == arr[0]):
-            self._text.append(repr(float(arr[0])))
-            return -1
-        slot = self._slot(list(map(repr, arr.tolist())))
-        self.arrays[slot] = arr
-        return slot
-
-    def render(self) -> list[str]:
-        self._flush()
-        head = self.parts[0]
-        template = head + "".join("%s" + p for p in self.parts[1:])
-        if not self.slot_of_part:
-            return [template % ()] * self.g
-        cols = [self.columns[s] for s in self.slot_of_part]
-        return [template % row for row in zip(*cols)]
-
-
-_PLAIN = re.compile(r"[A-Za-z0-9_.:/+\-]*\Z")
-
-
-def _name_json(name: str) -> str:
-    """JSON of a model id, quickly for the usual plain ids."""
-    return f'"{name}"' if _PLAIN.match(name) else dumps(name)
-
-
-def _point_json(points: np.ndarray) -> np.ndarray:
-    """JSON strings of point ids (an (M, N) array of str objects or bytes)."""
-    g, n = points.shape
-    flat = points.ravel()
-    if points.dtype.kind == "S":
-        uniq, inv = np.unique(flat, return_inverse=True)
-        quoted = np.array([dumps(u.decode("utf-8")) for u in uniq.tolist()], dtype=object)
-        return quoted[inv].reshape(g, n)
-    return np.array([dumps(str(p)) for p in flat.tolist()], dtype=object).reshape(g, n)

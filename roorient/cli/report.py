@@ -69,7 +69,8 @@ def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
     obs = res.obs_stats
     row["test"] = obs.test
     row["critical_value"] = _value(obs.critical)
-    row["largest_point"] = res.points[obs.largest] if obs.largest >= 0 else None
+    row["largest_point"] = (res.points[obs.largest] if obs.largest >= 0 and obs.locatable
+                            else None)
     row["outliers"] = int(np.count_nonzero(obs.outlier))
     row["locatable"] = obs.locatable
     # always the same columns (the CSV header comes from the first record)
