@@ -89,7 +89,9 @@ def verdicts(st: SolvedStack) -> list[dict[str, Any]]:
         else:
             ratio = float(np.sqrt(ss.statistic[i] / f))
             text = f"global test failed: m0/σ0 = {ratio:.3g}"
-            if not ss.locatable[i]:
+            if ratio < 1:
+                text += "; m0 is far below σ0: check σ0"
+            elif not ss.locatable[i]:
                 text += ("; the cause cannot be located with f = 1" if f == 1 else
                          "; the cause cannot be located (tied test values)")
             else:

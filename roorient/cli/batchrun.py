@@ -27,6 +27,7 @@ def run_batch(
     residuals: bool,
     fail_fast: bool,
     summary: bool,
+    verbose: bool = False,
 ) -> int:
     from roorient.adjustment.stream import adjust_chunks
     from roorient.cli import inputs
@@ -113,7 +114,7 @@ def run_batch(
                     if writer is not None:
                         writer.write(res)
                     else:
-                        render_adjust(con, res, angle_unit, residuals)
+                        render_adjust(con, res, angle_unit, residuals, verbose=verbose)
             return stop == len(batch) and not (fail_fast and failed)
 
         try:

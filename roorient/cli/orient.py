@@ -34,28 +34,52 @@ def flatten(rec: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
-def render(con: Any, rec: dict[str, Any]) -> None:
-    """The human-readable report of one orientation."""
+def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
+    """The human-readable report of one orientation, in 80 columns: the verdict, the
+    global test and the outliers of the final differential adjustment
+    (``result.adjustment``, the object its JSON comes from), then the elements, the
+    iterations and the model points."""
     from rich.table import Table
 
-    title = f"pair {rec.get('model')}"
+    from roorient.cli.report import global_line, m0_text, wrapped
+    from roorient.cli.report_format import num, show_id
+
+    title = f"pair {show_id(rec.get('model'))}"
     if rec.get("source"):
-        title += f"  ({rec['source']})"
+        title += f"  ({show_id(rec['source'])})"
     if "elements" not in rec:
         con.print(f"[bold red]{title}: FAILED[/]  {rec.get('error')}")
         return
     units = rec["units"]
     state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
     con.print(f"[bold]{title}[/]  {state}")
-    con.print(f"  N = {rec['n']}   redundancy = {rec['redundancy']}   focal c = "
-              f"{_num(rec['focal'])}   bx = {_num(rec['bx'])} (fixed)   unit: {units['image']}")
-    s0 = rec.get("sigma0") or {}
-    con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']})   tolerance = "
-              f"{_num(rec['tolerance'], 3)} (largest |db_y|/bx, |db_z|/bx, |dκ|, |dφ|, |dω| rad)")
-    con.print(f"  m0 = {_num(rec.get('m0'))} [{units['m0']}]   sigma0 used = "
-              f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
-    con.print("  convention: image plane z = -c; M = Mκ·Mφ·Mω (object to image); left image "
-              "fixed; model X along bx, Z up")
+    adj = result.adjustment if result is not None else None
+    if adj is not None:
+        verdict = dict(adj.verdict)
+        # orient has no --snoop (yet): the adjust hint does not apply here
+        verdict["text"] = verdict["text"].replace("; rerun with --snoop", "")
+        style = {"accepted": "green", "not_testable": "yellow"}.get(verdict["status"], "red")
+        wrapped(con, f"verdict: [{style}]{verdict['text']}[/]")
+    con.print(f"  N = {rec['n']}   f = {rec['redundancy']}   focal c = {_num(rec['focal'])}   "
+              f"bx = {_num(rec['bx'])} {units['image']} (fixed)")
+    if adj is not None:
+        con.print(f"  m0 = {m0_text(adj.m0, rec['units']['image'], adj.weighting)}"
+                  + (f"   σ0 = {num(adj.sigma0, 4)} (a priori)"
+                     if adj.sigma0_source == "a priori" else ""))
+        con.print(f"  {global_line(adj)}")
+        obs = adj.obs_stats
+        out = [f"{show_id(p)} ({'w' if obs.test == 'baarda_w' else 'τ'} = {obs.w[i]:.2f})"
+               for i, p in enumerate(adj.points) if obs.outlier[i]]
+        con.print(f"  outliers: {', '.join(out) if out else 'none'}")
+    else:
+        s0 = rec.get("sigma0") or {}
+        con.print(f"  m0 = {_num(rec.get('m0'))} [{units['m0']}]   sigma0 used = "
+                  f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
+    con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']}), tolerance "
+              f"{_num(rec['tolerance'], 3)} (|db_y|/bx, |db_z|/bx, rad)")
+    con.print("  convention: image z = -c; M = Mκ·Mφ·Mω (object to image); left image "
+              "fixed;")
+    con.print("  model X along bx, Z up")
     t = Table(show_edge=False, pad_edge=False)
     for col, justify in (("element", "left"), ("unit", "left"), ("value", "right"),
                          ("std", "right")):
@@ -73,18 +97,40 @@ def render(con: Any, rec: dict[str, Any]) -> None:
                   _num(row["rms_py"], 4), _num(row.get("m0"), 4))
     con.print(h)
     if rec.get("points"):
-        p = Table(title="model points (Kraus system: X along bx, Z up) and final residuals",
-                  show_edge=False, pad_edge=False)
-        p.add_column("point")
-        for col in ("X", "Y", "Z", "p_y", "v"):
-            p.add_column(col, justify="right")
-        for row in rec["points"]:
-            p.add_row(str(row["point"]), _num(row["X"], 7), _num(row["Y"], 7),
-                      _num(row["Z"], 7), _num(row["py"], 4), _num(row.get("v"), 4))
-        con.print(p)
+        _points(con, rec, adj)
     if rec.get("error"):
         con.print(f"  [bold red]error:[/] {rec['error']}")
     con.print()
+
+
+def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
+    """Model points and residuals (µm when the image unit is mm), r, test value, markers."""
+    from rich.table import Table
+
+    from roorient.cli.report_format import fixed, show_id
+    from roorient.verdict import readable_unit
+
+    ru, kv = readable_unit(rec["units"]["image"])
+    p = Table(title="model points (Kraus: X along bx, Z up) and final residuals",
+              show_edge=False, pad_edge=False)
+    p.add_column("point", overflow="fold")
+    for col in ("X", "Y", "Z", f"v [{ru}]", "r", "w" if adj is not None and
+                adj.obs_stats.test == "baarda_w" else "τ"):
+        p.add_column(col, justify="right", no_wrap=True)
+    p.add_column("markers", overflow="fold")
+    obs = adj.obs_stats if adj is not None else None
+    for i, row in enumerate(rec["points"]):
+        v = row.get("v")
+        cells = [show_id(row["point"]), _num(row["X"], 6), _num(row["Y"], 6), _num(row["Z"], 6),
+                 "—" if v is None else fixed(v * kv, 0.005, 2)]  # no "-0.00"
+        if obs is not None and i < len(obs.r):
+            w = obs.w[i]
+            cells += [f"{obs.r[i]:.2f}", "—" if w != w else f"{w:.2f}",
+                      " ".join(obs.markers(i))]
+        else:
+            cells += ["", "", ""]
+        p.add_row(*cells)
+    con.print(p)
 
 
 @click.command()
@@ -146,6 +192,7 @@ def orient(ctx: click.Context, **_: Any) -> int:
     for w in warnings:
         settings.warn(w)
     rec: dict[str, Any]
+    result: Any = None
     try:
         result = orient_pair(pair, focal=focal, bx=bx, sigma0=s["sigma0"],
                              tol=tol if tol is not None else TOL,
@@ -174,5 +221,5 @@ def orient(ctx: click.Context, **_: Any) -> int:
             writer.write(rec)
             writer.close()
         else:
-            render(console(out), rec)
+            render(console(out), rec, result if rec["status"] == "ok" else None)
     return 0 if rec["status"] == "ok" else 1
