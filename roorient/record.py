@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from roorient.adjustment.checks import model_warnings
 from roorient.adjustment.stacks import SolvedStack
 from roorient.model import ANGLES, ELEMENTS
 from roorient.stats import UNCONTROLLED_R, WEAK_R, split
@@ -145,7 +146,11 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
     tpl.number(st.condition)
     tpl.text(',"max_correlation":')
     tpl.number(max_corr)
-    tpl.text(',"warnings":' + dumps(list(st.warnings)) + ',"verdict":')
+    tpl.text(',"warnings":')
+    said: dict[tuple[str, ...], str] = {}
+    tpl.strings([said[w] if w in said else said.setdefault(w, dumps(list(w)))
+                 for w in model_warnings(st)])
+    tpl.text(',"verdict":')
     done: dict[int, str] = {}
     tpl.strings([done[id(v)] if id(v) in done else done.setdefault(id(v), dumps(v))
                  for v in verdicts(st)])

@@ -159,7 +159,11 @@ class AdjustmentResult:
 
     @property
     def warnings(self) -> tuple[str, ...]:
-        return self.stack.warnings
+        """The stack's warnings and this model's plausibility checks
+        (``roorient.adjustment.checks``)."""
+        from roorient.adjustment.checks import model_warnings
+
+        return model_warnings(self.stack.take([self.index]))[0]
 
     @property
     def extra(self) -> dict[str, Any]:
