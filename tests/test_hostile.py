@@ -463,3 +463,12 @@ def test_design_counts_lines_after_a_file_separator(tmp_path, capsys):
     path.write_text("point,x,y,z\nA\x1cB,0,0,150\nP2,90,0,150\nP3,0,80,150\nP4,90,80,abc\n")
     rc, _, err = run(["design", str(path), "--base", "90"], capsys)
     assert f"{path}:5:4" in one_error(err, rc)
+
+
+def test_camera_file_yaml_limits(tmp_path, capsys):
+    """Camera files go through the same YAML guard as configs and manifests (F3)."""
+    cam = tmp_path / "cam.yaml"
+    cam.write_text("a: &a [1, 1, 1]\nb: [*a, *a, *a]\nfocal: 152.0\n")
+    rc, out, err = run(["refine", str(SAMPLES / "raw" / "obs.csv"), "--camera", str(cam)],
+                       capsys)
+    assert rc == 2 and out == "" and err.count("\n") == 1 and str(cam) in err

@@ -144,9 +144,14 @@ def read_camera(path: str | Path) -> Camera:
         raise InputError("is not UTF-8 text; expected a YAML camera file", source=label) from None
     except OSError as exc:
         raise InputError(f"cannot read the file: {exc.strerror}", source=label) from None
+    from roorient.io.yaml_guard import YamlLimit, check
+
     try:
+        check(yaml.parse(text, Loader=yaml.SafeLoader))  # aliases, depth, size (F3, F16)
         root = yaml.compose(text, Loader=yaml.SafeLoader)
         yaml.safe_load(text)  # the same document, to reject what safe_load rejects
+    except YamlLimit as exc:
+        raise InputError(exc.message, source=label, line=exc.line) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
