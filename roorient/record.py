@@ -16,16 +16,17 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from typing import Any
 
 import numpy as np
 
+from roorient.adjustment.checks import model_warnings
 from roorient.adjustment.stacks import SolvedStack
-from roorient.jsontext import Template
 from roorient.model import ANGLES, ELEMENTS
 from roorient.stats import UNCONTROLLED_R, WEAK_R, split
+from roorient.template import Template, name_json, point_json
 from roorient.units import angle_factor
+from roorient.verdict import verdicts
 
 #: schema identifier written into every adjust record
 SCHEMA = "roorient/adjust/1"
@@ -99,7 +100,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
         c[:, idx, idx] = 0.0
         max_corr = np.max(np.where(np.isnan(c), -np.inf, c), axis=(1, 2))  # as nanmax
     tpl.text('{"schema":' + dumps(SCHEMA) + ',"model":')
-    tpl.strings([_name_json(name) for name in prep.names])
+    tpl.strings([name_json(name) for name in prep.names])
     tpl.text(',"source":')
     tpl.strings(_json_of(prep.sources))
     tpl.text(f',"n":{st.n},"redundancy":{st.redundancy},"status":"ok","error":null,'
@@ -133,13 +134,28 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
                 std[:, i] * k, like=slots.get((0, name + "_std")))
             tpl.text("}")
         tpl.text("}")
+    # the values to set on the right projector to clear the parallax: minus the
+    # base-centred elements (the base_elements column's strings, negated)
+    tpl.text(',"corrections":{')
+    for i, name in enumerate(ELEMENTS):
+        k = f if name in ANGLES else 1.0
+        tpl.text(("," if i else "") + dumps(name) + ":")
+        tpl.negated(st.base_x[:, i] * k, slots[1, name])
+    tpl.text("}")
     tpl.text(',"condition":')
     tpl.number(st.condition)
     tpl.text(',"max_correlation":')
     tpl.number(max_corr)
-    tpl.text(',"warnings":' + dumps(list(st.warnings)))
+    tpl.text(',"warnings":')
+    said: dict[tuple[str, ...], str] = {}
+    tpl.strings([said[w] if w in said else said.setdefault(w, dumps(list(w)))
+                 for w in model_warnings(st)])
+    tpl.text(',"verdict":')
+    done: dict[int, str] = {}
+    tpl.strings([done[id(v)] if id(v) in done else done.setdefault(id(v), dumps(v))
+                 for v in verdicts(st)])
     points = prep.point_array()
-    pj = _point_json(points) if residuals else None
+    pj = point_json(points) if residuals else None
     _statistics(tpl, st, points, pj)
     if residuals:
         assert pj is not None
@@ -232,15 +248,16 @@ def _statistics(tpl: Template, st: SolvedStack, points: np.ndarray,
     tpl.number(ss.critical)
     tpl.text(',"weak_r":' + dumps(WEAK_R) + ',"uncontrolled_r":' + dumps(UNCONTROLLED_R)
              + ',"largest":')
-    has = ss.largest >= 0
+    # a point is named only when the tests can tell the points apart (locatable)
+    has = (ss.largest >= 0) & ss.locatable
     k = np.maximum(ss.largest, 0)
     if pj is not None:
         largest = pj[rows, k]
     else:  # only the largest point of each model
-        largest = _point_json(points[rows, k][:, None])[:, 0]
+        largest = point_json(points[rows, k][:, None])[:, 0]
     tpl.strings(np.where(has, largest, "null").tolist())
     tpl.text(',"largest_value":')
-    tpl.number(np.where(has, ss.w[rows, k], np.nan))
+    tpl.number(np.where(ss.largest >= 0, ss.w[rows, k], np.nan))
     tpl.text(',"outliers":')
     tpl.strings([str(c) for c in np.count_nonzero(ss.outlier, axis=1).tolist()])
     tpl.text(',"locatable":')
@@ -265,7 +282,8 @@ class _ResidualColumns:
                                                                       "mdb")]
         self.test = ',"test":' + dumps(ss.test) + ',"outlier":'
         self.outlier = ss.outlier
-        largest = np.arange(st.n)[None, :] == ss.largest[:, None]
+        largest = ((np.arange(st.n)[None, :] == ss.largest[:, None])
+                   & ss.locatable[:, None])  # named only when locatable
         self.markers = (ss.outlier.astype(int) + 2 * largest + 4 * ss.uncontrolled
                         + 8 * (ss.weak & ~ss.uncontrolled) + 16 * ss.ties)
         self.effects = [(f',"{key}":{{', eff * kf) for key, eff in
@@ -305,23 +323,3 @@ def _marker_json(code: int) -> str:
 
 
 _MARKERS = [_marker_json(c) for c in range(32)]
-
-
-_PLAIN = re.compile(r"[A-Za-z0-9_.:/+\-]*\Z")
-
-
-def _name_json(name: str) -> str:
-    """JSON of a model id, quickly for the usual plain ids."""
-    return f'"{name}"' if _PLAIN.match(name) else dumps(name)
-
-
-def _point_json(points: np.ndarray) -> np.ndarray:
-    """JSON strings of point ids (an (M, N) array of str objects or bytes)."""
-    g, n = points.shape
-    flat = points.ravel()
-    if points.dtype.kind == "S":
-        uniq, inv = np.unique(flat, return_inverse=True)
-        quoted = np.array([dumps(u.decode("utf-8")) for u in uniq.tolist()], dtype=object)
-        return quoted[inv].reshape(g, n)
-    return np.array([dumps(str(p)) for p in flat.tolist()], dtype=object).reshape(g, n)
-

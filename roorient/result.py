@@ -159,7 +159,11 @@ class AdjustmentResult:
 
     @property
     def warnings(self) -> tuple[str, ...]:
-        return self.stack.warnings
+        """The stack's warnings and this model's plausibility checks
+        (``roorient.adjustment.checks``)."""
+        from roorient.adjustment.checks import model_warnings
+
+        return model_warnings(self.stack.take([self.index]))[0]
 
     @property
     def extra(self) -> dict[str, Any]:
@@ -197,6 +201,20 @@ class AdjustmentResult:
     @property
     def base_elements(self) -> dict[str, Element]:
         return _elements(self.base_x, self.base_std)
+
+    @property
+    def corrections(self) -> np.ndarray:
+        """The values to set on the right projector to clear the parallax: minus
+        the base-centred elements (db_y, db_z, dkappa, dphi, domega; radians)."""
+        out: np.ndarray = -self.base_x + 0.0  # + 0.0: no -0.0
+        return out
+
+    @property
+    def verdict(self) -> dict[str, Any]:
+        """{status, point, text} (``roorient.verdict``)."""
+        from roorient.verdict import verdicts
+
+        return verdicts(self.stack.take([self.index]))[0]
 
     @property
     def correlation(self) -> np.ndarray:

@@ -277,7 +277,7 @@ class ObservationStats:
         out = []
         if self.outlier[i]:
             out.append("outlier")
-        if i == self.largest:
+        if i == self.largest and self.locatable:  # never a point picked at random
             out.append("largest")
         if self.uncontrolled[i]:
             out.append("uncontrolled")
@@ -322,13 +322,13 @@ class ObservationStats:
             return ("f = 1 without an a priori sigma0: |tau| = 1 for every observation, so no "
                     "blunder can be detected or located; give --sigma0 to test the model")
         if not self.locatable:
-            tied = [points[j] for j in np.flatnonzero(self.ties)]
-            who = points[self.largest] if self.largest >= 0 else "?"
+            tied = [points[j] for j in np.flatnonzero(self.ties | (
+                np.arange(len(points)) == self.largest))]
             if self.dof == 1:
                 return ("f = 1: a blunder can be detected (global test, |w|) but never located: "
                         "every observation has the same |w|, so any of them may be the bad one")
-            return (f"a blunder can be detected but not located: the test value of point {who} "
-                    f"is tied with {', '.join(tied)} whatever the data")
+            return (f"a blunder can be detected but not located: the test values of points "
+                    f"{', '.join(tied)} are tied whatever the data")
         return None
 
     def critical_values(self) -> dict[str, Any]:

@@ -23,7 +23,7 @@ LIBRARY_THIRD_PARTY: dict[str, set[str] | None] = {
     "matplotlib": {"roorient.plot.canvas", "roorient.plot.draw"},  # inside functions
     "yaml": {"roorient.io.manifest", "roorient.io.camera"},  # inside its readers
     # an optional accelerator with a fallback giving the same text (tests/test_record_spelling)
-    "orjson": {"roorient.jsontext"},
+    "orjson": {"roorient.template"},
 }
 
 

@@ -90,7 +90,8 @@ def test_output_file_written_on_success(tmp_path, capsys):
 
 
 def test_table_format_renders(capsys):
-    code, out, _ = run(["adjust", str(SAMPLES / "model20.csv"), "--format", "table"], capsys)
+    code, out, _ = run(["adjust", str(SAMPLES / "model20.csv"), "--format", "table", "-v"],
+                       capsys)
     assert code == 0 and "dφ" in out and "P20" in out and "rotation centre" in out
 
 

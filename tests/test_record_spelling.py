@@ -1,5 +1,5 @@
 """The adjust record's numbers are spelled as ``json.dumps`` (``float.__repr__``) spells
-them, whether a column is formatted float by float or in bulk (``roorient.jsontext.spell``:
+them, whether a column is formatted float by float or in bulk (``roorient.template.spell``:
 orjson with repr's spelling restored where the two differ)."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from roorient.jsontext import BULK, spell
+from roorient.template import BULK, spell
 
 
 def _reference(values):

@@ -215,9 +215,9 @@ def test_cli_table_report(tmp_path, capsys):
     from conftest import SAMPLES
 
     code, out, err = run(["adjust", str(SAMPLES / "model20.csv"), "--sigma0", "1",
-                          "--format", "table"], capsys)
+                          "--format", "table", "--verbose"], capsys)
     assert code == 0, err
-    for text in ("sigma0 a priori = 1", "global test", "χ²(15)", "critical value 3.291",
+    for text in ("σ0 = 1 (a priori)", "global test", "χ²(15)", "critical value 3.291",
                  "delta0 = 4.132", "r [%]", "MDB", "markers", "correlation"):
         assert text in out, text
     code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), "--sigma0", "0.001",

@@ -52,6 +52,15 @@ class SolvedChunk:
         return [e if isinstance(e, FailedModel) else AdjustmentResult(e[0], e[1])
                 for e in self.entries]
 
+    def checks(self) -> list[tuple[str, ...]]:
+        """The plausibility warnings of every model (``roorient.adjustment.checks``), in
+        input order (empty for a failed model)."""
+        from roorient.adjustment.checks import model_checks
+
+        found = {id(s): model_checks(s) for s in self.stacks}
+        return [() if isinstance(e, FailedModel) else found[id(e[0])][e[1]]
+                for e in self.entries]
+
     def records(self, angle_unit: str = "rad", residuals: bool = True) -> list[str]:
         """The JSON text of every model's record (``roorient.record``), in input order;
         each stack is encoded once, in bulk."""

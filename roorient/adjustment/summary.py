@@ -1,11 +1,12 @@
 """The strip summary of a batch (``roorient adjust --summary``).
 
 Built from adjust records (the dicts of ``to_dict()``), one row per model:
-model, source, status, N, m0, the five elements (about the rotation centre,
-in the records' angle unit), the worst test value and the flags.  Then the
-strip-wide distribution of m0 and of each element over the adjusted models:
-count, median, MAD, the robust sigma 1.4826 MAD, percentiles 5/25/75/95,
-min and max.
+model, source, status, N, m0, the five base-centred elements (``base_elements``:
+rotation about the right projection centre, which stays put from model to model,
+so the values compare along a strip; in the records' angle unit), the worst
+test value and the flags.  Then the strip-wide distribution of m0 and of each
+element over the adjusted models: count, median, MAD, the robust sigma
+1.4826 MAD, percentiles 5/25/75/95, min and max.
 
 A model's m0 *stands out* when its robust z score,
 
@@ -37,6 +38,8 @@ SCHEMA = "roorient/strip-summary/1"
 Z_LIMIT = 3.5
 MAD_SIGMA = 1.4826
 PERCENTILES = (5, 25, 75, 95)
+#: the frame of the summary's elements (the records' ``base_elements``)
+FRAME = "base-centred"
 
 
 def worst_test(rec: dict[str, Any]) -> tuple[float | None, str | None, str | None]:
@@ -84,7 +87,7 @@ class Summary:
 
     def add(self, rec: dict[str, Any]) -> None:
         worst, point, test = worst_test(rec)
-        els = rec.get("elements") or {}
+        els = rec.get("base_elements") or {}
         self.rows.append({
             "model": rec.get("model"), "source": rec.get("source"),
             "status": rec.get("status"), "n": rec.get("n"), "m0": rec.get("m0"),
@@ -102,7 +105,7 @@ class Summary:
         ok = [r for r in self.rows if r["status"] == "ok"]
         strip: dict[str, Any] = {
             "models": len(self.rows), "adjusted": len(ok), "failed": len(self.rows) - len(ok),
-            "angle_unit": self.angle_unit,
+            "angle_unit": self.angle_unit, "elements_frame": FRAME,
             "outlier_rule": f"|m0 - median| / ({MAD_SIGMA} MAD) > {Z_LIMIT}",
         }
         m0_rows = [r for r in ok if r["m0"] is not None]

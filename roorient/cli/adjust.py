@@ -15,7 +15,7 @@ MODES = {
     "--summary": ("summary",),
 }
 COMMON = ("files", "base", "height", "centre", "sigma0", "method", "alpha", "alpha0", "beta",
-          "snoop", "robust", "fail_fast", "fmt", "output", "angle_unit", "config_path")
+          "snoop", "robust", "fail_fast", "fmt", "output", "angle_unit", "config_path", "verbose")
 
 
 @click.command()
@@ -31,6 +31,7 @@ COMMON = ("files", "base", "height", "centre", "sigma0", "method", "alpha", "alp
 @options.snoop_opt
 @options.robust_opt
 @options.residuals_opt
+@options.verbose_opt
 @click.option("--fail-fast", is_flag=True, default=False,
               help="Stop at the first failed model (the records before it are written).")
 @click.option("--summary", is_flag=True, default=False,
@@ -72,4 +73,4 @@ def adjust(ctx: click.Context, **_: Any) -> int:
                      fmt_name=settings.text_format(s),
                      output=s["output"], angle_unit=settings.angle_unit(s),
                      residuals=s["residuals"] is not False, fail_fast=s["fail_fast"],
-                     summary=s["summary"])
+                     summary=s["summary"], verbose=bool(s["verbose"]))

@@ -26,6 +26,7 @@ def run_batch(
     fail_fast: bool,
     summary: bool,
     defaults: tuple[float | None, float | None] = (None, None),
+    verbose: bool = False,
 ) -> int:
     from roorient.adjustment.stream import adjust_chunks
     from roorient.cli import inputs
@@ -55,6 +56,10 @@ def run_batch(
     def chunk_records(ch: Any) -> list[tuple[str, Any, bool]]:
         """(json text, the result object or failed model, ok) for each model of a chunk;
         the table and CSV are rendered from the objects, the rest is the records' text."""
+        for entry, notes in zip(ch.entries, ch.checks()):  # one line each on stderr
+            name = entry.model if isinstance(entry, FailedModel) else \
+                entry[0].prepared.names[entry[1]]
+            warnings.extend(f"model '{name}': {n}" for n in notes)
         if fmt_name in ("table", "csv") and not summary:
             return [("", r, not isinstance(r, FailedModel)) for r in ch.results()]
         texts = ch.records(angle_unit=angle_unit, residuals=not lean)
@@ -113,7 +118,7 @@ def run_batch(
                     if writer is not None:
                         writer.write(res)
                     else:
-                        render_adjust(con, res, angle_unit, residuals)
+                        render_adjust(con, res, angle_unit, residuals, verbose=verbose)
             return stop == len(batch) and not (fail_fast and failed)
 
         try:

@@ -5,9 +5,16 @@ from __future__ import annotations
 from typing import IO, Any
 
 from roorient.cli.output import CsvWriter, JsonLinesWriter, console, dumps, printable
+from roorient.cli.report_format import NOISE, clean_num, show_id
 
 PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
 COEFS = ("a_bz", "a_kappa", "a_phi", "a_omega")
+#: what each --objective minimises (eq. 20's weight numbers, dimensionless)
+OBJECTIVE_NAMES = {"dphi": "a_φ² (weight number of dφ, eq. 20)",
+                   "dkappa": "a_κ² (weight number of dκ, eq. 20)",
+                   "domega": "a_ω² (weight number of dω, eq. 20)",
+                   "trace": "a_κ² + a_φ² + a_ω² (eq. 20)",
+                   "det": "log det of the scaled cofactor matrix"}
 
 
 def _num(v: Any, digits: int = 6) -> str:
@@ -50,6 +57,8 @@ def flatten_design(rec: dict[str, Any]) -> dict[str, Any]:
         for name, v in (rec.get(group) or {}).items():
             row[f"{group}_{name}"] = v
     row["angle_unit"] = rec["units"]["angle"]
+    row["redundancy"] = rec.get("redundancy")
+    row["locatable"] = rec.get("locatable")
     return row
 
 
@@ -64,14 +73,16 @@ def emit_design(out: IO[str], rec: dict[str, Any], fmt: str) -> None:
     con = console(out)
     c = rec["centre"]
     ref = rec["reference"]
-    con.print(f"[bold]{rec['layout']}[/]   N = {rec['n']}   base b = {_num(rec['base'])}   "
-              f"length unit: {rec['units']['length']}")
-    z11 = "" if c["z_d_eq11"] is None else f"   (eq. 11: z_d = {_num(c['z_d_eq11'], 10)})"
+    con.print(f"[bold]{show_id(rec['layout'])}[/]   N = {rec['n']}   base b = "
+              f"{_num(rec['base'])}   length unit: {rec['units']['length']}")
     con.print(f"  rotation centre: x_d = {_num(c['x_d'])}, y_d = {_num(c['y_d'])}, "
-              f"z_d = {_num(c['z_d'], 10)}{z11}")
+              f"z_d = {_num(c['z_d'], 10)}")
+    if c["z_d_eq11"] is not None:
+        con.print(f"  (eq. 11: z_d = {_num(c['z_d_eq11'], 10)})")
+    # below the rounding noise of its computation a correlation is 0
     con.print(f"  A^T A: largest off-diagonal correlation = "
-              f"{_num(rec['normal_max_correlation'], 3)}   (0 = diagonal)   "
-              f"condition = {_num(rec['condition'], 4)}")
+              f"{clean_num(rec['normal_max_correlation'], NOISE, 3)} (0 = diagonal)")
+    con.print(f"  condition = {_num(rec['condition'], 4)}")
     t = Table(show_edge=False, pad_edge=False)
     t.add_column("element")
     t.add_column("Q (centred)", justify="right")
@@ -91,7 +102,50 @@ def emit_design(out: IO[str], rec: dict[str, Any], fmt: str) -> None:
     con.print(t)
     co = rec["coefficients"]
     con.print(f"  eq. (20) at b = {_num(ref['b'])}, k = {_num(ref['k'])}, z = {_num(ref['z'])}: "
-              + "   ".join(f"{n} = {co[n]:.4f}" for n in COEFS))
+              + "   ".join(f"{n} = {co[n]:.4f}" for n in COEFS[:2]))
+    con.print("    " + "   ".join(f"{n} = {co[n]:.4f}" for n in COEFS[2:]))
+    _reliability(con, rec)
+
+
+def _reliability(con: Any, rec: dict[str, Any]) -> None:
+    """f, whether a blunder could be located, and r (and the MDB with --sigma0) of
+    every point (``roorient.stats`` through the adjust pipeline)."""
+    from rich.table import Table
+
+    f = rec.get("redundancy")
+    if f is None:
+        return
+    if f == 0:
+        where = "no redundancy: a blunder cannot even be detected"
+    elif rec.get("locatable"):
+        where = "a blunder at any one point could be located"
+    else:
+        where = ("a blunder could be detected but not located "
+                 + ("(f = 1: every test value is the same)" if f == 1
+                    else "(tied test values)"))
+    con.print(f"  reliability: f = {f}; {where}")
+    pts = rec.get("points") or []
+    if not pts or not isinstance(pts[0], dict):
+        return
+    lu = rec["units"]["length"]
+    t = Table(show_edge=False, pad_edge=False)
+    t.add_column("point", overflow="fold")
+    for col in ("x", "y", "z", "r"):
+        t.add_column(col, justify="right", no_wrap=True)
+    have_mdb = any(p.get("mdb") is not None for p in pts)
+    if have_mdb:
+        from rich.markup import escape
+
+        t.add_column(escape(f"MDB [{lu}]"), justify="right", no_wrap=True)
+    for p in pts:
+        cells = [show_id(p["point"]), _num(p["x"]), _num(p["y"]), _num(p["z"]),
+                 "—" if p["r"] is None else f"{p['r']:.3f}"]
+        if have_mdb:
+            cells.append(_num(p["mdb"], 3))
+        t.add_row(*cells)
+    con.print(t)
+    if not have_mdb:
+        con.print("  (give --sigma0 for the minimal detectable bias of each point)")
 
 
 # ------------------------------------------------------------------ Table 1
@@ -204,10 +258,22 @@ def emit_optimize(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
 
     con = console(out)
     con.print(f"[bold]optimized layout[/]: N = {doc['n']} of {doc['candidates']} candidates, "
-              f"objective {doc['objective']} = {doc['value']:.5g}  ({doc['algorithm']}, "
-              f"{doc['swaps']} swaps)")
+              f"{doc['swaps']} swaps")
+    con.print(f"  ({doc['algorithm']})")
+    con.print(f"  objective {doc['objective']}: {OBJECTIVE_NAMES.get(doc['objective'], '')} "
+              f"= {doc['value']:.5g}")
     co = doc["design"]["coefficients"]
     con.print("  " + "   ".join(f"{n} = {co[n]:.4f}" for n in COEFS))
+    std = doc["design"].get("std")
+    units = doc["design"]["units"]
+    if std:
+        con.print(f"  std achieved with σ0 = {_num(doc['design']['sigma0'])} {units['length']}:")
+        for names, unit in ((("db_y", "db_z"), units["length"]),
+                            (("dkappa", "dphi", "domega"), units["angle"])):
+            con.print("    " + "   ".join(f"{PRETTY[n]} = {_num(std[n], 4)} {unit}"
+                                          for n in names))
+    else:
+        con.print("  (give --sigma0 for the std this layout achieves)")
     t = Table(show_edge=False)
     for col in ("point", "x", "y", "z"):
         t.add_column(col, justify="right")
@@ -217,6 +283,6 @@ def emit_optimize(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
     con.print(t)
     for c in doc["comparisons"]:
         cc = c["coefficients"]
-        con.print(f"  {c['layout']}: objective {c['objective']:.5g}   "
-                  + "   ".join(f"{n} = {cc[n]:.4f}" for n in COEFS)
-                  + f"   ({c['distinct_points']} distinct points)")
+        con.print(f"  {c['layout']} ({c['distinct_points']} distinct points): objective "
+                  f"{c['objective']:.5g}")
+        con.print("    " + "   ".join(f"{n} = {cc[n]:.4f}" for n in COEFS))

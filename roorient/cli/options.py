@@ -177,6 +177,10 @@ robust_opt = _option(
 residuals_opt = _option(
     "--residuals/--no-residuals", default=None, config_key="residuals",
     help="--no-residuals: lean records, without residuals, points and matrices.")
+verbose_opt = _option(
+    "--verbose", "-v", "verbose", is_flag=True, default=False,
+    help="Table: add the elements about the centre, the correlation matrix, the test "
+    "settings, t, blunder, MDB and its effects, and the cofactors.")
 angle_unit_opt = _option(
     "--angle-unit", type=click.Choice(list(ANGLE_UNITS)), default=None,
     config_key="angle_unit", help="Unit of the angles in the output (default rad).")

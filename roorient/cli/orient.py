@@ -50,33 +50,55 @@ def rejected_lines(rec: dict[str, Any]) -> list[str]:
     return out
 
 
-def render(con: Any, rec: dict[str, Any]) -> None:
-    """The human-readable report of one orientation."""
+def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
+    """The human-readable report of one orientation, in 80 columns: the verdict, the
+    global test and the outliers of the final differential adjustment
+    (``result.adjustment``, the object its JSON comes from), then the elements, the
+    iterations and the model points."""
     from rich.markup import escape
     from rich.table import Table
 
-    from roorient.cli.output import printable
+    from roorient.cli.report import global_line, m0_text, wrapped
+    from roorient.cli.report_format import num, show_id
 
-    title = f"pair {printable(rec.get('model'), markup=True)}"
+    title = f"pair {show_id(rec.get('model'))}"
     if rec.get("source"):
-        title += f"  ({printable(rec['source'], markup=True)})"
+        title += f"  ({show_id(rec['source'])})"
     if "elements" not in rec:
-        con.print(f"[bold red]{title}: FAILED[/]  {printable(rec.get('error'), markup=True)}")
+        con.print(f"[bold red]{title}: FAILED[/]  {show_id(rec.get('error'))}")
         return
     units = rec["units"]
     state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
     criterion = rec.get("criterion", "parallax")
     shown = "" if criterion == "parallax" else f"   criterion: {criterion}"
     con.print(f"[bold]{title}[/]  {state}{shown}")
-    con.print(f"  N = {rec['n']}   redundancy = {rec['redundancy']}   focal c = "
-              f"{_num(rec['focal'])}   bx = {_num(rec['bx'])} (fixed)   unit: {units['image']}")
-    s0 = rec.get("sigma0") or {}
-    con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']})   tolerance = "
-              f"{_num(rec['tolerance'], 3)} (largest |db_y|/bx, |db_z|/bx, |dκ|, |dφ|, |dω| rad)")
-    con.print(f"  m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   sigma0 used = "
-              f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
-    con.print("  convention: image plane z = -c; M = Mκ·Mφ·Mω (object to image); left image "
-              "fixed; model X along bx, Z up")
+    adj = result.adjustment if result is not None else None
+    if adj is not None:
+        verdict = dict(adj.verdict)
+        # orient has no --snoop (yet): the adjust hint does not apply here
+        verdict["text"] = verdict["text"].replace("; rerun with --snoop", "")
+        style = {"accepted": "green", "not_testable": "yellow"}.get(verdict["status"], "red")
+        wrapped(con, f"verdict: [{style}]{verdict['text']}[/]")
+    con.print(f"  N = {rec['n']}   f = {rec['redundancy']}   focal c = {_num(rec['focal'])}   "
+              f"bx = {_num(rec['bx'])} {units['image']} (fixed)")
+    if adj is not None:
+        con.print(f"  m0 = {m0_text(adj.m0, rec['units']['image'], adj.weighting)}"
+                  + (f"   σ0 = {num(adj.sigma0, 4)} (a priori)"
+                     if adj.sigma0_source == "a priori" else ""))
+        con.print(f"  {global_line(adj)}")
+        obs = adj.obs_stats
+        out = [f"{show_id(p)} ({'w' if obs.test == 'baarda_w' else 'τ'} = {obs.w[i]:.2f})"
+               for i, p in enumerate(adj.points) if obs.outlier[i]]
+        con.print(f"  outliers: {', '.join(out) if out else 'none'}")
+    else:
+        s0 = rec.get("sigma0") or {}
+        con.print(f"  m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   sigma0 used = "
+                  f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
+    con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']}), tolerance "
+              f"{_num(rec['tolerance'], 3)} (|db_y|/bx, |db_z|/bx, rad)")
+    con.print("  convention: image z = -c; M = Mκ·Mφ·Mω (object to image); left image "
+              "fixed;")
+    con.print("  model X along bx, Z up")
     t = Table(show_edge=False, pad_edge=False)
     for col, justify in (("element", "left"), ("unit", "left"), ("value", "right"),
                          ("std", "right")):
@@ -107,29 +129,58 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     for line in rejected_lines(rec):
         con.print(f"  {line}")
     if rec.get("points"):
-        p = Table(title="model points (Kraus system: X along bx, Z up) and final residuals",
-                  show_edge=False, pad_edge=False)
-        p.add_column("point")
-        cols = ["X", "Y", "Z", "σX", "σY", "σZ", "p_y"]
-        keys = ["X", "Y", "Z", "sX", "sY", "sZ", "py"]
-        if rec.get("criterion") == "collinearity":
-            cols += ["vx1", "vy1", "vx2", "vy2"]
-            keys += ["vx1", "vy1", "vx2", "vy2"]
-        else:
-            cols.append("v")
-            keys.append("v")
-        for col in cols:
-            p.add_column(col, justify="right")
-        for row in rec["points"]:
-            cells = [_num(row.get(k), 7 if k in ("X", "Y", "Z") else (3 if k[0] == "s" else 4))
-                     for k in keys]
-            if row.get("accepted") is False:
-                cells[-1] += " rejected"
-            p.add_row(printable(row["point"], markup=True), *cells)
-        con.print(p)
+        _points(con, rec, adj)
     if rec.get("error"):
-        con.print(f"  [bold red]error:[/] {printable(rec['error'], markup=True)}")
+        con.print(f"  [bold red]error:[/] {show_id(rec['error'])}")
     con.print()
+
+
+def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
+    """The model points with their std (σX, σY, σZ), then the final residuals: y-parallax
+    v (µm when the image unit is mm), r, test value and markers; the four image residuals
+    for the collinearity criterion.  Two tables, so that each fits 80 columns."""
+    from rich.table import Table
+
+    from roorient.cli.report_format import fixed, show_id
+    from roorient.verdict import readable_unit
+
+    ru, kv = readable_unit(rec["units"]["image"])
+    p = Table(title="model points (Kraus: X along bx, Z up) and their std",
+              show_edge=False, pad_edge=False)
+    p.add_column("point", overflow="fold")
+    for col in ("X", "Y", "Z", "σX", "σY", "σZ"):
+        p.add_column(col, justify="right", no_wrap=True)
+    for row in rec["points"]:
+        p.add_row(show_id(row["point"]), *(_num(row.get(k), 6) for k in ("X", "Y", "Z")),
+                  *(_num(row.get(k), 3) for k in ("sX", "sY", "sZ")))
+    con.print(p)
+    collinear = rec.get("criterion") == "collinearity"
+    obs = adj.obs_stats if adj is not None else None
+    at = {pt: i for i, pt in enumerate(adj.points)} if adj is not None else {}
+    q = Table(title="final residuals", show_edge=False, pad_edge=False)
+    q.add_column("point", overflow="fold")
+    cols = ([f"{k} [{ru}]" for k in ("vx1", "vy1", "vx2", "vy2")] if collinear
+            else [f"v [{ru}]", "r", "w" if obs is not None and obs.test == "baarda_w" else "τ"])
+    for col in cols:
+        q.add_column(col, justify="right", no_wrap=True)
+    q.add_column("markers", overflow="fold")
+    for row in rec["points"]:
+        marks = [] if row.get("accepted", True) else ["rejected"]
+        if collinear:
+            cells = ["—" if row.get(k) is None else fixed(row[k] * kv, 0.005, 2)
+                     for k in ("vx1", "vy1", "vx2", "vy2")]
+        else:
+            v = row.get("v")
+            cells = ["—" if v is None else fixed(v * kv, 0.005, 2)]  # no "-0.00"
+            i = at.get(row["point"])
+            if obs is not None and i is not None:
+                w = obs.w[i]
+                cells += [f"{obs.r[i]:.2f}", "—" if w != w else f"{w:.2f}"]
+                marks = list(obs.markers(i)) + marks
+            else:
+                cells += ["", ""]
+        q.add_row(show_id(row["point"]), *cells, " ".join(marks))
+    con.print(q)
 
 
 @click.command()
@@ -204,6 +255,7 @@ def orient(ctx: click.Context, **_: Any) -> int:
     for w in warnings:
         settings.warn(w)
     rec: dict[str, Any]
+    result: Any = None
     try:
         robust = s["robust"] if s["robust"] not in (None, "none") else None
         result = orient_pair(pair, focal=focal, bx=bx, sigma0=s["sigma0"],
@@ -239,5 +291,5 @@ def orient(ctx: click.Context, **_: Any) -> int:
             writer.write(rec)
             writer.close()
         else:
-            render(console(out), rec)
+            render(console(out), rec, result if rec["status"] == "ok" else None)
     return 0 if rec["status"] == "ok" else 1

@@ -136,11 +136,19 @@ class CsvWriter:
         self.stream.flush()
 
 
+def _columns() -> int:
+    """The width of a table that is not on a terminal: $COLUMNS when set, else 160."""
+    import os
+
+    text = os.environ.get("COLUMNS", "")
+    return int(text) if text.isdigit() and 20 <= int(text) <= 1000 else 160
+
+
 def console(stream: IO[str]) -> Any:
     """A rich console for a table: colour on a terminal, a fixed wide width elsewhere."""
     from rich.console import Console
 
     if stream.isatty():
         return Console(file=stream)
-    return Console(file=stream, width=160, no_color=True, color_system=None,
+    return Console(file=stream, width=_columns(), no_color=True, color_system=None,
                    force_terminal=False, soft_wrap=False)

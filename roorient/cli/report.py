@@ -2,36 +2,24 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-from roorient.cli.output import printable
+from roorient.cli.report_format import (
+    NOISE,
+    PRETTY,
+    clean_num,
+    factors,
+    fixed,
+    num,
+    p_text,
+    pairs,
+    scaled,
+    show_id,
+    value_of,
+)
 from roorient.model import ANGLES, ELEMENTS
-from roorient.units import angle_factor
-
-PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
-
-
-def _num(v: Any, digits: int = 6) -> str:
-    if v is None:
-        return "—"
-    return f"{v:.{digits}g}"
-
-
-def _scaled(values: Any, factor: Any) -> list[float | None]:
-    return [None if not math.isfinite(v) else v
-            for v in (np.asarray(values, float) * factor).tolist()]
-
-
-def _factors(angle_unit: str) -> np.ndarray:
-    fa = angle_factor(angle_unit)
-    return np.array([fa if name in ANGLES else 1.0 for name in ELEMENTS])
-
-
-def _value(v: float | None) -> float | None:
-    return None if v is None or not math.isfinite(v) else v
 
 
 def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
@@ -52,12 +40,12 @@ def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
                     "condition": None, "max_correlation": None, "angle_unit": angle_unit,
                     "error": res.error})
         return row
-    k = _factors(angle_unit)
+    k = factors(angle_unit)
     row["m0"] = res.m0
     row.update(zip(("x_d", "y_d", "z_d"), res.centre))
     for x, std, prefix in ((res.x, res.std, ""), (res.base_x, res.base_std, "base_")):
-        values = _scaled(x, k)
-        stds = [None] * 5 if std is None else _scaled(std, k)
+        values = scaled(x, k)
+        stds = [None] * 5 if std is None else scaled(std, k)
         for name, v, s in zip(ELEMENTS, values, stds):
             row[prefix + name] = v
             row[prefix + name + "_std"] = s
@@ -69,8 +57,9 @@ def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
     row["global_passed"] = None if gt is None else gt.passed
     obs = res.obs_stats
     row["test"] = obs.test
-    row["critical_value"] = _value(obs.critical)
-    row["largest_point"] = res.points[obs.largest] if obs.largest >= 0 else None
+    row["critical_value"] = value_of(obs.critical)
+    row["largest_point"] = (res.points[obs.largest] if obs.largest >= 0 and obs.locatable
+                            else None)
     row["outliers"] = int(np.count_nonzero(obs.outlier))
     row["locatable"] = obs.locatable
     # always the same columns (the CSV header comes from the first record)
@@ -78,180 +67,182 @@ def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
     row["snooped"] = " ".join(str(s["point"]) for s in extra.get("snooping") or [])
     row["robust_iterations"] = (extra.get("robust") or {}).get("iterations")
     row["rejected"] = " ".join(str(r["point"]) for r in extra.get("rejected") or [])
-    row["condition"] = _value(res.condition)
-    row["max_correlation"] = _value(res.max_correlation)
+    row["condition"] = value_of(res.condition)
+    row["max_correlation"] = value_of(res.max_correlation)
     row["angle_unit"] = angle_unit
     row["error"] = None
     return row
 
 
-def render_adjust(con: Any, res: Any, angle_unit: str = "rad", residuals: bool = True) -> None:
-    """Print one result object (or failed model) as rich tables, angles in ``angle_unit``."""
-    from rich.table import Table
+def render_adjust(con: Any, res: Any, angle_unit: str = "rad", residuals: bool = True,
+                  verbose: bool = False) -> None:
+    """Print one result object (or failed model) as rich tables, angles in ``angle_unit``.
 
+    The default report fits 80 columns: the verdict, N/f/m0, the global test, the
+    corrections to set with the base-centred elements and their std, and the
+    residuals in a readable unit with rms and max |v|.  ``verbose`` adds the
+    expert's sections (``roorient.cli.report_verbose``).
+    """
     from roorient.record import units_of
     from roorient.result import FailedModel
 
-    title = f"model {printable(res.model, markup=True)}"
+    title = f"model {show_id(res.model)}"
     if res.source:
-        title += f"  ({printable(res.source, markup=True)})"
+        title += f"  ({show_id(res.source)})"
     if isinstance(res, FailedModel):
-        con.print(f"[bold red]{title}: FAILED[/]  {printable(res.error, markup=True)}")
+        con.print(f"[bold red]{title}: FAILED[/]  {show_id(res.error)}")
         return
     units = units_of(res.length_unit, res.weighting, angle_unit)
-    x_d, y_d, z_d = res.centre
     con.print(f"[bold]{title}[/]")
-    con.print(
-        f"  N = {res.n}   redundancy f = {res.redundancy}   m0 = {_num(res.m0)} "
-        f"[{units['m0']}]   sigma0 used = {_num(res.sigma0)} "
-        f"({res.sigma0_source or 'none'})"
-    )
-    con.print(
-        f"  rotation centre ({res.centre_mode}): x_d = {_num(x_d)}, y_d = {_num(y_d)}, "
-        f"z_d = {_num(z_d)}   base b = {_num(res.base)}   length unit: {units['length']}"
-    )
-    con.print(
-        f"  largest correlation of the centred elements = "
-        f"{_num(_value(res.max_correlation), 3)}   "
-        f"condition (column-scaled normal matrix) = {_num(_value(res.condition), 4)}"
-    )
-    _render_global(con, res)
-    t = Table(title=None, show_edge=False, pad_edge=False)
-    t.add_column("element")
-    t.add_column("unit")
-    t.add_column("about the centre", justify="right")
-    t.add_column("std", justify="right")
-    t.add_column("t", justify="right")
-    t.add_column("base-centred", justify="right")
-    t.add_column("std", justify="right")
-    t.add_column("t", justify="right")
-    k = _factors(angle_unit)
-    centred = _pairs(res.x, res.std, k)
-    based = _pairs(res.base_x, res.base_std, k)
-    for name, e, b in zip(ELEMENTS, centred, based):
-        unit = units["angle"] if name in ANGLES else units["length"]
-        t.add_row(PRETTY[name], unit, _num(e[0]), _num(e[1], 3), _ratio(e),
-                  _num(b[0]), _num(b[1], 3), _ratio(b))
-    con.print(t)
-    if residuals:
-        corr = [_scaled(row, 1.0) for row in res.correlation]
-        c_t = Table(title=None, show_edge=False, pad_edge=False)
-        c_t.add_column("correlation")
-        for name in ELEMENTS:
-            c_t.add_column(PRETTY[name], justify="right")
-        for i, name in enumerate(ELEMENTS):
-            c_t.add_row(PRETTY[name], *[
-                "" if j > i else _num(corr[i][j], 3) if corr[i][j] is not None else "—"
-                for j in range(len(ELEMENTS))])
-        con.print(c_t)
-        if res.n:
-            _render_residuals(con, res, units, k)
+    verdict = res.verdict
+    style = {"accepted": "green", "not_testable": "yellow"}.get(verdict["status"], "red")
+    wrapped(con, f"verdict: [{style}]{verdict['text']}[/]")
+    counts = f"  N = {res.n}{_removed(res.extra)}   f = {res.redundancy}"
+    scale = (f"m0 = {m0_text(res.m0, res.length_unit, res.weighting)}"
+             + (f"   σ0 = {num(res.sigma0, 4)} (a priori)"
+                if res.sigma0_source == "a priori" else ""))
+    if len(counts) + len(scale) + 3 > 80:
+        con.print(counts)
+        con.print(f"  {scale}")
+    else:
+        con.print(f"{counts}   {scale}")
+    con.print(f"  {global_line(res)}")
+    note = res.obs_stats.note(res.points)
+    if note:
+        wrapped(con, f"[yellow]note:[/] {note}")
+    _render_elements(con, res, units, angle_unit)
+    if verbose:
+        from roorient.cli import report_verbose
+
+        report_verbose.render(con, res, units, angle_unit, residuals)
+    elif residuals and res.n:
+        _render_residuals(con, res, units)
     _render_blunders(con, res.extra)
     for w in res.warnings:
-        con.print(f"  [yellow]warning:[/] {w}")
+        wrapped(con, f"[yellow]warning:[/] {w}")
     con.print()
 
 
-def _pairs(x: np.ndarray, std: np.ndarray | None, k: np.ndarray
-           ) -> list[tuple[float | None, float | None]]:
-    values = _scaled(x, k)
-    stds = [None] * len(values) if std is None else _scaled(std, k)
-    return list(zip(values, stds))
+def _removed(extra: dict[str, Any]) -> str:
+    """'(P07 removed by snooping)' for the header: the points that are not in N."""
+    out = []
+    snooped = [show_id(s["point"]) for s in extra.get("snooping") or []]
+    if snooped:
+        out.append(f"{', '.join(snooped)} removed by snooping")
+    elif extra.get("rejected"):
+        out.append(", ".join(show_id(r["point"]) for r in extra["rejected"])
+                   + " rejected (robust)")
+    return f" ({'; '.join(out)})" if out else ""
 
 
-def _ratio(e: tuple[float | None, float | None]) -> str:
-    value, std = e
-    if std in (None, 0) or value is None:
+def m0_text(m0: float | None, unit: str, weighting: str) -> str:
+    from roorient.verdict import readable_unit
+
+    if m0 is None:
         return "—"
-    return f"{value / std:.2f}"
+    if weighting == "sigma":
+        return f"{num(m0, 3)} (ratio to σ)"
+    if weighting == "weight":
+        return f"{num(m0, 3)} {unit} per unit weight"
+    ru, k = readable_unit(unit)
+    return f"{num(m0 * k, 3)} {ru}"
 
 
-def _render_global(con: Any, res: Any) -> None:
-    """The global block: sigma0 a priori / a posteriori, f, T, chi-square interval, p."""
-    obs = res.obs_stats
+def wrapped(con: Any, text: str, indent: int = 2) -> None:
+    """One paragraph, wrapped at 80 columns with a hanging indent (words are never cut;
+    ``text`` holds markup tags without spaces)."""
+    import textwrap
+
+    from rich.text import Text
+
+    pad = " " * indent
+    tags = len(text) - len(Text.from_markup(text).plain)  # the tags take no column
+    con.print(textwrap.fill(text, width=80 + tags, initial_indent=pad, subsequent_indent=pad,
+                            break_long_words=False, break_on_hyphens=False), soft_wrap=True)
+
+
+def global_line(res: Any) -> str:
+    """σ0 and the global test, in one line."""
     gt = res.global_test
-    prior = res.sigma0 if res.sigma0_source == "a priori" else None
-    con.print(
-        f"  sigma0 a priori = {_num(prior)}   m0 a posteriori = {_num(res.m0)}   "
-        f"used for std and tests: {res.sigma0_source or 'none'}"
-    )
     if gt:
-        lo, hi = gt.chi2_lower, gt.chi2_upper
         rlo, rhi = gt.ratio_interval
-        verdict = "[green]passed[/]" if gt.passed else "[bold red]FAILED[/]"
-        con.print(
-            f"  global test (two-sided, alpha = {_num(gt.alpha, 3)}): T = vᵀPv/σ0² = "
-            f"{_num(gt.statistic, 5)}, χ²({gt.dof}) interval [{_num(lo, 5)}, {_num(hi, 5)}], "
-            f"p = {_num(gt.p_value, 3)}: {verdict}"
-        )
-        con.print(f"  m0/σ0 = {_num(float(np.sqrt(gt.statistic / gt.dof)), 4)}, accepted in "
-                  f"[{_num(rlo, 4)}, {_num(rhi, 4)}]")
-    elif res.redundancy == 0:
-        con.print("  global test: not applicable (f = 0)")
-    else:
-        con.print("  global test: not applicable (no a priori sigma0; give --sigma0, "
-                  "e.g. 1 when the sigma column is right)")
-    st = obs.critical_values()
-    name = "Baarda w" if obs.test == "baarda_w" else "Pope τ"
-    con.print(
-        f"  single tests: {name}, two-sided, alpha0 = {_num(st['alpha0'], 3)}, critical "
-        f"value {_num(_value(obs.critical), 4)};  MDB: beta = {_num(st['beta'], 3)}, "
-        f"delta0 = {_num(st['delta0'], 4)};  weak: r < {_num(st['weak_r'])}, "
-        f"uncontrolled: r < {_num(st['uncontrolled_r'])}"
-    )
-    outliers = int(np.count_nonzero(obs.outlier))
-    if obs.largest >= 0:
-        lv = float(obs.w[obs.largest])
-        sym = "w" if obs.test == "baarda_w" else "τ"
-        val = f"|{sym}| = {_num(abs(lv), 4)} ({sym} = {_num(lv, 4)})"
-        over = "over critical" if outliers else "not over critical"
-        con.print(f"  largest {val} at point {res.points[obs.largest]} ({over}); "
-                  f"{outliers} over critical")
-    note = obs.note(res.points)
-    if note:
-        con.print(f"  [yellow]note:[/] {note}")
+        ok = "[green]passed[/]" if gt.passed else "[bold red]FAILED[/]"
+        ratio = float(np.sqrt(gt.statistic / gt.dof))
+        return (f"global test {ok}: m0/σ0 = "
+                f"{num(ratio, 3)} in [{num(rlo, 3)}, {num(rhi, 3)}], p {p_text(gt.p_value)}")
+    if res.redundancy == 0:
+        return "no global test (f = 0)"
+    return "no a priori σ0: no global test (give --sigma0; 1 with a sigma column)"
 
 
-def _render_residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None:
+def _render_elements(con: Any, res: Any, units: dict[str, str], angle_unit: str) -> None:
+    """The corrections to set on the right projector, with the base-centred elements
+    and their std (rotation about the right projection centre)."""
     from rich.table import Table
 
-    lu = units["length"]
+    k = factors(angle_unit)
+    based = pairs(res.base_x, res.base_std, k)
+    corr = scaled(res.corrections, k)
+    t = Table(title=None, show_edge=False, pad_edge=False)
+    t.add_column("right projector")
+    t.add_column("unit")
+    t.add_column("set (correction)", justify="right", no_wrap=True)
+    t.add_column("base-centred", justify="right", no_wrap=True)
+    t.add_column("std", justify="right", no_wrap=True)
+    for name, c, (value, std) in zip(ELEMENTS, corr, based):
+        unit = units["angle"] if name in ANGLES else units["length"]
+        noise = NOISE * max(abs(value or 0.0), std or 0.0)
+        t.add_row(PRETTY[name], unit, clean_num(c, noise), clean_num(value, noise),
+                  num(std, 3))
+    con.print("  corrections to set on the right projector = minus the base-centred "
+              "elements:")
+    con.print(t)
+
+
+def _render_residuals(con: Any, res: Any, units: dict[str, str]) -> None:
+    """Residuals in a readable unit with sigma (or weight), r, the test value and the
+    markers; then rms and max |v|."""
+    from rich.table import Table
+
+    from roorient.verdict import readable_unit
+
+    ru, kv = readable_unit(units["length"])
     obs = res.obs_stats
     test = "w" if obs.test == "baarda_w" else "τ"
+    v = np.asarray(res.v, float) * kv
+    noise = NOISE * float(np.max(np.abs(res.py))) * kv if res.n else 0.0
+    big = float(np.max(np.abs(v))) if res.n else 0.0
+    # fixed decimals: three significant digits for the largest |v|
+    dec = max(0, 2 - int(np.floor(np.log10(big)))) if big > noise else 0
     r = Table(show_edge=False, pad_edge=False)
-    r.add_column("point")
-    r.add_column(f"v [{lu}]", justify="right")
-    r.add_column("weight", justify="right")
-    r.add_column("r [%]", justify="right")
-    r.add_column(test, justify="right")
-    r.add_column("t", justify="right")
-    r.add_column(f"blunder [{lu}]", justify="right")
-    r.add_column(f"MDB [{lu}]", justify="right")
-    r.add_column("markers")
-    cols = {key: _scaled(getattr(obs, key), 1.0) for key in ("r", "w", "t", "blunder", "mdb")}
-    v, weights = _scaled(res.v, 1.0), _scaled(res.weights, 1.0)
+    r.add_column("point", overflow="fold")
+    r.add_column(f"v [{ru}]", justify="right", no_wrap=True)
+    if res.weighting == "sigma":
+        r.add_column(f"σ [{ru}]", justify="right", no_wrap=True)
+        spread = scaled(1.0 / np.sqrt(res.weights), kv)
+    elif res.weighting == "weight":
+        r.add_column("weight", justify="right", no_wrap=True)
+        spread = scaled(res.weights, 1.0)
+    else:
+        spread = None
+    r.add_column("r", justify="right", no_wrap=True)
+    crit = value_of(obs.critical)
+    r.add_column(test if crit is None else f"{test} (crit {num(crit, 3)})", justify="right",
+                 no_wrap=True)
+    r.add_column("markers", overflow="fold")
+    w = scaled(obs.w, 1.0)
     for i, point in enumerate(res.points):
-        marks = obs.markers(i)
-        style = "bold red" if obs.outlier[i] else ""
-        mtext = " ".join(marks)
-        ri = cols["r"][i]
-        r.add_row(printable(point, markup=True), _num(v[i], 4), _num(weights[i], 4),
-                  _num(None if ri is None else 100 * ri, 3), _num(cols["w"][i], 3),
-                  _num(cols["t"][i], 3), _num(cols["blunder"][i], 3), _num(cols["mdb"][i], 3),
-                  f"[{style}]{mtext}[/]" if style else mtext)
+        marks = " ".join(obs.markers(i))
+        row = [show_id(point), fixed(float(v[i]), noise, dec)]
+        if spread is not None:
+            row.append(num(spread[i], 3))
+        row += [f"{obs.r[i]:.2f}", "—" if w[i] is None else f"{w[i]:.2f}",
+                f"[bold red]{marks}[/]" if obs.outlier[i] else marks]
+        r.add_row(*row)
     con.print(r)
-    e = Table(title=None, show_edge=False, pad_edge=False)
-    e.add_column("effect of an MDB-sized blunder")
-    for name in ELEMENTS:
-        unit = units["angle"] if name in ANGLES else lu
-        e.add_column(f"{PRETTY[name]} [{unit}]", justify="right")
-    e.add_column("(base-centred db_y, db_z)", justify="right")
-    for i, point in enumerate(res.points):
-        eff = _scaled(obs.effect[i], k)
-        beff = _scaled(obs.base_effect[i], k)
-        e.add_row(printable(point, markup=True), *[_num(x, 3) for x in eff],
-                  f"{_num(beff[0], 3)}, {_num(beff[1], 3)}")
-    con.print(e)
+    rms = float(np.sqrt(np.mean(v**2)))
+    con.print(f"  rms v = {fixed(rms, noise, dec)} {ru}   max |v| = "
+              f"{fixed(big, noise, dec)} {ru}")
 
 
 def _render_blunders(con: Any, rec: dict[str, Any]) -> None:
@@ -269,9 +260,9 @@ def _render_blunders(con: Any, rec: dict[str, Any]) -> None:
             s.add_column("m0 before", justify="right")
             s.add_column("m0 after", justify="right")
             for k, step in enumerate(snoop, 1):
-                s.add_row(str(k), printable(step["point"], markup=True), _num(step["w"], 4),
-                          _num(step.get("critical"), 4), _num(step["m0_before"], 4),
-                          _num(step["m0_after"], 4))
+                s.add_row(str(k), show_id(step["point"]), num(step["w"], 4),
+                          num(step.get("critical"), 4), num(step["m0_before"], 4),
+                          num(step["m0_after"], 4))
             con.print(s)
         else:
             con.print("  snooping: nothing removed")
@@ -283,12 +274,12 @@ def _render_blunders(con: Any, rec: dict[str, Any]) -> None:
         con.print(
             f"  robust IRLS ({rob['method']}, {tune}): {rob['iterations']} iterations, "
             f"{'converged' if rob['converged'] else 'NOT converged'}; scale "
-            f"{_num(rob['scale'], 4)} ({rob['scale_source']}); rejected when |u| > "
-            f"{_num(rob['reject_above'], 4)} or weight 0"
+            f"{num(rob['scale'], 4)} ({rob['scale_source']}); rejected when |u| > "
+            f"{num(rob['reject_above'], 4)} or weight 0"
         )
         low = [f"{w['point']}:{w['factor']:.2f}" for w in rob["weights"] if w["factor"] < 1]
         con.print(f"  final weight factors below 1: {', '.join(low) if low else 'none'}")
     rej = rec.get("rejected")
     if rej:
         con.print("  rejected (residual against the final solution): " + ", ".join(
-            f"{x['point']} v = {_num(x['v'], 4)}" for x in rej))
+            f"{x['point']} v = {num(x['v'], 4)}" for x in rej))

@@ -33,7 +33,8 @@ def write_summary(doc: dict[str, Any], fmt: str, out: IO[str]) -> None:
         names = ["model", "source", "status", "n", "m0", *ELEMENTS, "worst_test",
                  "worst_point", "test", "robust_z_m0", "flags", "error"]
         w = csv.DictWriter(out, fieldnames=names, lineterminator="\n", extrasaction="ignore")
-        w.writeheader()
+        # the header says the frame: base_db_y ... (the rows' keys are db_y ...)
+        w.writerow({k: "base_" + k if k in ELEMENTS else k for k in names})
         for r in rows:
             w.writerow({k: csv_cell(";".join(r[k]) if k == "flags" else r.get(k))
                         for k in names})
@@ -51,8 +52,9 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
 
     strip = doc["strip"]
     unit = strip["angle_unit"]
-    t = Table(title="models", show_edge=False, pad_edge=False)
-    for col in ("model", "N", "m0", *(PRETTY[e] for e in ELEMENTS), "worst test", "flags"):
+    t = Table(title="models: base-centred elements", show_edge=False, pad_edge=False)
+    for col in ("model", "N", "m0", *("base " + PRETTY[e] for e in ELEMENTS), "worst test",
+                "flags"):
         t.add_column(col, justify="left" if col in ("model", "flags") else "right")
     for r in doc["models"]:
         worst = _num(r["worst_test"], 3)
@@ -67,7 +69,7 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
                 "p95", "min", "max"):
         s.add_column(col, justify="left" if col == "quantity" else "right")
     rows = [("m0", strip["m0"])] + [
-        (PRETTY[e] + (f" [{unit}]" if e in ANGLES else ""), strip["elements"][e])
+        ("base " + PRETTY[e] + (f" [{unit}]" if e in ANGLES else ""), strip["elements"][e])
         for e in ELEMENTS]
     for name, d in rows:
         s.add_row(name, str(d["count"]), _num(d["median"]), _num(d["mad"]),

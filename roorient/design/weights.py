@@ -63,6 +63,13 @@ class DesignResult:
     closed_centre: float | None = None  # z_d of eq. (11), symmetric layouts only
     singular: bool = False
     condition: float = math.nan
+    r: np.ndarray | None = None  # redundancy numbers (roorient.stats)
+    mdb: np.ndarray | None = None  # MDB per point with sigma0 (roorient.stats)
+    locatable: bool | None = None  # could a blunder at any point be located
+
+    @property
+    def redundancy(self) -> int:
+        return max(self.layout.n - 5, 0)
 
     @property
     def n(self) -> int:
@@ -138,7 +145,14 @@ class DesignResult:
             "sigma0": self.sigma0,
             "std": std_block(False),
             "base_std": std_block(True),
-            "points": list(lay.points),
+            "redundancy": self.redundancy,
+            "locatable": self.locatable,
+            "points": [
+                {"point": pid, "x": float(lay.x[i]), "y": float(lay.y[i]),
+                 "z": float(lay.z[i]),
+                 "r": None if self.r is None else float(self.r[i]),
+                 "mdb": None if self.mdb is None else float(self.mdb[i])}
+                for i, pid in enumerate(lay.points)],
         }
         return clean(rec)
 
@@ -184,7 +198,10 @@ def weight_numbers(
 
         closed = general(pr["b"], pr["k"], pr["d"], pr["e"], pr["d_prime"], pr["e_prime"],
                          pr["z"], pr["rows"], pr["cols"]).z_d
-    for arr in (normal, q, base_q):
+    r = solved.stats.r[0].copy()
+    mdb = solved.stats.mdb[0].copy() if sigma0 is not None else None
+    locatable = _locatable(a, w, q, sigma0) if failures[0] is None else None
+    for arr in (normal, q, base_q, r) + (() if mdb is None else (mdb,)):
         arr.setflags(write=False)
     return DesignResult(
         layout=layout,
@@ -197,7 +214,32 @@ def weight_numbers(
         closed_centre=closed,
         singular=failures[0] is not None,
         condition=float(solved.condition[0]),
+        r=r, mdb=mdb, locatable=locatable,
     )
+
+
+def _locatable(a: np.ndarray, w: np.ndarray, q: np.ndarray, sigma0: float | None) -> bool:
+    """Could a blunder at any one point be located?  ``roorient.stats`` on a stack of N
+    members, member i with a unit residual at point i only (so point i has the
+    largest test value): it is located unless another residual is perfectly
+    correlated with it (``locatable``).  f = 0: nothing is tested, False."""
+    from roorient.stats import stack_stats
+
+    n = a.shape[0]
+    if n <= 5:
+        return False
+    for lo in range(0, n, 256):  # members lo..hi: a few MB at a time
+        rows = np.arange(lo, min(lo + 256, n))
+        m = len(rows)
+        v = np.zeros((m, n))
+        v[np.arange(m), rows] = 1.0
+        ss = stack_stats(np.broadcast_to(a, (m, n, 5)), np.broadcast_to(w, (m, n)), v,
+                         np.broadcast_to(q, (m, 5, 5)), w[rows].copy(), n - 5,
+                         sigma0_prior=1.0 if sigma0 is None else sigma0)
+        controlled = ~ss.uncontrolled[np.arange(m), rows]
+        if not np.all(ss.locatable[controlled]):
+            return False
+    return True
 
 
 # ------------------------------------------------------------------ Figure 2

@@ -174,7 +174,8 @@ def view_from_result(
     x, y, z = res.coordinates
     levels = dict(obs.critical_values())
     levels.update({
-        "largest": points[obs.largest] if obs.largest >= 0 else None,
+        # named only when the tests can tell the points apart (as the record)
+        "largest": points[obs.largest] if obs.largest >= 0 and obs.locatable else None,
         "largest_value": float(obs.w[obs.largest]) if obs.largest >= 0 else None,
         "outliers": int(np.count_nonzero(obs.outlier)), "locatable": obs.locatable,
         "note": obs.note(points),

@@ -1,21 +1,35 @@
-"""JSON text of numbers, fast: floats spelled as ``json.dumps`` spells them, and
-%-templates that fill the same text with the numbers of many records at once.
+"""The %-template of the record encoder (``roorient.record``): one slot per
+column of numbers that differs between the models of a stack, and the JSON of
+model and point ids.  ``repr`` of a Python float is what ``json.dumps`` writes.
 
 ``spell(column)`` writes every float of a column as ``float.__repr__`` does (the
-shortest text that reads back to the same float, which is what ``json.dumps``
-writes), non-finite values as null.  Long columns are formatted in bulk by
-orjson when it is installed (a dependency of the package; the library works
-without it, with the same text), with repr's spelling restored where the two
-spell a number differently.  ``Template`` is the record encoder's
-(``roorient.record``) way of filling one text per model from columns.
+shortest text that reads back to the same float), non-finite values as null.
+Long columns are formatted in bulk by orjson when it is installed (a dependency
+of the package; the library works without it, with the same text), with repr's
+spelling restored where the two spell a number differently.
 """
 
 from __future__ import annotations
 
+import json
 import math
+import re
 from typing import Any
 
 import numpy as np
+
+
+def _dumps(value: Any) -> str:
+    return json.dumps(value, allow_nan=False, ensure_ascii=False, separators=(",", ":"))
+
+
+def negated(s: str) -> str:
+    """The JSON text of minus a number written by ``repr`` (null stays null; no -0.0)."""
+    if s == "null":
+        return s
+    if s.startswith("-"):
+        return "0.0" if s == "-0.0" else s[1:]
+    return "0.0" if s == "0.0" else "-" + s
 
 
 class Template:
@@ -79,6 +93,12 @@ class Template:
         self.arrays[slot] = arr
         return slot
 
+    def negated(self, arr: np.ndarray, slot: int) -> int:
+        """Minus a column written by ``number`` (its slot), from its strings: the
+        column is formatted once."""
+        if slot >= 0 and slot in self.arrays:
+            return self._slot([negated(s) for s in self.columns[slot]])
+        return self.number(-np.asarray(arr, dtype=float) + 0.0)
 
     def render(self) -> list[str]:
         self._flush()
@@ -88,6 +108,25 @@ class Template:
             return [template % ()] * self.g
         cols = [self.columns[s] for s in self.slot_of_part]
         return [template % row for row in zip(*cols)]
+
+
+PLAIN = re.compile(r"[A-Za-z0-9_.:/+\-]*\Z")
+
+
+def name_json(name: str) -> str:
+    """JSON of a model id, quickly for the usual plain ids."""
+    return f'"{name}"' if PLAIN.match(name) else _dumps(name)
+
+
+def point_json(points: np.ndarray) -> np.ndarray:
+    """JSON strings of point ids (an (M, N) array of str objects or bytes)."""
+    g, n = points.shape
+    flat = points.ravel()
+    if points.dtype.kind == "S":
+        uniq, inv = np.unique(flat, return_inverse=True)
+        quoted = np.array([_dumps(u.decode("utf-8")) for u in uniq.tolist()], dtype=object)
+        return quoted[inv].reshape(g, n)
+    return np.array([_dumps(str(p)) for p in flat.tolist()], dtype=object).reshape(g, n)
 
 
 #: columns at least this long are spelled by orjson (with repr's spelling restored)

@@ -1,0 +1,61 @@
+"""Plausibility checks of an adjusted model: the mistakes that otherwise pass
+silently (issue 12).  Each gives one line, written into the record's
+``warnings`` and on stderr by the command line.
+
+* Elements far outside the linear range of eq. (1): eq. (1) is the first-order
+  parallax of small rotations and base shifts.  An angle above
+  ``LINEAR_ANGLE`` = 0.05 rad (2.9 degrees) or a base-centred shift above
+  ``LINEAR_SHIFT`` = 5 % of the base is no small correction: most likely the
+  parallaxes are in another unit than x, y, z (p_y in µm with x, y, z in mm
+  gives elements 1000 times too large).
+* sigma0 far from what a sigma column implies: with a sigma column the weights
+  are 1/sigma², so m0 is a ratio near 1 and the natural a priori sigma0 is 1.
+  An a priori sigma0 with m0/sigma0 above ``SIGMA_RATIO`` = 10 or below
+  1/``SIGMA_RATIO`` is most likely a length given where a ratio was meant.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from roorient.adjustment.stacks import SolvedStack
+from roorient.model import ELEMENTS
+
+LINEAR_ANGLE = 0.05
+LINEAR_SHIFT = 0.05
+SIGMA_RATIO = 10.0
+
+
+def model_checks(st: SolvedStack) -> list[tuple[str, ...]]:
+    """The plausibility warnings of every model of ``st`` (empty tuples for most)."""
+    g = len(st)
+    out: list[tuple[str, ...]] = [()] * g
+    x = st.base_x
+    with np.errstate(invalid="ignore"):
+        shift = np.abs(x[:, :2]) / st.prepared.base[:, None]
+        angle = np.abs(x[:, 2:])
+        linear = (np.any(shift > LINEAR_SHIFT, axis=1) | np.any(angle > LINEAR_ANGLE, axis=1))
+        ratio = st.m0 / st.sigma0
+        sigma_col = np.array([w == "sigma" for w in st.prepared.weightings])
+        off = (st.a_priori & sigma_col & np.isfinite(ratio)
+               & ((ratio > SIGMA_RATIO) | (ratio < 1.0 / SIGMA_RATIO)))
+    for i in np.flatnonzero(linear | off).tolist():
+        notes = []
+        if linear[i]:
+            k = int(np.argmax(np.concatenate([shift[i] / LINEAR_SHIFT,
+                                              angle[i] / LINEAR_ANGLE])))
+            what = (f"|{ELEMENTS[k]}| = {shift[i, k]:.3g} b" if k < 2
+                    else f"|{ELEMENTS[k]}| = {angle[i, k - 2]:.3g} rad")
+            notes.append(f"elements far outside the linear range of eq. (1) ({what}): "
+                         "are p_y and x, y, z in the same unit?")
+        if off[i]:
+            notes.append(f"sigma0 = {float(st.sigma0[i]):.4g} with a sigma column gives "
+                         f"m0/sigma0 = {float(ratio[i]):.3g}: with a sigma column the "
+                         "weights are 1/sigma^2, so sigma0 should be about 1")
+        out[i] = tuple(notes)
+    return out
+
+
+def model_warnings(st: SolvedStack) -> list[tuple[str, ...]]:
+    """The record's ``warnings`` of every model: the stack's own, then the checks."""
+    return [st.warnings + extra for extra in model_checks(st)]

@@ -1,0 +1,114 @@
+"""Issue 12 item 3: the default tables fit 80 columns and cut no number."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+CASES = [
+    ["adjust", "samples/model20.csv", "--format", "table"],
+    ["adjust", "samples/gruber6.csv", "samples/blunder20.csv", "--format", "table"],
+    ["adjust", "samples/blunder20.csv", "--snoop", "--sigma0", "1", "--format", "table"],
+    ["adjust", "samples/strip.csv", "--format", "table", "--angle-unit", "gon"],
+]
+
+
+def run80(args):
+    env = dict(os.environ, COLUMNS="80")
+    env.pop("ROORIENT_CONFIG", None)
+    proc = subprocess.run([sys.executable, "-m", "roorient", *args], capture_output=True,
+                          text=True, env=env)
+    return proc
+
+
+@pytest.mark.parametrize("args", CASES, ids=[" ".join(a[:2]) for a in CASES])
+def test_default_table_fits_80_columns(args):
+    proc = run80(args)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines
+    for line in lines:
+        assert len(line) <= 80, line
+        assert "…" not in line, line
+
+
+def test_default_table_is_compact_and_verbose_adds_the_expert_sections():
+    short = run80(CASES[0]).stdout
+    assert len(short.splitlines()) < 45
+    assert "corrections to set on the right projector" in short
+    assert "verdict:" in short and "rms v" in short and "max |v|" in short
+    assert "v [µm]" in short and "σ [µm]" in short
+    assert "about the centre" not in short and "correlation" not in short
+    header = [line for line in short.splitlines() if "┃" in line]
+    assert all(" t " not in h.replace("┃", " ") + " " for h in header)
+    long = run80([*CASES[0], "-v"]).stdout
+    for part in ("about the centre", "correlation", "cofactor Q", "MDB effect",
+                 "single tests", "rotation centre"):
+        assert part in long
+    # exactly one column named t (the externally studentized residual, verbose only)
+    names = [c.strip() for h in long.splitlines() if "┃" in h for c in h.split("┃")]
+    assert names.count("t") == 1
+    assert "e-18" not in long and "e-19" not in long  # noise prints as 0
+
+
+ORIENT = [["orient", "samples/orient_pair.csv", "--format", "table"],
+          ["orient", "samples/orient_pair.csv", "--bx", "92", "--angle-unit", "deg",
+           "--format", "table"]]
+
+
+@pytest.mark.parametrize("args", ORIENT, ids=["orient", "orient deg"])
+def test_orient_table_fits_80_columns(args):
+    proc = run80(args)
+    assert proc.returncode == 0, proc.stderr
+    for line in proc.stdout.splitlines():
+        assert len(line) <= 80 and "…" not in line, line
+
+
+def test_orient_table_shows_the_failed_test_and_the_outlier(tmp_path):
+    """Issue 12 item 4: what the JSON holds (global test failed, P04 an outlier) the
+    table shows too."""
+    import json
+
+    lines = []
+    for line in open("samples/orient_pair.csv", encoding="utf-8").read().splitlines():
+        if line.startswith("P04,"):
+            f = line.split(",")
+            f[4] = f"{float(f[4]) + 0.05:.4f}"  # 10 sigma on y2 of P04
+            line = ",".join(f)
+        lines.append(line)
+    path = tmp_path / "pair.csv"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    rec = json.loads(run80(["orient", str(path), "--sigma0", "1", "--format", "json"]).stdout)
+    adj = rec["adjustment"]
+    assert adj["global_test"]["passed"] is False
+    outliers = [r["point"] for r in adj["residuals"] if r["outlier"]]
+    assert "P04" in outliers and adj["verdict"]["point"] == "P04"
+    table = run80(["orient", str(path), "--sigma0", "1", "--format", "table"]).stdout
+    head = "\n".join(table.splitlines()[:8])
+    assert "global test FAILED" in head
+    assert "verdict: blunder suspected at P04" in head and "--snoop" not in head
+    assert "outliers: " + ", ".join(outliers[:1]) in head
+    for p in outliers:
+        assert p in head
+    clean = run80(["orient", "samples/orient_pair.csv", "--sigma0", "1", "--format",
+                   "table"]).stdout
+    assert "global test passed" in clean and "outliers: none" in clean
+
+
+DESIGN = [["design", "--format", "table"],
+          ["design", "--layout", "20", "--case", "M", "--sigma0", "0.003", "--angle-unit",
+           "mgon", "--format", "table"],
+          ["design", "--optimize", "12", "--sigma0", "0.003", "--format", "table"],
+          ["design", "--d", "40", "--e", "30", "--d-prime", "20", "--e-prime", "15", "--b",
+           "90", "--k", "80", "--z", "152", "--format", "table"]]
+
+
+@pytest.mark.parametrize("args", DESIGN, ids=["design", "design M", "optimize", "explicit"])
+def test_design_table_fits_80_columns(args):
+    proc = run80(args)
+    assert proc.returncode == 0, proc.stderr
+    for line in proc.stdout.splitlines():
+        assert len(line) <= 80 and "…" not in line, line
