@@ -189,7 +189,7 @@ def optimize(
     if n_points in PAPER_COUNTS:
         for case in ("A", "M"):
             pl = paper_layout(n_points, case, b, k, z, unit=candidates.unit)
-            pres = weight_numbers(pl, reference=(b, k, z))
+            pres = weight_numbers(pl, reference=(b, k, z), reliability=False)
             comparisons.append({"layout": pl.name, "objective": objective_of(pres, objective),
                                 "coefficients": pres.coefficients,
                                 "distinct_points": int(len(set(zip(pl.x, pl.y))))})

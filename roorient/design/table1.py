@@ -157,7 +157,7 @@ def limit_coefficients(
         lay = section2(b, k, d_over_k * k, e_over_b * b, m + 1, m + 1, z)
         n = (m + 1) ** 2
         big_n = lay.n
-        res = weight_numbers(lay)
+        res = weight_numbers(lay, reliability=False)
         c = res.coefficients
         seq["a_bz"].append(c["a_bz"] * math.sqrt(n))
         seq["a_kappa"].append(c["a_kappa"] * math.sqrt(big_n))
@@ -167,7 +167,7 @@ def limit_coefficients(
         n_eff = []
         for w in (1.0, 2.0):
             p = np.where(base_line, w, 1.0)
-            r = weight_numbers(lay, p=p, reference=res.reference)
+            r = weight_numbers(lay, p=p, reference=res.reference, reliability=False)
             inv.append(1.0 / r.coefficients["a_omega"] ** 2)
             n_eff.append(float(p.sum()))
         # 1/a^2 = n u - (n^2 / N) v  with u = 1/c^2, v = g/c^2
@@ -244,7 +244,7 @@ def table1(b: float = 90.0, k: float = 80.0, z: float = 152.0) -> Table1:
     for n_points in PAPER_COUNTS:
         for case in ("A", "M"):
             lay = paper_layout(n_points, case, b, k, z)
-            comp = weight_numbers(lay).coefficients
+            comp = weight_numbers(lay, reliability=False).coefficients
             pr = lay.params
             closed = special(n_points, b, k, pr["d"], pr["e"], z).coefficients(b, k, z)
             printed = dict(zip(COEFFICIENTS, PRINTED[(n_points, case)]))

@@ -163,11 +163,15 @@ def weight_numbers(
     p: np.ndarray | None = None,
     sigma0: float | None = None,
     reference: tuple[float, float, float] | None = None,
+    reliability: bool = True,
 ) -> DesignResult:
     """Weight numbers of ``layout`` about its diagonalising centre (eq. 1, 8, 13).
 
     ``p`` are observation weights (default 1).  ``reference`` = (b, k, z) for
-    eq. (20); default (base, max |y|, mean z).
+    eq. (20); default (base, max |y|, mean z).  ``reliability=False`` skips the
+    test of whether a blunder could be located (``locatable`` is None): it costs
+    N stacked adjustments, and Table 1, the sweep and the optimiser's internal
+    layouts (up to 16 641 points) report only weight numbers.
     """
     x, y, z = layout.x, layout.y, layout.z
     w = np.ones(layout.n) if p is None else np.asarray(p, dtype=float)
@@ -200,7 +204,8 @@ def weight_numbers(
                          pr["z"], pr["rows"], pr["cols"]).z_d
     r = solved.stats.r[0].copy()
     mdb = solved.stats.mdb[0].copy() if sigma0 is not None else None
-    locatable = _locatable(a, w, q, sigma0) if failures[0] is None else None
+    locatable = (_locatable(a, w, q, sigma0) if reliability and failures[0] is None
+                 else None)
     for arr in (normal, q, base_q, r) + (() if mdb is None else (mdb,)):
         arr.setflags(write=False)
     return DesignResult(
@@ -228,8 +233,9 @@ def _locatable(a: np.ndarray, w: np.ndarray, q: np.ndarray, sigma0: float | None
     n = a.shape[0]
     if n <= 5:
         return False
-    for lo in range(0, n, 256):  # members lo..hi: a few MB at a time
-        rows = np.arange(lo, min(lo + 256, n))
+    step = max(1, min(256, 200_000 // n))  # members lo..hi: about 50 MB at a time
+    for lo in range(0, n, step):
+        rows = np.arange(lo, min(lo + step, n))
         m = len(rows)
         v = np.zeros((m, n))
         v[np.arange(m), rows] = 1.0
@@ -327,7 +333,7 @@ def sweep(
 
     def at(t: float) -> SweepStep:
         d, e = t * fd * k, t * fe * b
-        res = weight_numbers(section2(b, k, d, e, rows, cols, z))
+        res = weight_numbers(section2(b, k, d, e, rows, cols, z), reliability=False)
         return SweepStep(float(t), d, e, res.coefficients, res.q)
 
     if steps < 2:
