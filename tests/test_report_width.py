@@ -112,3 +112,14 @@ def test_design_table_fits_80_columns(args):
     assert proc.returncode == 0, proc.stderr
     for line in proc.stdout.splitlines():
         assert len(line) <= 80 and "…" not in line, line
+
+
+def test_coplanarity_residuals_are_volumes_not_micrometres():
+    """The coplanarity residual is the determinant B . (r_L x r_R) in mm^3: printed as it is
+    (not x1000 as 'µm'), with the record's own r."""
+    proc = run80(["orient", "samples/orient_pair_calgary.csv", "--bx", "92", "--criterion",
+                  "coplanarity", "--format", "table"])
+    assert proc.returncode == 0, proc.stderr
+    assert "v [mm^3]" in proc.stdout and "µm" not in proc.stdout
+    row = next(ln for ln in proc.stdout.splitlines() if ln.startswith("30 ") and "40.43" in ln)
+    assert "0.06" in row

@@ -139,12 +139,15 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
     """The model points with their std (σX, σY, σZ), then the final residuals: y-parallax
     v (µm when the image unit is mm), r, test value and markers; the four image residuals
     for the collinearity criterion.  Two tables, so that each fits 80 columns."""
+    from rich.markup import escape
     from rich.table import Table
 
     from roorient.cli.report_format import fixed, show_id
     from roorient.verdict import readable_unit
 
     ru, kv = readable_unit(rec["units"]["image"])
+    if rec.get("criterion") == "coplanarity":  # v is the determinant, a volume: not scaled
+        ru, kv = f"{rec['units']['image']}^3", 1.0
     p = Table(title="model points (Kraus: X along bx, Z up) and their std",
               show_edge=False, pad_edge=False)
     p.add_column("point", overflow="fold")
@@ -159,8 +162,9 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
     at = {pt: i for i, pt in enumerate(adj.points)} if adj is not None else {}
     q = Table(title="final residuals", show_edge=False, pad_edge=False)
     q.add_column("point", overflow="fold")
-    cols = ([f"{k} [{ru}]" for k in ("vx1", "vy1", "vx2", "vy2")] if collinear
-            else [f"v [{ru}]", "r", "w" if obs is not None and obs.test == "baarda_w" else "τ"])
+    test = "w" if obs is not None and obs.test == "baarda_w" else "τ"
+    cols = ([escape(f"{k} [{ru}]") for k in ("vx1", "vy1", "vx2", "vy2")] if collinear
+            else [escape(f"v [{ru}]"), "r", test])
     for col in cols:
         q.add_column(col, justify="right", no_wrap=True)
     q.add_column("markers", overflow="fold")
@@ -177,6 +181,9 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
                 w = obs.w[i]
                 cells += [f"{obs.r[i]:.2f}", "—" if w != w else f"{w:.2f}"]
                 marks = list(obs.markers(i)) + marks
+            elif row.get("r") is not None:  # coplanarity: the record's own r and test value
+                w = row.get("w")
+                cells += [f"{row['r']:.2f}", "—" if w is None else f"{w:.2f}"]
             else:
                 cells += ["", ""]
         q.add_row(show_id(row["point"]), *cells, " ".join(marks))
