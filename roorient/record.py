@@ -69,8 +69,13 @@ def units_of(length: str, weighting: str, angle_unit: str) -> dict[str, str]:
             "m0": length if weighting == "unit" else M0_UNIT.get(weighting, length)}
 
 
-def encode(stack: SolvedStack, angle_unit: str = "rad", residuals: bool = True) -> list[str]:
+def encode(stack: SolvedStack, angle_unit: str = "rad", residuals: bool = True,
+           effects: bool = False) -> list[str]:
     """The JSON text of the record of every model of ``stack``, in order.
+
+    ``residuals=False`` writes lean records (no residuals, no matrices); ``effects``
+    adds to each residual the MDB effects on the five elements, centred and
+    base-centred (``--effects``: external reliability in full, 10 numbers a residual).
 
     Full records hold hundreds of numbers each: they are formatted a few hundred
     models at a time, so that memory stays small whatever the stack.
@@ -78,15 +83,15 @@ def encode(stack: SolvedStack, angle_unit: str = "rad", residuals: bool = True) 
     step = FULL_SLICE if residuals else LEAN_SLICE
     m = len(stack)
     if m <= step:
-        return _format(stack, angle_unit, residuals)
+        return _format(stack, angle_unit, residuals, effects)
     out: list[str] = []
     for lo in range(0, m, step):
         out.extend(_format(stack.take(np.arange(lo, min(lo + step, m))), angle_unit,
-                           residuals))
+                           residuals, effects))
     return out
 
 
-def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
+def _format(st: SolvedStack, angle_unit: str, residuals: bool, effects: bool) -> list[str]:
     g = len(st)
     prep = st.prepared
     f = angle_factor(angle_unit)
@@ -179,7 +184,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
                 q_slots = mine
         tpl.text(',"residuals":[')
         kf = np.array([f if name in ANGLES else 1.0 for name in ELEMENTS])
-        rs = _ResidualColumns(st, kf)
+        rs = _ResidualColumns(st, kf, effects)
         for j in range(st.n):
             tpl.text(("," if j else "") + '{"point":')
             tpl.strings(pj[:, j])
@@ -276,10 +281,10 @@ class _ResidualColumns:
     """The statistics fields of the residuals (as ``ObservationStats`` names them),
     prepared once per stack and written point by point."""
 
-    def __init__(self, st: SolvedStack, kf: np.ndarray) -> None:
+    def __init__(self, st: SolvedStack, kf: np.ndarray, effects: bool) -> None:
         ss = st.stats
         self.columns = [(f',"{key}":', getattr(ss, key)) for key in ("r", "w", "t", "blunder",
-                                                                      "mdb")]
+                                                                      "mdb", "external")]
         self.test = ',"test":' + dumps(ss.test) + ',"outlier":'
         self.outlier = ss.outlier
         largest = ((np.arange(st.n)[None, :] == ss.largest[:, None])
@@ -287,7 +292,7 @@ class _ResidualColumns:
         self.markers = (ss.outlier.astype(int) + 2 * largest + 4 * ss.uncontrolled
                         + 8 * (ss.weak & ~ss.uncontrolled) + 16 * ss.ties)
         self.effects = [(f',"{key}":{{', eff * kf) for key, eff in
-                        (("mdb_effect", ss.effect), ("mdb_effect_base", ss.base_effect))]
+                        zip(("mdb_effect", "mdb_effect_base"), ss.effects())] if effects else []
         self.names = [("," if e else "") + f'"{name}":' for e, name in enumerate(ELEMENTS)]
 
     def write(self, tpl: Template, j: int) -> None:
@@ -298,11 +303,15 @@ class _ResidualColumns:
         tpl.strings(["true" if b else "false" for b in self.outlier[:, j].tolist()])
         tpl.text(',"markers":')
         tpl.strings([_MARKERS[c] for c in self.markers[:, j].tolist()])
+        centred: list[int] = []
         for key, eff in self.effects:
             tpl.text(key)
             for e, name in enumerate(self.names):
                 tpl.text(name)
-                tpl.number(eff[:, j, e])
+                # the angles' effects are the same about the base (eq. (2)): formatted once
+                slot = tpl.number(eff[:, j, e], like=centred[e] if len(centred) == 5 else None)
+                if len(centred) < 5:
+                    centred.append(slot)
             tpl.text("}")
 
 

@@ -229,13 +229,16 @@ class AdjustmentResult:
         """Largest |off-diagonal| correlation of the centred solution."""
         return max_offdiagonal_correlation(self.Q)
 
-    def to_json(self, angle_unit: str = "rad", residuals: bool = True) -> str:
-        """The JSON record (``roorient.record``), as text."""
-        return encode(self.stack.take([self.index]), angle_unit, residuals)[0]
+    def to_json(self, angle_unit: str = "rad", residuals: bool = True,
+                effects: bool = False) -> str:
+        """The JSON record (``roorient.record``), as text; ``effects`` adds each
+        residual's MDB effects on the elements."""
+        return encode(self.stack.take([self.index]), angle_unit, residuals, effects)[0]
 
-    def to_dict(self, angle_unit: str = "rad", residuals: bool = True) -> dict[str, Any]:
+    def to_dict(self, angle_unit: str = "rad", residuals: bool = True,
+                effects: bool = False) -> dict[str, Any]:
         """The JSON record (see docs/records.md) as plain Python."""
-        out: dict[str, Any] = json.loads(self.to_json(angle_unit, residuals))
+        out: dict[str, Any] = json.loads(self.to_json(angle_unit, residuals, effects))
         return out
 
 

@@ -102,8 +102,10 @@ class StackStats:
     t: np.ndarray  # (M, N) externally studentized residual (NaN when f < 2)
     blunder: np.ndarray  # (M, N) estimated blunder -v/r
     mdb: np.ndarray  # (M, N) minimal detectable bias
-    effect: np.ndarray  # (M, N, 5) effect of MDB_i on the centred elements
-    base_effect: np.ndarray  # (M, N, 5) ... on the base-centred elements
+    external: np.ndarray  # (M, N) Baarda's external reliability delta0 sqrt((1 - r) / r)
+    aq: np.ndarray  # (M, N, 5) row i is a_i Q: what the MDB effects are made of
+    p: np.ndarray  # (M, N) weights
+    base_t: np.ndarray | None  # (M, 5, 5) the eq. (2) transformation, or None
     outlier: np.ndarray  # (M, N) bool
     weak: np.ndarray  # (M, N) bool
     uncontrolled: np.ndarray  # (M, N) bool
@@ -117,6 +119,31 @@ class StackStats:
     chi2_lower: np.ndarray
     chi2_upper: np.ndarray
     passed: np.ndarray
+
+    # The MDB effects are computed when asked for (the verbose report, records with
+    # --effects): lean and plain full records never pay for the two (M, N, 5) arrays.
+    def effects(self, i: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The effect of an MDB-sized blunder at each observation on the centred
+        elements, Q a_j^T p_j MDB_j, and on the base-centred ones (eq. (2)); NaN where
+        uncontrolled (and the base-centred ones without eq. (2)).  (N, 5) each for model
+        ``i``, (M, N, 5) for every model when ``i`` is None."""
+        sel = slice(None) if i is None else i
+        with np.errstate(all="ignore"):
+            eff = self.aq[sel] * (self.p[sel] * self.mdb[sel])[..., None]
+            eff[self.uncontrolled[sel]] = np.nan
+            if self.base_t is None:
+                return eff, np.full_like(eff, np.nan)
+            return eff, eff @ np.swapaxes(self.base_t[sel], -1, -2)
+
+    @property
+    def effect(self) -> np.ndarray:
+        """(M, N, 5) MDB effects on the centred elements (``effects``)."""
+        return self.effects()[0]
+
+    @property
+    def base_effect(self) -> np.ndarray:
+        """(M, N, 5) MDB effects on the base-centred elements (``effects``)."""
+        return self.effects()[1]
 
 
 def _per_dof(f: np.ndarray, func: Callable[[float], float]) -> np.ndarray:
@@ -172,12 +199,9 @@ def stack_stats(
         t = np.where((f_arr[:, None] >= 2) & ~uncontrolled & (s2 > 0),
                      v / (np.sqrt(s2) * sqvv), np.nan)
         blunder = np.where(uncontrolled, np.nan, -v / r)
+        external = np.where(uncontrolled, np.nan, lv.delta0 * np.sqrt((1.0 - r) / r))
         mdb = np.where(uncontrolled, np.inf,
                        lv.delta0 * s0[:, None] / np.sqrt(p) / np.sqrt(r))
-        effect = aq * (p * mdb)[..., None]
-        effect[uncontrolled] = np.nan
-        base_effect = (effect @ np.swapaxes(base_t, -1, -2)
-                       if base_t is not None else np.full_like(effect, np.nan))
         outlier = np.abs(w) > critical[:, None]
         aw = np.where(np.isfinite(w), np.abs(w), -1.0)
         largest = np.where(np.any(np.isfinite(w), axis=1), np.argmax(aw, axis=1), -1)
@@ -206,19 +230,12 @@ def stack_stats(
             hi = np.where(gt_ok, hi, np.nan)
     return StackStats(
         r=r, qvv=qvv, w=w, test=test, critical=critical, t=t, blunder=blunder, mdb=mdb,
-        effect=effect, base_effect=base_effect, outlier=outlier, weak=weak,
+        external=external,
+        aq=aq, p=np.asarray(p, dtype=float), base_t=base_t, outlier=outlier, weak=weak,
         uncontrolled=uncontrolled, largest=largest, locatable=locatable, ties=ties,
         sigma0=s0, statistic=stat, p_value=pval, chi2_lower=lo, chi2_upper=hi,
         passed=passed,
     )
-
-
-def _plain(a: np.ndarray) -> list[Any]:
-    """A float array as nested lists of Python floats, non-finite values as None."""
-    obj = a.astype(object)
-    obj[~np.isfinite(a)] = None
-    out: list[Any] = obj.tolist()
-    return out
 
 
 @dataclass(frozen=True)
@@ -287,32 +304,6 @@ class ObservationStats:
             out.append("indistinguishable")
         return out
 
-    def residual_records(self, element_factor: np.ndarray) -> list[dict[str, Any]]:
-        """Per-observation JSON fields (already JSON-clean: non-finite -> None).
-
-        ``element_factor`` (5,) converts the MDB effect to the output units
-        (the angle factor for the angles, 1 for the lengths).
-        """
-        from roorient.model import ELEMENTS
-
-        cols = {
-            "r": self.r, "w": self.w, "t": self.t, "blunder": self.blunder, "mdb": self.mdb,
-        }
-        lists = {k: _plain(v) for k, v in cols.items()}
-        eff = _plain(self.effect * element_factor)
-        beff = _plain(self.base_effect * element_factor)
-        outlier = self.outlier.tolist()
-        out = []
-        for i in range(self.r.shape[0]):
-            rec: dict[str, Any] = {k: lists[k][i] for k in lists}
-            rec["test"] = self.test
-            rec["outlier"] = outlier[i]
-            rec["markers"] = self.markers(i)
-            rec["mdb_effect"] = dict(zip(ELEMENTS, eff[i]))
-            rec["mdb_effect_base"] = dict(zip(ELEMENTS, beff[i]))
-            out.append(rec)
-        return out
-
     def note(self, points: tuple[str, ...]) -> str | None:
         """A plain-words remark on what the tests can and cannot tell."""
         if self.dof == 0:
@@ -343,15 +334,16 @@ class ObservationStats:
 def split(stats: StackStats, i: int, levels: Levels, dof: int) -> tuple[
         ObservationStats, GlobalTest | None]:
     """The statistics of model i of a stack (read-only views)."""
+    effect, base_effect = stats.effects(i)
     arrays = [stats.r[i], stats.w[i], stats.t[i], stats.blunder[i], stats.mdb[i],
-              stats.effect[i], stats.base_effect[i], stats.outlier[i], stats.weak[i],
+              effect, base_effect, stats.outlier[i], stats.weak[i],
               stats.uncontrolled[i], stats.ties[i]]
     for arr in arrays:
         arr.setflags(write=False)
     obs = ObservationStats(
         r=stats.r[i], w=stats.w[i], test=stats.test, critical=float(stats.critical[i]),
-        t=stats.t[i], blunder=stats.blunder[i], mdb=stats.mdb[i], effect=stats.effect[i],
-        base_effect=stats.base_effect[i], outlier=stats.outlier[i], weak=stats.weak[i],
+        t=stats.t[i], blunder=stats.blunder[i], mdb=stats.mdb[i], effect=effect,
+        base_effect=base_effect, outlier=stats.outlier[i], weak=stats.weak[i],
         uncontrolled=stats.uncontrolled[i], ties=stats.ties[i],
         largest=int(stats.largest[i]), locatable=bool(stats.locatable[i]), levels=levels,
         dof=dof,

@@ -174,7 +174,8 @@ def test_markers_weak_and_uncontrolled_thresholds():
 
 def test_record_fields_and_schema(schema):
     b, x, y, z, py, sigma = model(blunder=(4, 0.03))
-    pri = adjust(x, y, z, py, base=b, sigma=sigma, sigma0=1.0).to_dict(angle_unit="mgon")
+    pri = adjust(x, y, z, py, base=b, sigma=sigma, sigma0=1.0).to_dict(angle_unit="mgon",
+                                                                        effects=True)
     post = adjust(x, y, z, py, base=b, sigma=sigma).to_dict()
     for rec in (pri, post):
         jsonschema.validate(rec, schema)
@@ -191,6 +192,7 @@ def test_record_fields_and_schema(schema):
     k = 200_000 / math.pi
     assert e["mdb_effect"]["dphi"] == pytest.approx(raw[3] * k)
     assert e["mdb_effect"]["db_y"] == pytest.approx(raw[0])
+    assert "mdb_effect" not in post["residuals"][4]  # behind effects=True (--effects)
 
 
 def test_batch_statistics_equal_single_model(tmp_path):

@@ -61,10 +61,11 @@ class SolvedChunk:
         return [() if isinstance(e, FailedModel) else found[id(e[0])][e[1]]
                 for e in self.entries]
 
-    def records(self, angle_unit: str = "rad", residuals: bool = True) -> list[str]:
+    def records(self, angle_unit: str = "rad", residuals: bool = True,
+                effects: bool = False) -> list[str]:
         """The JSON text of every model's record (``roorient.record``), in input order;
         each stack is encoded once, in bulk."""
-        texts = {id(s): encode(s, angle_unit, residuals) for s in self.stacks}
+        texts = {id(s): encode(s, angle_unit, residuals, effects) for s in self.stacks}
         return [dumps(e.to_dict(angle_unit, residuals)) if isinstance(e, FailedModel)
                 else texts[id(e[0])][e[1]] for e in self.entries]
 

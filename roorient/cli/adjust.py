@@ -11,7 +11,7 @@ from roorient.cli import options
 
 #: adjust has one mode; --summary replaces the records by the strip summary
 MODES = {
-    "the records": ("residuals",),
+    "the records": ("residuals", "effects"),
     "--summary": ("summary",),
 }
 COMMON = ("files", "base", "height", "centre", "sigma0", "method", "alpha", "alpha0", "beta",
@@ -31,6 +31,7 @@ COMMON = ("files", "base", "height", "centre", "sigma0", "method", "alpha", "alp
 @options.snoop_opt
 @options.robust_opt
 @options.residuals_opt
+@options.effects_opt
 @options.verbose_opt
 @click.option("--fail-fast", is_flag=True, default=False,
               help="Stop at the first failed model (the records before it are written).")
@@ -61,6 +62,10 @@ def adjust(ctx: click.Context, **_: Any) -> int:
 
     s = settings.resolve(ctx)
     settings.check_mode(s, "--summary" if s["summary"] else "the records", MODES, COMMON)
+    if s["effects"] and s["residuals"] is False:
+        settings.error("--effects adds to the residuals; it cannot be used with "
+                       "--no-residuals")
+        return 2
     options = settings.adjust_options(s)
     # flag > manifest entry > environment > config > the file's own: a base or height that
     # is not a flag is applied per input (inputs.with_defaults), below a manifest entry's
@@ -72,5 +77,6 @@ def adjust(ctx: click.Context, **_: Any) -> int:
     return run_batch(s["files"], options, defaults=defaults,  # type: ignore[arg-type]
                      fmt_name=settings.text_format(s),
                      output=s["output"], angle_unit=settings.angle_unit(s),
-                     residuals=s["residuals"] is not False, fail_fast=s["fail_fast"],
+                     residuals=s["residuals"] is not False, effects=bool(s["effects"]),
+                     fail_fast=s["fail_fast"],
                      summary=s["summary"], verbose=bool(s["verbose"]))

@@ -24,6 +24,7 @@ def run_batch(
     angle_unit: str,
     residuals: bool,
     fail_fast: bool,
+    effects: bool = False,
     summary: bool,
     defaults: tuple[float | None, float | None] = (None, None),
     verbose: bool = False,
@@ -34,6 +35,7 @@ def run_batch(
     from roorient.cli.progress import progress
     from roorient.cli.report import flatten, render_adjust
     from roorient.cli.settings import error, warn
+    from roorient.cli.writer import write_text
     from roorient.errors import RoorientError
     from roorient.record import SCHEMA
     from roorient.result import FailedModel
@@ -62,7 +64,7 @@ def run_batch(
             warnings.extend(f"model '{name}': {n}" for n in notes)
         if fmt_name in ("table", "csv") and not summary:
             return [("", r, not isinstance(r, FailedModel)) for r in ch.results()]
-        texts = ch.records(angle_unit=angle_unit, residuals=not lean)
+        texts = ch.records(angle_unit=angle_unit, residuals=not lean, effects=effects)
         return [(text, e if isinstance(e, FailedModel) else None,
                  not isinstance(e, FailedModel)) for text, e in zip(texts, ch.entries)]
 
@@ -107,8 +109,8 @@ def run_batch(
                     digest.add(json.loads(text))
             elif fmt_name == "jsonl":
                 for lo in range(0, len(batch), 256):  # small joins: full records are large
-                    out.write("\n".join(text for text, _, _ in batch[lo:lo + 256]))
-                    out.write("\n")
+                    write_text(out, "\n".join(text for text, _, _ in batch[lo:lo + 256])
+                               + "\n")
                 out.flush()  # JSON Lines stream out as chunks complete
             elif fmt_name == "json":
                 for text, _, _ in batch:

@@ -154,6 +154,7 @@ KEYS: dict[str, tuple[Callable[[Any], Any], str]] = {
     "alpha0": (_probability, "a probability between 1e-12 and 1 - 1e-12"),
     "chunk": (_int, "a whole number"),
     "residuals": (_bool, "true or false"),
+    "effects": (_bool, "true or false"),
     "snoop": (_bool, "true or false"),
     "robust": (_robust, "huber, danish, igg3 or none"),
 }

@@ -177,6 +177,11 @@ robust_opt = _option(
 residuals_opt = _option(
     "--residuals/--no-residuals", default=None, config_key="residuals",
     help="--no-residuals: lean records, without residuals, points and matrices.")
+effects_opt = _option(
+    "--effects/--no-effects", default=None, config_key="effects",
+    help="Records: add each residual's MDB effect on the five elements, about the centre "
+    "and base-centred (10 numbers a residual; every record has the one-number external "
+    "reliability).")
 verbose_opt = _option(
     "--verbose", "-v", "verbose", is_flag=True, default=False,
     help="Table: add the elements about the centre, the correlation matrix, the test "

@@ -35,6 +35,7 @@ inputs before anything is read.
 from __future__ import annotations
 
 import errno
+import io
 import os
 import re
 import stat
@@ -114,6 +115,18 @@ class _Guarded:
     def writelines(self, lines: Iterable[Any]) -> None:
         for line in lines:
             self.write(line)
+
+    def write_text_bytes(self, text: str) -> None:
+        """``text`` as UTF-8 straight to the bytes under a text file (the text layer is
+        flushed first, so the order is kept); through ``write`` for any other stream."""
+        if not isinstance(self._raw, io.TextIOWrapper):
+            self.write(text)
+            return
+        try:
+            self._raw.flush()
+            self._raw.buffer.write(text.encode("utf-8"))
+        except OSError as exc:
+            raise self._fail(exc) from None
 
     def flush(self) -> None:
         try:
@@ -356,6 +369,14 @@ def _connect(path: str) -> int:
         sock.close()
         raise
     return sock.detach()
+
+
+def write_text(stream: IO[Any], text: str) -> None:
+    """A big block of text to a stream of ``Output``, as bytes where it can."""
+    if isinstance(stream, _Guarded):
+        stream.write_text_bytes(text)
+    else:
+        stream.write(text)
 
 
 def _fdopen(fd: int, binary: bool) -> IO[Any]:
