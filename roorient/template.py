@@ -23,13 +23,11 @@ def _dumps(value: Any) -> str:
     return json.dumps(value, allow_nan=False, ensure_ascii=False, separators=(",", ":"))
 
 
-def negated(s: str) -> str:
-    """The JSON text of minus a number written by ``repr`` (null stays null; no -0.0)."""
-    if s == "null":
-        return s
-    if s.startswith("-"):
-        return "0.0" if s == "-0.0" else s[1:]
-    return "0.0" if s == "0.0" else "-" + s
+def negated(column: list[str]) -> list[str]:
+    """The JSON text of minus each number of a column written by ``spell`` (null stays
+    null; no -0.0): the sign is taken off or put on, the digits are kept."""
+    return [s[1:] if s[0] == "-" else (s if s == "0.0" or s == "null" else "-" + s)
+            for s in column]
 
 
 class Template:
@@ -57,7 +55,7 @@ class Template:
 
     def strings(self, col: Any) -> int:
         col = list(col)
-        if col and all(c == col[0] for c in col):
+        if col and col.count(col[0]) == len(col):
             self._text.append(str(col[0]).replace("%", "%%"))
             return -1
         return self._slot(col)
@@ -97,7 +95,7 @@ class Template:
         """Minus a column written by ``number`` (its slot), from its strings: the
         column is formatted once."""
         if slot >= 0 and slot in self.arrays:
-            return self._slot([negated(s) for s in self.columns[slot]])
+            return self._slot(negated(self.columns[slot]))
         return self.number(-np.asarray(arr, dtype=float) + 0.0)
 
     def render(self) -> list[str]:

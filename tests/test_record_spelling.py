@@ -10,7 +10,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from roorient.template import BULK, spell
+from roorient.template import BULK, negated, spell
 
 
 def _reference(values):
@@ -47,3 +47,13 @@ def test_bulk_spelling_is_repr_on_any_column(values):
 def test_short_columns_and_long_columns_spell_alike():
     values = np.array([2.5e-05, 1e16, 1e-07, 0.1, 123456789.0, -0.0] * BULK)
     assert spell(values[:6]) == spell(values)[:6] == _reference(values[:6].tolist())
+
+
+def test_negated_text_is_the_text_of_the_negated_value():
+    """corrections = -base_elements are written from the elements' own strings: the text of
+    minus each value, for random bit patterns, zeros of both signs and non-finite values."""
+    rng = np.random.default_rng(7)
+    bits = rng.integers(0, 2**64, size=50_000, dtype=np.uint64).view(np.float64)
+    values = np.concatenate([bits, [0.0, -0.0, math.inf, -math.inf, math.nan, 1e-5, -2.5e-7]])
+    want = [repr(-v + 0.0) if math.isfinite(v) else "null" for v in values.tolist()]
+    assert negated(spell(values)) == want
