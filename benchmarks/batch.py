@@ -139,6 +139,10 @@ def agree(lean: Path, naive: Path, limit: int = 2000) -> float:
             sa, sb = ra["statistics"], rb["statistics"]
             assert (sa["largest"], sa["outliers"], sa["locatable"]) == \
                 (sb["largest"], sb["outliers"], sb["locatable"]), "statistics differ"
+            assert ra["verdict"]["status"] == rb["verdict"]["status"], "verdicts differ"
+            for name, c in ra["corrections"].items():
+                worst = max(worst, abs(c - rb["corrections"][name])
+                            / max(abs(c), 1e-12))
             worst = max(worst, abs(sa["largest_value"] - sb["largest_value"])
                         / abs(sa["largest_value"]))
     return worst

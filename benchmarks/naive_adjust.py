@@ -70,6 +70,19 @@ def adjust_one(name, source, rows, base, unit, points):
     rho = qkj / (np.sqrt(r) * np.sqrt(r[k]))
     rho[k] = 0.0
     locatable = not bool(np.any(np.abs(rho) > 1.0 - 1e-9))
+    outliers = int(np.sum(np.abs(tau) > crit))
+    if outliers and locatable:  # the verdict: the largest |tau| named only when located
+        size = abs(v[k] / r[k]) * (1000.0 if unit == "mm" else 1.0)
+        text = f"{size:.0f}" if size >= 10 else f"{size:.2g}"
+        verdict = {"status": "blunder_suspected", "point": points[k],
+                   "text": f"blunder suspected at {points[k]}, about {text} "
+                           f"{'µm' if unit == 'mm' else unit}; rerun with --snoop"}
+    elif outliers:
+        verdict = {"status": "blunder_suspected", "point": None,
+                   "text": "a blunder is present but cannot be located (tied test values)"}
+    else:
+        verdict = {"status": "accepted", "point": None,
+                   "text": "accepted (no global test without --sigma0)"}
 
     def els(values, stds):
         return {k: {"value": float(values[i]), "std": float(stds[i])}
@@ -84,13 +97,16 @@ def adjust_one(name, source, rows, base, unit, points):
                                  "mode": "diagonal"},
         "m0": m0, "sigma0": {"value": m0, "source": "a posteriori"}, "weighting": "unit",
         "elements": els(sol, std), "base_elements": els(bx, bstd),
+        # the values to set on the right projector: minus the base-centred elements
+        "corrections": {k: -float(bx[i]) + 0.0 for i, k in enumerate(ELEMENTS)},
         "condition": cond, "max_correlation": float(corr.max()), "warnings": [],
-        "global_test": None,
+        "verdict": verdict, "global_test": None,
         "statistics": {
             "alpha": LEVELS.alpha, "alpha0": LEVELS.alpha0, "beta": LEVELS.beta,
             "delta0": LEVELS.delta0, "test": "pope_tau", "critical_value": crit,
-            "weak_r": WEAK_R, "uncontrolled_r": UNCONTROLLED_R, "largest": points[k],
-            "largest_value": float(tau[k]), "outliers": int(np.sum(np.abs(tau) > crit)),
+            "weak_r": WEAK_R, "uncontrolled_r": UNCONTROLLED_R,
+            "largest": points[k] if locatable else None,
+            "largest_value": float(tau[k]), "outliers": outliers,
             "locatable": locatable,
             "note": None if locatable else "a blunder can be detected but not located",
         },
