@@ -27,19 +27,7 @@ COMMON = ("fmt", "output", "config_path")
 
 @click.command()
 @click.argument("file", required=False)
-@options.layout_opt
-@options.case_opt
-@options.b_opt
-@options.k_opt
-@options.z_opt
-@options.d_opt
-@options.e_opt
-@options.d_prime_opt
-@options.e_prime_opt
-@options.grid_opt
-@options.base_opt
-@options.height_opt
-@options.unit_opt
+@options.layout_options
 @options.sigma0_opt
 @click.option("--table1", is_flag=True, help="Reproduce the paper's Table 1.")
 @click.option("--sweep", "do_sweep", is_flag=True,

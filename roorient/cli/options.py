@@ -243,6 +243,16 @@ def check_unit(ctx: click.Context, param: click.Parameter, value: str | None) ->
 unit_opt = _option("--unit", default="mm", show_default=True, callback=check_unit,
                    help="Length unit label of a parametric layout.")
 
+
+def layout_options(command: Any) -> Any:
+    """The options that choose a layout (a FILE's base and height, or a paper or
+    parametric layout), in the order --help lists them: design and simulate."""
+    for opt in reversed((layout_opt, case_opt, b_opt, k_opt, z_opt, d_opt, e_opt,
+                         d_prime_opt, e_prime_opt, grid_opt, base_opt, height_opt,
+                         unit_opt)):
+        command = opt(command)
+    return command
+
 # ------------------------------------------------------------- the raw chain
 
 camera_opt = _option(

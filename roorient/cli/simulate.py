@@ -16,19 +16,7 @@ COMMON = ("truth_text", "truth_frame", "truth_angle_unit", "sigma", "relief", "s
 
 @click.command()
 @click.argument("file", required=False)
-@options.layout_opt
-@options.case_opt
-@options.b_opt
-@options.k_opt
-@options.z_opt
-@options.d_opt
-@options.e_opt
-@options.d_prime_opt
-@options.e_prime_opt
-@options.grid_opt
-@options.base_opt
-@options.height_opt
-@options.unit_opt
+@options.layout_options
 @click.option("--truth", "truth_text", default=DEFAULT_TRUTH, show_default=True,
               help="True elements NAME=VALUE,... (lengths in the layout unit; angles in "
                    "--truth-angle-unit); missing elements are 0.")
