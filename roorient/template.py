@@ -6,7 +6,8 @@ model and point ids.  ``repr`` of a Python float is what ``json.dumps`` writes.
 shortest text that reads back to the same float), non-finite values as null.
 Long columns are formatted in bulk by orjson when it is installed (a dependency
 of the package; the library works without it, with the same text), with repr's
-spelling restored where the two spell a number differently.
+spelling restored where the two spell a number differently (a string rewrite of
+orjson's digits, not a second formatting).
 """
 
 from __future__ import annotations
@@ -139,8 +140,9 @@ def spell(arr: np.ndarray) -> list[str]:
 
     Long columns are formatted in bulk by orjson (the shortest round-trip digits, as
     repr), and the few magnitudes it spells otherwise (1e-11 <= |x| < 1e-4, where repr
-    writes an exponent) are respelled by repr, so the text is repr's whatever the
-    length of the column (a property test compares the two on random floats).
+    writes an exponent) are rewritten to repr's spelling (``_repr_spelling``), so the
+    text is repr's whatever the length of the column (property tests compare the two
+    on random floats).
     """
     values = np.asarray(arr, dtype=float).ravel()
     if values.size < BULK:
@@ -154,6 +156,27 @@ def spell(arr: np.ndarray) -> list[str]:
         size = np.abs(values)
         odd = np.flatnonzero((size >= _RESPELL[0]) & (size < _RESPELL[1]))
     if odd.size:
-        for i, v in zip(odd.tolist(), values[odd].tolist()):
-            out[i] = repr(v)
+        for i, text in zip(odd.tolist(), _repr_spelling([out[i] for i in odd.tolist()])):
+            out[i] = text
+    return out
+
+
+_EXPONENT = [f"e-{k:02d}" for k in range(13)]
+
+
+def _repr_spelling(texts: list[str]) -> list[str]:
+    """repr's text of floats with 1e-11 <= |x| < 1e-4 from orjson's text of them: the
+    same shortest digits, written 0.000025 or 3e-7 by orjson and 2.5e-05 or 3e-07 by repr.
+    A string rewrite (a third of the time of repr, which formats the float again)."""
+    out = []
+    for s in texts:
+        if "e" in s:  # 3e-7 -> 3e-07; 1e-11 stays
+            head, _, e = s.partition("e-")
+            out.append(s if len(e) > 1 else head + "e-0" + e)
+        else:  # [-]0.000ddd -> [-]d.dde-0k, k = the zeros after the point + 1
+            digits = s.lstrip("-0.")
+            neg = s[0] == "-"
+            k = len(s) - len(digits) - 1 - neg
+            mantissa = digits[0] + "." + digits[1:] if len(digits) > 1 else digits
+            out.append(("-" + mantissa if neg else mantissa) + _EXPONENT[k])
     return out
