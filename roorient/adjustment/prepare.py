@@ -231,16 +231,17 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
         r = int(first_bad_z[i])
         k = r - int(rows.offsets[i])
         src = rows.sources[i] or rows.names[i]
-        if rows.lines[r] >= 0:
-            where = f"{src}:{rows.lines[r]}"
-        else:
+        line: int | None = int(rows.lines[r])
+        at = ""
+        if line is None or line < 0:  # no line numbers: name the point instead
+            line = None
             pid = rows.points[r] if rows.points is not None else k + 1
-            where = f"{src}: point {pid.decode() if isinstance(pid, bytes) else pid}"
+            at = f"point {pid.decode() if isinstance(pid, bytes) else pid}: "
         return ModelError(
-            f"z is {z[r]:g}; expected z > 0: the paper's z points to the nadir, so points "
+            f"{at}z is {z[r]:g}; expected z > 0: the paper's z points to the nadir, so points "
             "below the cameras have positive z (if your z points up, use z = -Z and y = -Y, "
             "which also changes the sign of py)",
-            model=rows.names[i], source=where,
+            model=rows.names[i], source=src, line=line,
         )
 
     fail(first_bad_z >= 0, z_not_positive)

@@ -178,6 +178,12 @@ def _numeric_warnings(debug: bool) -> Iterator[None]:
         yield
 
 
+#: click >= 8.2 raises this for a group called without a command (older clicks print the
+#: help and exit 0 themselves)
+_NO_ARGS_IS_HELP: type[click.UsageError] = getattr(click.exceptions, "NoArgsIsHelpError",
+                                                   type("_Never", (click.UsageError,), {}))
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console entry point: run the group and map every error to an exit code."""
     from roorient.cli.writer import StdoutClosed
@@ -207,6 +213,10 @@ def main(argv: list[str] | None = None) -> None:
         raise
     except click.exceptions.Abort:
         _fail("interrupted", 130, debug)
+    except _NO_ARGS_IS_HELP as exc:
+        # `roorient` alone: the usage and help as click prints them (stderr, exit 2)
+        exc.show()
+        sys.exit(exc.exit_code)
     except KeyboardInterrupt:
         _fail("interrupted", 130, debug)
     except click.ClickException as exc:

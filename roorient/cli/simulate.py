@@ -14,7 +14,7 @@ COMMON = ("truth_text", "truth_frame", "truth_angle_unit", "sigma", "relief", "s
           "output", "config_path")
 
 
-@click.command()
+@click.command(short_help="Write y-parallaxes of eq. (1) for a layout, with known elements.")
 @click.argument("file", required=False)
 @options.layout_opt
 @options.case_opt
