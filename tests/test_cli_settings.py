@@ -199,7 +199,15 @@ def test_a_flag_undoes_a_config_value(_clean_settings, capsys):
     _, undone, _ = run(["adjust", *sample, "--residuals", "--no-snoop", "--robust", "none"],
                        capsys)
     _, plain, _ = run(["adjust", *sample, "--config", "empty.yaml"], capsys)
-    assert undone == plain and "residuals" in parse_jsonl(plain)[0]
+    # the records are the same but for the line naming the config file read (issue 12)
+    a, b = parse_jsonl(undone)[0], parse_jsonl(plain)[0]
+    note_a, note_b = a["warnings"].pop(0), b["warnings"].pop(0)
+    assert note_a.startswith("config file ") and "roorient.yaml read: no setting used " \
+        "(overridden: residuals by --residuals, snoop by --no-snoop, robust by --robust)" \
+        in note_a
+    assert note_b.startswith("config file ") and note_b.endswith("empty.yaml read: no "
+                                                                  "setting used")
+    assert a == b and "residuals" in b
 
 
 #: one invocation per command that reads the config

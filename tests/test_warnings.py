@@ -59,3 +59,120 @@ def test_samples_stay_silent(args, capsys):
     for line in out.splitlines():
         rec = json.loads(line)
         assert not [w for w in rec["warnings"] if "linear range" in w or "sigma0 should" in w]
+
+
+# --- settings given but not used, and the config file read (issue 12 item 6) ---------------
+
+HEIGHT_NOTE = "a height of 150 was given but is not used: the model has a z column"
+
+
+@pytest.fixture
+def no_config(tmp_path, monkeypatch):
+    """A working directory without roorient.yaml, no user config, no ROORIENT_*."""
+    import os
+
+    for key in list(os.environ):
+        if key.startswith("ROORIENT_"):
+            monkeypatch.delenv(key)
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(tmp_path / "xdg"))
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    return work
+
+
+def sample(name):
+    from conftest import SAMPLES
+
+    return str(SAMPLES / name)
+
+
+def test_height_on_a_file_with_z_warns(no_config, monkeypatch, capsys):
+    code, out, err = run(["adjust", sample("model20.csv"), "--height", "150", "--format",
+                          "jsonl"], capsys)
+    assert code == 0
+    assert [w for w in json.loads(out)["warnings"] if HEIGHT_NOTE in w]
+    lines = [x for x in err.splitlines() if HEIGHT_NOTE in x]
+    assert lines == [f"roorient: warning: model 'model20': {HEIGHT_NOTE} (a height is only "
+                     "for a file without z)"]
+    # the same from the environment, in every model of a strip (fast reader)
+    monkeypatch.setenv("ROORIENT_HEIGHT", "150")
+    code, out, err = run(["adjust", sample("strip.csv"), "--format", "jsonl"], capsys)
+    recs = [json.loads(x) for x in out.splitlines()]
+    assert len(recs) == 5 and all(any(HEIGHT_NOTE in w for w in r["warnings"]) for r in recs)
+    assert sum(HEIGHT_NOTE in x for x in err.splitlines()) == 5
+    assert "from the environment: ROORIENT_HEIGHT = 150.0" in err
+
+
+def test_height_metadata_on_a_file_with_z_warns(no_config, capsys):
+    text = open(sample("model20.csv"), encoding="utf-8").read()
+    f = no_config / "m.csv"
+    f.write_text("# height: 150\n" + text, encoding="utf-8")
+    code, out, err = run(["adjust", str(f), "--format", "jsonl"], capsys)
+    assert code == 0 and any(HEIGHT_NOTE in w for w in json.loads(out)["warnings"])
+    code, out, err = run(["adjust", str(f), "--format", "table"], capsys)
+    assert HEIGHT_NOTE in " ".join(out.split())
+    # a layout for design: the same on stderr
+    code, out, err = run(["design", str(f), "--height", "150", "--format", "json"], capsys)
+    assert code == 0 and "a height of 150 was given but is not used: the layout has a z" in err
+
+
+def test_height_without_z_is_used_silently(no_config, capsys):
+    code, out, err = run(["adjust", sample("gruber6.csv"), "--height", "150", "--format",
+                          "jsonl"], capsys)
+    assert code == 0 and "warning" not in err and json.loads(out)["warnings"] == []
+
+
+def test_the_config_file_read_is_named(no_config, capsys):
+    (no_config / "roorient.yaml").write_text("sigma0: 0.003\nbase: 92\n")
+    code, out, err = run(["adjust", sample("gruber6.csv"), "--format", "jsonl"], capsys)
+    path = str(no_config / "roorient.yaml")
+    note = f"config file {path} read: sigma0 = 0.003, base = 92.0"
+    assert f"roorient: warning: {note}\n" in err
+    rec = json.loads(out)
+    assert rec["warnings"][0] == note and rec["base"] == 92.0
+    # a flag that overrides a key says so; a key the command has no use for is named
+    code, out, err = run(["adjust", sample("gruber6.csv"), "--sigma0", "1", "--format",
+                          "jsonl"], capsys)
+    assert f"{path} read: base = 92.0 (overridden: sigma0 by --sigma0)" in err
+    code, out, err = run(["orient", sample("orient_pair.csv"), "--format", "json"], capsys)
+    assert f"{path} read: sigma0 = 0.003 (not used by orient: base)" in err
+    assert json.loads(out)["warnings"][0].startswith(f"config file {path} read")
+    code, out, err = run(["adjust", sample("gruber6.csv"), "--format", "table"], capsys)
+    assert f"config file {path} read" in " ".join(out.split())
+
+
+def test_orient_with_sigma0_from_a_config_tests_and_warns(no_config, capsys):
+    """A sigma0 of mm meant for adjust, read by orient on a pair with a sigma column: the
+    std shrink about 325x; orient runs the global test, which fails, and warns."""
+    code, ref, _ = run(["orient", sample("orient_pair.csv"), "--format", "json"], capsys)
+    (no_config / "roorient.yaml").write_text("sigma0: 0.003\n")
+    code, out, err = run(["orient", sample("orient_pair.csv"), "--format", "json"], capsys)
+    rec, base = json.loads(out), json.loads(ref)
+    assert rec["sigma0"] == {"value": 0.003, "source": "a priori"}
+    ratio = base["elements"]["by"]["std"] / rec["elements"]["by"]["std"]
+    assert 300 < ratio < 350  # m0 / sigma0 = 0.977 / 0.003
+    gt = rec["adjustment"]["global_test"]
+    assert gt["passed"] is False and 300 < gt["m0_ratio"] < 350
+    hits = [w for w in rec["warnings"] if "sigma0 should be about 1" in w]
+    assert len(hits) == 1 and "m0/sigma0 = 326" in hits[0]
+    assert sum("sigma0 should be about 1" in x for x in err.splitlines()) == 1
+    code, out, _ = run(["orient", sample("orient_pair.csv"), "--format", "table"], capsys)
+    flat = " ".join(out.split())
+    assert "global test FAILED" in flat and "sigma0 should be about 1" in flat
+
+
+ORIENT_SAMPLES = ["orient_pair.csv", "orient_pair_calgary.csv"]
+
+
+@pytest.mark.parametrize("name", ORIENT_SAMPLES)
+def test_orient_samples_stay_silent(no_config, name, capsys):
+    code, out, err = run(["orient", sample(name), "--format", "json"], capsys)
+    assert code == 0 and "warning" not in err and "warnings" not in json.loads(out)
+
+
+def test_adjust_samples_without_config_have_no_warnings(no_config, capsys):
+    for name in ("model20.csv", "gruber6.csv", "blunder20.csv", "strip.csv"):
+        code, out, err = run(["adjust", sample(name), "--format", "jsonl"], capsys)
+        assert code == 0 and "warning" not in err
+        assert all(json.loads(x)["warnings"] == [] for x in out.splitlines())

@@ -12,6 +12,8 @@ silently (issue 12).  Each gives one line, written into the record's
   are 1/sigma², so m0 is a ratio near 1 and the natural a priori sigma0 is 1.
   An a priori sigma0 with m0/sigma0 above ``SIGMA_RATIO`` = 10 or below
   1/``SIGMA_RATIO`` is most likely a length given where a ratio was meant.
+* settings given but not used (a height for a model with a z column): the notes
+  that ``roorient.adjustment.prepare`` left in ``PreparedStack.notes``, first.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ def model_checks(st: SolvedStack) -> list[tuple[str, ...]]:
         off = (st.a_priori & sigma_col & np.isfinite(ratio)
                & ((ratio > SIGMA_RATIO) | (ratio < 1.0 / SIGMA_RATIO)))
     for i in np.flatnonzero(linear | off).tolist():
-        notes = []
+        notes = list(st.prepared.notes_of(i))
         if linear[i]:
             k = int(np.argmax(np.concatenate([shift[i] / LINEAR_SHIFT,
                                               angle[i] / LINEAR_ANGLE])))
@@ -53,6 +55,9 @@ def model_checks(st: SolvedStack) -> list[tuple[str, ...]]:
                          f"m0/sigma0 = {float(ratio[i]):.3g}: with a sigma column the "
                          "weights are 1/sigma^2, so sigma0 should be about 1")
         out[i] = tuple(notes)
+    if st.prepared.notes is not None:
+        for i in np.flatnonzero(~(linear | off)).tolist():
+            out[i] = st.prepared.notes_of(i)
     return out
 
 

@@ -49,12 +49,13 @@ def centres(prep: PreparedStack, spec: CentreSpec) -> tuple[np.ndarray, str]:
 
 
 def stack_warnings(f: int, options: AdjustOptions) -> tuple[str, ...]:
+    """The warnings of every model of a stack: the settings' notes, then the redundancy."""
     if f == 0:
-        return ("N = 5: exact solution, no redundancy; m0 is not defined",)
+        return (*options.notes, "N = 5: exact solution, no redundancy; m0 is not defined")
     if f <= 2 and options.sigma0 is not None:
-        return (f"f = {f}: the global test has little power with so few redundant "
-                "observations",)
-    return ()
+        return (*options.notes, f"f = {f}: the global test has little power with so few "
+                "redundant observations")
+    return options.notes
 
 
 def _frozen(*arrays: np.ndarray) -> None:

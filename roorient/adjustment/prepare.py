@@ -15,6 +15,10 @@ order (the first rule a model breaks is its message):
 8. a model so small (largest |x|, |y|, z below ``MIN_SIZE`` = 1e-150) that the
    squares of its residuals underflow (m0 would be 0 and the statistics null).
 
+A setting given but not used (a height, from --height, the environment, a config,
+a manifest or ``# height:``, for a model with a z column) is no error: it becomes a
+note of the model (``PreparedStack.notes``), one of its record's ``warnings``.
+
 The models that pass are grouped by their number of points N into
 ``PreparedStack`` objects, ready for ``roorient.adjustment.stacked``.  Weights:
 p = 1/sigma^2 from a sigma column, the weight column as it is, else 1.
@@ -225,6 +229,12 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
         )
 
     fail(~rows.has_z & np.isnan(height), no_z)
+    # a height given for a model with a z column is not used: say so (issue 12)
+    unused_height = rows.has_z & ~np.isnan(height)
+    notes: list[tuple[str, ...]] = [
+        (f"a height of {height[i]:g} was given but is not used: the model has a z column "
+         "(a height is only for a file without z)",) if unused_height[i] else ()
+        for i in range(m)]
     first_bad_z = _first_per_model(~(z > 0), row_model, m)
 
     def z_not_positive(i: int) -> RoorientError:
@@ -287,6 +297,7 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
             x=rows.x[take], y=rows.y[take], z=z[take], py=rows.py[take], p=rows.p[take],
             base=base[sel], points=None if rows.points is None else rows.points[take],
             lines=rows.lines[take],
+            notes=tuple(notes[i] for i in pick) if unused_height[sel].any() else None,
         ), sel))
     return errors, groups
 

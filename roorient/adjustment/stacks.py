@@ -25,7 +25,9 @@ class PreparedStack:
 
     Lengths in the input unit.  ``points`` are the point ids (str objects, or
     bytes from the fast reader; None: 1..N in every model); ``lines`` the file
-    line of every observation (-1 where the model was given as arrays).
+    line of every observation (-1 where the model was given as arrays).  ``notes``
+    holds per model the settings that were given but not used (a height for a model
+    with a z column; ``roorient.adjustment.prepare``), None: none.
     """
 
     names: tuple[str, ...]
@@ -40,6 +42,7 @@ class PreparedStack:
     base: np.ndarray
     points: np.ndarray | None
     lines: np.ndarray
+    notes: tuple[tuple[str, ...], ...] | None = None
 
     def __len__(self) -> int:
         return len(self.names)
@@ -60,6 +63,7 @@ class PreparedStack:
             x=self.x[idx], y=self.y[idx], z=self.z[idx], py=self.py[idx], p=self.p[idx],
             base=self.base[idx], points=None if self.points is None else self.points[idx],
             lines=self.lines[idx],
+            notes=None if self.notes is None else tuple(self.notes[i] for i in pick),
         )
 
     def keep(self, mask: np.ndarray) -> PreparedStack:
@@ -74,7 +78,7 @@ class PreparedStack:
             names=self.names, sources=self.sources, units=self.units,
             weightings=self.weightings, x=cut(self.x), y=cut(self.y), z=cut(self.z),
             py=cut(self.py), p=cut(self.p), base=self.base,
-            points=cut(self.point_array()), lines=cut(self.lines),
+            points=cut(self.point_array()), lines=cut(self.lines), notes=self.notes,
         )
 
     def with_weights(self, p: np.ndarray) -> PreparedStack:
@@ -96,6 +100,10 @@ class PreparedStack:
         if self.points.dtype.kind == "S":
             return tuple(b.decode("utf-8") for b in row)
         return tuple(row)
+
+    def notes_of(self, i: int) -> tuple[str, ...]:
+        """The settings of model ``i`` that were given but not used (one line each)."""
+        return () if self.notes is None else self.notes[i]
 
     def line_numbers(self, i: int) -> tuple[int, ...]:
         row = self.lines[i]

@@ -182,6 +182,7 @@ class Config:
     values: dict[str, Any] = field(default_factory=dict)
     origin: dict[str, str] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    files: list[str] = field(default_factory=list)  # the config files read, in order
 
     def get(self, key: str, default: Any = None) -> Any:
         return self.values.get(key, default)
@@ -230,6 +231,7 @@ def load_file(path: Path, cfg: Config) -> None:
         problem = getattr(exc, "problem", None) or "invalid YAML"
         raise ConfigError(f"{problem}; expected a YAML mapping of settings",
                           source=label, line=line) from None
+    cfg.files.append(label)
     if data is None:
         return
     if not isinstance(data, dict):

@@ -89,11 +89,13 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
         obs = adj.obs_stats
         out = [f"{show_id(p)} ({'w' if obs.test == 'baarda_w' else 'τ'} = {obs.w[i]:.2f})"
                for i, p in enumerate(adj.points) if obs.outlier[i]]
-        con.print(f"  outliers: {', '.join(out) if out else 'none'}")
+        wrapped(con, f"outliers: {', '.join(out) if out else 'none'}")
     else:
         s0 = rec.get("sigma0") or {}
         con.print(f"  m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   sigma0 used = "
                   f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
+    for w in rec.get("warnings") or []:
+        wrapped(con, f"[yellow]warning:[/] {show_id(w)}")
     con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']}), tolerance "
               f"{_num(rec['tolerance'], 3)} (|db_y|/bx, |db_z|/bx, rad)")
     con.print("  convention: image z = -c; M = Mκ·Mφ·Mω (object to image); left image "
@@ -265,6 +267,9 @@ def orient(ctx: click.Context, **_: Any) -> int:
         for w in result.warnings:
             settings.warn(w)
         rec = result.to_dict(angle_unit=unit, residuals=not no_residuals)
+        noted = [*s.notes, *warnings, *rec.get("warnings", [])]  # in the record, as on stderr
+        if noted:
+            rec["warnings"] = noted
         for line in rejected_lines(rec):
             settings.warn(f"pair '{rec['model']}': {line}")
         if no_residuals:

@@ -119,7 +119,7 @@ def render_adjust(con: Any, res: Any, angle_unit: str = "rad", residuals: bool =
         _render_residuals(con, res, units)
     _render_blunders(con, res.extra)
     for w in res.warnings:
-        wrapped(con, f"[yellow]warning:[/] {w}")
+        wrapped(con, f"[yellow]warning:[/] {show_id(w)}")
     con.print()
 
 

@@ -45,6 +45,7 @@ class Settings:
     values: dict[str, Any]
     given: frozenset[str]  # the parameters given on the command line
     origin: dict[str, str]  # parameter -> where a config value came from
+    notes: tuple[str, ...] = ()  # which config file (and environment) gave settings
 
     def __getitem__(self, name: str) -> Any:
         return self.values[name]
@@ -71,20 +72,59 @@ def resolve(ctx: click.Context) -> Settings:
     values: dict[str, Any] = {}
     given: set[str] = set()
     origin: dict[str, str] = {}
+    used: set[str] = set()  # the config keys this run takes
+    flagged: dict[str, str] = {}  # config key -> the flag that overrides it
     for p in ctx.command.params:
         name = p.name
         if name is None:
             continue
         value = ctx.params.get(name)
+        key = getattr(p, "config_key", None)
         if ctx.get_parameter_source(name) is ParameterSource.COMMANDLINE:
             given.add(name)
+            if key is not None and isinstance(p, click.Option):
+                flagged[key] = max(p.secondary_opts if p.secondary_opts and value is False
+                                   else p.opts, key=len)
         else:
-            key = getattr(p, "config_key", None)
             if key is not None and key in cfg.values:
                 value = cfg.values[key]
                 origin[name] = cfg.origin[key]
+                used.add(key)
         values[name] = value
-    return Settings(ctx.command, values, frozenset(given), origin)
+    notes = config_notes(cfg, used, flagged, ctx.command.name or "roorient")
+    for n in notes:
+        warn(n)
+    return Settings(ctx.command, values, frozenset(given), origin, notes)
+
+
+def config_notes(cfg: Any, used: set[str], flagged: dict[str, str], command: str
+                 ) -> tuple[str, ...]:
+    """One line naming the config files read (and the ROORIENT_* variables set), the
+    settings this command took from them, those a flag overrode and those it has no use
+    for (issue 12: a ``./roorient.yaml`` must not change sigma0 and the base silently)."""
+    if not cfg.files and not cfg.origin:
+        return ()
+
+    def describe(keys: list[str], label: Any) -> str:
+        took = [f"{label(k)} = {cfg.values[k]}" for k in keys if k in used]
+        text = ", ".join(took) if took else "no setting used"
+        over = [f"{label(k)} by {flagged[k]}" for k in keys if k not in used and k in flagged]
+        idle = [label(k) for k in keys if k not in used and k not in flagged]
+        if over:
+            text += f" (overridden: {', '.join(over)})"
+        if idle:
+            text += f" (not used by {command}: {', '.join(idle)})"
+        return text
+
+    parts = []
+    for f in cfg.files:
+        mine = [k for k, where in cfg.origin.items() if where == f or where.startswith(f + ":")]
+        parts.append(f"config file {f} read: {describe(mine, str)}")
+    env = sorted(k for k, where in cfg.origin.items() if where.startswith("ROORIENT_"))
+    if env:
+        parts.append("from the environment: "
+                     + describe(env, lambda k: f"ROORIENT_{k.upper()}"))
+    return ("; ".join(parts),)
 
 
 def check_mode(s: Settings, mode: str, modes: Mapping[str, Iterable[str]],
@@ -120,7 +160,7 @@ def adjust_options(s: Settings) -> Any:
     centre = s.values.get("centre")
     if centre is not None:
         kwargs["centre"] = parse_centre(centre)
-    return AdjustOptions(**kwargs)
+    return AdjustOptions(notes=s.notes, **kwargs)
 
 
 def text_format(s: Settings) -> str:

@@ -51,6 +51,9 @@ def read_layout(
             if "z" not in header.index and h is None:
                 raise InputError("no z column and no height; give --height or a "
                                  "'# height: ...' line", source=label, line=header.line)
+            if "z" in header.index and h is not None:  # given but not used (issue 12)
+                sink.append(f"{label}: a height of {h:g} was given but is not used: the "
+                            "layout has a z column (a height is only for a file without z)")
             groups = list(table.read_groups(header, it, Path(label).stem))
         finally:
             sink.extend(lines.warnings)
