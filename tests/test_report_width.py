@@ -16,8 +16,8 @@ CASES = [
 ]
 
 
-def run80(args):
-    env = dict(os.environ, COLUMNS="80")
+def run80(args, columns="80"):
+    env = dict(os.environ, COLUMNS=columns)
     env.pop("ROORIENT_CONFIG", None)
     proc = subprocess.run([sys.executable, "-m", "roorient", *args], capture_output=True,
                           text=True, env=env)
@@ -112,3 +112,53 @@ def test_design_table_fits_80_columns(args):
     assert proc.returncode == 0, proc.stderr
     for line in proc.stdout.splitlines():
         assert len(line) <= 80 and "…" not in line, line
+
+
+#: every sample through every table (issue 12: COLUMNS=80 holds on all samples)
+ALL_SAMPLES = [
+    ["adjust", "samples/gruber6.csv", "--format", "table"],
+    ["adjust", "samples/blunder20.csv", "--format", "table", "--angle-unit", "mgon"],
+    ["adjust", "samples/strip-manifest.yaml", "--format", "table"],
+    ["adjust", "samples/model20.csv", "--sigma0", "1", "--robust", "huber", "--format",
+     "table"],
+    ["orient", "samples/orient_pair_calgary.csv", "--format", "table"],
+    ["orient", "samples/orient_pair_calgary.csv", "--bx", "92", "--criterion", "coplanarity",
+     "--angle-unit", "deg", "--format", "table"],
+    ["orient", "samples/orient_pair_calgary.csv", "--criterion", "collinearity", "--format",
+     "table"],
+    ["orient", "samples/orient_pair_mismatch.csv", "--robust", "huber", "--format", "table"],
+    # every point an outlier (sigma0 of mm with a sigma column): the list wraps
+    ["orient", "samples/orient_pair.csv", "--sigma0", "0.003", "--format", "table"],
+    ["design", "samples/model20.csv", "--sigma0", "0.003", "--format", "table"],
+]
+
+
+@pytest.mark.parametrize("args", ALL_SAMPLES, ids=[" ".join(a[:2]) + f" {i}"
+                                                   for i, a in enumerate(ALL_SAMPLES)])
+def test_every_sample_table_fits_80_columns(args):
+    proc = run80(args)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip()
+    for line in proc.stdout.splitlines():
+        assert len(line) <= 80 and "…" not in line, line
+
+
+def test_units_in_brackets_are_printed(tmp_path):
+    """rich took '[mm]' and '[mgon]' for markup and printed nothing: every header and
+    label with a unit goes through report_format.show_id."""
+    f = tmp_path / "m.csv"
+    f.write_text("# base: 0.09\n# unit: m\npoint,x,y,z,py\n[bold]a,0,0,0.15,0.00001\n"
+                 "b,0.09,0,0.15,0.00002\nc,0,0.08,0.15,0.00001\nd,0.09,0.08,0.15,0.00003\n"
+                 "e,0,-0.08,0.15,0\nf,0.09,-0.08,0.15,0.00001\ng,0.045,0,0.15,0.00002\n")
+    out = run80(["adjust", str(f), "--format", "table"]).stdout
+    assert "v [mm]" in out and "[bold]a " in out
+    out = run80(["adjust", str(f), "--format", "table", "-v", "--angle-unit", "mgon"],
+                "200").stdout
+    for label in ("v [m]", "blunder [m]", "MDB [m]", "dκ [mgon]"):
+        assert label in out, label
+    out = run80(["adjust", "samples/strip.csv", "--summary", "--format", "table",
+                 "--angle-unit", "mgon"], "200").stdout
+    assert "base dκ [mgon]" in out
+    out = run80(["orient", "samples/orient_pair_calgary.csv", "--criterion", "coplanarity",
+                 "--format", "table"]).stdout
+    assert "p_y [µm]" in out and "f [mm^3]" in out and "[mm^3 (the coplanarity" in out

@@ -32,6 +32,7 @@ def flatten(rec: dict[str, Any]) -> dict[str, Any]:
 
 def render(con: Any, rec: dict[str, Any]) -> None:
     """The human-readable report."""
+    from rich.markup import escape
     from rich.table import Table
 
     u = rec["units"]
@@ -89,7 +90,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     for p in rec["photos"]:
         con.print(f"  photo {p['photo']}: X {_num(p['X'], 9)}  Y {_num(p['Y'], 9)}  "
                   f"Z {_num(p['Z'], 9)}  ω {_num(p['omega'], 6)}  φ {_num(p['phi'], 6)}  "
-                  f"κ {_num(p['kappa'], 6)} [{u['angle']}]")
+                  f"κ {_num(p['kappa'], 6)} {escape('[' + u['angle'] + ']')}")
     con.print()
 
 

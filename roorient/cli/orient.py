@@ -92,8 +92,8 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
         wrapped(con, f"outliers: {', '.join(out) if out else 'none'}")
     else:
         s0 = rec.get("sigma0") or {}
-        con.print(f"  m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   sigma0 used = "
-                  f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
+        wrapped(con, f"m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   "
+                f"sigma0 used = {_num(s0.get('value'))} ({s0.get('source') or 'none'})")
     for w in rec.get("warnings") or []:
         wrapped(con, f"[yellow]warning:[/] {show_id(w)}")
     con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']}), tolerance "
@@ -157,6 +157,9 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
                   *(_num(row.get(k), 3) for k in ("sX", "sY", "sZ")))
     con.print(p)
     collinear = rec.get("criterion") == "collinearity"
+    if rec.get("criterion") == "coplanarity":
+        _coplanarity_residuals(con, rec, ru, kv)
+        return
     obs = adj.obs_stats if adj is not None else None
     at = {pt: i for i, pt in enumerate(adj.points)} if adj is not None else {}
     q = Table(title="final residuals", show_edge=False, pad_edge=False)
@@ -164,7 +167,7 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
     cols = ([f"{k} [{ru}]" for k in ("vx1", "vy1", "vx2", "vy2")] if collinear
             else [f"v [{ru}]", "r", "w" if obs is not None and obs.test == "baarda_w" else "τ"])
     for col in cols:
-        q.add_column(col, justify="right", no_wrap=True)
+        q.add_column(show_id(col), justify="right", no_wrap=True)
     q.add_column("markers", overflow="fold")
     for row in rec["points"]:
         marks = [] if row.get("accepted", True) else ["rejected"]
@@ -182,6 +185,31 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
             else:
                 cells += ["", ""]
         q.add_row(show_id(row["point"]), *cells, " ".join(marks))
+    con.print(q)
+
+
+def _coplanarity_residuals(con: Any, rec: dict[str, Any], ru: str, kv: float) -> None:
+    """The coplanarity criterion's final residuals: the paper's y-parallax p_y (µm when
+    the image unit is mm), the determinant f = B . (r_L x r_R) in its own unit (mm^3 at
+    model scale, not a length), its r and test value."""
+    from rich.table import Table
+
+    from roorient.cli.report_format import fixed, show_id
+
+    unit = str(rec["units"].get("m0", "")).split(" ")[0] or "1"
+    q = Table(title="final residuals", show_edge=False, pad_edge=False)
+    q.add_column("point", overflow="fold")
+    for col in (f"p_y [{ru}]", f"f [{unit}]", "r", "τ" if rec["points"][0].get("test")
+                != "baarda_w" else "w"):
+        q.add_column(show_id(col), justify="right", no_wrap=True)
+    q.add_column("markers", overflow="fold")
+    for row in rec["points"]:
+        py, f, r, w = row.get("py"), row.get("f"), row.get("r"), row.get("w")
+        marks = (["outlier"] if row.get("outlier") else []) + \
+            ([] if row.get("accepted", True) else ["rejected"])
+        q.add_row(show_id(row["point"]), "—" if py is None else fixed(py * kv, 0.005, 2),
+                  _num(f, 4), "—" if r is None else f"{r:.2f}",
+                  "—" if w is None else f"{w:.2f}", " ".join(marks))
     con.print(q)
 
 

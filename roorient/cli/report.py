@@ -216,9 +216,9 @@ def _render_residuals(con: Any, res: Any, units: dict[str, str]) -> None:
     dec = max(0, 2 - int(np.floor(np.log10(big)))) if big > noise else 0
     r = Table(show_edge=False, pad_edge=False)
     r.add_column("point", overflow="fold")
-    r.add_column(f"v [{ru}]", justify="right", no_wrap=True)
+    r.add_column(show_id(f"v [{ru}]"), justify="right", no_wrap=True)
     if res.weighting == "sigma":
-        r.add_column(f"σ [{ru}]", justify="right", no_wrap=True)
+        r.add_column(show_id(f"σ [{ru}]"), justify="right", no_wrap=True)
         spread = scaled(1.0 / np.sqrt(res.weights), kv)
     elif res.weighting == "weight":
         r.add_column("weight", justify="right", no_wrap=True)

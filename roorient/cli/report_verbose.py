@@ -96,7 +96,7 @@ def _residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None
     r = Table(show_edge=False, pad_edge=False)
     for col in ("point", f"v [{lu}]", "weight", "r [%]", test, "t", f"blunder [{lu}]",
                 f"MDB [{lu}]", "markers"):
-        r.add_column(col, justify="left" if col in ("point", "markers") else "right")
+        r.add_column(show_id(col), justify="left" if col in ("point", "markers") else "right")
     cols = {key: scaled(getattr(obs, key), 1.0) for key in ("r", "w", "t", "blunder", "mdb")}
     v, weights = scaled(res.v, 1.0), scaled(res.weights, 1.0)
     for i, point in enumerate(res.points):
@@ -111,7 +111,7 @@ def _residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None
     e.add_column("MDB effect")
     for name in ELEMENTS:
         unit = units["angle"] if name in ANGLES else lu
-        e.add_column(f"{PRETTY[name]} [{unit}]", justify="right")
+        e.add_column(show_id(f"{PRETTY[name]} [{unit}]"), justify="right")
     e.add_column("base db_y, db_z", justify="right")
     for i, point in enumerate(res.points):
         eff = scaled(obs.effect[i], k)

@@ -72,7 +72,7 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
         ("base " + PRETTY[e] + (f" [{unit}]" if e in ANGLES else ""), strip["elements"][e])
         for e in ELEMENTS]
     for name, d in rows:
-        s.add_row(name, str(d["count"]), _num(d["median"]), _num(d["mad"]),
+        s.add_row(printable(name, markup=True), str(d["count"]), _num(d["median"]), _num(d["mad"]),
                   _num(d["robust_sigma"]), _num(d["p5"]), _num(d["p25"]), _num(d["p75"]),
                   _num(d["p95"]), _num(d["min"]), _num(d["max"]))
     con.print(s)
