@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from conftest import run
 
@@ -176,3 +177,64 @@ def test_adjust_samples_without_config_have_no_warnings(no_config, capsys):
         code, out, err = run(["adjust", sample(name), "--format", "jsonl"], capsys)
         assert code == 0 and "warning" not in err
         assert all(json.loads(x)["warnings"] == [] for x in out.splitlines())
+
+
+# --- orient: image coordinates not reduced to the principal point ------------------------
+
+PP = "do not look reduced to the principal point"
+
+
+def _pair_file(path, shift):
+    """samples/orient_pair.csv with ``shift`` (dx1, dy1, dx2, dy2) added."""
+    rows = []
+    for line in open(sample("orient_pair.csv"), encoding="utf-8").read().splitlines():
+        if line.startswith("P"):
+            f = line.split(",")
+            for k, d in enumerate(shift, start=1):
+                f[k] = f"{float(f[k]) + d:.4f}"
+            line = ",".join(f)
+        rows.append(line)
+    path.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("shift", [(115, 0, 0, 0), (115, 0, 115, 0), (0, 115, 0, 115),
+                                   (115, 115, 115, 115), (0, 0, -115, 0)],
+                         ids=["left x", "both x", "both y", "comparator", "right x"])
+def test_orient_coordinates_off_the_principal_point_warn(no_config, shift, capsys):
+    """The issue's case: coordinates +115 mm off still converge; the warning names it.
+    (The left photo alone +115 mm in x passed silently under the former rule.)"""
+    f = _pair_file(no_config / "off.csv", shift)
+    code, out, err = run(["orient", str(f), "--format", "json"], capsys)
+    rec = json.loads(out)
+    assert [w for w in rec["warnings"] if PP in w]
+    assert sum(PP in line for line in err.splitlines()) == 1
+    code, out, _ = run(["orient", str(f), "--format", "table"], capsys)
+    assert PP in " ".join(out.split())
+
+
+def test_reduced_pairs_do_not_warn():
+    """Random reduced pairs (12 to 30 points over the overlap, relief, rotations up to
+    3 degrees) and the von Gruber six, jittered by up to 15 mm, never warn."""
+    from _orient_data import BX, FOCAL, images, totals
+
+    from roorient.io.images import ImagePair
+    from roorient.orient.degenerate import image_warnings
+    from roorient.orient.rays import check_pair
+    from roorient.orient.relative import project_pair
+
+    rng = np.random.default_rng(12)
+    cases = []
+    for seed in range(300):
+        truth = totals(*rng.uniform(-3, 3, 2), *rng.uniform(-3, 3, 3))
+        cases.append(images(truth, seed=seed, n=int(rng.integers(12, 31))))
+    for _ in range(300):
+        gx = np.array([0.0, BX, 0.0, BX, 0.0, BX]) + rng.uniform(-15, 15, 6)
+        gy = np.array([0.0, 0.0, 80.0, 80.0, -80.0, -80.0]) + rng.uniform(-15, 15, 6)
+        gz = -FOCAL * (1 + rng.uniform(-0.1, 0.1, 6))
+        cases.append(project_pair(gx, gy, gz, focal=FOCAL, bx=BX,
+                                  totals=totals(*rng.uniform(-3, 3, 5))))
+    for x1, y1, x2, y2 in cases:
+        pair = ImagePair(name="p", source=None, points=tuple(str(i) for i in range(len(x1))),
+                         x1=x1, y1=y1, x2=x2, y2=y2)
+        assert image_warnings(check_pair(pair, FOCAL, BX)) == ()

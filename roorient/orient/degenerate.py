@@ -13,10 +13,12 @@ coordinates, before anything is solved (and, for the base, from the model after)
 * a base too short for the depth: base-to-height ratio |B| / median(-Z) of the
   model below ``SHORT_BASE``: by, bz and the rotations are then nearly
   interchangeable - a warning;
-* coordinates that do not look reduced to the principal point (their centre far
-  from the origin, or coordinates larger than 3 c): a warning.
+* coordinates that do not look reduced to the principal point: in either photo the
+  origin more than a quarter of the points' extent outside their box, or the
+  centroid of y more than 0.4 of it from 0 (``_off_principal_point``), or
+  coordinates larger than 3 c: a warning.
 
-Thresholds (``THIN``, ``ALONG_BASE``, ``SHORT_BASE``, ``OFF_CENTRE``, ``WIDE``) are
+Thresholds (``THIN``, ``ALONG_BASE``, ``SHORT_BASE``, ``OFF_BOX``, ``OFF_Y``, ``WIDE``) are
 named below; the convention is that of ``roorient.orient.rays`` (image vector
 (x, y, -c), x along the base at the normal case).
 """
@@ -35,8 +37,10 @@ THIN = 1e-3
 ALONG_BASE = 0.05
 #: base-to-height ratio below which the base is called too short for the depth
 SHORT_BASE = 0.05
-#: centre of the points farther from the origin than this share of their extent
-OFF_CENTRE = 0.5
+#: the origin of a photo farther outside the box of its points than this share of their
+#: extent, or the centroid of their y farther from 0 than OFF_Y of it (principal point)
+OFF_BOX = 0.25
+OFF_Y = 0.4
 #: image coordinates larger than WIDE * c (a field angle over 71 degrees)
 WIDE = 3.0
 
@@ -78,23 +82,52 @@ def check_lines(p: CheckedPair) -> None:
                         model=p.name, source=p.source)
 
 
+def _off_principal_point(x: np.ndarray, y: np.ndarray) -> str | None:
+    """Why the points of one photo do not look reduced to its principal point (None: they
+    do).  ``S`` is their extent (the larger of the x and y ranges), the part of the format
+    they cover.  At the usual overlap every photo holds its nadir area, and the points
+    spread to both sides of the base (y):
+
+    * the origin lies farther than ``OFF_BOX`` * S outside the box of the points, or
+    * the centroid of y is farther than ``OFF_Y`` * S from 0.
+
+    On 2000 simulated reduced pairs of 12 to 30 points scattered at random over the
+    overlap the largest values were 0.23 and 0.51 (at the 99th percentile 0.11 and
+    0.22); on the six von Gruber positions jittered by +-15 mm, 0.11 and 0.12.  The
+    issue's case, one photo +115 mm in x, gives 0.6; both photos +115 mm in y, 0.62.
+    Fewer points scattered at random (6 to 11) can leave a nadir area empty and warn.
+    """
+    size = max(float(np.ptp(x)), float(np.ptp(y)), 1e-300)
+    dx = max(float(x.min()), -float(x.max()), 0.0)
+    dy = max(float(y.min()), -float(y.max()), 0.0)
+    d = float(np.hypot(dx, dy))
+    my = float(np.mean(y))
+    box = (f"x {float(x.min()):.4g} to {float(x.max()):.4g}, y {float(y.min()):.4g} to "
+           f"{float(y.max()):.4g}")
+    if d > OFF_BOX * size:
+        return f"the origin is {d:.4g} outside the points ({box}; extent {size:.4g})"
+    if abs(my) > OFF_Y * size:
+        return (f"the centroid of y is {my:.4g} for points of extent {size:.4g} ({box}): all "
+                "on one side of the base")
+    return None
+
+
 def image_warnings(p: CheckedPair) -> tuple[str, ...]:
     """Warnings from the image coordinates alone (principal point, field angle)."""
-    out: list[str] = []
     xs = np.concatenate([p.x1, p.x2])
     ys = np.concatenate([p.y1, p.y2])
-    cx = float(np.mean(0.5 * (p.x1 + p.x2)))
-    cy = float(np.mean(ys))
-    extent = max(float(np.ptp(xs)), float(np.ptp(ys)), 1e-300)
     big = float(max(np.abs(xs).max(), np.abs(ys).max()))
-    if np.hypot(cx, cy) > OFF_CENTRE * extent or big > WIDE * p.c:
-        out.append(
-            f"pair '{p.name}': the image coordinates do not look reduced to the principal "
-            f"point: the centre of the overlap is at ({cx:.4g}, {cy:.4g}) {p.unit} for points "
-            f"spread over {extent:.4g} {p.unit}, and the largest coordinate is {big:.4g} "
-            f"(c = {p.c:g}); expected x, y measured from the principal point, in the unit "
-            "of c (pixel or comparator coordinates need an interior orientation first)")
-    return tuple(out)
+    why = [f"in the {side} photo {w}" for side, w in
+           (("left", _off_principal_point(p.x1, p.y1)),
+            ("right", _off_principal_point(p.x2, p.y2))) if w is not None]
+    if big > WIDE * p.c:
+        why.append(f"the largest coordinate is {big:.4g} (c = {p.c:g}; above {WIDE:g} c)")
+    if not why:
+        return ()
+    return (f"pair '{p.name}': the image coordinates do not look reduced to the principal "
+            f"point: {'; '.join(why)} ({p.unit}); expected x, y measured from the principal "
+            "point, in the unit of c (pixel or comparator coordinates need an interior "
+            "orientation first)",)
 
 
 def base_warnings(p: CheckedPair, totals: np.ndarray, Z: np.ndarray) -> tuple[str, ...]:

@@ -252,7 +252,7 @@ def orient_pair(
                               std=std)
     if out.converged:
         warnings += base_warnings(p, out.totals, out.Z)
-    if out.adjustment is not None and out.fit is None:
+    if out.converged and out.adjustment is not None and out.fit is None:
         # the final eq. (1) adjustment's own checks (roorient.adjustment.checks: e.g. a
         # sigma0 of mm with a sigma column, which makes the global test fail by 300x)
         warnings += tuple(w for w in out.adjustment.warnings if w not in warnings)
