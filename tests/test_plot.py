@@ -415,7 +415,9 @@ def test_missing_matplotlib_is_one_line(tmp_path, capsys, monkeypatch):
     out = tmp_path / "r.png"
     code, stdout, err = run(["plot", str(SAMPLES / "model20.csv"), "-o", str(out)], capsys)
     assert code == 2 and stdout == ""
-    assert err == "roorient: error: plotting needs matplotlib: pip install 'roorient[plot]'\n"
+    # both spellings: from the package index, and in a checkout (issue 12)
+    assert err == ("roorient: error: plotting needs matplotlib: pip install 'roorient[plot]' "
+                   "(in a checkout of roorient: pip install '.[plot]')\n")
     assert not out.exists()
     with pytest.raises(plotting.PlottingUnavailable):
         plotting.new_figure()

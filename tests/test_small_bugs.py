@@ -47,3 +47,87 @@ def test_help_shows_the_whole_simulate_line(capsys):
     assert code == 0
     line = next(x for x in out.splitlines() if x.strip().startswith("simulate"))
     assert "eq. (1)" in line and not line.rstrip().endswith("eq.")
+
+
+def test_an_underflowing_p_value_is_not_printed_as_zero(capsys):
+    code, out, _ = run(["adjust", "samples/model20.csv", "--sigma0", "0.003", "--format",
+                        "jsonl"], capsys)
+    assert json.loads(out)["global_test"]["p_value"] == 0.0  # underflowed
+    for extra in ([], ["-v"]):
+        code, out, _ = run(["adjust", "samples/model20.csv", "--sigma0", "0.003", "--format",
+                            "table", *extra], capsys)
+        assert "p < 1e-300" in out and "p = 0\n" not in out and "p = 0 " not in out
+
+
+def test_absolute_report_spells_an_underflowing_p_value(tmp_path, capsys):
+    from test_absolute import _files
+
+    model, ctl = _files(tmp_path, blunder=50.0)  # a 50 m blunder against 0.02 m: p = 0
+    code, out, _ = run(["absolute", str(model), "--control", str(ctl), "--sigma0", "1",
+                        "--format", "json"], capsys)
+    assert json.loads(out)["statistics"]["global_test"]["p_value"] == 0.0
+    code, out, _ = run(["absolute", str(model), "--control", str(ctl), "--sigma0", "1",
+                        "--format", "table"], capsys)
+    assert "p < 1e-300" in out and "p = 0 " not in out
+
+
+def test_the_matplotlib_hint_works_from_a_checkout():
+    from roorient.plot.canvas import INSTALL_HINT
+
+    assert "pip install 'roorient[plot]'" in INSTALL_HINT
+    assert "pip install '.[plot]'" in INSTALL_HINT  # the README installs with `pip install .`
+
+
+def test_plot_model_of_json_lines_checks_only_that_model(tmp_path, capsys):
+    lean = tmp_path / "lean.jsonl"
+    code, out, _ = run(["adjust", "samples/strip.csv", "--format", "jsonl", "--no-residuals"],
+                       capsys)
+    lean.write_text(out)
+    code, _, err = run(["plot", str(lean), "--model", "M02", "-o", str(tmp_path / "a.svg")],
+                       capsys)
+    assert code == 2 and "'M02' has no residuals" in err and "M01" not in err
+    # a strip whose first model failed: --model M02 draws M02 without a word about M01
+    full = tmp_path / "full.jsonl"
+    code, out, _ = run(["adjust", "samples/strip.csv", "--format", "jsonl"], capsys)
+    recs = [json.loads(x) for x in out.splitlines()]
+    recs[0] = {**recs[0], "status": "failed", "error": "broken"}
+    full.write_text("\n".join(json.dumps(r) for r in recs) + "\n")
+    code, _, err = run(["plot", str(full), "--model", "M02", "-o", str(tmp_path / "b.svg")],
+                       capsys)
+    assert code == 0 and err == "" and (tmp_path / "b.svg").stat().st_size > 0
+
+
+def test_plot_quotes_a_layout_header_as_written(tmp_path, capsys):
+    f = tmp_path / "lay.csv"
+    f.write_text("# base: 90\npoint,x,z\n1,0,150\n")
+    code, _, err = run(["plot", str(f), "-o", str(tmp_path / "l.svg")], capsys)
+    assert code == 2
+    assert "found 'point,x,z'" in err and ",py" not in err and "py" not in err.split(";")[1]
+
+
+def test_an_orient_pair_of_four_points_names_its_lines(tmp_path, capsys):
+    f = tmp_path / "p4.csv"
+    rows = open("samples/orient_pair.csv", encoding="utf-8").read().splitlines()
+    head = [r for r in rows if not r.startswith("P")]
+    f.write_text("\n".join(head + [r for r in rows if r.startswith("P")][:4]) + "\n")
+    first = len(head) + 1
+    code, out, err = run(["orient", str(f), "--format", "json"], capsys)
+    rec = json.loads(out)
+    assert code == 1 and rec["line"] == first
+    assert rec["error"].startswith(f"{f}:{first}: pair 'p4' has 4 points (lines {first}-"
+                                   f"{first + 3}); expected at least 5")
+
+
+def test_no_spinner_beside_a_report_on_the_same_terminal(monkeypatch):
+    import sys
+
+    from roorient.cli import progress as prog
+
+    monkeypatch.setattr(prog, "_tty", lambda stream: True)  # stdout and stderr terminals
+    with prog.progress() as bar:
+        assert isinstance(bar, prog._Quiet)  # the report on stdout is the progress
+    with prog.progress(stdout_used=False) as bar:  # -o FILE: the spinner on stderr
+        assert isinstance(bar, prog._Bar)
+    monkeypatch.setattr(prog, "_tty", lambda stream: stream is sys.stderr)
+    with prog.progress() as bar:  # stdout a pipe or file
+        assert isinstance(bar, prog._Bar)

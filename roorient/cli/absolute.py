@@ -35,16 +35,20 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     from rich.markup import escape
     from rich.table import Table
 
+    from roorient.cli.report_format import show_id
+
     u = rec["units"]
-    con.print(f"[bold]absolute orientation of {rec['model']}[/]  ({rec['source']} to "
-              f"{rec['control_source']})")
+    con.print(f"[bold]absolute orientation of {show_id(rec['model'])}[/]  "
+              f"({show_id(rec['source'])} to {show_id(rec['control_source'])})")
     st = rec["statistics"]
     gt = st["global_test"]
     con.print(f"  {rec['n_control']} control points, {rec['n_observations']} coordinates, "
               f"redundancy {rec['dof']}, m0 = {_num(rec['m0'], 4)}, "
               f"{rec['iterations']} iterations from the {rec['start']['method']}")
     if gt is not None:
-        con.print(f"  global test: T = {_num(gt['statistic'], 4)}, p = {_num(gt['p_value'], 3)}"
+        from roorient.cli.report_format import p_text
+
+        con.print(f"  global test: T = {_num(gt['statistic'], 4)}, p {p_text(gt['p_value'])}"
                   f" -> {'passed' if gt['passed'] else 'FAILED'}")
     con.print("  r_o = scale R r_m + t, R = R3(κ) R2(φ) R1(ω)")
     t = Table(show_edge=False, pad_edge=False)
@@ -64,7 +68,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         c.add_column(col, justify="left" if col in ("point", "role") else "right")
     for row in rec["control"]:
         ws = [abs(row[k]) for k in ("wx", "wy", "wz") if row.get(k) is not None]
-        c.add_row(row["point"], row["role"], _num(row["vx"], 4), _num(row["vy"], 4),
+        c.add_row(show_id(row["point"]), row["role"], _num(row["vx"], 4), _num(row["vy"], 4),
                   _num(row["vz"], 4), _num(max(ws), 3) if ws else "—")
     con.print(c)
     r = rec["rmse"]
@@ -75,7 +79,8 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         for col in ("point", "ex", "ey", "ez"):
             k.add_column(col, justify="left" if col == "point" else "right")
         for row in rec["check"]:
-            k.add_row(row["point"], _num(row["ex"], 4), _num(row["ey"], 4), _num(row["ez"], 4))
+            k.add_row(show_id(row["point"]), _num(row["ex"], 4), _num(row["ey"], 4),
+                      _num(row["ez"], 4))
         con.print(k)
         r = rec["check_rmse"]
         con.print(f"  check rmse: x {_num(r['x'], 4)}  y {_num(r['y'], 4)}  "
@@ -83,12 +88,12 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     if st["outliers"]:
         crit = _num(st["critical_value"], 3)
         con.print(f"  [bold red]outliers[/] (|{st['test']}| > {crit}): "
-                  + ", ".join(f"{o['point']} {o['coordinate']} (w = {o['w']:.2f}, "
+                  + ", ".join(f"{show_id(o['point'])} {o['coordinate']} (w = {o['w']:.2f}, "
                               f"estimated blunder {o['blunder']:.4g})" for o in st["outliers"]))
     else:
         con.print(f"  no outlier (|{st['test']}| <= {_num(st['critical_value'], 3)})")
     for p in rec["photos"]:
-        con.print(f"  photo {p['photo']}: X {_num(p['X'], 9)}  Y {_num(p['Y'], 9)}  "
+        con.print(f"  photo {show_id(p['photo'])}: X {_num(p['X'], 9)}  Y {_num(p['Y'], 9)}  "
                   f"Z {_num(p['Z'], 9)}  ω {_num(p['omega'], 6)}  φ {_num(p['phi'], 6)}  "
                   f"κ {_num(p['kappa'], 6)} {escape('[' + u['angle'] + ']')}")
     con.print()

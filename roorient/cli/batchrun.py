@@ -75,7 +75,7 @@ def run_batch(
         from roorient.adjustment.summary import Summary
 
         digest = Summary(angle_unit=angle_unit)
-    with out_ctx as out, progress() as bar:
+    with out_ctx as out, progress(stdout_used=output in (None, "-")) as bar:
         writer: Any = None
         con: Any = None
         if digest is not None or fmt_name == "jsonl":

@@ -177,7 +177,7 @@ def plot(ctx: click.Context, **_: Any) -> int:
     (--base and --height set its b and z).
     The model is drawn in plan view from above: x along the base to the
     right, +y (right of the flight) downwards.
-    Needs matplotlib: pip install 'roorient[plot]'.
+    Needs matplotlib: pip install 'roorient[plot]' (in a checkout: pip install '.[plot]').
     """
     from roorient.cli import settings
     from roorient.cli.plot_input import Job, paper_job, read_jobs
@@ -222,7 +222,8 @@ def plot(ctx: click.Context, **_: Any) -> int:
     else:
         assert file is not None
         _check_before_reading(s, file, kind)
-        chosen, jobs = read_jobs(file, kind, s["coords_path"], opts, warnings, failures)
+        chosen, jobs = read_jobs(file, kind, s["coords_path"], opts, warnings, failures,
+                                 s["model_id"])
         if jobs:
             settings.check_mode(s, _input_mode(file, chosen, jobs), MODES, COMMON)
     for w in warnings:

@@ -93,6 +93,18 @@ def _has_py(path: str, data: bytes) -> bool:
     return any(PARALLAX.canonical(h) == "py" for h in pre.header or [])
 
 
+def _check_layout_header(path: str, data: bytes) -> None:
+    """A layout's header checked as a layout's (``kinds.LAYOUT``), before the py column
+    of ``_with_zero_py`` is added: its message quotes the header as written, not with
+    an invented ',py', and does not ask a layout for py."""
+    from roorient.io import table
+    from roorient.io.kinds import LAYOUT
+
+    pre = table.read_preamble(iter(table.Lines(enumerate(table.split_lines(data), 1), path)))
+    if pre.header is not None:
+        table.resolve_header(LAYOUT, pre, path, []).require()
+
+
 def _with_zero_py(path: str, data: bytes) -> bytes:
     """A layout CSV (no py) as a parallax CSV with py = 0, line numbers and bytes kept.
 
@@ -133,16 +145,21 @@ class Job:
 
 
 def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[str],
-               failures: list[str]) -> Iterator[Any]:
-    """Adjust (or, for a planned layout, only prepare) every model of a CSV."""
+               failures: list[str], model: str | None = None) -> Iterator[Any]:
+    """Adjust (or, for a planned layout, only prepare) every model of a CSV (only
+    ``model`` when it is given: another model's failure is not this picture's)."""
     from roorient.adjustment.stream import adjust_many, prepare
     from roorient.errors import ModelError
     from roorient.io.parallax import read_models
     from roorient.plot.data import layout_view, view_from_result
     from roorient.result import FailedModel
 
+    if planned:
+        _check_layout_header(path, data)
     models = list(read_models(io.BytesIO(_with_zero_py(path, data) if planned else data),
                               name=path, warnings=warnings))
+    if model is not None:
+        models = [m for m in models if m.name == model]
     if planned:
         for m in models:
             try:
@@ -196,8 +213,9 @@ def _coords_for(rec: dict[str, Any], json_path: str, coords_path: str | None, op
 
 
 def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings: list[str],
-          failures: list[str]) -> tuple[str, list[Job]]:
-    """Read FILE and decide what to draw; returns (kind, jobs)."""
+          failures: list[str], model: str | None = None) -> tuple[str, list[Job]]:
+    """Read FILE and decide what to draw; returns (kind, jobs).  With ``model`` (--model)
+    only that model is drawn, and only its record or rows need to be drawable."""
     from roorient.errors import InputError
     from roorient.io.yaml_guard import short
     from roorient.plot.data import view_from_record
@@ -237,6 +255,8 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
                 raise InputError(f"{which} does not fit the adjust record schema "
                                  f"(roorient/schemas/adjust-record.json): {bad}", source=path,
                                  line=number)
+            if model is not None and rec.get("model") != model:
+                continue
             if rec.get("status") != "ok":
                 failures.append(f"model '{rec.get('model')}' failed in adjust: "
                                 f"{rec.get('error')}")
@@ -252,7 +272,7 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
     if chosen == "residuals" and not measured:
         raise InputError("has no py column, so nothing was measured; expected a parallax "
                          "CSV for residuals (a layout draws with --kind layout)", source=path)
-    views = _csv_views(path, data, not measured, opts, warnings, failures)
+    views = _csv_views(path, data, not measured, opts, warnings, failures, model)
     return chosen, [Job(v.model, view=v) for v in views]
 
 

@@ -27,11 +27,23 @@ class _Bar:
                              description=f"adjusted {self.done} models, {self.failed} failed")
 
 
+def _tty(stream: Any) -> bool:
+    try:
+        return stream is not None and bool(stream.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False
+
+
 @contextmanager
-def progress(enabled: bool | None = None) -> Iterator[Any]:
-    """A bar with ``advance(models, failed)``; a no-op unless stderr is a terminal."""
+def progress(enabled: bool | None = None, *, stdout_used: bool = True) -> Iterator[Any]:
+    """A bar with ``advance(models, failed)``; a no-op unless stderr is a terminal.
+
+    Not when the records go to stdout and stdout is a terminal too (``stdout_used``):
+    the report then shows the progress itself, and the spinner's line on stderr would
+    be joined by the first line of the report (``⠋ adjusting 0:00:00model gruber6``).
+    """
     if enabled is None:
-        enabled = sys.stderr is not None and sys.stderr.isatty()
+        enabled = _tty(sys.stderr) and not (stdout_used and _tty(sys.stdout))
     if not enabled:
         yield _Quiet()
         return

@@ -144,9 +144,12 @@ def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = N
                          model=pair.name, source=pair.source)
     n = pair.n
     if n < 5:
-        raise ModelError(f"pair '{pair.name}' has {n} point{'s' if n != 1 else ''}; expected "
-                         "at least 5 to determine by, bz, omega, phi, kappa",
-                         model=pair.name, source=pair.source)
+        lines = tuple(pair.lines)
+        span = f" (lines {lines[0]}-{lines[-1]})" if len(lines) == n and n else ""
+        raise ModelError(f"pair '{pair.name}' has {n} point{'s' if n != 1 else ''}{span}; "
+                         "expected at least 5 to determine by, bz, omega, phi, kappa",
+                         model=pair.name, source=pair.source,
+                         line=lines[0] if span else None)
     base = bx if bx is not None else (pair.bx if pair.bx is not None
                                       else float(np.mean(pair.x1 - pair.x2)))
     if not (np.isfinite(base) and base > 0):

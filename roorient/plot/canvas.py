@@ -21,7 +21,10 @@ from roorient.plot.data import ModelView
 FIGSIZE: tuple[float, float] = (7.0, 7.5)
 DPI: float = 100.0
 SWEEP_FIGSIZE: tuple[float, float] = (8.0, 5.5)
-INSTALL_HINT = "plotting needs matplotlib: pip install 'roorient[plot]'"
+#: both spellings: 'roorient[plot]' from the package index, '.[plot]' in a checkout (where
+#: the README installs with `pip install .`; 'roorient[plot]' would fetch another copy)
+INSTALL_HINT = ("plotting needs matplotlib: pip install 'roorient[plot]' (in a checkout of "
+                "roorient: pip install '.[plot]')")
 
 
 class PlottingUnavailable(RoorientError):
