@@ -119,8 +119,11 @@ def test_height_metadata_on_a_file_with_z_warns(no_config, capsys):
 
 
 def test_height_without_z_is_used_silently(no_config, capsys):
-    code, out, err = run(["adjust", sample("gruber6.csv"), "--height", "150", "--format",
-                          "jsonl"], capsys)
+    text = open(sample("gruber6.csv"), encoding="utf-8").read()
+    f = no_config / "g6.csv"
+    f.write_text(text.replace("# height: 152.0\n", ""), encoding="utf-8")
+    assert "height" not in f.read_text()
+    code, out, err = run(["adjust", str(f), "--height", "150", "--format", "jsonl"], capsys)
     assert code == 0 and "warning" not in err and json.loads(out)["warnings"] == []
 
 
@@ -238,3 +241,33 @@ def test_reduced_pairs_do_not_warn():
         pair = ImagePair(name="p", source=None, points=tuple(str(i) for i in range(len(x1))),
                          x1=x1, y1=y1, x2=x2, y2=y2)
         assert image_warnings(check_pair(pair, FOCAL, BX)) == ()
+
+
+def test_metadata_overridden_by_another_value_warns(no_config, monkeypatch, capsys):
+    code, out, err = run(["adjust", sample("gruber6.csv"), "--base", "92", "--format",
+                          "jsonl"], capsys)
+    note = "the file's '# base: 90' is not used: base 92 came from --base"
+    assert note in json.loads(out)["warnings"]
+    assert f"roorient: warning: model 'gruber6': {note}\n" in err
+    monkeypatch.setenv("ROORIENT_HEIGHT", "150")
+    code, out, err = run(["adjust", sample("gruber6.csv"), "--format", "jsonl"], capsys)
+    assert any(w.startswith("the file's '# height: 152' is not used: height 150 came from")
+               for w in json.loads(out)["warnings"])
+    # a base column and '# base:' (the fast reader's path): the column wins, and says so
+    lines = open(sample("strip.csv"), encoding="utf-8").read().splitlines()
+    f = no_config / "strip.csv"
+    f.write_text("\n".join(["# base: 90", *lines]) + "\n", encoding="utf-8")
+    monkeypatch.delenv("ROORIENT_HEIGHT")
+    code, out, err = run(["adjust", str(f), "--format", "jsonl"], capsys)
+    recs = [json.loads(x) for x in out.splitlines()]
+    hits = [r["model"] for r in recs if any("'# base: 90' is not used" in w
+                                             for w in r["warnings"])]
+    assert hits == [r["model"] for r in recs if r["base"] != 90.0] and len(hits) >= 3
+    # the same value from two places is no warning
+    code, out, err = run(["adjust", sample("gruber6.csv"), "--base", "90", "--format",
+                          "jsonl"], capsys)
+    assert "warning" not in err and json.loads(out)["warnings"] == []
+    # design: a layout file's metadata
+    code, out, err = run(["design", sample("gruber6.csv"), "--base", "92", "--format",
+                          "json"], capsys)
+    assert "the file's '# base: 90' is not used: base 92 was given" in err

@@ -60,6 +60,7 @@ class _Rows:
     has_z: np.ndarray  # (M,) bool
     height: np.ndarray  # (M,) NaN: none
     base: np.ndarray  # (M,) NaN: none
+    meta: list[dict[str, str]]  # each model's file metadata ('# base: 90')
     p: np.ndarray
     lines: np.ndarray  # -1: no line numbers
     points: np.ndarray | None
@@ -101,7 +102,8 @@ def _block_rows(block: ParsedBlock) -> _Rows:
         weightings=[weighting] * m, errors=[None] * m, offsets=np.asarray(block.offsets),
         x=block.x, y=block.y, py=block.py, z=block.z,
         has_z=np.full(m, block.z is not None), height=np.full(m, _none_nan(block.height)),
-        base=base, p=p, lines=block.line0 + np.arange(rows, dtype=np.int64),
+        base=base, meta=[block.meta] * m, p=p,
+        lines=block.line0 + np.arange(rows, dtype=np.int64),
         points=block.point_array(),
     )
 
@@ -133,6 +135,7 @@ def _model_rows(models: Sequence[ParsedModel]) -> _Rows:
         z=z, has_z=has_z,
         height=np.array([_none_nan(m.height) for m in models], dtype=float),
         base=np.array([_none_nan(m.base) for m in models], dtype=float),
+        meta=[m.meta for m in models],
         p=cat([p for p, _ in weights]),
         lines=np.fromiter(chain.from_iterable(
             m.lines if len(m.lines) == m.n else [-1] * m.n for m in models),
@@ -140,6 +143,44 @@ def _model_rows(models: Sequence[ParsedModel]) -> _Rows:
         points=np.array(list(chain.from_iterable(m.points for m in models)) + [None],
                         dtype=object)[:-1],
     )
+
+
+def _meta_number(meta: dict[str, str], key: str) -> float | None:
+    try:
+        return float(meta[key]) if key in meta else None
+    except ValueError:  # the reader already refused it where it is used
+        return None
+
+
+def _unused_settings(rows: _Rows, base: np.ndarray, height: np.ndarray,
+                     options: AdjustOptions) -> list[tuple[str, ...]]:
+    """Per model, the settings that were given but are not used (issue 12):
+
+    * a height (--height, the environment, a config, a manifest or '# height:') for a
+      model with a z column: its z values are used;
+    * the file's '# base:' or '# height:' when another value is used: a base column,
+      --base/--height, a manifest entry, ROORIENT_BASE or a config file overrode it.
+    """
+    out: list[tuple[str, ...]] = []
+    for i in range(len(rows.names)):
+        notes = []
+        if rows.has_z[i] and not np.isnan(height[i]):
+            notes.append(f"a height of {height[i]:g} was given but is not used: the model "
+                         "has a z column (a height is only for a file without z)")
+        for key, used in (("base", base[i]),
+                          ("height", np.nan if rows.has_z[i] else height[i])):
+            meta = _meta_number(rows.meta[i], key)
+            if meta is not None and np.isfinite(used) and not np.isclose(meta, used,
+                                                                          rtol=1e-12):
+                if getattr(options, key) is not None:
+                    where = f"--{key}"
+                else:
+                    where = ("a base column, " if key == "base" else "") + \
+                        f"a manifest entry, ROORIENT_{key.upper()} or a config file"
+                notes.append(f"the file's '# {key}: {meta:g}' is not used: {key} "
+                             f"{used:g} came from {where}")
+        out.append(tuple(notes))
+    return out
 
 
 def _first_per_model(mask: np.ndarray, row_model: np.ndarray, m: int) -> np.ndarray:
@@ -229,12 +270,7 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
         )
 
     fail(~rows.has_z & np.isnan(height), no_z)
-    # a height given for a model with a z column is not used: say so (issue 12)
-    unused_height = rows.has_z & ~np.isnan(height)
-    notes: list[tuple[str, ...]] = [
-        (f"a height of {height[i]:g} was given but is not used: the model has a z column "
-         "(a height is only for a file without z)",) if unused_height[i] else ()
-        for i in range(m)]
+    notes = _unused_settings(rows, base, height, options)
     first_bad_z = _first_per_model(~(z > 0), row_model, m)
 
     def z_not_positive(i: int) -> RoorientError:
@@ -297,7 +333,7 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
             x=rows.x[take], y=rows.y[take], z=z[take], py=rows.py[take], p=rows.p[take],
             base=base[sel], points=None if rows.points is None else rows.points[take],
             lines=rows.lines[take],
-            notes=tuple(notes[i] for i in pick) if unused_height[sel].any() else None,
+            notes=tuple(notes[i] for i in pick) if any(notes[i] for i in pick) else None,
         ), sel))
     return errors, groups
 

@@ -51,6 +51,13 @@ def read_layout(
             if "z" not in header.index and h is None:
                 raise InputError("no z column and no height; give --height or a "
                                  "'# height: ...' line", source=label, line=header.line)
+            for key, given, value in (("base", base, b), ("height", height, h)):
+                meta = table.meta_float(pre, key, label)
+                if given is not None and meta is not None and meta != given and (
+                        key == "base" or "z" not in header.index):
+                    sink.append(f"{label}: the file's '# {key}: {meta:g}' is not used: "
+                                f"{key} {value:g} was given (--{key}, ROORIENT_"
+                                f"{key.upper()} or a config file)")
             if "z" in header.index and h is not None:  # given but not used (issue 12)
                 sink.append(f"{label}: a height of {h:g} was given but is not used: the "
                             "layout has a z column (a height is only for a file without z)")
