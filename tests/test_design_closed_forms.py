@@ -175,7 +175,9 @@ def test_asymptotic_sums_eq19_large_layout():
     b, k, z = 90.0, 80.0, 152.0
     m = 200
     lay = section2(b, k, k, b / 2, m + 1, m + 1, z)
-    res = weight_numbers(lay)
+    # only Q is compared: the reliability test of 40 401 points (N stacked adjustments,
+    # design's `locatable`) would take hours and is not what this checks
+    res = weight_numbers(lay, reliability=False)
     n = (m + 1) ** 2
     s = cf.asymptotic(n, lay.n, b, k, k, b / 2, z)
     for name, value in s.q().items():

@@ -162,3 +162,25 @@ def test_units_in_brackets_are_printed(tmp_path):
     out = run80(["orient", "samples/orient_pair_calgary.csv", "--criterion", "coplanarity",
                  "--format", "table"]).stdout
     assert "p_y [µm]" in out and "f [mm^3]" in out and "[mm^3 (the coplanarity" in out
+
+
+def test_readme_shows_the_quick_start_output_as_printed():
+    """The README's Quick start command prints exactly the report under 'What it prints':
+    the whole of it (no '...'), character for character but the trailing spaces."""
+    from pathlib import Path
+
+    from test_docs import blocks
+
+    readme = Path(__file__).resolve().parent.parent / "README.md"
+    got = blocks(readme)
+    quick = next(b for b in got if b.lang == "sh").body[0]
+    shown = next(b for b in got if b.lang == "console")
+    command = shown.body[0]
+    assert command.startswith("$ roorient ") and quick.endswith(command[2:])
+    quoted = shown.body[1:]
+    assert "..." not in [q.strip() for q in quoted]
+    printed = [p.rstrip() for p in run80(command[len("$ roorient "):].split()).stdout
+               .splitlines()]
+    while printed and not printed[-1]:  # the blank line that ends a report
+        printed.pop()
+    assert [q.rstrip() for q in quoted] == printed
