@@ -114,8 +114,8 @@ def test_an_orient_pair_of_four_points_names_its_lines(tmp_path, capsys):
     code, out, err = run(["orient", str(f), "--format", "json"], capsys)
     rec = json.loads(out)
     assert code == 1 and rec["line"] == first
-    assert rec["error"].startswith(f"{f}:{first}: pair 'p4' has 4 points (lines {first}-"
-                                   f"{first + 3}); expected at least 5")
+    assert rec["error"] == (f"{f}:{first}: pair 'p4' has 4 points; expected at least 5 to "
+                            f"determine by, bz, omega, phi, kappa (lines {first}-{first + 3})")
 
 
 def test_no_spinner_beside_a_report_on_the_same_terminal(monkeypatch):
@@ -131,3 +131,17 @@ def test_no_spinner_beside_a_report_on_the_same_terminal(monkeypatch):
     monkeypatch.setattr(prog, "_tty", lambda stream: stream is sys.stderr)
     with prog.progress() as bar:  # stdout a pipe or file
         assert isinstance(bar, prog._Bar)
+
+
+def test_markup_in_ids_is_printed_as_written(tmp_path, capsys):
+    """rich took '[bold]' in a point id for markup: every id goes through show_id."""
+    f = tmp_path / "pair.csv"
+    text = open("samples/orient_pair.csv", encoding="utf-8").read()
+    f.write_text(text.replace("P01,", "[bold]P01,").replace("P02,", "[red]x[/red],"))
+    code, out, _ = run(["orient", str(f), "--format", "table"], capsys)
+    assert code == 0 and "[bold]P01" in out and "[red]x[/red]" in out
+    g = tmp_path / "m.csv"
+    text = open("samples/model20.csv", encoding="utf-8").read()
+    g.write_text(text.replace("P01,", "[bold]P01,"))
+    code, out, _ = run(["adjust", str(g), "--format", "table", "-v"], capsys)
+    assert code == 0 and out.count("[bold]P01") >= 2  # residuals and MDB effect tables

@@ -35,9 +35,11 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     """The report of one photo."""
     from rich.table import Table
 
-    title = f"photo {rec.get('photo')}  ({rec.get('source')})"
+    from roorient.cli.report_format import show_id
+
+    title = f"photo {show_id(rec.get('photo'))}  ({show_id(rec.get('source'))})"
     if rec["status"] != "ok":
-        con.print(f"[bold red]{title}: FAILED[/]  {rec.get('error')}")
+        con.print(f"[bold red]{title}: FAILED[/]  {show_id(rec.get('error'))}")
         return
     units = rec["units"]
     con.print(f"[bold]{title}[/]  {rec['transform']}: measured (u, v) -> fiducial (x, y) mm")
@@ -69,15 +71,16 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         for col in ("vx", "vy", "r_x", "r_y", f"{test}_x", f"{test}_y", ""):
             r.add_column(col, justify="right")
         for row in rec["residuals"]:
-            r.add_row(str(row["fiducial"]), f"{row['vx']:.4f}", f"{row['vy']:.4f}",
+            r.add_row(show_id(row["fiducial"]), f"{row['vx']:.4f}", f"{row['vy']:.4f}",
                       f"{row['r_x']:.3f}", f"{row['r_y']:.3f}", _num(row["w_x"], 3),
                       _num(row["w_y"], 3), "outlier" if row["outlier"] else "")
         con.print(r)
     for rej in st.get("rejected") or []:
-        con.print(f"  rejected by snooping: fiducial {rej['fiducial']} (line {rej['line']}), "
+        con.print(f"  rejected by snooping: fiducial {show_id(rej['fiducial'])} "
+                  f"(line {rej['line']}), "
                   f"|{rej['test']}| = {abs(rej['value']):.3g} > {rej['critical']:.3g}")
     if st.get("outliers"):
-        con.print(f"  [bold red]outliers:[/] {', '.join(st['outliers'])}")
+        con.print(f"  [bold red]outliers:[/] {show_id(', '.join(st['outliers']))}")
     if st.get("note"):
         con.print(f"  note: {st['note']}")
     con.print()

@@ -16,7 +16,9 @@ COLUMNS = ("photo", "point", "x_fiducial", "y_fiducial", "dx_radial", "dy_radial
 def render(con: Any, rows: list[dict[str, Any]], camera: Any) -> None:
     from rich.table import Table
 
-    con.print(f"[bold]refined image coordinates[/] (mm; camera {camera.source}, c = "
+    from roorient.cli.report_format import show_id
+
+    con.print(f"[bold]refined image coordinates[/] (mm; camera {show_id(camera.source)}, c = "
               f"{camera.focal:g}, principal point {camera.principal_point[0]:g}, "
               f"{camera.principal_point[1]:g}); corrections are added: x = x_fiducial - xp + dx")
     con.print("  rad radial, dec decentering, ref refraction, curv earth curvature")
@@ -26,7 +28,7 @@ def render(con: Any, rows: list[dict[str, Any]], camera: Any) -> None:
             "refraction", "ref").replace("curvature", "curv").replace("radial", "rad")
         t.add_column(label, justify="left" if col in ("photo", "point") else "right")
     for row in rows:
-        t.add_row(row["photo"], row["point"], *(
+        t.add_row(show_id(row["photo"]), show_id(row["point"]), *(
             f"{row[c]:.4f}" if c in ("x_fiducial", "y_fiducial", "x", "y") else f"{row[c]:.5f}"
             for c in COLUMNS[2:]))
     con.print(t)

@@ -21,6 +21,8 @@ def flatten(rec: dict[str, Any]) -> list[dict[str, Any]]:
 def render(con: Any, rec: dict[str, Any]) -> None:
     from rich.table import Table
 
+    from roorient.cli.report_format import show_id
+
     u = rec["units"]
     s0 = rec["sigma0"]
     con.print(f"[bold]strip of {len(rec['photos'])} photos, {len(rec['models'])} models[/]  "
@@ -31,7 +33,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         t.add_column(col, justify="left" if col == "model" else "right")
     for m in rec["models"]:
         disc = [max(abs(d["dX"]), abs(d["dY"]), abs(d["dZ"])) for d in m["discrepancies"]]
-        t.add_row(f"{m['left']}-{m['right']}", str(m["n"]), _num(m["m0"], 4),
+        t.add_row(show_id(f"{m['left']}-{m['right']}"), str(m["n"]), _num(m["m0"], 4),
                   _num(m["scale"]["value"], 8), _num(m["scale"]["std"], 3),
                   str(len(m["transfer_points"])), _num(max(disc), 3) if disc else "—")
     con.print(t)
@@ -40,7 +42,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     for col in ("photo", "X", "Y", "Z", "ω", "φ", "κ", "sX", "sY", "sZ", "sω", "sφ", "sκ"):
         p.add_column(col, justify="left" if col == "photo" else "right")
     for ph in rec["photos"]:
-        p.add_row(ph["photo"], *(_num(ph[k], 7) for k in ("X", "Y", "Z")),
+        p.add_row(show_id(ph["photo"]), *(_num(ph[k], 7) for k in ("X", "Y", "Z")),
                   *(_num(ph[k], 5) for k in ("omega", "phi", "kappa")),
                   *(_num(ph.get(k), 3) for k in ("sX", "sY", "sZ", "somega", "sphi",
                                                  "skappa")))
@@ -50,7 +52,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
 
         render_absolute(con, rec["absolute"])
     if rec["stopped"]:
-        con.print(f"  [bold red]stopped:[/] {rec['stopped']}")
+        con.print(f"  [bold red]stopped:[/] {show_id(rec['stopped'])}")
     con.print()
 
 

@@ -146,8 +146,8 @@ def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = N
     if n < 5:
         lines = tuple(pair.lines)
         span = f" (lines {lines[0]}-{lines[-1]})" if len(lines) == n and n else ""
-        raise ModelError(f"pair '{pair.name}' has {n} point{'s' if n != 1 else ''}{span}; "
-                         "expected at least 5 to determine by, bz, omega, phi, kappa",
+        raise ModelError(f"pair '{pair.name}' has {n} point{'s' if n != 1 else ''}; expected "
+                         f"at least 5 to determine by, bz, omega, phi, kappa{span}",
                          model=pair.name, source=pair.source,
                          line=lines[0] if span else None)
     base = bx if bx is not None else (pair.bx if pair.bx is not None
