@@ -15,6 +15,10 @@ order (the first rule a model breaks is its message):
 8. a model so small (largest |x|, |y|, z below ``MIN_SIZE`` = 1e-150) that the
    squares of its residuals underflow (m0 would be 0 and the statistics null).
 
+A setting given but not used (a height, from --height, the environment, a config,
+a manifest or ``# height:``, for a model with a z column) is no error: it becomes a
+note of the model (``PreparedStack.notes``), one of its record's ``warnings``.
+
 The models that pass are grouped by their number of points N into
 ``PreparedStack`` objects, ready for ``roorient.adjustment.stacked``.  Weights:
 p = 1/sigma^2 from a sigma column, the weight column as it is, else 1.
@@ -56,6 +60,7 @@ class _Rows:
     has_z: np.ndarray  # (M,) bool
     height: np.ndarray  # (M,) NaN: none
     base: np.ndarray  # (M,) NaN: none
+    meta: list[dict[str, str]]  # each model's file metadata ('# base: 90')
     p: np.ndarray
     lines: np.ndarray  # -1: no line numbers
     points: np.ndarray | None
@@ -97,7 +102,8 @@ def _block_rows(block: ParsedBlock) -> _Rows:
         weightings=[weighting] * m, errors=[None] * m, offsets=np.asarray(block.offsets),
         x=block.x, y=block.y, py=block.py, z=block.z,
         has_z=np.full(m, block.z is not None), height=np.full(m, _none_nan(block.height)),
-        base=base, p=p, lines=block.line0 + np.arange(rows, dtype=np.int64),
+        base=base, meta=[block.meta] * m, p=p,
+        lines=block.line0 + np.arange(rows, dtype=np.int64),
         points=block.point_array(),
     )
 
@@ -129,6 +135,7 @@ def _model_rows(models: Sequence[ParsedModel]) -> _Rows:
         z=z, has_z=has_z,
         height=np.array([_none_nan(m.height) for m in models], dtype=float),
         base=np.array([_none_nan(m.base) for m in models], dtype=float),
+        meta=[m.meta for m in models],
         p=cat([p for p, _ in weights]),
         lines=np.fromiter(chain.from_iterable(
             m.lines if len(m.lines) == m.n else [-1] * m.n for m in models),
@@ -136,6 +143,44 @@ def _model_rows(models: Sequence[ParsedModel]) -> _Rows:
         points=np.array(list(chain.from_iterable(m.points for m in models)) + [None],
                         dtype=object)[:-1],
     )
+
+
+def _meta_number(meta: dict[str, str], key: str) -> float | None:
+    try:
+        return float(meta[key]) if key in meta else None
+    except ValueError:  # the reader already refused it where it is used
+        return None
+
+
+def _unused_settings(rows: _Rows, base: np.ndarray, height: np.ndarray,
+                     options: AdjustOptions) -> list[tuple[str, ...]]:
+    """Per model, the settings that were given but are not used (issue 12):
+
+    * a height (--height, the environment, a config, a manifest or '# height:') for a
+      model with a z column: its z values are used;
+    * the file's '# base:' or '# height:' when another value is used: a base column,
+      --base/--height, a manifest entry, ROORIENT_BASE or a config file overrode it.
+    """
+    out: list[tuple[str, ...]] = []
+    for i in range(len(rows.names)):
+        notes = []
+        if rows.has_z[i] and not np.isnan(height[i]):
+            notes.append(f"a height of {height[i]:g} was given but is not used: the model "
+                         "has a z column (a height is only for a file without z)")
+        for key, used in (("base", base[i]),
+                          ("height", np.nan if rows.has_z[i] else height[i])):
+            meta = _meta_number(rows.meta[i], key)
+            if meta is not None and np.isfinite(used) and not np.isclose(meta, used,
+                                                                          rtol=1e-12):
+                if getattr(options, key) is not None:
+                    where = f"--{key}"
+                else:
+                    where = ("a base column, " if key == "base" else "") + \
+                        f"a manifest entry, ROORIENT_{key.upper()} or a config file"
+                notes.append(f"the file's '# {key}: {meta:g}' is not used: {key} "
+                             f"{used:g} came from {where}")
+        out.append(tuple(notes))
+    return out
 
 
 def _first_per_model(mask: np.ndarray, row_model: np.ndarray, m: int) -> np.ndarray:
@@ -225,22 +270,24 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
         )
 
     fail(~rows.has_z & np.isnan(height), no_z)
+    notes = _unused_settings(rows, base, height, options)
     first_bad_z = _first_per_model(~(z > 0), row_model, m)
 
     def z_not_positive(i: int) -> RoorientError:
         r = int(first_bad_z[i])
         k = r - int(rows.offsets[i])
         src = rows.sources[i] or rows.names[i]
-        if rows.lines[r] >= 0:
-            where = f"{src}:{rows.lines[r]}"
-        else:
+        line: int | None = int(rows.lines[r])
+        at = ""
+        if line is None or line < 0:  # no line numbers: name the point instead
+            line = None
             pid = rows.points[r] if rows.points is not None else k + 1
-            where = f"{src}: point {pid.decode() if isinstance(pid, bytes) else pid}"
+            at = f"point {pid.decode() if isinstance(pid, bytes) else pid}: "
         return ModelError(
-            f"z is {z[r]:g}; expected z > 0: the paper's z points to the nadir, so points "
+            f"{at}z is {z[r]:g}; expected z > 0: the paper's z points to the nadir, so points "
             "below the cameras have positive z (if your z points up, use z = -Z and y = -Y, "
             "which also changes the sign of py)",
-            model=rows.names[i], source=where,
+            model=rows.names[i], source=src, line=line,
         )
 
     fail(first_bad_z >= 0, z_not_positive)
@@ -286,6 +333,7 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
             x=rows.x[take], y=rows.y[take], z=z[take], py=rows.py[take], p=rows.p[take],
             base=base[sel], points=None if rows.points is None else rows.points[take],
             lines=rows.lines[take],
+            notes=tuple(notes[i] for i in pick) if any(notes[i] for i in pick) else None,
         ), sel))
     return errors, groups
 

@@ -89,11 +89,13 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
         obs = adj.obs_stats
         out = [f"{show_id(p)} ({'w' if obs.test == 'baarda_w' else 'τ'} = {obs.w[i]:.2f})"
                for i, p in enumerate(adj.points) if obs.outlier[i]]
-        con.print(f"  outliers: {', '.join(out) if out else 'none'}")
+        wrapped(con, f"outliers: {', '.join(out) if out else 'none'}")
     else:
         s0 = rec.get("sigma0") or {}
-        con.print(f"  m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   sigma0 used = "
-                  f"{_num(s0.get('value'))} ({s0.get('source') or 'none'})")
+        wrapped(con, f"m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   "
+                f"sigma0 used = {_num(s0.get('value'))} ({s0.get('source') or 'none'})")
+    for w in rec.get("warnings") or []:
+        wrapped(con, f"[yellow]warning:[/] {show_id(w)}")
     con.print(f"  iterations = {rec['iterations']} (max {rec['max_iter']}), tolerance "
               f"{_num(rec['tolerance'], 3)} (|db_y|/bx, |db_z|/bx, rad)")
     con.print("  convention: image z = -c; M = Mκ·Mφ·Mω (object to image); left image "
@@ -139,15 +141,12 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
     """The model points with their std (σX, σY, σZ), then the final residuals: y-parallax
     v (µm when the image unit is mm), r, test value and markers; the four image residuals
     for the collinearity criterion.  Two tables, so that each fits 80 columns."""
-    from rich.markup import escape
     from rich.table import Table
 
     from roorient.cli.report_format import fixed, show_id
     from roorient.verdict import readable_unit
 
     ru, kv = readable_unit(rec["units"]["image"])
-    if rec.get("criterion") == "coplanarity":  # v is the determinant, a volume: not scaled
-        ru, kv = f"{rec['units']['image']}^3", 1.0
     p = Table(title="model points (Kraus: X along bx, Z up) and their std",
               show_edge=False, pad_edge=False)
     p.add_column("point", overflow="fold")
@@ -158,15 +157,17 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
                   *(_num(row.get(k), 3) for k in ("sX", "sY", "sZ")))
     con.print(p)
     collinear = rec.get("criterion") == "collinearity"
+    if rec.get("criterion") == "coplanarity":
+        _coplanarity_residuals(con, rec, ru, kv)
+        return
     obs = adj.obs_stats if adj is not None else None
     at = {pt: i for i, pt in enumerate(adj.points)} if adj is not None else {}
     q = Table(title="final residuals", show_edge=False, pad_edge=False)
     q.add_column("point", overflow="fold")
-    test = "w" if obs is not None and obs.test == "baarda_w" else "τ"
-    cols = ([escape(f"{k} [{ru}]") for k in ("vx1", "vy1", "vx2", "vy2")] if collinear
-            else [escape(f"v [{ru}]"), "r", test])
+    cols = ([f"{k} [{ru}]" for k in ("vx1", "vy1", "vx2", "vy2")] if collinear
+            else [f"v [{ru}]", "r", "w" if obs is not None and obs.test == "baarda_w" else "τ"])
     for col in cols:
-        q.add_column(col, justify="right", no_wrap=True)
+        q.add_column(show_id(col), justify="right", no_wrap=True)
     q.add_column("markers", overflow="fold")
     for row in rec["points"]:
         marks = [] if row.get("accepted", True) else ["rejected"]
@@ -181,12 +182,34 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
                 w = obs.w[i]
                 cells += [f"{obs.r[i]:.2f}", "—" if w != w else f"{w:.2f}"]
                 marks = list(obs.markers(i)) + marks
-            elif row.get("r") is not None:  # coplanarity: the record's own r and test value
-                w = row.get("w")
-                cells += [f"{row['r']:.2f}", "—" if w is None else f"{w:.2f}"]
             else:
                 cells += ["", ""]
         q.add_row(show_id(row["point"]), *cells, " ".join(marks))
+    con.print(q)
+
+
+def _coplanarity_residuals(con: Any, rec: dict[str, Any], ru: str, kv: float) -> None:
+    """The coplanarity criterion's final residuals: the paper's y-parallax p_y (µm when
+    the image unit is mm), the determinant f = B . (r_L x r_R) in its own unit (mm^3 at
+    model scale, not a length), its r and test value."""
+    from rich.table import Table
+
+    from roorient.cli.report_format import fixed, show_id
+
+    unit = str(rec["units"].get("m0", "")).split(" ")[0] or "1"
+    q = Table(title="final residuals", show_edge=False, pad_edge=False)
+    q.add_column("point", overflow="fold")
+    for col in (f"p_y [{ru}]", f"f [{unit}]", "r", "τ" if rec["points"][0].get("test")
+                != "baarda_w" else "w"):
+        q.add_column(show_id(col), justify="right", no_wrap=True)
+    q.add_column("markers", overflow="fold")
+    for row in rec["points"]:
+        py, f, r, w = row.get("py"), row.get("f"), row.get("r"), row.get("w")
+        marks = (["outlier"] if row.get("outlier") else []) + \
+            ([] if row.get("accepted", True) else ["rejected"])
+        q.add_row(show_id(row["point"]), "—" if py is None else fixed(py * kv, 0.005, 2),
+                  _num(f, 4), "—" if r is None else f"{r:.2f}",
+                  "—" if w is None else f"{w:.2f}", " ".join(marks))
     con.print(q)
 
 
@@ -272,6 +295,9 @@ def orient(ctx: click.Context, **_: Any) -> int:
         for w in result.warnings:
             settings.warn(w)
         rec = result.to_dict(angle_unit=unit, residuals=not no_residuals)
+        noted = [*s.notes, *warnings, *rec.get("warnings", [])]  # in the record, as on stderr
+        if noted:
+            rec["warnings"] = noted
         for line in rejected_lines(rec):
             settings.warn(f"pair '{rec['model']}': {line}")
         if no_residuals:
