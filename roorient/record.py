@@ -23,6 +23,7 @@ import numpy as np
 from roorient.adjustment.checks import model_warnings
 from roorient.adjustment.stacks import SolvedStack
 from roorient.model import ANGLES, ELEMENTS
+from roorient.readings import reading_numbers, rows_with_repeats
 from roorient.stats import UNCONTROLLED_R, WEAK_R, split
 from roorient.template import Template, name_json, point_json
 from roorient.units import angle_factor
@@ -180,9 +181,10 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
         tpl.text(',"residuals":[')
         kf = np.array([f if name in ANGLES else 1.0 for name in ELEMENTS])
         rs = _ResidualColumns(st, kf)
+        named = _with_readings(pj, points)
         for j in range(st.n):
             tpl.text(("," if j else "") + '{"point":')
-            tpl.strings(pj[:, j])
+            tpl.strings(named[:, j])
             tpl.text(',"v":')
             tpl.number(st.v[:, j])
             tpl.text(',"weight":')
@@ -194,6 +196,20 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool) -> list[str]:
         tpl.strings([_extra_json(e) for e in st.extras])
     tpl.text("}")
     return tpl.render()
+
+
+def _with_readings(pj: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The residuals' point JSON, with ``,"reading":k`` after each reading of an id that
+    a model holds more than once (``roorient.readings``)."""
+    rows = np.flatnonzero(rows_with_repeats(points))
+    if rows.size == 0:
+        return pj
+    out = pj.copy()
+    for i in rows.tolist():
+        for j, k in enumerate(reading_numbers(points[i].tolist())):
+            if k:
+                out[i, j] = f'{pj[i, j]},"reading":{k}'
+    return out
 
 
 def _json_of(values: tuple[Any, ...]) -> list[str]:

@@ -12,6 +12,9 @@
   sigma0, where |tau| = 1 for every observation).
 * ``accepted``: otherwise.
 
+A repeated reading is named with its number (``3 #2``, ``roorient.readings``) in
+``text``; ``point`` is the id.
+
 The blunder's size is the estimated blunder -v/r of ``roorient.stats``, in a
 readable unit (micrometres when the length unit is mm).
 """
@@ -23,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from roorient.adjustment.stacks import SolvedStack
+from roorient.readings import label, reading_numbers
 
 STATUSES = ("accepted", "blunder_suspected", "global_test_failed", "not_testable")
 
@@ -79,9 +83,11 @@ def verdicts(st: SolvedStack) -> list[dict[str, Any]]:
             text = ("not testable: f = 0, no observation is checked" if f == 0 else
                     "not testable: f = 1 without an a priori sigma0; give --sigma0")
         elif c == 1 and k >= 0:
-            point = prep.point_ids(i)[k]
+            ids = prep.point_ids(i)
+            point = ids[k]
+            reading = reading_numbers(ids)[k] if ids.count(point) > 1 else 0
             size = size_text(float(ss.blunder[i, k]), prep.units[i])
-            text = f"blunder suspected at {point}, about {size}"
+            text = f"blunder suspected at {label(point, reading)}, about {size}"
             if not cleaned:
                 text += "; rerun with --snoop"
         elif c == 1:

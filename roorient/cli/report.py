@@ -20,6 +20,7 @@ from roorient.cli.report_format import (
     value_of,
 )
 from roorient.model import ANGLES, ELEMENTS
+from roorient.readings import label, reading_numbers
 
 
 def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
@@ -231,9 +232,10 @@ def _render_residuals(con: Any, res: Any, units: dict[str, str]) -> None:
                  no_wrap=True)
     r.add_column("markers", overflow="fold")
     w = scaled(obs.w, 1.0)
+    readings = reading_numbers(res.points)
     for i, point in enumerate(res.points):
         marks = " ".join(obs.markers(i))
-        row = [show_id(point), fixed(float(v[i]), noise, dec)]
+        row = [label(show_id(point), readings[i]), fixed(float(v[i]), noise, dec)]
         if spread is not None:
             row.append(num(spread[i], 3))
         row += [f"{obs.r[i]:.2f}", "—" if w[i] is None else f"{w[i]:.2f}",

@@ -24,6 +24,7 @@ from roorient.cli.report_format import (
     value_of,
 )
 from roorient.model import ANGLES, ELEMENTS
+from roorient.readings import labels
 
 
 def render(con: Any, res: Any, units: dict[str, str], angle_unit: str,
@@ -83,7 +84,7 @@ def _settings(con: Any, res: Any) -> None:
         lv = float(obs.w[obs.largest])
         sym = "w" if obs.test == "baarda_w" else "τ"
         con.print(f"  largest |{sym}| = {num(abs(lv), 4)} at point "
-                  f"{show_id(res.points[obs.largest])}; "
+                  f"{labels([show_id(p) for p in res.points])[obs.largest]}; "
                   f"{int(np.count_nonzero(obs.outlier))} over critical")
 
 
@@ -99,10 +100,10 @@ def _residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None
         r.add_column(col, justify="left" if col in ("point", "markers") else "right")
     cols = {key: scaled(getattr(obs, key), 1.0) for key in ("r", "w", "t", "blunder", "mdb")}
     v, weights = scaled(res.v, 1.0), scaled(res.weights, 1.0)
-    for i, point in enumerate(res.points):
+    for i, point in enumerate(labels([show_id(p) for p in res.points])):
         marks = " ".join(obs.markers(i))
         ri = cols["r"][i]
-        r.add_row(show_id(point), num(v[i], 4), num(weights[i], 4),
+        r.add_row(point, num(v[i], 4), num(weights[i], 4),
                   num(None if ri is None else 100 * ri, 3), num(cols["w"][i], 3),
                   num(cols["t"][i], 3), num(cols["blunder"][i], 3), num(cols["mdb"][i], 3),
                   f"[bold red]{marks}[/]" if obs.outlier[i] else marks)
@@ -113,10 +114,10 @@ def _residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None
         unit = units["angle"] if name in ANGLES else lu
         e.add_column(f"{PRETTY[name]} [{unit}]", justify="right")
     e.add_column("base db_y, db_z", justify="right")
-    for i, point in enumerate(res.points):
+    for i, point in enumerate(labels([show_id(p) for p in res.points])):
         eff = scaled(obs.effect[i], k)
         beff = scaled(obs.base_effect[i], k)
         ref = NOISE * max((abs(x) for x in eff + beff if x is not None), default=0.0)
-        e.add_row(show_id(point), *[clean_num(x, ref, 3) for x in eff],
+        e.add_row(point, *[clean_num(x, ref, 3) for x in eff],
                   f"{clean_num(beff[0], ref, 3)}, {clean_num(beff[1], ref, 3)}")
     con.print(e)

@@ -53,6 +53,10 @@ class Kind:
     group: str | None = None  # the column naming the group of a row (a model id)
     point: str | None = None  # the column of point ids
     exclusive: tuple[str, ...] = ()  # at most one of these columns
+    #: the columns that place a point: rows with the same point id and the same values
+    #: here are repeated readings of one point (kept as separate observations); empty:
+    #: point ids must be unique
+    repeatable: tuple[str, ...] = ()
 
     @cached_property
     def aliases(self) -> dict[str, str]:

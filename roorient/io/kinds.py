@@ -36,6 +36,7 @@ PARALLAX = Kind(
     group="model",
     point="point",
     exclusive=("sigma", "weight"),
+    repeatable=("x", "y", "z"),  # repeated readings of py at one place (the paper's case A)
 )
 
 #: layout files (``roorient design FILE``): planned points; a parallax file is a layout too
@@ -53,6 +54,7 @@ LAYOUT = Kind(
     expected="expected point,x,y,z",
     rows="points",
     point="point",
+    repeatable=("x", "y", "z"),  # a point planned to be read more than once
 )
 
 #: image-coordinate files (``roorient orient``): one stereo pair

@@ -15,7 +15,8 @@ This module is its interface (it re-exports the names of its parts) and reads gr
   ``MAX_MAGNITUDE``;
 * the groups (``read_groups``, ``check_group``, here): the rows of one model, the ids,
   a group id that appears again (``SeenIds``), the rules that span a group (unique point
-  ids, a constant column, positive values);
+  ids, or, for a kind with ``repeatable`` columns, the same place for every reading of
+  one id: ``repeat_error``; a constant column, positive values);
 * the messages, ``FILE:LINE[:COL]: found X; expected Y``.  Whole-file problems raise
   ``InputError``; a bad row fails only its group, and so does a line that is no text
   (a NUL byte, too long) after the first data row.
@@ -162,6 +163,37 @@ def read_groups(
     yield current
 
 
+def repeat_error(header: Header, g: Group, cols: dict[str, np.ndarray],
+                 label: str) -> tuple[str, int] | None:
+    """The failure of the first point id that appears again in ``g``, with its line, or
+    None when every repeat is a repeated reading: the kind's ``repeatable`` columns (the
+    place of the point: x, y, z of a parallax file) hold the same values as in the
+    id's first row.  The message names both lines."""
+    place = [c for c in header.kind.repeatable if c in cols]
+    first: dict[str, int] = {}
+    where = f" in {label}" if label else ""
+    for i, point in enumerate(g.points):
+        j = first.setdefault(point, i)
+        if j == i:
+            continue
+        if place and all(cols[c][i] == cols[c][j] for c in place):
+            continue  # a repeated reading of the point at line g.lines[j]
+        lines = f"lines {g.lines[j]} and {g.lines[i]}"
+        if not place:
+            return (f"point '{point}' appears twice{where} ({lines}); expected unique "
+                    "point ids"), g.lines[i]
+        names = ", ".join(place)
+
+        def at(k: int) -> str:
+            return ", ".join(repr(float(cols[c][k])) for c in place)
+
+        return (f"point '{point}' appears twice{where} with different coordinates "
+                f"(line {g.lines[j]}: {names} = {at(j)}; line {g.lines[i]}: {at(i)}); "
+                f"expected the same {names} for a repeated reading, or another point "
+                "id"), g.lines[i]
+    return None
+
+
 @dataclass
 class Checked:
     """A group's columns as arrays, with its first failure (row or group rule)."""
@@ -187,13 +219,11 @@ def check_group(header: Header, g: Group, where: Callable[[str], str]) -> Checke
     kind = header.kind
     label = where(g.name)
     if kind.point is not None and kind.point in header.index and n:
-        i = first_repeat(g.points, offsets)
-        if i is not None:
-            j = g.points.index(g.points[i])
-            out.error = (f"point '{g.points[i]}' appears twice{f' in {label}' if label else ''} "
-                         f"(lines {g.lines[j]} and {g.lines[i]}); expected unique point ids")
-            out.error_line = g.lines[i]
-            return out
+        if first_repeat(g.points, offsets) is not None:
+            message = repeat_error(header, g, cols, label)
+            if message is not None:
+                out.error, out.error_line = message
+                return out
     for c in kind.columns:
         if c.constant and c.name in cols:
             i = first_change(cols[c.name], offsets)
