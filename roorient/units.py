@@ -3,6 +3,8 @@ only when a result is rendered.  Lengths are never converted: they stay in the
 unit of the input (mm at model scale in the samples).
 
 ``cc`` is the centesimal second (1 gon = 100 c = 10 000 cc); ``mgon`` is 1e-3 gon.
+``ANGLE_ALIASES`` maps other names (``degrees``, ``grad``, ``radians``, ...) to these;
+``angle_unit`` gives the canonical name, which records print.
 """
 
 from __future__ import annotations
@@ -22,11 +24,41 @@ ANGLE_UNITS: dict[str, float] = {
 }
 
 
+#: other names of the angle units (lower case): the one table of aliases, for every place
+#: an angle unit is read (``--angle-unit``, ``ROORIENT_ANGLE_UNIT``, config files, records).
+#: Only unambiguous names: ``grad`` is the gon (400 to the circle), never the degree.
+ANGLE_ALIASES: dict[str, str] = {
+    "radian": "rad", "radians": "rad",
+    "milliradian": "mrad", "milliradians": "mrad",
+    "µrad": "urad", "μrad": "urad", "microradian": "urad", "microradians": "urad",
+    "gons": "gon", "grad": "gon", "grads": "gon", "grade": "gon", "grades": "gon",
+    "gradian": "gon", "gradians": "gon",
+    "milligon": "mgon", "milligons": "mgon", "mgrad": "mgon",
+    "deg": "deg", "degree": "deg", "degrees": "deg", "°": "deg",
+    "arcsecond": "arcsec", "arcseconds": "arcsec", '"': "arcsec",
+}
+
+#: every accepted spelling, for help texts and messages
+ANGLE_NAMES = (*ANGLE_UNITS, *(a for a in ANGLE_ALIASES if a not in ANGLE_UNITS))
+
+
+def angle_unit(name: str) -> str:
+    """The canonical name (a key of ``ANGLE_UNITS``) of an angle unit or alias, case
+    and surrounding blanks ignored: ``degrees`` -> ``deg``, ``grad`` -> ``gon``;
+    ``ValueError`` for an unknown unit."""
+    key = str(name).strip()
+    if key in ANGLE_UNITS:
+        return key
+    key = key.lower()
+    if key in ANGLE_UNITS:
+        return key
+    if key in ANGLE_ALIASES:
+        return ANGLE_ALIASES[key]
+    raise ValueError(f"unknown angle unit {name!r}; expected one of {', '.join(ANGLE_UNITS)} "
+                     "(or deg/degrees, grad, radians, ...)")
+
+
 def angle_factor(unit: str) -> float:
-    """Factor from radians to ``unit``; ``ValueError`` for an unknown unit."""
-    try:
-        return ANGLE_UNITS[unit]
-    except KeyError:
-        raise ValueError(
-            f"unknown angle unit {unit!r}; expected one of {', '.join(ANGLE_UNITS)}"
-        ) from None
+    """Factor from radians to ``unit`` (a name or alias); ``ValueError`` for an unknown
+    unit."""
+    return ANGLE_UNITS[angle_unit(unit)]

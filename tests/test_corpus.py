@@ -21,7 +21,7 @@ BAD = {
     "sigma_and_weight.csv": (2, 2, "expected one of them"),
     "no_header.csv": (2, 2, "looks like data"),
     "binary.csv": (2, 1, "binary"),
-    "utf16.csv": (2, 1, "UTF-16"),
+    "utf16.csv": (2, 1, "UTF-16 text without a BOM"),  # with a BOM it is decoded
     "long_line.csv": (2, 3, "expected a CSV row of at most"),
     "bad_metadata.csv": (2, 1, "expected a number"),
     "no_base.csv": (2, 2, "has no base"),
@@ -49,6 +49,7 @@ GOOD = [
     "ok_latin1_names.csv", "ok_unknown_column.csv", "ok_quoted.csv", "ok_tab.csv",
     "ok_blank_delimiter_rows.csv", "ok_blank_point_ids.csv",
     "ok_formula_id.csv",  # F24 (and see below)
+    "ok_utf16le_bom.csv", "ok_utf16be_bom.csv",  # issue 12 item 8: decoded
 ]
 
 
@@ -98,7 +99,7 @@ def test_awkward_but_legitimate(name, capsys):
 def test_same_numbers_whatever_the_dialect(capsys):
     values = []
     for name in ("ok_semicolon_decimal_comma.csv", "ok_bom_crlf.csv", "ok_tab.csv",
-                 "ok_trailing_delimiters.csv"):
+                 "ok_trailing_delimiters.csv", "ok_utf16le_bom.csv", "ok_utf16be_bom.csv"):
         _, out, _ = run(["adjust", str(CORPUS / name)], capsys)
         values.append(json.loads(out)["base_elements"])
     assert all(v == values[0] for v in values)

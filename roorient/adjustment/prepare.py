@@ -7,7 +7,8 @@ order (the first rule a model breaks is its message):
 1. the reader already failed the model (a bad row: ``ParsedModel.error``);
 2. fewer than 5 points;
 3. no base (from the options, the file's ``# base:`` or a base column): the
-   input is unusable, ``InputError`` (exit code 2);
+   input is unusable, ``InputError`` (exit code 2); one message names every missing
+   setting (no base and no height);
 4. a base that is not a positive finite length;
 5. no z column and no height: ``InputError``;
 6. z <= 0 at some point (the paper's z points to the nadir);
@@ -194,10 +195,19 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
 
     fail(counts < MIN_POINTS, too_few)
 
-    # 3./4. the base
+    # 3./4. the base (a missing height is named in the same message: every missing
+    # setting at once)
     base = np.full(m, float(options.base)) if options.base is not None else rows.base
+    height = np.full(m, float(options.height)) if options.height is not None else rows.height
+    no_height = ~rows.has_z & np.isnan(height)
 
     def no_base(i: int) -> RoorientError:
+        if no_height[i]:
+            return InputError(
+                f"model '{rows.names[i]}' has no base and no height (no z column); give "
+                "--base and --height, '# base: ...' and '# height: ...' lines, or base and "
+                "z columns", source=rows.sources[i], line=span(i)[1],
+            )
         return InputError(
             f"model '{rows.names[i]}' has no base; give --base, a '# base: ...' line or a "
             "base column", source=rows.sources[i], line=span(i)[1],
@@ -212,7 +222,6 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
         fail(~(np.isfinite(base) & (base > 0)), bad_base)
 
     # 5./6. z (or the height of flat terrain)
-    height = np.full(m, float(options.height)) if options.height is not None else rows.height
     z_model = np.where(rows.has_z, 0.0, height)  # per model: the height where no z column
     z = np.repeat(z_model, counts)
     if rows.z is not None:
@@ -224,7 +233,7 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
             "a '# height: ...' line or a z column", source=rows.sources[i], line=span(i)[1],
         )
 
-    fail(~rows.has_z & np.isnan(height), no_z)
+    fail(no_height, no_z)
     first_bad_z = _first_per_model(~(z > 0), row_model, m)
 
     def z_not_positive(i: int) -> RoorientError:

@@ -123,12 +123,9 @@ def _centre(value: Any) -> str:
 
 
 def _angle_unit(value: Any) -> str:
-    from roorient.units import ANGLE_UNITS
+    from roorient.units import angle_unit
 
-    text = _str(value).strip()
-    if text not in ANGLE_UNITS:
-        raise ValueError("unknown unit")
-    return text
+    return angle_unit(_str(value))  # the canonical name of a unit or an alias
 
 
 def _int(value: Any) -> int:
@@ -146,7 +143,8 @@ KEYS: dict[str, tuple[Callable[[Any], Any], str]] = {
     "height": (length, "a positive length up to 1e12"),
     "centre": (_centre, "'diagonal', 'base' or 'X,Y,Z' with |X|, |Y|, |Z| <= 1e12"),
     "sigma0": (_positive, "a positive number"),
-    "angle_unit": (_angle_unit, "rad, mrad, urad, gon, mgon, cc, deg or arcsec"),
+    "angle_unit": (_angle_unit, "rad, mrad, urad, gon, mgon, cc, deg or arcsec (or an alias: "
+                   "degrees, grad, radians, ...)"),
     "format": (_choice("auto", "table", "json", "jsonl", "csv"), "auto, table, json, jsonl or csv"),
     "method": (_choice("auto", "qr", "cholesky"), "'auto', 'qr' or 'cholesky'"),
     "alpha": (_probability, "a probability between 1e-12 and 1 - 1e-12"),

@@ -182,8 +182,9 @@ verbose_opt = _option(
     help="Table: add the elements about the centre, the correlation matrix, the test "
     "settings, t, blunder, MDB and its effects, and the cofactors.")
 angle_unit_opt = _option(
-    "--angle-unit", type=click.Choice(list(ANGLE_UNITS)), default=None,
-    config_key="angle_unit", help="Unit of the angles in the output (default rad).")
+    "--angle-unit", type=Setting("angle_unit", "UNIT"), default=None,
+    config_key="angle_unit", help=f"Unit of the angles in the output: {', '.join(ANGLE_UNITS)} "
+    "or an alias (deg/degrees, grad = gon, radians, ...); default rad.")
 format_opt = _option(
     "--format", "fmt", type=click.Choice(FORMATS), default=None, config_key="format",
     help="auto: a table on a terminal, JSON Lines otherwise (or from the -o extension).")

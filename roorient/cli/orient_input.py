@@ -15,18 +15,24 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from roorient.errors import InputError
+from roorient.errors import InputError, RoorientError
 from roorient.io.images import ImagePair
 
 LONG_FLAGS = ("left", "right", "camera", "marks")
 
 
 def _has_photo_column(path: str) -> bool:
+    import codecs
+
     from roorient.io.kinds import OBSERVATIONS
-    from roorient.io.table import detect_delimiter, split_fields
+    from roorient.io.table import detect_delimiter, open_source, split_fields
 
     try:
-        with open(path, encoding="utf-8-sig", errors="replace") as fh:
+        stream, _, _ = open_source(path)  # UTF-16 with a BOM decoded
+    except RoorientError:
+        return False  # the pair reader says what is wrong with the file
+    try:
+        with codecs.getreader("utf-8-sig")(stream, "replace") as fh:
             for _ in range(1000):
                 text = fh.readline()
                 if not text:

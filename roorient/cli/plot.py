@@ -99,10 +99,11 @@ COMMON = ("output", "per_model", "picture_format", "kind", "dpi", "config_path")
 
 def _is_json(path: str) -> bool:
     from roorient.cli.plot_input import looks_json
+    from roorient.io.table import recode
 
     try:
         with open(path, "rb") as fh:
-            return looks_json(path, fh.read(64))
+            return looks_json(path, recode(fh.read(130))[:64])
     except OSError:
         return False  # read_jobs says why
 

@@ -27,9 +27,10 @@ def looks_json(path: str, head: bytes) -> bool:
 
 def _read_bytes(path: str) -> bytes:
     from roorient.errors import InputError
+    from roorient.io.table import recode
 
     try:
-        return Path(path).read_bytes()
+        return recode(Path(path).read_bytes())  # UTF-16 with a BOM as UTF-8
     except IsADirectoryError:
         raise InputError("is a directory; expected a CSV or JSON file", source=path) from None
     except FileNotFoundError:

@@ -44,11 +44,16 @@ def read_layout(
             header.require()
             b = base if base is not None else table.meta_float(pre, "base", label)
             h = height if height is not None else table.meta_float(pre, "height", label)
+            no_z = "z" not in header.index and h is None
+            if b is None and no_z:  # every missing setting in one message
+                raise InputError("no base and no height (no z column); give --base and "
+                                 "--height, or '# base: ...' and '# height: ...' lines",
+                                 source=label, line=header.line)
             if b is None:
                 raise InputError("no base; give --base or a '# base: ...' line", source=label)
             if not b > 0:
                 raise InputError(f"base is {b:g}; expected a positive length", source=label)
-            if "z" not in header.index and h is None:
+            if no_z:
                 raise InputError("no z column and no height; give --height or a "
                                  "'# height: ...' line", source=label, line=header.line)
             groups = list(table.read_groups(header, it, Path(label).stem))

@@ -1,14 +1,16 @@
 """Where the table reader's text comes from: opening a source and decoding its lines.
 
 Part of the one table reader (``roorient.io.table`` re-exports these names): a path or
-a stream becomes numbered lines of text.  The first line may carry a UTF-8 BOM; UTF-16
-text, a NUL byte and a line longer than ``MAX_LINE`` are refused (``InputError``); text
-that is not UTF-8 is read as Latin-1 with one warning.  Lines are read with a limit, so
-input without newlines is refused without being held in memory.
+a stream becomes numbered lines of text.  The first line may carry a UTF-8 BOM; a file
+that starts with a UTF-16 BOM (LE or BE) is decoded as it is read (``_recoded``); UTF-16
+text without a BOM, a NUL byte and a line longer than ``MAX_LINE`` are refused
+(``InputError``); text that is not UTF-8 is read as Latin-1 with one warning.  Lines
+are read with a limit, so input without newlines is refused without being held in memory.
 """
 
 from __future__ import annotations
 
+import codecs
 import io
 from collections.abc import Iterable, Iterator
 from pathlib import Path
@@ -28,7 +30,7 @@ def open_source(
     if isinstance(source, (str, Path)):
         label = str(source)
         try:
-            return open(source, "rb"), label, True  # noqa: SIM115
+            return _recoded(open(source, "rb")), label, True  # noqa: SIM115
         except IsADirectoryError:
             raise InputError("is a directory; expected a CSV file", source=label) from None
         except FileNotFoundError:
@@ -40,7 +42,32 @@ def open_source(
     label = name or getattr(source, "name", None) or "<stream>"
     if isinstance(source, io.TextIOBase):
         return io.BytesIO(source.read().encode("utf-8")), str(label), False
-    return source, str(label), False  # type: ignore[return-value]
+    return _recoded(source), str(label), False  # type: ignore[arg-type]
+
+
+_UTF16_BOMS = (codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)
+
+
+def _recoded(stream: IO[bytes]) -> IO[bytes]:
+    """The stream itself, or, when it starts with a UTF-16 BOM (LE or BE: a spreadsheet's
+    'Unicode text'), a stream of the same text as UTF-8, decoded as it is read (the
+    BOM dropped; bytes that are no UTF-16 become U+FFFD, which no cell accepts).  A
+    stream that can neither peek nor seek is left as it is (``Lines`` then refuses
+    UTF-16 text in one line)."""
+    head = b""
+    peek = getattr(stream, "peek", None)
+    try:
+        if peek is not None:
+            head = peek(2)[:2]
+        elif stream.seekable():
+            at = stream.tell()
+            head = stream.read(2)
+            stream.seek(at)
+    except (OSError, ValueError, AttributeError):
+        return stream
+    if head in _UTF16_BOMS:
+        return codecs.EncodedFile(stream, "utf-8", "utf-16", "replace")
+    return stream
 
 
 class LongLine(bytes):
@@ -122,6 +149,26 @@ def line_problem(raw: bytes) -> str | None:
     return None
 
 
+def recode(data: bytes) -> bytes:
+    """Bytes read whole (``roorient plot``): UTF-16 text with a BOM as UTF-8, as
+    ``open_source`` decodes a stream; other bytes as they are."""
+    if data[:2] in _UTF16_BOMS:
+        return data.decode("utf-16", errors="replace").encode("utf-8", errors="replace")
+    return data
+
+
+def _utf16_without_bom(raw: bytes) -> bool:
+    """Whether a first line looks like UTF-16 text without a BOM: ASCII characters with
+    a NUL byte beside each (every other byte NUL)."""
+    if b"\x00" not in raw[:64]:
+        return False
+    body = raw.rstrip(b"\r\n\x00")[:256]
+    if len(body) < 4:
+        return False
+    half = len(body) // 2
+    return body[1::2].count(0) >= 0.9 * half or body[0::2].count(0) >= 0.9 * half
+
+
 class Lines:
     """Decoded lines (without their line end) of numbered raw lines, with the numbers.
 
@@ -148,10 +195,13 @@ class Lines:
                 if size is not None:
                     raw = LongLine(raw)
                     raw.size = size - 3
-            if number == 1 and raw.startswith((b"\xff\xfe", b"\xfe\xff")):
+            if number == 1 and (raw.startswith((b"\xff\xfe", b"\xfe\xff"))
+                                or _utf16_without_bom(raw)):
+                # a BOM here: a stream that could not be peeked (``_recoded``)
+                what = "" if raw.startswith((b"\xff\xfe", b"\xfe\xff")) else " without a BOM"
                 raise InputError(
-                    "the file is UTF-16 text (a spreadsheet's 'Unicode text'?); expected UTF-8 "
-                    "or Latin-1: save it as 'CSV UTF-8'",
+                    f"the file is UTF-16 text{what} (a spreadsheet's 'Unicode text'?); "
+                    "expected UTF-8, Latin-1 or UTF-16 with a BOM: save it as 'CSV UTF-8'",
                     source=self.source, line=1,
                 )
             problem = line_problem(raw) if b"\x00" in raw or len(raw) > MAX_LINE else None

@@ -65,6 +65,7 @@ from roorient.io.source import (  # noqa: F401  (the table reader's interface)
     Lines,
     line_problem,
     open_source,
+    recode,
     split_lines,
     stream_lines,
 )
