@@ -62,3 +62,31 @@ def angle_factor(unit: str) -> float:
     """Factor from radians to ``unit`` (a name or alias); ``ValueError`` for an unknown
     unit."""
     return ANGLE_UNITS[angle_unit(unit)]
+
+
+#: length units a CSV header may name in brackets (``x [mm]``), as powers of ten of the
+#: metre; other spellings of the micrometre are normalised by ``length_unit``
+LENGTH_EXPONENTS: dict[str, int] = {
+    "nm": -9, "µm": -6, "mm": -3, "cm": -2, "dm": -1, "m": 0, "km": 3,
+}
+_LENGTH_ALIASES = {"um": "µm", "μm": "µm", "micron": "µm", "microns": "µm",
+                   "micrometre": "µm", "micrometer": "µm", "millimetre": "mm",
+                   "millimeter": "mm", "metre": "m", "meter": "m"}
+
+
+def length_unit(name: str) -> str:
+    """A length unit's usual spelling (``um``, ``μm`` -> ``µm``); other text as it is
+    (stripped: a unit the table does not know, such as ``px``, compares literally)."""
+    text = name.strip()
+    return _LENGTH_ALIASES.get(text, _LENGTH_ALIASES.get(text.lower(), text))
+
+
+def length_shift(unit: str, target: str) -> int | None:
+    """The power of ten that turns a length in ``unit`` into one in ``target`` (0: the
+    same unit), or None when either is not a known length unit and they differ."""
+    a, b = length_unit(unit), length_unit(target)
+    if a == b:
+        return 0
+    if a in LENGTH_EXPONENTS and b in LENGTH_EXPONENTS:
+        return LENGTH_EXPONENTS[a] - LENGTH_EXPONENTS[b]
+    return None

@@ -42,6 +42,7 @@ class FastHeader:
     height: float | None
     unit: str
     meta: dict[str, str]
+    shifts: dict[str, int]  # the header's unit conversions (``Header.shifts``)
 
 
 def parse_clean(chunk: bytes, line0: int, lay: FastHeader, seen: SeenIds,
@@ -125,6 +126,8 @@ def parse_clean(chunk: bytes, line0: int, lay: FastHeader, seen: SeenIds,
     if not np.all(table.within_magnitude(values)):
         return None
     col = {c: np.ascontiguousarray(values[:, k]) for k, (c, _) in enumerate(lay.numeric)}
+    if lay.shifts:
+        table.apply_shifts(col, lay.shifts)  # as the careful path's check_group does
     for key in _POSITIVE:
         if key in col and table.first_not_positive(col[key]) is not None:
             return None

@@ -72,7 +72,7 @@ def _fast_header(preamble: list[bytes], label: str) -> FastHeader | None:
         ncols=header.ncols, i_model=i_model, i_point=header.col("point"),
         numeric=header.numeric, default_name=default_model_name(pre, label),
         base=None if "base" in header.index else base, height=height,
-        unit=pre.meta.get("unit", "unspecified"), meta=pre.meta,
+        unit=pre.meta.get("unit", "unspecified"), meta=pre.meta, shifts=header.shifts,
     )
 
 

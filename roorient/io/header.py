@@ -11,6 +11,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
 
+import numpy as np
+
 from roorient.errors import InputError
 from roorient.io.fields import (
     DELIMITERS,
@@ -39,6 +41,10 @@ class Column:
     positive: str | None = None  # values must be > 0; what the message expects
     constant: bool = False  # one value per group (the base of a model)
     read: bool = True  # False: a known column that this kind skips without a warning
+    length: bool = True  # a numeric column in the file's length unit (``x [mm]``)
+    #: a measured quantity (py, a std) whose header may name another length unit than the
+    #: file's (``py [µm]`` in a file in mm): converted; the coordinates must match
+    convert: bool = False
 
 
 @dataclass(frozen=True)
@@ -147,6 +153,9 @@ class Header:
     line: int
     delim: str
     label: str
+    #: columns whose header names another length unit than the file's: the power of
+    #: ten that converts them (``py [µm]`` in a file in mm: -3), see ``apply_shifts``
+    shifts: dict[str, int] = field(default_factory=dict)
 
     @property
     def ncols(self) -> int:
@@ -222,6 +231,77 @@ class Header:
         return out
 
 
+#: a header cell with a unit: ``x [mm]``, ``py (µm)``
+UNIT_RE = re.compile(r"^(.*?)\s*(?:\[([^\[\]]*)\]|\(([^()]*)\))$")
+
+
+def apply_shifts(cols: dict[str, np.ndarray], shifts: dict[str, int]) -> None:
+    """Convert the columns of ``shifts`` to the file's length unit, in place: the one
+    conversion of both paths of the table reader (``check_group``, the fast path's
+    ``parse_clean``).  A negative shift divides by the power of ten (``1.5 µm`` is
+    ``1.5 / 1000`` mm, correctly rounded)."""
+    for name, d in shifts.items():
+        if name in cols and d:
+            cols[name] = cols[name] * 10.0 ** d if d > 0 else cols[name] / 10.0 ** -d
+
+
+def _split_unit(raw: str) -> tuple[str, str | None]:
+    """``x [mm]`` -> (``x``, ``mm``); a cell without brackets -> (cell, None)."""
+    m = UNIT_RE.match(raw)
+    if m is None or not m.group(1):
+        return raw, None
+    unit = m.group(2) if m.group(2) is not None else m.group(3)
+    return m.group(1), unit.strip()
+
+
+def _unit_shifts(kind: Kind, pre: Preamble, label: str, names: list[str],
+                 units: dict[int, tuple[str, str]]) -> dict[str, int]:
+    """Check the units of the header (column -> (canonical, unit)) against the file's
+    length unit and return the conversions.  The file's unit is ``# unit:``; without
+    it, the unit of the first coordinate column with one, which then stands for a
+    ``# unit:`` line.  A coordinate column must be in that unit (else the header and
+    the metadata disagree about the same numbers); a measured column (``convert``:
+    py, a std) in another length unit is converted."""
+    from roorient.units import length_shift, length_unit
+
+    declared = pre.meta.get("unit")
+    target = length_unit(declared) if declared else None
+    shifts: dict[str, int] = {}
+    first = None
+    order = sorted(units.items(), key=lambda item: (kind.by_name[item[1][0]].convert, item[0]))
+    for i, (canon, unit) in order:
+        col = kind.by_name[canon]
+
+        def refuse(found: str, expected: str, i: int = i) -> InputError:
+            return InputError(f"column {i + 1} ('{names[i]}'): found {found}; expected "
+                              f"{expected}", source=label, line=pre.header_line, column=i + 1)
+
+        if not unit:
+            raise refuse("empty brackets", f"a unit in them, or '{canon}' alone")
+        if not (col.numeric and col.length):
+            raise refuse(f"the unit '{unit}' on a column without one",
+                         f"'{canon}' without a unit")
+        if target is None:
+            if col.convert:
+                raise refuse(f"'{canon}' in '{unit}' but no unit of the coordinates",
+                             "a '# unit: ...' line or units on the coordinates (x [mm]) to "
+                             f"convert {canon} to")
+            target, first = length_unit(unit), i
+            pre.meta["unit"] = target  # the header's unit stands for a '# unit:' line
+            pre.meta_lines["unit"] = pre.header_line
+            continue
+        where = (f"the file's '# unit: {declared}' at line {pre.meta_lines.get('unit')}"
+                 if declared else f"the unit of column {(first or 0) + 1}")
+        d = length_shift(unit, target)
+        if d is None or (d and not col.convert):
+            also = (" or a length unit to convert from (nm, µm, mm, cm, m, km)"
+                    if col.convert else "")
+            raise refuse(f"unit '{unit}'", f"'{target}' ({where}){also}")
+        if d:
+            shifts[canon] = d
+    return shifts
+
+
 def _looks_numeric(fields: list[str]) -> bool:
     try:
         for f in fields:
@@ -249,8 +329,13 @@ def resolve_header(kind: Kind, pre: Preamble, label: str, sink: list[str]) -> He
             source=label, line=pre.header_line,
         )
     index: dict[str, int] = {}
+    units: dict[int, tuple[str, str]] = {}
     for i, raw_name in enumerate(names):
         canon = kind.canonical(raw_name)
+        unit = None
+        if canon is None:
+            bare, unit = _split_unit(raw_name)
+            canon = kind.canonical(bare) if unit is not None else None
         if canon is None:
             what = f"unknown column '{raw_name}'" if raw_name else f"column {i + 1} has no name;"
             sink.append(f"{label}:{pre.header_line}: {what} ignored")
@@ -262,12 +347,15 @@ def resolve_header(kind: Kind, pre: Preamble, label: str, sink: list[str]) -> He
                 source=label, line=pre.header_line, column=i + 1,
             )
         index[canon] = i
+        if unit is not None and kind.by_name[canon].read:
+            units[i] = (canon, unit)
     both = [c for c in kind.exclusive if c in index]
     if len(both) > 1:
         raise InputError(
             f"both {' and '.join(repr(c) for c in both)} columns given; expected one of them",
             source=label, line=pre.header_line,
         )
-    return Header(kind, names, index, pre.header_line, pre.delim, label)
+    shifts = _unit_shifts(kind, pre, label, names, units) if units else {}
+    return Header(kind, names, index, pre.header_line, pre.delim, label, shifts)
 
 

@@ -1,8 +1,11 @@
 """The file kinds of the table reader (``roorient.io.table``), declared as data.
 
 Each kind names its columns, their aliases (lower case, ``_`` for a space) and their
-checks.  The readers of ``roorient.io.parallax``, ``roorient.io.images`` and
-``roorient.io.layout`` read their files with these; ``docs/`` lists the aliases.
+checks.  A header cell may add a unit, ``x [mm]`` or ``x (mm)`` (``roorient.io.header``):
+coordinates must be in the file's unit; a ``convert`` column (py, a std) may be in
+another length unit and is converted.  The readers of ``roorient.io.parallax``,
+``roorient.io.images`` and ``roorient.io.layout``
+read their files with these; ``docs/`` lists the aliases.
 """
 
 from __future__ import annotations
@@ -10,11 +13,12 @@ from __future__ import annotations
 from roorient.io.table import Column, Kind
 
 POINT = Column("point", ("pt", "id", "name", "point_id"), numeric=False)
-SIGMA_PY = Column("sigma", ("std", "sd", "sigma_py"), positive="expected a positive number")
-WEIGHT = Column("weight", ("w",), positive="expected a positive number")
+SIGMA_PY = Column("sigma", ("std", "sd", "sigma_py"), positive="expected a positive number",
+                  convert=True)
+WEIGHT = Column("weight", ("w",), positive="expected a positive number", length=False)
 MODEL = Column("model", ("model_id", "pair"), numeric=False)
 BASE = Column("base", ("b",), constant=True)
-PY = Column("py", ("p_y", "pary", "parallax", "y_parallax"), required=True)
+PY = Column("py", ("p_y", "pary", "parallax", "y_parallax"), required=True, convert=True)
 
 #: parallax files (``roorient adjust``): one or many models of y-parallaxes
 PARALLAX = Kind(
@@ -66,7 +70,7 @@ IMAGE_PAIR = Kind(
         Column("y1", ("yl", "y'", "y_1", "y_left", "yleft"), required=True),
         Column("x2", ("xr", "x''", "x_2", "x_right", "xright"), required=True),
         Column("y2", ("yr", "y''", "y_2", "y_right", "yright"), required=True),
-        Column("sigma", ("std", "sd"), positive="expected a positive number"),
+        Column("sigma", ("std", "sd"), positive="expected a positive number", convert=True),
     ),
     example="point,x1,y1,x2,y2",
     expected="expected point, x1, y1, x2, y2 (or xl, yl, xr, yr) and optionally sigma",
@@ -101,7 +105,7 @@ OBSERVATIONS = Kind(
         POINT,
         Column("x", ("u", "col", "column", "px_x"), required=True),
         Column("y", ("v", "row", "px_y"), required=True),
-        Column("sigma", ("std", "sd"), positive="expected a positive number"),
+        Column("sigma", ("std", "sd"), positive="expected a positive number", convert=True),
     ),
     example="photo,point,x,y",
     expected="expected photo, point, x, y and optionally sigma (one row per measured image "
@@ -120,9 +124,12 @@ CONTROL = Kind(
         Column("X", ("x", "e", "east", "easting"), required=True),
         Column("Y", ("y", "n", "north", "northing"), required=True),
         Column("Z", ("z", "h", "height", "elevation"), required=True),
-        Column("sx", ("sigma_x", "std_x", "sdx"), positive="expected a positive number"),
-        Column("sy", ("sigma_y", "std_y", "sdy"), positive="expected a positive number"),
-        Column("sz", ("sigma_z", "std_z", "sdz", "sh"), positive="expected a positive number"),
+        Column("sx", ("sigma_x", "std_x", "sdx"), positive="expected a positive number",
+               convert=True),
+        Column("sy", ("sigma_y", "std_y", "sdy"), positive="expected a positive number",
+               convert=True),
+        Column("sz", ("sigma_z", "std_z", "sdz", "sh"), positive="expected a positive number",
+               convert=True),
         Column("role", ("type", "use", "kind"), numeric=False),
     ),
     example="point,X,Y,Z",

@@ -54,6 +54,7 @@ from roorient.io.header import (  # noqa: F401  (the table reader's interface)
     Header,
     Kind,
     Preamble,
+    apply_shifts,
     meta_float,
     read_preamble,
     resolve_header,
@@ -213,6 +214,7 @@ def check_group(header: Header, g: Group, where: Callable[[str], str]) -> Checke
     n = len(g.rows)
     data = np.array(g.rows, dtype=float).reshape(n, len(names)) if n else np.empty((0, len(names)))
     cols = {c: data[:, i] for i, c in enumerate(names)}
+    apply_shifts(cols, header.shifts)  # ``py [µm]`` in a file in mm
     out = Checked(cols, g.error, g.error_line, g.error_column)
     if out.error is not None:
         return out
