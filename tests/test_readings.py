@@ -179,3 +179,17 @@ def test_repeat_in_a_strip_same_record_as_alone(tmp_path, capsys, monkeypatch):
     assert code == 0
     assert parse_jsonl(out) == [json.loads(in_strip[0])]
     assert out.strip() == in_strip[0]  # byte-identical
+
+
+def test_snooping_a_reading_names_its_line(tmp_path, capsys):
+    rows = nine_with_repeat(first=0.0, second=0.040)  # the blunder on reading 2 (line 12)
+    path = tmp_path / "nine.csv"
+    path.write_text(csv_text(rows))
+    code, out, _ = run(["adjust", str(path), "--sigma0", "0.002", "--snoop", "--format",
+                        "json"], capsys)
+    (rec,) = json.loads(out)["models"]
+    assert [(s["point"], s["line"]) for s in rec["snooping"]] == [("3", 12)]
+    assert rec["n"] == 9 and [r.get("reading") for r in rec["residuals"]] == [None] * 9
+    code, out, _ = run(["adjust", str(path), "--sigma0", "0.002", "--snoop", "--format",
+                        "table"], capsys)
+    assert "N = 9 (3 (line 12) removed by snooping)" in out

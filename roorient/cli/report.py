@@ -98,7 +98,7 @@ def render_adjust(con: Any, res: Any, angle_unit: str = "rad", residuals: bool =
     verdict = res.verdict
     style = {"accepted": "green", "not_testable": "yellow"}.get(verdict["status"], "red")
     wrapped(con, f"verdict: [{style}]{verdict['text']}[/]")
-    counts = f"  N = {res.n}{_removed(res.extra)}   f = {res.redundancy}"
+    counts = f"  N = {res.n}{_removed(res.extra, res.points)}   f = {res.redundancy}"
     scale = (f"m0 = {m0_text(res.m0, res.length_unit, res.weighting)}"
              + (f"   σ0 = {num(res.sigma0, 4)} (a priori)"
                 if res.sigma0_source == "a priori" else ""))
@@ -118,20 +118,30 @@ def render_adjust(con: Any, res: Any, angle_unit: str = "rad", residuals: bool =
         report_verbose.render(con, res, units, angle_unit, residuals)
     elif residuals and res.n:
         _render_residuals(con, res, units)
-    _render_blunders(con, res.extra)
+    _render_blunders(con, res.extra, res.points)
     for w in res.warnings:
         wrapped(con, f"[yellow]warning:[/] {w}")
     con.print()
 
 
-def _removed(extra: dict[str, Any]) -> str:
+def removed_label(entry: dict[str, Any], kept: tuple[str, ...] | list[str]) -> str:
+    """A removed observation (a snooping or robust entry): its point id, with its file
+    line when another reading of that point stays in the model (repeated readings,
+    ``roorient.readings``)."""
+    point = show_id(entry["point"])
+    if entry["point"] in kept and entry.get("line") is not None:
+        return f"{point} (line {entry['line']})"
+    return point
+
+
+def _removed(extra: dict[str, Any], kept: tuple[str, ...] = ()) -> str:
     """'(P07 removed by snooping)' for the header: the points that are not in N."""
     out = []
-    snooped = [show_id(s["point"]) for s in extra.get("snooping") or []]
+    snooped = [removed_label(s, kept) for s in extra.get("snooping") or []]
     if snooped:
         out.append(f"{', '.join(snooped)} removed by snooping")
     elif extra.get("rejected"):
-        out.append(", ".join(show_id(r["point"]) for r in extra["rejected"])
+        out.append(", ".join(removed_label(r, kept) for r in extra["rejected"])
                    + " rejected (robust)")
     return f" ({'; '.join(out)})" if out else ""
 
@@ -247,7 +257,7 @@ def _render_residuals(con: Any, res: Any, units: dict[str, str]) -> None:
               f"{fixed(big, noise, dec)} {ru}")
 
 
-def _render_blunders(con: Any, rec: dict[str, Any]) -> None:
+def _render_blunders(con: Any, rec: dict[str, Any], kept: tuple[str, ...] = ()) -> None:
     """The snooping and IRLS logs of a result (``AdjustmentResult.extra``)."""
     from rich.table import Table
 
@@ -262,7 +272,7 @@ def _render_blunders(con: Any, rec: dict[str, Any]) -> None:
             s.add_column("m0 before", justify="right")
             s.add_column("m0 after", justify="right")
             for k, step in enumerate(snoop, 1):
-                s.add_row(str(k), show_id(step["point"]), num(step["w"], 4),
+                s.add_row(str(k), removed_label(step, kept), num(step["w"], 4),
                           num(step.get("critical"), 4), num(step["m0_before"], 4),
                           num(step["m0_after"], 4))
             con.print(s)
@@ -284,4 +294,4 @@ def _render_blunders(con: Any, rec: dict[str, Any]) -> None:
     rej = rec.get("rejected")
     if rej:
         con.print("  rejected (residual against the final solution): " + ", ".join(
-            f"{x['point']} v = {num(x['v'], 4)}" for x in rej))
+            f"{removed_label(x, kept)} v = {num(x['v'], 4)}" for x in rej))

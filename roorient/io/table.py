@@ -4,7 +4,7 @@ A file kind (``roorient.io.kinds``: parallax files, image pairs, layouts) declar
 columns as data, a ``Kind`` of ``Column`` specs; the table reader owns everything else.
 This module is its interface (it re-exports the names of its parts) and reads groups:
 
-* the lines (``Lines``, ``roorient.io.source``): BOM, UTF-16 refused, NUL bytes, the
+* the lines (``Lines``, ``roorient.io.source``): BOMs (UTF-16 with one decoded), NUL bytes, the
   line-length limit applied while reading, the Latin-1 fallback with one warning;
 * the preamble and the header (``read_preamble``, ``resolve_header``,
   ``roorient.io.header``): ``# key: value`` metadata, comments, aliases, case-insensitive,
