@@ -21,7 +21,7 @@ MAX_LINES = 400
 LIBRARY_THIRD_PARTY: dict[str, set[str] | None] = {
     "numpy": None,  # anywhere
     "matplotlib": {"roorient.plot.canvas", "roorient.plot.draw"},  # inside functions
-    "yaml": {"roorient.io.manifest", "roorient.io.camera"},  # inside its readers
+    "yaml": {"roorient.io.manifest", "roorient.io.camera", "roorient.io.yaml_guard"},  # readers
     # an optional accelerator with a fallback giving the same text (tests/test_record_spelling)
     "orjson": {"roorient.template"},
 }

@@ -85,6 +85,15 @@ def test_empty_and_missing_files(tmp_path):
         read_camera(tmp_path / "nope.yaml")
 
 
+def test_a_number_of_too_many_digits_is_an_input_error(tmp_path):
+    """The camera file is read by the one YAML reader (io/yaml_guard.compose_file), as strip
+    manifests are: PyYAML's int() of 5000 digits was an internal error (exit 70) here."""
+    f = tmp_path / "cam.yaml"
+    f.write_text("focal: " + "1" * 5000 + "\n")
+    with pytest.raises(InputError, match="too many digits; expected a YAML camera file"):
+        read_camera(f)
+
+
 def test_radial_correction_by_hand():
     # x̄ = 30, ȳ = 40 -> r = 50; δr = 50 (1e-4 + 1e-8 * 2500) = 0.00625; Δx = -30 * 0.00625 / 50
     cam = Camera(focal=150.0, principal_point=(1.0, -2.0), radial_k=(1e-4, 1e-8, 0.0, 0.0))

@@ -134,29 +134,10 @@ def read_camera(path: str | Path) -> Camera:
     """Read and check a camera file; raises ``InputError`` naming file and line."""
     import yaml
 
-    p = Path(path)
-    label = str(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("no such file", source=label) from None
-    except UnicodeDecodeError:
-        raise InputError("is not UTF-8 text; expected a YAML camera file", source=label) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", source=label) from None
-    from roorient.io.yaml_guard import YamlLimit, check
+    from roorient.io.yaml_guard import compose_file
 
-    try:
-        check(yaml.parse(text, Loader=yaml.SafeLoader))  # aliases, depth, size (F3, F16)
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        yaml.safe_load(text)  # the same document, to reject what safe_load rejects
-    except YamlLimit as exc:
-        raise InputError(exc.message, source=label, line=exc.line) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise InputError(f"not valid YAML: {problem}", source=label,
-                         line=mark.line + 1 if mark is not None else None) from None
+    label = str(path)
+    root = compose_file(path, "a YAML camera file")
     if root is None:
         raise InputError("the camera file is empty; expected 'focal:' and 'fiducials:'",
                          source=label)
@@ -214,7 +195,7 @@ def read_camera(path: str | Path) -> Camera:
                 curv = refr
         else:
             curv = r.heights(node, "earth_curvature")
-    name = str(top["name"].value) if "name" in top else p.stem
+    name = str(top["name"].value) if "name" in top else Path(path).stem
     return Camera(focal=focal, principal_point=pp, fiducials=fiducials, fiducial_sigma=sigma,
                   radial_k=radial_k, radial_table=radial_table, decentering=dec,
                   refraction=refr, earth_curvature=curv, name=name, source=label,

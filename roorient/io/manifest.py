@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from roorient.errors import InputError
-from roorient.io.yaml_guard import YamlLimit, check, short
+from roorient.io.yaml_guard import compose_file, short
 
 SUFFIXES = (".yaml", ".yml")
 ENTRY_KEYS = ("file", "model", "base", "height")
@@ -112,29 +112,7 @@ def read_manifest(path: str | Path) -> Manifest:
 
     p = Path(path)
     label = str(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("no such file", source=label) from None
-    except UnicodeDecodeError:
-        raise InputError("is not UTF-8 text; expected a YAML strip manifest",
-                         source=label) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", source=label) from None
-    try:
-        check(yaml.parse(text, Loader=yaml.SafeLoader))
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        yaml.safe_load(text)  # the same document, to reject what safe_load rejects
-    except YamlLimit as exc:
-        raise InputError(exc.message, source=label, line=exc.line) from None
-    except ValueError:  # PyYAML's int() of a number over Python's digit limit
-        raise InputError("found a number of too many digits; expected a YAML strip manifest",
-                         source=label) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise InputError(f"not valid YAML: {problem}", source=label,
-                         line=mark.line + 1 if mark is not None else None) from None
+    root = compose_file(path, "a YAML strip manifest")
     if root is None:
         raise InputError("the manifest is empty; expected a 'models:' list", source=label)
     top = _mapping(root, "the manifest", label)

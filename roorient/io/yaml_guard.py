@@ -1,4 +1,5 @@
-"""Limits on the YAML files roorient reads (config files and strip manifests).
+"""Limits on the YAML files roorient reads (config files, strip manifests, camera
+files), and ``compose_file``, the one reader of the YAML input files.
 
 ``yaml.safe_load`` refuses Python tags, but it keeps aliases shared: a 700-byte
 file of nested aliases stands for 9**9 nodes, and anything that walks or formats
@@ -76,3 +77,40 @@ def short(value: Any) -> str:
     if len(text) > SHORT:
         text = text[: SHORT - 5] + "...'" if text.startswith("'") else text[: SHORT - 3] + "..."
     return text
+
+
+def compose_file(path: Any, what: str) -> Any:
+    """The YAML node tree of the file at ``path`` (None for an empty document), read as
+    UTF-8 and checked by ``check``; the document must also load with ``yaml.safe_load``.
+    Every failure is an ``InputError`` naming the file (and the line where YAML knows it);
+    ``what`` says what the file should be ("a YAML camera file").  The one reader of the
+    YAML input files (camera files, strip manifests)."""
+    import yaml  # only when such a file is read
+
+    from roorient.errors import InputError
+
+    label = str(path)
+    try:
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise InputError("no such file", source=label) from None
+    except UnicodeDecodeError:
+        raise InputError(f"is not UTF-8 text; expected {what}", source=label) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", source=label) from None
+    try:
+        check(yaml.parse(text, Loader=yaml.SafeLoader))  # aliases, depth, size
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+        yaml.safe_load(text)  # the same document, to reject what safe_load rejects
+    except YamlLimit as exc:
+        raise InputError(exc.message, source=label, line=exc.line) from None
+    except ValueError:  # PyYAML's int() of a number over Python's digit limit
+        raise InputError(f"found a number of too many digits; expected {what}",
+                         source=label) from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise InputError(f"not valid YAML: {problem}", source=label,
+                         line=mark.line + 1 if mark is not None else None) from None
+    return root
