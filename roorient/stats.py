@@ -111,7 +111,8 @@ class StackStats:
     uncontrolled: np.ndarray  # (M, N) bool
     largest: np.ndarray  # (M,) index of the largest |test| (-1 when none)
     locatable: np.ndarray  # (M,) bool
-    ties: np.ndarray  # (M, N) bool: residual perfectly correlated with the largest
+    ties: np.ndarray  # (M, N) bool: residual perfectly correlated with the largest (and the
+    # largest itself when it is so: a blunder cannot be located, ``locatable`` False)
     sigma0: np.ndarray  # (M,) sigma0 used (a priori or m0; NaN when neither)
     # global test (NaN where not applicable)
     statistic: np.ndarray
@@ -214,6 +215,9 @@ def stack_stats(
         ties = (np.abs(rho) > TIE_RHO) & ~uncontrolled & (largest[:, None] >= 0)
         ties[np.arange(m), k] = False
         locatable = (largest >= 0) & ~ties.any(axis=1)
+        # the largest is as indistinguishable as those tied with it: marking only the
+        # others would single it out (with f = 1, the point the tests cannot tell)
+        ties[np.arange(m), k] = (largest >= 0) & ~locatable
         # global test (needs an a priori sigma0 and f >= 1)
         stat = pval = lo = hi = np.full(m, np.nan)
         passed = np.zeros(m, bool)

@@ -38,6 +38,8 @@ def test_six_points_with_a_blunder_name_no_point(k, tmp_path, capsys):
     assert "cannot be located" in rec["verdict"]["text"]
     assert rec["statistics"]["largest"] is None
     assert all("largest" not in r["markers"] for r in rec["residuals"])
+    # no marker singles a point out: every residual carries the same tie marker
+    assert all("indistinguishable" in r["markers"] for r in rec["residuals"])
     # the CLI: table, JSON, CSV
     path = tmp_path / "six.csv"
     rows = "\n".join(f"{p},{float(x)!r},{float(y)!r},{float(z)!r},{float(v)!r}"

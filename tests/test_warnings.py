@@ -271,3 +271,15 @@ def test_metadata_overridden_by_another_value_warns(no_config, monkeypatch, caps
     code, out, err = run(["design", sample("gruber6.csv"), "--base", "92", "--format",
                           "json"], capsys)
     assert "the file's '# base: 90' is not used: base 92 was given" in err
+
+
+def test_sigma0_of_one_with_a_sigma_column_is_not_a_mix_up(capsys):
+    """With sigma0 = 1 (what a sigma column implies) a large m0/sigma0 comes from the data
+    (here two gross mismatches): the global test reports it, the unit warning does not."""
+    code, out, err = run(["orient", "samples/orient_pair_mismatch.csv", "--bx", "92",
+                          "--sigma0", "1", "--format", "json"], capsys)
+    assert code == 0 and "sigma0 should be about 1" not in err + out
+    code, out, err = run(["adjust", "samples/blunder20.csv", "--sigma0", "1", "--format",
+                          "json"], capsys)
+    assert code == 0 and "sigma0 should be about 1" not in err + out
+    assert json.loads(out)["models"][0]["global_test"]["passed"] is False

@@ -11,7 +11,9 @@ silently (issue 12).  Each gives one line, written into the record's
 * sigma0 far from what a sigma column implies: with a sigma column the weights
   are 1/sigma², so m0 is a ratio near 1 and the natural a priori sigma0 is 1.
   An a priori sigma0 with m0/sigma0 above ``SIGMA_RATIO`` = 10 or below
-  1/``SIGMA_RATIO`` is most likely a length given where a ratio was meant.
+  1/``SIGMA_RATIO`` is most likely a length given where a ratio was meant, when
+  sigma0 itself is far from 1 (outside 1/sqrt(10) .. sqrt(10)); with sigma0 = 1
+  a large ratio is the data's (a blunder, wrong sigmas) and the global test says so.
 * settings given but not used (a height for a model with a z column): the notes
   that ``roorient.adjustment.prepare`` left in ``PreparedStack.notes``, first.
 """
@@ -39,7 +41,10 @@ def model_checks(st: SolvedStack) -> list[tuple[str, ...]]:
         linear = (np.any(shift > LINEAR_SHIFT, axis=1) | np.any(angle > LINEAR_ANGLE, axis=1))
         ratio = st.m0 / st.sigma0
         sigma_col = np.array([w == "sigma" for w in st.prepared.weightings])
-        off = (st.a_priori & sigma_col & np.isfinite(ratio)
+        # a sigma0 that is itself far from 1 (a sigma column means weights 1/sigma^2, so
+        # sigma0 = 1): with sigma0 = 1 a large m0/sigma0 is the data's, not a mix-up
+        far = (st.sigma0 > SIGMA_RATIO ** 0.5) | (st.sigma0 < SIGMA_RATIO ** -0.5)
+        off = (st.a_priori & sigma_col & np.isfinite(ratio) & far
                & ((ratio > SIGMA_RATIO) | (ratio < 1.0 / SIGMA_RATIO)))
     for i in np.flatnonzero(linear | off).tolist():
         notes = list(st.prepared.notes_of(i))

@@ -179,8 +179,9 @@ def global_line(res: Any) -> str:
         rlo, rhi = gt.ratio_interval
         ok = "[green]passed[/]" if gt.passed else "[bold red]FAILED[/]"
         ratio = float(np.sqrt(gt.statistic / gt.dof))
-        return (f"global test {ok}: m0/σ0 = "
-                f"{num(ratio, 3)} in [{num(rlo, 3)}, {num(rhi, 3)}], p {p_text(gt.p_value)}")
+        where = "within" if gt.passed else "outside"  # the acceptance interval of m0/σ0
+        return (f"global test {ok}: m0/σ0 = {num(ratio, 3)} {where} "
+                f"[{num(rlo, 3)}, {num(rhi, 3)}], p {p_text(gt.p_value)}")
     if res.redundancy == 0:
         return "no global test (f = 0)"
     return "no a priori σ0: no global test (give --sigma0; 1 with a sigma column)"
