@@ -32,11 +32,13 @@ def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
                            else res.redundancy}
     if isinstance(res, FailedModel):
         empty = ["m0", "x_d", "y_d", "z_d"] + [p + n + s for p in ("", "base_")
-                                             for n in ELEMENTS for s in ("", "_std")]
+                                             for n in ELEMENTS for s in ("", "_std")] \
+            + ["correction_" + n for n in ELEMENTS]
         row.update({k: None for k in empty})
         row.update({k: None for k in ("sigma0", "sigma0_source", "global_T", "global_p",
                                       "global_passed", "test", "critical_value",
-                                      "largest_point", "outliers", "locatable")})
+                                      "largest_point", "outliers", "locatable",
+                                      "verdict", "verdict_point")})
         row.update({"snooped": "", "robust_iterations": None, "rejected": "",
                     "condition": None, "max_correlation": None, "angle_unit": angle_unit,
                     "error": res.error})
@@ -50,6 +52,9 @@ def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
         for name, v, s in zip(ELEMENTS, values, stds):
             row[prefix + name] = v
             row[prefix + name + "_std"] = s
+    # what to set on the right projector: minus the base-centred elements (as the record)
+    row.update(("correction_" + name, None if v is None else -v + 0.0)
+               for name, v in zip(ELEMENTS, scaled(res.base_x, k)))
     row["sigma0"] = res.sigma0
     row["sigma0_source"] = res.sigma0_source
     gt = res.global_test
@@ -63,6 +68,9 @@ def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
                             else None)
     row["outliers"] = int(np.count_nonzero(obs.outlier))
     row["locatable"] = obs.locatable
+    verdict = res.verdict
+    row["verdict"] = verdict["status"]
+    row["verdict_point"] = verdict["point"]
     # always the same columns (the CSV header comes from the first record)
     extra = res.extra
     row["snooped"] = " ".join(str(s["point"]) for s in extra.get("snooping") or [])
