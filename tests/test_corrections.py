@@ -59,3 +59,20 @@ def test_schema_documents_corrections():
 
     desc = record_schema()["properties"]["corrections"]["description"]
     assert "right projector" in desc and "minus the base-centred" in desc
+
+
+def test_csv_rows_carry_the_corrections_and_the_verdict(capsys):
+    import csv
+    import io
+
+    from conftest import SAMPLES, run
+
+    code, out, _ = run(["adjust", str(SAMPLES / "strip.csv"), str(SAMPLES / "blunder20.csv"),
+                        "--sigma0", "1", "--format", "csv"], capsys)
+    assert code == 0
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert len(rows) == 6
+    for row in rows:
+        for name in ("db_y", "db_z", "dkappa", "dphi", "domega"):
+            assert float(row["correction_" + name]) == -float(row["base_" + name])
+    assert rows[-1]["verdict"] == "blunder_suspected" and rows[-1]["verdict_point"] == "P07"
