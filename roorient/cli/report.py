@@ -108,7 +108,7 @@ def render_adjust(con: Any, res: Any, angle_unit: str = "rad", residuals: bool =
     wrapped(con, f"verdict: [{style}]{verdict['text']}[/]")
     counts = f"  N = {res.n}{_removed(res.extra, res.points)}   f = {res.redundancy}"
     scale = (f"m0 = {m0_text(res.m0, res.length_unit, res.weighting)}"
-             + (f"   σ0 = {num(res.sigma0, 4)} (a priori)"
+             + (f"   σ0 = {_sigma0_text(res)} (a priori)"
                 if res.sigma0_source == "a priori" else ""))
     if len(counts) + len(scale) + 3 > 80:
         con.print(counts)
@@ -154,17 +154,27 @@ def _removed(extra: dict[str, Any], kept: tuple[str, ...] = ()) -> str:
     return f" ({'; '.join(out)})" if out else ""
 
 
-def m0_text(m0: float | None, unit: str, weighting: str) -> str:
+def _sigma0_text(res: Any) -> str:
+    """The a priori σ0: a length in m0's unit with unit weights, else the number alone
+    (a ratio with a sigma column, per unit weight with a weight column)."""
+    if res.weighting == "unit":
+        return m0_text(res.sigma0, res.length_unit, res.weighting, 4)
+    return num(res.sigma0, 4)
+
+
+def m0_text(m0: float | None, unit: str, weighting: str, digits: int = 3) -> str:
+    """m0 (or σ0) with its unit: a ratio with a sigma column, the length unit per unit
+    weight with a weight column, else a length in the readable unit (µm for mm)."""
     from roorient.verdict import readable_unit
 
     if m0 is None:
         return "—"
     if weighting == "sigma":
-        return f"{num(m0, 3)} (ratio to σ)"
+        return f"{num(m0, digits)} (ratio to σ)"
     if weighting == "weight":
-        return f"{num(m0, 3)} {unit} per unit weight"
+        return f"{num(m0, digits)} {unit} per unit weight"
     ru, k = readable_unit(unit)
-    return f"{num(m0 * k, 3)} {ru}"
+    return f"{num(m0 * k, digits)} {ru}"
 
 
 def wrapped(con: Any, text: str, indent: int = 2) -> None:
