@@ -158,7 +158,7 @@ def test_units_in_brackets_are_printed(tmp_path):
         assert label in out, label
     out = run80(["adjust", "samples/strip.csv", "--summary", "--format", "table",
                  "--angle-unit", "mgon"], "200").stdout
-    assert "base dκ [mgon]" in out
+    assert "angles in mgon" in out and "dκ" in out
     out = run80(["orient", "samples/orient_pair_calgary.csv", "--criterion", "coplanarity",
                  "--format", "table"]).stdout
     assert "p_y [µm]" in out and "f [mm^3]" in out and "[mm^3 (the coplanarity" in out

@@ -91,6 +91,8 @@ class Summary:
         self.rows.append({
             "model": rec.get("model"), "source": rec.get("source"),
             "status": rec.get("status"), "n": rec.get("n"), "m0": rec.get("m0"),
+            "length_unit": (rec.get("units") or {}).get("length"),
+            "m0_unit": (rec.get("units") or {}).get("m0"),
             **{name: (els.get(name) or {}).get("value") for name in ELEMENTS},
             "worst_test": worst, "worst_point": point, "test": test,
             "robust_z_m0": None, "flags": flags_of(rec),

@@ -46,37 +46,62 @@ def write_summary(doc: dict[str, Any], fmt: str, out: IO[str]) -> None:
 
 
 def _table(con: Any, doc: dict[str, Any]) -> None:
+    """Two tables that fit 80 columns: one row per model (lengths in a readable unit, µm
+    for mm; angles in the record's unit, radians as µrad; 3 significant digits), then
+    the strip's distribution with one column per quantity (the JSON has every figure in
+    full, in the record's units)."""
     from rich.table import Table
 
-    from roorient.cli.output import printable
+    from roorient.cli.report_format import show_id
+    from roorient.verdict import readable_unit
 
     strip = doc["strip"]
     unit = strip["angle_unit"]
-    t = Table(title="models: base-centred elements", show_edge=False, pad_edge=False)
-    for col in ("model", "N", "m0", *("base " + PRETTY[e] for e in ELEMENTS), "worst test",
-                "flags"):
-        t.add_column(col, justify="left" if col in ("model", "flags") else "right")
+    ak = 1.0
+    if unit == "rad":  # radians as µrad here: 112 µrad, not 0.000112 rad
+        unit, ak = "µrad", 1e6
+    ok = [r for r in doc["models"] if r["status"] == "ok"]
+    units = {r.get("length_unit") for r in ok}
+    length = units.pop() if len(units) == 1 else None  # one unit for the whole strip
+    ru, k = readable_unit(length) if length else ("", 1.0)
+    m0_units = {r.get("m0_unit") for r in ok}
+    m0_length = len(m0_units) == 1 and m0_units.pop() == length and length is not None
+    mk = k if m0_length else 1.0
+
+    # the units go into the titles, so that the headers stay short
+    what = (f"m0 and lengths in {ru}, angles in {unit}" if m0_length else
+            f"lengths in {ru}, angles in {unit}" if ru else f"angles in {unit}")
+    heads = ["model", "N", "m0", *(PRETTY[e] for e in ELEMENTS), "worst test"]
+    t = Table(title=show_id(f"models: base-centred elements ({what})"), show_edge=False,
+              pad_edge=False)
+    for col in heads:
+        t.add_column(col, justify="left" if col == "model" else "right",
+                     overflow="fold", no_wrap=col != "model")
     for r in doc["models"]:
         worst = _num(r["worst_test"], 3)
         if r.get("worst_point") is not None:
-            worst += f" ({printable(r['worst_point'], markup=True)})"
-        t.add_row(printable(r["model"], markup=True), str(r["n"]), _num(r["m0"]),
-                  *(_num(r[e]) for e in ELEMENTS), worst, ", ".join(r["flags"]))
+            worst += f" {show_id(str(r['worst_point']))}"
+        flags = f" [{', '.join(r['flags'])}]" if r["flags"] else ""
+        t.add_row(show_id(str(r["model"]) + flags), str(r["n"]),
+                  _num(None if r["m0"] is None else r["m0"] * mk, 3),
+                  *(_num(None if r[e] is None else r[e] * (ak if e in ANGLES else k), 3)
+                    for e in ELEMENTS), worst)
     con.print(t)
     s = Table(title=f"strip: {strip['adjusted']} adjusted, {strip['failed']} failed "
-              f"(angles in {unit})", show_edge=False, pad_edge=False)
-    for col in ("quantity", "count", "median", "MAD", "1.4826 MAD", "p5", "p25", "p75",
-                "p95", "min", "max"):
-        s.add_column(col, justify="left" if col == "quantity" else "right")
-    rows = [("m0", strip["m0"])] + [
-        ("base " + PRETTY[e] + (f" [{unit}]" if e in ANGLES else ""), strip["elements"][e])
-        for e in ELEMENTS]
-    for name, d in rows:
-        s.add_row(printable(name, markup=True), str(d["count"]), _num(d["median"]), _num(d["mad"]),
-                  _num(d["robust_sigma"]), _num(d["p5"]), _num(d["p25"]), _num(d["p75"]),
-                  _num(d["p95"]), _num(d["min"]), _num(d["max"]))
+              "(the units above)", show_edge=False, pad_edge=False)
+    quantities = [("m0", strip["m0"], mk)] + [
+        (PRETTY[e], strip["elements"][e], ak if e in ANGLES else k) for e in ELEMENTS]
+    s.add_column("")
+    for head in heads[2:-1]:
+        s.add_column(head, justify="right")
+    for stat, key in (("count", "count"), ("median", "median"), ("MAD", "mad"),
+                      ("1.4826 MAD", "robust_sigma"), ("p5", "p5"), ("p25", "p25"),
+                      ("p75", "p75"), ("p95", "p95"), ("min", "min"), ("max", "max")):
+        cells = [str(d[key]) if key == "count" else
+                 _num(None if d[key] is None else d[key] * f, 3) for _, d, f in quantities]
+        s.add_row(stat, *cells)
     con.print(s)
     out = strip["m0_outliers"]
     con.print(f"models whose m0 stands out ({strip['outlier_rule']}): "
-              + (", ".join(f"{o['model']} (m0 = {_num(o['m0'])}, z = {o['robust_z']:.1f})"
-                           for o in out) if out else "none"))
+              + (", ".join(f"{show_id(str(o['model']))} (m0 = {_num(o['m0'] * mk, 3)}, "
+                           f"z = {o['robust_z']:.1f})" for o in out) if out else "none"))
