@@ -130,6 +130,8 @@ ALL_SAMPLES = [
     # every point an outlier (sigma0 of mm with a sigma column): the list wraps
     ["orient", "samples/orient_pair.csv", "--sigma0", "0.003", "--format", "table"],
     ["design", "samples/model20.csv", "--sigma0", "0.003", "--format", "table"],
+    ["adjust", "samples/strip.csv", "--summary", "--format", "table"],
+    ["adjust", "samples/strip.csv", "--summary", "--format", "table", "--angle-unit", "cc"],
 ]
 
 
