@@ -283,3 +283,25 @@ def test_sigma0_of_one_with_a_sigma_column_is_not_a_mix_up(capsys):
                           "json"], capsys)
     assert code == 0 and "sigma0 should be about 1" not in err + out
     assert json.loads(out)["models"][0]["global_test"]["passed"] is False
+
+
+def test_a_sigma_column_ten_times_off_warns_without_sigma0(tmp_path, capsys):
+    """model20's sigmas divided by 10 (another unit than p_y): m0 = 11.5 times the sigmas,
+    with no a priori sigma0, so no global test; the record and stderr say so.  The sample
+    itself (m0 = 1.15) and blunder20 (a blunder, m0 = 3.39) stay silent (tests above)."""
+    lines = open("samples/model20.csv", encoding="utf-8").read().splitlines()
+    head = next(i for i, ln in enumerate(lines) if ln.startswith("point"))
+    k = lines[head].split(",").index("sigma")
+    rows = []
+    for ln in lines[head + 1:]:
+        cells = ln.split(",")
+        cells[k] = repr(float(cells[k]) / 10)
+        rows.append(",".join(cells))
+    path = tmp_path / "m20s.csv"
+    path.write_text("\n".join(lines[:head + 1] + rows) + "\n", encoding="utf-8")
+    code, out, err = run(["adjust", str(path), "--format", "jsonl"], capsys)
+    rec = json.loads(out)
+    assert code == 0 and rec["m0"] == pytest.approx(11.5459, rel=1e-4)
+    hits = [w for w in rec["warnings"] if "times the sigmas" in w]
+    assert len(hits) == 1 and "m0 = 11.5" in hits[0] and "--sigma0 1" in hits[0]
+    assert sum("times the sigmas" in line for line in err.splitlines()) == 1

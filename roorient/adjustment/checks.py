@@ -14,6 +14,9 @@ silently (issue 12).  Each gives one line, written into the record's
   1/``SIGMA_RATIO`` is most likely a length given where a ratio was meant, when
   sigma0 itself is far from 1 (outside 1/sqrt(10) .. sqrt(10)); with sigma0 = 1
   a large ratio is the data's (a blunder, wrong sigmas) and the global test says so.
+  Without an a priori sigma0, an m0 more than ``SIGMA_RATIO`` times off 1 with a
+  sigma column means sigmas in another unit than p_y (the untested verdict cannot
+  show it).
 * settings given but not used (a height for a model with a z column): the notes
   that ``roorient.adjustment.prepare`` left in ``PreparedStack.notes``, first.
 """
@@ -46,7 +49,15 @@ def model_checks(st: SolvedStack) -> list[tuple[str, ...]]:
         far = (st.sigma0 > SIGMA_RATIO ** 0.5) | (st.sigma0 < SIGMA_RATIO ** -0.5)
         off = (st.a_priori & sigma_col & np.isfinite(ratio) & far
                & ((ratio > SIGMA_RATIO) | (ratio < 1.0 / SIGMA_RATIO)))
-    for i in np.flatnonzero(linear | off).tolist():
+    # a sigma column without an a priori sigma0: m0 is a ratio that should be near 1; ten
+    # times off is a sigma column in another unit (the default verdict, untested, cannot
+    # say so); a blunder alone (blunder20: m0 = 3.39) stays below that
+    untested = np.zeros(g, dtype=bool)
+    if not st.a_priori and st.redundancy >= 1:
+        with np.errstate(invalid="ignore"):
+            untested = sigma_col & np.isfinite(st.m0) & (
+                (st.m0 > SIGMA_RATIO) | (st.m0 < 1.0 / SIGMA_RATIO))
+    for i in np.flatnonzero(linear | off | untested).tolist():
         notes = list(st.prepared.notes_of(i))
         if linear[i]:
             k = int(np.argmax(np.concatenate([shift[i] / LINEAR_SHIFT,
@@ -59,9 +70,13 @@ def model_checks(st: SolvedStack) -> list[tuple[str, ...]]:
             notes.append(f"sigma0 = {float(st.sigma0[i]):.4g} with a sigma column gives "
                          f"m0/sigma0 = {float(ratio[i]):.3g}: with a sigma column the "
                          "weights are 1/sigma^2, so sigma0 should be about 1")
+        if untested[i]:
+            notes.append(f"m0 = {float(st.m0[i]):.3g} times the sigmas (a sigma column "
+                         "makes m0 a ratio near 1): is the sigma column in the unit of "
+                         "p_y? give --sigma0 1 to test the model")
         out[i] = tuple(notes)
     if st.prepared.notes is not None:
-        for i in np.flatnonzero(~(linear | off)).tolist():
+        for i in np.flatnonzero(~(linear | off | untested)).tolist():
             out[i] = st.prepared.notes_of(i)
     return out
 
