@@ -62,3 +62,18 @@ def test_cli_table_grows_and_target(capsys):
     assert code == 2 and "--target needs --strip" in err
     code, out, err = run(["design", "--strip", "3", "--optimize", "6"], capsys)
     assert code == 2
+
+
+def test_fast_chain_jacobian_equals_the_full_central_differences():
+    """The chain's Jacobian (analytic columns for the points that carry no scale) against
+    the old central differences of every parameter, on a small strip."""
+    from roorient.orient.strip_cov import chain_jacobian, numeric_jacobian, steps_of
+
+    lay = paper_layout(12, "M", 90.0, 80.0, 152.0)
+    obs, c = strip_observations(lay, 4, 0.005)
+    r = orient_strip(obs, focal=c, bx=90.0, std=False)
+    fast = chain_jacobian(r.geometry, r.q)
+    full = numeric_jacobian(lambda v: outputs(r.geometry, v), r.q, steps_of(r.geometry, r.q))
+    assert fast.shape == full.shape
+    assert np.abs(fast - full).max() < 1e-9 * np.abs(full).max()
+    assert np.abs(full).max() > 1.0

@@ -104,10 +104,23 @@ def chain(models: tuple[ModelGeometry, ...], q: np.ndarray) -> Chained:
         base = np.array([m.bx, theta[0], theta[1]])
         centres[k + 1] = centres[k] + s * (mk.T @ base)
         rots[k + 1] = rotation_matrix(float(theta[2]), float(theta[3]), float(theta[4])) @ mk
-    order: dict[str, list[np.ndarray]] = {}
-    for m, pm in zip(models, per_model):
-        for p, x in zip(m.points, pm):
-            order.setdefault(p, []).append(x)
-    pts = tuple(order)
-    xyz_all = np.array([np.mean(order[p], axis=0) for p in pts]).reshape(-1, 3)
+    pts, index, counts = point_index(models)
+    sums = np.zeros((len(pts), 3))
+    for idx, pm in zip(index, per_model):
+        np.add.at(sums, idx, pm)
+    xyz_all = sums / counts[:, None]
     return Chained(centres, rots, scales, pts, xyz_all, tuple(per_model), tuple(transfer))
+
+
+def point_index(models: tuple[ModelGeometry, ...]
+                ) -> tuple[tuple[str, ...], list[np.ndarray], np.ndarray]:
+    """Every point of the strip (first seen first), each model's rows in that list, and
+    the number of models that determine each point (its strip coordinates are their mean)."""
+    where: dict[str, int] = {}
+    index = []
+    for m in models:
+        index.append(np.array([where.setdefault(p, len(where)) for p in m.points], int))
+    counts = np.zeros(len(where))
+    for idx in index:
+        np.add.at(counts, idx, 1.0)
+    return tuple(where), index, counts

@@ -27,7 +27,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from roorient.orient.strip_chain import ModelGeometry, chain
+from roorient.orient.strip_chain import ModelGeometry, chain, point_index, transfer_points
 from roorient.rotation import angles_from_matrix, rotation_matrix
 
 
@@ -109,9 +109,8 @@ def numeric_jacobian(f: Callable[[np.ndarray], np.ndarray], q: np.ndarray,
     return out
 
 
-def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray, d_q_obs: np.ndarray,
-              sigma_obs: np.ndarray) -> np.ndarray:
-    """Cov(F) = (dF/dq) D Sigma_obs D^T (dF/dq)^T; sigma_obs (n_obs,) the coordinates' std."""
+def steps_of(models: tuple[ModelGeometry, ...], q: np.ndarray) -> np.ndarray:
+    """The central-difference steps of q: 1e-6 bx for lengths, 1e-7 rad for angles."""
     steps = np.empty(len(q))
     i = 0
     for m in models:
@@ -119,7 +118,56 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray, d_q_obs: np.ndar
         steps[i + 2:i + 5] = 1e-7
         steps[i + 5:i + m.size] = 1e-6 * m.bx
         i += m.size
-    t = numeric_jacobian(lambda v: outputs(models, v), q, steps) @ d_q_obs
+    return steps
+
+
+def chain_jacobian(models: tuple[ModelGeometry, ...], q: np.ndarray) -> np.ndarray:
+    """dF/dq of ``outputs``.
+
+    A model point that is not a transfer point (not shared with the previous or the next
+    model) moves nothing but its own strip coordinates, linearly: P = s_k M_k^T P_m + C_k,
+    averaged over the models that hold it, so its columns are s_k M_k^T / (number of
+    models) -- exactly what a central difference of that linear map gives.  Every other
+    parameter (each model's five elements and the transfer points, which move the scales
+    and so the rest of the strip) is differentiated numerically (central differences).
+    The cost is then about (5 + 3 transfer points) chain evaluations per model instead of
+    5 + 3 n.
+    """
+    ch = chain(models, q)
+    k_models = len(models)
+    f0 = outputs(models, q)
+    out = np.zeros((len(f0), len(q)))
+    _, index, counts = point_index(models)
+    off = k_models + 6 * (k_models + 1)
+    numeric: list[int] = []
+    i = 0
+    for k, m in enumerate(models):
+        shared = set(transfer_points(models[k - 1], m)) if k > 0 else set()
+        if k + 1 < k_models:
+            shared |= set(transfer_points(m, models[k + 1]))
+        numeric.extend(range(i, i + 5))
+        lin = ch.scales[k] * ch.rotations[k]  # row c: d P / d P_m[c] = s_k (M_k^T)[:, c]
+        for a, p in enumerate(m.points):
+            cols = i + 5 + 3 * a
+            if p in shared:
+                numeric.extend(range(cols, cols + 3))
+                continue
+            r = off + 3 * int(index[k][a])
+            out[r:r + 3, cols:cols + 3] = lin.T / counts[index[k][a]]
+        i += m.size
+    steps = steps_of(models, q)
+    for j in numeric:
+        up, dn = q.copy(), q.copy()
+        up[j] += steps[j]
+        dn[j] -= steps[j]
+        out[:, j] = (outputs(models, up) - outputs(models, dn)) / (2 * steps[j])
+    return out
+
+
+def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray, d_q_obs: np.ndarray,
+              sigma_obs: np.ndarray) -> np.ndarray:
+    """Cov(F) = (dF/dq) D Sigma_obs D^T (dF/dq)^T; sigma_obs (n_obs,) the coordinates' std."""
+    t = chain_jacobian(models, q) @ d_q_obs
     ts = t * sigma_obs[None, :]
     cov: np.ndarray = ts @ ts.T
     return cov
