@@ -2,7 +2,7 @@
 and angles (first-order propagation of every model's covariance, roorient.orient.strip_cov)
 against the spread of RUNS noisy strips; the last photo must agree within 15 %.
 
-    python benchmarks/strip_montecarlo.py [RUNS=150] [PHOTOS=6]
+    python benchmarks/strip_montecarlo.py [RUNS=150] [PHOTOS=6] [CRITERION=parallax]
 
 Not a test (it takes about 0.15 s per run); tests/test_strip.py runs 30.
 """
@@ -23,10 +23,10 @@ NOISE = 0.005  # mm
 BX = 92.0
 
 
-def main(runs: int = 150, photos: int = 6) -> int:
+def main(runs: int = 150, photos: int = 6, criterion: str = "parallax") -> int:
     obs0, _ = simulate_strip(photos, seed=1)
     first = replace(obs0, sigma=np.full(len(obs0.x), NOISE))
-    pred = orient_strip(first, focal=152.0, bx=BX, sigma0=1.0)
+    pred = orient_strip(first, focal=152.0, bx=BX, sigma0=1.0, criterion=criterion)
     assert pred.cov is not None
     k = len(pred.models)
     sd = np.sqrt(np.diag(pred.cov))
@@ -36,10 +36,10 @@ def main(runs: int = 150, photos: int = 6) -> int:
     for _ in range(runs):
         o = replace(first, x=obs0.x + rng.normal(0, NOISE, len(obs0.x)),
                     y=obs0.y + rng.normal(0, NOISE, len(obs0.x)))
-        r = orient_strip(o, focal=152.0, bx=BX, sigma0=1.0, std=False)
+        r = orient_strip(o, focal=152.0, bx=BX, sigma0=1.0, std=False, criterion=criterion)
         out.append(outputs(r.geometry, r.q))
     spread = np.std(np.array(out), axis=0, ddof=1)
-    print(f"{runs} runs of a strip of {photos} photos in {time.perf_counter() - t0:.1f} s; "
+    print(f"{criterion}: {runs} runs of a strip of {photos} photos in {time.perf_counter() - t0:.1f} s; "
           f"standard error of a std: {100 / np.sqrt(2 * (runs - 1)):.1f} %")
     print("photo   predicted std: X Y Z omega phi kappa  |  spread / predicted")
     ok = True
@@ -56,4 +56,5 @@ def main(runs: int = 150, photos: int = 6) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(*(int(a) for a in sys.argv[1:3])))
+    args = sys.argv[1:]
+    sys.exit(main(*(int(a) for a in args[:2]), *args[2:3]))

@@ -194,11 +194,7 @@ def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
 @options.marks_opt
 @options.transform_opt
 @options.sigma0_opt
-@click.option("--criterion", type=click.Choice(["parallax", "coplanarity", "collinearity"]),
-              default="parallax", show_default=True,
-              help="Estimation criterion: parallax (Jochmann's eq. (1) iterated on the model "
-              "y-parallaxes), coplanarity (least squares on det[B; r_L; M_R^T r_R] = 0, the "
-              "textbook method) or collinearity (a bundle with the model points as unknowns).")
+@options.criterion_opt
 @options.snoop_opt
 @options.robust_opt
 @click.option("--tol", type=float, default=None,

@@ -83,6 +83,9 @@ def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
 @options.transform_opt
 @options.control_opt
 @options.sigma0_opt
+@options.criterion_opt
+@options.snoop_opt
+@options.robust_opt
 @options.format_opt
 @options.output_opt
 @options.angle_unit_opt
@@ -98,7 +101,9 @@ def strip(ctx: click.Context, **_: Any) -> int:
     is oriented as roorient orient does; each model's scale is transferred
     through the points it shares with the previous one, and the common
     projection centre joins them.  The std come from propagating every
-    model's full covariance along the strip.
+    model's full covariance along the strip.  --criterion, --snoop and --robust
+    are orient's, for every pair; a point a pair rejects is named in the record
+    and is not used in that model or its scale transfer.
     """
     from roorient.cli import settings
     from roorient.cli.absolute import read_control
@@ -150,7 +155,15 @@ def strip(ctx: click.Context, **_: Any) -> int:
     for value, name in ((s["focal"], "--focal"), (s["bx"], "--bx")):
         if value is not None and not (value > 0 and value < float("inf")):
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
-    res = orient_strip(obs, photos, focal=focal, bx=s["bx"], sigma0=s["sigma0"])
+    robust = s["robust"] if s["robust"] not in (None, "none") else None
+    res = orient_strip(obs, photos, focal=focal, bx=s["bx"], sigma0=s["sigma0"],
+                       criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust)
+    from roorient.cli.orient import rejected_lines
+
+    for g, rejected in zip(res.geometry, res.rejected):
+        for line in rejected_lines({"rejected": rejected}):
+            settings.warn(f"model {g.left}-{g.right}: {line}; not used in the model or the "
+                          "scale transfer")
     absolute = None
     if control is not None and res.chained is not None:
         ch = res.chained

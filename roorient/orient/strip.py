@@ -15,7 +15,9 @@ models before it and ``stopped`` says why.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -25,7 +27,7 @@ from roorient.io.images import ImagePair
 from roorient.orient.relative import orient_pair
 from roorient.orient.result import OrientResult
 from roorient.orient.strip_chain import Chained, ModelGeometry, chain, transfer_points
-from roorient.orient.strip_cov import model_jacobian, propagate
+from roorient.orient.strip_cov import model_jacobian, pair_jacobian, propagate
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,8 @@ class StripResult:
     stopped: str | None  # why the strip stopped early (None: every model joined)
     requested: tuple[str, ...]  # every photo asked for
     unit: str
+    criterion: str = "parallax"
+    rejected: tuple[tuple[dict[str, Any], ...], ...] = ()  # per model: snooped/rejected points
 
     @property
     def status(self) -> str:
@@ -86,8 +90,14 @@ def obs_index(obs: Observations) -> dict[tuple[str, str], int]:
 
 def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
                  focal: float | None = None, bx: float | None = None,
-                 sigma0: float | None = None, std: bool = True) -> StripResult:
-    """Orient every consecutive pair, join the models and propagate their covariance."""
+                 sigma0: float | None = None, std: bool = True, criterion: str = "parallax",
+                 snoop: bool = False, robust: str | None = None) -> StripResult:
+    """Orient every consecutive pair (``orient_pair`` with ``criterion``, ``snoop``,
+    ``robust``), join the models and propagate their covariance.
+
+    A point that a pair's snooping / robust estimation rejects is left out of that model:
+    it carries no scale (it is no transfer point of that model) and does not enter the
+    strip's coordinates of the point; the record names it under the model."""
     order = photos if photos is not None else obs.photo_order()
     known = set(obs.photos)
     for p in order:
@@ -103,20 +113,22 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
         bx = meta_number(obs, "bx")
     models: list[OrientResult] = []
     geoms: list[ModelGeometry] = []
+    pairs: list[ImagePair] = []
     stopped = None
     for k in range(len(order) - 1):
         left, right = order[k], order[k + 1]
         pair = pair_of(obs, left, right, focal)
         try:
             res = orient_pair(pair, focal=focal, bx=bx if k == 0 else None, sigma0=sigma0,
-                              std=False)
+                              std=False, criterion=criterion, snoop=snoop, robust=robust)
         except RoorientError as exc:
             stopped = f"model {left}-{right} failed: {exc.message}"
             break
         if res.status != "ok":
             stopped = f"model {left}-{right} failed: {res.error}"
             break
-        w = 1.0 / np.asarray(pair.sigma, float) ** 2
+        res, used = accepted_part(res, pair)
+        w = 1.0 / np.asarray(used.sigma, float) ** 2
         g = ModelGeometry(left, right, res.bx, res.points, w)
         if geoms:
             tp = transfer_points(geoms[-1], g)
@@ -128,10 +140,11 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
                 break
         models.append(res)
         geoms.append(g)
+        pairs.append(used)
     unit = obs.meta.get("unit", "unspecified")
     if not models:
         return StripResult(tuple(order[:1]), (), (), np.zeros(0), None, None, None, "none",
-                           (), stopped, tuple(order), unit)
+                           (), stopped, tuple(order), unit, criterion)
     gt = tuple(geoms)
     q = np.concatenate([np.concatenate([m.totals, np.column_stack([m.X, m.Y, m.Z]).ravel()])
                         for m in models])
@@ -143,18 +156,43 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     cov: np.ndarray | None = None
     model_std: tuple[np.ndarray, ...] = ()
     if std and s0 is not None:
-        cov, model_std = strip_covariance(obs, models, gt, q, s0)
+        cov, model_std = strip_covariance(obs, models, gt, q, s0, criterion, pairs)
     return StripResult(tuple(order[:len(models) + 1]), tuple(models), gt, q, ch, cov, s0,
-                       source, model_std, stopped, tuple(order), unit)
+                       source, model_std, stopped, tuple(order), unit, criterion,
+                       tuple(m.rejected for m in models))
+
+
+def accepted_part(res: OrientResult, pair: ImagePair) -> tuple[OrientResult, ImagePair]:
+    """The result and the pair restricted to the points the final solution used (all of
+    them without --snoop / --robust); ``res.rejected`` keeps the names of the others."""
+    if res.accepted is None or bool(np.all(res.accepted)):
+        return res, pair
+    a = np.asarray(res.accepted, bool)
+    idx = np.flatnonzero(a)
+    used = replace(pair, points=tuple(pair.points[i] for i in idx),
+                   x1=pair.x1[idx], y1=pair.y1[idx], x2=pair.x2[idx], y2=pair.y2[idx],
+                   sigma=None if pair.sigma is None else pair.sigma[idx],
+                   lines=tuple(pair.lines[i] for i in idx) if pair.lines else ())
+    kept = replace(res, points=used.points, X=res.X[idx], Y=res.Y[idx], Z=res.Z[idx],
+                   lines=tuple(res.lines[i] for i in idx) if res.lines else (),
+                   py=res.py[idx], accepted=None,
+                   point_std=None if res.point_std is None else res.point_std[idx])
+    return kept, used
 
 
 def strip_covariance(obs: Observations, models: list[OrientResult],
-                     geoms: tuple[ModelGeometry, ...], q: np.ndarray, s0: float
+                     geoms: tuple[ModelGeometry, ...], q: np.ndarray, s0: float,
+                     criterion: str = "parallax", pairs: list[ImagePair] | None = None
                      ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-    """Stack every model's d q_k / d obs over the strip's observations and propagate."""
+    """Stack every model's d q_k / d obs over the strip's observations and propagate.
+
+    d q_k / d obs: for the parallax criterion ``model_jacobian`` (the implicit derivative
+    of the y-parallax least squares); for coplanarity and collinearity central
+    differences of ``orient_pair`` itself on the model's used points, every run started
+    from the solution (``pair_jacobian``)."""
     index = obs_index(obs)
     used: dict[int, int] = {}  # observation row -> column block (x, y at 2j, 2j + 1)
-    blocks = []
+    blocks: list[tuple[np.ndarray, list[int]]] = []
     for m, g in zip(models, geoms):
         cols = []
         for p in g.points:
@@ -165,7 +203,11 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
                 cols.append(used[row])
         obs_k = np.column_stack([m_x for m_x in _pair_coords(obs, index, g)])
         sig = np.sqrt(1.0 / g.weights)
-        blocks.append((model_jacobian(obs_k, m.focal, m.bx, m.totals, sig), cols))
+        if criterion == "parallax" or pairs is None:
+            jac = model_jacobian(obs_k, m.focal, m.bx, m.totals, sig)
+        else:
+            jac = pair_jacobian(_solver(pairs[len(blocks)], m, criterion), obs_k, m.focal)
+        blocks.append((jac, cols))
     n_obs = 2 * len(used)
     d = np.zeros((len(q), n_obs))
     i = 0
@@ -187,6 +229,19 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
         model_std.append(np.sqrt(np.diag(blk @ blk.T)))
         i += g.size
     return propagate(geoms, q, d, s0 * sig_rows), tuple(model_std)
+
+
+def _solver(pair: ImagePair, res: OrientResult, criterion: str
+            ) -> Callable[[np.ndarray], np.ndarray]:
+    """q_k (totals, then X, Y, Z of each point) of ``pair`` with the coordinates obs_k."""
+    def solve(obs_k: np.ndarray) -> np.ndarray:
+        p = replace(pair, x1=obs_k[:, 0], y1=obs_k[:, 1], x2=obs_k[:, 2], y2=obs_k[:, 3])
+        r = orient_pair(p, focal=res.focal, bx=res.bx, sigma0=1.0, std=False,
+                        criterion=criterion, start=res.totals, tol=1e-13)
+        if r.status != "ok":
+            raise RoorientError(f"model {pair.name}: the numerical Jacobian failed: {r.error}")
+        return np.concatenate([r.totals, np.column_stack([r.X, r.Y, r.Z]).ravel()])
+    return solve
 
 
 def _pair_coords(obs: Observations, index: dict[tuple[str, str], int], g: ModelGeometry

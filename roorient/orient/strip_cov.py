@@ -89,6 +89,22 @@ def model_jacobian(obs: np.ndarray, c: float, bx: float, theta: np.ndarray,
     return out
 
 
+def pair_jacobian(solve: Callable[[np.ndarray], np.ndarray], obs: np.ndarray, c: float
+                  ) -> np.ndarray:
+    """d q_k / d obs_k by central differences of ``solve`` (obs_k (n, 4) -> q_k, any
+    criterion); shape (5 + 3n, 4n), columns point by point (x1, y1, x2, y2)."""
+    h = 1e-6 * c
+    n = len(obs)
+    cols = []
+    for i in range(n):
+        for j in range(4):
+            up, dn = obs.copy(), obs.copy()
+            up[i, j] += h
+            dn[i, j] -= h
+            cols.append((solve(up) - solve(dn)) / (2 * h))
+    return np.column_stack(cols).reshape(-1, 4 * n)
+
+
 def outputs(models: tuple[ModelGeometry, ...], q: np.ndarray) -> np.ndarray:
     """F(q): scales, then per photo X, Y, Z, omega, phi, kappa, then the points' X, Y, Z."""
     ch = chain(models, q)

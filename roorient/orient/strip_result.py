@@ -2,12 +2,14 @@
 ``roorient/schemas/strip-record.json``)::
 
     {"schema", "source", "status" ("ok" | "partial" | "failed"), "stopped", "photos_requested",
-     "units", "convention", "sigma0": {"value", "source"}, "propagation",
+     "units", "convention", "sigma0": {"value", "source"}, "criterion", "propagation",
      "photos": [{"photo", "X", "Y", "Z", "omega", "phi", "kappa", "sX", "sY", "sZ",
                  "somega", "sphi", "skappa"}],
      "models": [{"left", "right", "n", "m0", "bx", "elements": {by|bz|omega|phi|kappa:
                  {"value", "std"}}, "scale": {"value", "std"}, "transfer_points": [ids],
-                 "discrepancies": [{"point", "dX", "dY", "dZ"}]}],
+                 "discrepancies": [{"point", "dX", "dY", "dZ"}],
+                 "rejected": [{"point", "line", "v", "w", "reason"}] (--snoop / --robust:
+                 not used in the model nor its scale transfer)}],
      "points": [{"point", "X", "Y", "Z", "sX", "sY", "sZ"}],
      "absolute": {... a roorient/absolute/1 record, with --control}}
 
@@ -38,11 +40,14 @@ CONVENTION = {
                   "of the vectors from the common centre, weights 1/sigma^2)",
     "discrepancies": "P(model k) - P(model k-1) of the transfer points",
 }
-PROPAGATION = ("first order: d q_k/d obs of every model (the relative orientation as the "
-               "weighted least squares of the y-parallaxes, and the model points), stacked "
-               "over the strip's image coordinates (neighbouring models share a photo), then "
-               "central differences of the chaining function; Cov = T Sigma_obs T^T with "
-               "Sigma_obs = sigma0^2 diag(sigma_i^2)")
+PROPAGATION = ("first order: d q_k/d obs of every model (the relative orientation and the "
+               "model points; {how}), stacked over the strip's image coordinates "
+               "(neighbouring models share a photo), then the Jacobian of the chaining "
+               "function; Cov = T Sigma_obs T^T with Sigma_obs = sigma0^2 diag(sigma_i^2)")
+HOW = {"parallax": "the implicit derivative of the weighted least squares of the "
+                   "y-parallaxes",
+       "coplanarity": "central differences of the coplanarity solution itself",
+       "collinearity": "central differences of the bundle (collinearity) solution itself"}
 TOTALS = ("by", "bz", "omega", "phi", "kappa")
 
 
@@ -64,8 +69,10 @@ def encode(res: StripResult, angle_unit: str = "rad") -> dict[str, Any]:
         "schema": SCHEMA, "source": None, "status": res.status if res.models else "failed",
         "stopped": res.stopped, "photos_requested": list(res.requested),
         "units": {"length": f"{res.unit} (strip scale: the first model's)", "angle": angle_unit},
-        "convention": CONVENTION, "propagation": PROPAGATION,
+        "convention": CONVENTION,
+        "propagation": PROPAGATION.format(how=HOW.get(res.criterion, HOW["parallax"])),
         "sigma0": {"value": res.sigma0, "source": res.sigma0_source},
+        "criterion": res.criterion,
         "photos": [], "models": [], "points": [],
     }
     ch = res.chained
@@ -99,7 +106,8 @@ def encode(res: StripResult, angle_unit: str = "rad") -> dict[str, Any]:
             "left": g.left, "right": g.right, "n": m.n, "m0": m.m0, "bx": m.bx,
             "elements": els,
             "scale": {"value": ch.scales[k], "std": None if sd is None else sd[k]},
-            "transfer_points": list(ch.transfer[k]), "discrepancies": disc})
+            "transfer_points": list(ch.transfer[k]), "discrepancies": disc,
+            "rejected": [dict(r) for r in (res.rejected[k] if res.rejected else ())]})
     off = k_models + 6 * (k_models + 1)
     for i, p in enumerate(ch.points):
         row = {"point": p, "X": ch.xyz[i, 0], "Y": ch.xyz[i, 1], "Z": ch.xyz[i, 2]}
