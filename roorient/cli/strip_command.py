@@ -169,7 +169,9 @@ def strip(ctx: click.Context, **_: Any) -> int:
         ch = res.chained
         cams = tuple(Camera(p, ch.centres[j], ch.rotations[j]) for j, p in enumerate(res.photos))
         model = ModelInput(obs.source, "strip", ch.points, ch.xyz, cams)
-        absolute = orient_absolute(model, control, sigma0=s["sigma0"])
+        k = len(res.models)  # the strip's covariance without its k scales
+        model_cov = None if res.cov is None else res.cov[k:, k:]
+        absolute = orient_absolute(model, control, sigma0=s["sigma0"], model_cov=model_cov)
     rec = to_dict(res, unit, absolute)
     rec["source"] = obs.source
     if res.stopped:

@@ -47,7 +47,7 @@ def transform(params: np.ndarray, xyz: np.ndarray) -> np.ndarray:
     return lam * (np.asarray(xyz, float) @ r.T) + np.array([tx, ty, tz])
 
 
-def _design(params: np.ndarray, xyz: np.ndarray) -> np.ndarray:
+def design_matrix(params: np.ndarray, xyz: np.ndarray) -> np.ndarray:
     """d r_o / d params, shape (N, 3, 7)."""
     lam, om, ph, ka = (float(v) for v in params[:4])
     r = rotation_matrix(om, ph, ka)
@@ -181,7 +181,7 @@ def solve_similarity(points: tuple[str, ...], model_xyz: np.ndarray, known_xyz: 
     it = 0
     while it < max_iter:
         it += 1
-        a = _design(p, m).reshape(-1, 7)[lv_obs]
+        a = design_matrix(p, m).reshape(-1, 7)[lv_obs]
         resid = (transform(p, m) - o).ravel()[lv_obs]  # v at p
         n_mat = a.T @ (a * pw[:, None])
         try:
@@ -192,7 +192,7 @@ def solve_similarity(points: tuple[str, ...], model_xyz: np.ndarray, known_xyz: 
         p = p + dp
         if np.max(np.abs(dp) / np.maximum(1.0, np.abs(p))) < tol:
             break
-    a = _design(p, m).reshape(-1, 7)[lv_obs]
+    a = design_matrix(p, m).reshape(-1, 7)[lv_obs]
     n_mat = a.T @ (a * pw[:, None])
     if np.linalg.cond(n_mat) > 1e14:
         raise ModelError("the control does not determine the similarity (normal equations "

@@ -37,6 +37,7 @@ from roorient.orient.absolute import (
     solve_similarity,
     used_of_roles,
 )
+from roorient.orient.absolute_cov import ObjectPrecision, object_precision
 from roorient.record import clean
 from roorient.result import correlation_of
 from roorient.rotation import angles_from_matrix
@@ -78,6 +79,7 @@ class AbsoluteResult:
     check_points: tuple[str, ...]
     check_errors: np.ndarray  # (K, 3) transformed - known
     unmatched: tuple[str, ...]
+    precision: ObjectPrecision | None = None  # the object-space std (absolute_cov)
 
     @property
     def object_points(self) -> np.ndarray:
@@ -95,8 +97,13 @@ class AbsoluteResult:
 
 
 def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | None = None,
-                    levels: Levels | None = None) -> AbsoluteResult:
-    """Match the control to the model points by id and solve the similarity."""
+                    levels: Levels | None = None, model_cov: np.ndarray | None = None
+                    ) -> AbsoluteResult:
+    """Match the control to the model points by id and solve the similarity.
+
+    ``model_cov``: the covariance of the model's cameras (X, Y, Z, omega, phi, kappa of
+    each) and points (X, Y, Z), e.g. a strip's; it is carried into the object-space std
+    (``roorient.orient.absolute_cov``).  Without it the model is taken as error-free."""
     index = {p: i for i, p in enumerate(model.points)}
     rows, chk, unmatched = [], [], []
     for j, p in enumerate(control.points):
@@ -120,7 +127,13 @@ def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | N
         e = sim.apply(model.xyz[[index[control.points[j]] for j in chk]]) - control.xyz[chk]
     else:
         e = np.zeros((0, 3))
-    return AbsoluteResult(model, control, sim, roles, known, chk_pts, e, tuple(unmatched))
+    cams = model.cameras
+    prec = object_precision(
+        sim, np.array([index[control.points[j]] for j in rows], int),
+        np.array([c.centre for c in cams], float).reshape(-1, 3),
+        np.array([c.rotation for c in cams], float).reshape(-1, 3, 3), model.xyz, model_cov)
+    return AbsoluteResult(model, control, sim, roles, known, chk_pts, e, tuple(unmatched),
+                          prec)
 
 
 def _rmse(e: np.ndarray, mask: np.ndarray | None = None) -> dict[str, float | None]:
@@ -216,4 +229,29 @@ def encode(res: AbsoluteResult, angle_unit: str = "rad") -> dict[str, Any]:
         },
         "unmatched": list(res.unmatched),
     }
+    if res.precision is not None:
+        _add_precision(rec, res.precision, f)
     return rec
+
+
+def _add_precision(rec: dict[str, Any], prec: ObjectPrecision, f: float) -> None:
+    """The object-space std of every photo and point (roorient.orient.absolute_cov)."""
+    for row, s in zip(rec["points"], prec.point_std):
+        row.update({"sX": float(s[0]), "sY": float(s[1]), "sZ": float(s[2])})
+    for row, s in zip(rec["photos"], prec.camera_std):
+        row.update({"sX": float(s[0]), "sY": float(s[1]), "sZ": float(s[2]),
+                    "somega": float(s[3] * f), "sphi": float(s[4] * f),
+                    "skappa": float(s[5] * f)})
+    rec["object_std"] = (
+        "first order: the control fit's covariance sigma0^2 Q, plus the model's covariance "
+        "carried through the fit (dp = -Q A^T P B dr_m) and through the transformation"
+        if prec.with_model else
+        "the control fit's covariance sigma0^2 Q alone: the model coordinates are taken as "
+        "error-free (no model covariance given)")
+    if prec.with_model:
+        sd = np.sqrt(np.clip(np.diag(prec.params_cov), 0.0, None))
+        rec["with_model"] = {
+            "scale": {"std": float(sd[0])},
+            "rotation": {a: {"std": float(sd[1 + k] * f)}
+                         for k, a in enumerate(("omega", "phi", "kappa"))},
+            "translation": {a: {"std": float(sd[4 + k])} for k, a in enumerate(AXES)}}

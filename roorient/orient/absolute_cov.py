@@ -1,0 +1,114 @@
+"""The object-space precision of an absolute orientation (docs/strips.md, "Object-space
+precision").
+
+The similarity r_o = lambda R r_m + t is fitted to the control coordinates l with the
+model coordinates held fixed (``roorient.orient.absolute``).  Its estimate is a
+function of both, to first order (v = transformed - known, normal equations
+A^T P (A dp + B dr_m - dl) = 0):
+
+    dp = K (dl - B dr_m),  K = Q A^T P,  Q = (A^T P A)^-1,  B = d r_o / d r_m = lambda R
+
+so Cov(p) = sigma0^2 Q + K B Sigma_m B^T K^T: the control fit's own covariance plus the
+model's, carried through the fit.  Every object-space output y = g(p, z) -- a camera's
+centre lambda R C_m + t and its angles (of M_m R^T), a point's lambda R r_m + t -- with z
+the model (or strip) quantities, then has
+
+    Cov(y) = G_p sigma0^2 Q G_p^T + (G_z - G_p K B S) Sigma_z (G_z - G_p K B S)^T
+
+(G = dg/dp, dg/dz; S picks the control points' model coordinates out of z; the control
+and the image coordinates are independent).  Sigma_z is the strip's propagated
+covariance (``roorient.orient.strip_cov``: photos' X, Y, Z, omega, phi, kappa, then the
+points), correlations included; without it (a model from an orient record) the model is
+taken as error-free and only the first term is given.  sigma0 is the fit's
+(``Similarity.covariance``: a priori, else its m0).  The angle derivatives are central
+differences (1e-7 rad); the rest is analytic.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from roorient.orient.absolute import Similarity, design_matrix
+from roorient.rotation import angles_from_matrix, rotation_matrix
+
+STEP = 1e-7  # rad, the central differences of the camera angles
+
+
+@dataclass(frozen=True)
+class ObjectPrecision:
+    camera_std: np.ndarray  # (C, 6): X, Y, Z, omega, phi, kappa in object space
+    point_std: np.ndarray  # (P, 3)
+    params_cov: np.ndarray  # (7, 7) of the similarity, the model's covariance included
+    with_model: bool  # False: the model coordinates taken as error-free
+
+
+def _object_angles(ang_m: np.ndarray, ang_p: np.ndarray) -> np.ndarray:
+    m_o = rotation_matrix(*(float(a) for a in ang_m)) @ rotation_matrix(
+        *(float(a) for a in ang_p)).T
+    return np.array(angles_from_matrix(m_o))
+
+
+def _angle_jacobians(ang_m: np.ndarray, ang_p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """d angles(M_m R^T) / d angles_m and / d (omega, phi, kappa) of R."""
+    out = []
+    for which in (0, 1):
+        jac = np.empty((3, 3))
+        for j in range(3):
+            up = [ang_m.copy(), ang_p.copy()]
+            dn = [ang_m.copy(), ang_p.copy()]
+            up[which][j] += STEP
+            dn[which][j] -= STEP
+            jac[:, j] = (_object_angles(*up) - _object_angles(*dn)) / (2 * STEP)
+        out.append(jac)
+    return out[0], out[1]
+
+
+def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndarray,
+                     rotations: np.ndarray, xyz: np.ndarray,
+                     model_cov: np.ndarray | None = None) -> ObjectPrecision:
+    """The std in object space (see the module docstring).
+
+    ``control_rows``: the model point index of each of ``sim.points``; z is laid out as
+    the cameras' X, Y, Z, omega, phi, kappa (angles of their M_m), then the points'
+    X, Y, Z (``model_cov`` in that order)."""
+    p = sim.params
+    lam, r = float(p[0]), sim.rotation
+    n_cam, n_pts = len(centres), len(xyz)
+    n_z = 6 * n_cam + 3 * n_pts
+    used = sim.used.ravel()
+    m_ctrl = xyz[control_rows]
+    a = design_matrix(p, m_ctrl).reshape(-1, 7)[used]
+    pw = sim.weights.ravel()[used]
+    k_mat = sim.cofactor @ (a.T * pw[None, :])  # (7, n_used)
+    b = np.zeros((len(used), n_z))  # d (transformed control) / d z, every coordinate
+    for i, row in enumerate(control_rows):
+        c0 = 6 * n_cam + 3 * int(row)
+        b[3 * i:3 * i + 3, c0:c0 + 3] = lam * r
+    k_m = -k_mat @ b[used]  # (7, n_z): dp / dz
+    n_y = n_z
+    g_p = np.zeros((n_y, 7))
+    g_z = np.zeros((n_y, n_z))
+    ang_p = np.asarray(p[1:4], float)
+    for j in range(n_cam):
+        g_p[6 * j:6 * j + 3] = design_matrix(p, centres[j][None])[0]
+        g_z[6 * j:6 * j + 3, 6 * j:6 * j + 3] = lam * r
+        ang_m = np.array(angles_from_matrix(rotations[j]))
+        d_m, d_p = _angle_jacobians(ang_m, ang_p)
+        g_z[6 * j + 3:6 * j + 6, 6 * j + 3:6 * j + 6] = d_m
+        g_p[6 * j + 3:6 * j + 6, 1:4] = d_p
+    o = 6 * n_cam
+    g_p[o:] = design_matrix(p, xyz).reshape(-1, 7)
+    for i in range(n_pts):
+        g_z[o + 3 * i:o + 3 * i + 3, o + 3 * i:o + 3 * i + 3] = lam * r
+    c_l = sim.covariance
+    var = np.einsum("ij,jk,ik->i", g_p, c_l, g_p)
+    p_cov = c_l.copy()
+    if model_cov is not None:
+        jac = g_z + g_p @ k_m
+        var = var + np.einsum("ij,jk,ik->i", jac, model_cov, jac)
+        p_cov = p_cov + k_m @ model_cov @ k_m.T
+    sd = np.sqrt(np.clip(var, 0.0, None))
+    return ObjectPrecision(sd[:o].reshape(-1, 6), sd[o:].reshape(-1, 3), p_cov,
+                           model_cov is not None)
