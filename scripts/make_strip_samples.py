@@ -6,10 +6,10 @@ samples/strips/strip6-control.csv (ground control in metres, with check points),
 Truth: roorient.orient.strip_sim.simulate_strip(6, seed=20261215, noise=0.005): 152 mm
 focal, 1:10000, 60 % overlap, relief +-8 %, image noise 0.005 mm (rounded to 0.001 mm).
 Control at the start of the strip only: the nadir points of photos 1, 2 (full) and the
-middle one of photo 3 (height), noise 0.02 m, given sigmas sx = sy = 0.08 m, sz = 0.15 m
-(the control's own 0.02 m and the model points' precision at object scale: the model
-coordinates are held fixed in the similarity); check points: the nadir points of photos 5
-and 6, which show the error carried to the far end of the strip.
+middle one of photo 3 (height), noise 0.02 m, given sigmas sx = sy = sz = 0.02 m (the
+control's own: `roorient strip --control` adds the strip points' covariance to the
+weights); check points: the nadir points of photos 5 and 6, which show the error carried
+to the far end of the strip.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def main() -> None:
              15: "check", 16: "check", 17: "check"}
     for i, role in roles.items():
         x = truth.xyz[i] + rng.normal(0, 0.02, 3)
-        rows.append(f"{truth.points[i]},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.08,0.08,0.15,{role}")
+        rows.append(f"{truth.points[i]},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.02,0.02,0.02,{role}")
     (HERE / "strips" / "strip6-control.csv").write_text("\n".join(rows) + "\n")
     pair_control()
 

@@ -69,12 +69,17 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     r = rec["rmse"]
     con.print(f"  rmse: x {_num(r['x'], 4)}  y {_num(r['y'], 4)}  z {_num(r['z'], 4)}")
     if rec["check"]:
-        k = Table(title="check points (e = transformed - known)", show_edge=False,
-                  pad_edge=False)
-        for col in ("point", "ex", "ey", "ez"):
+        k = Table(title="check points (e = transformed - known; s: its predicted std)",
+                  show_edge=False, pad_edge=False)
+        std = {p["point"]: p for p in rec["points"] if p.get("sX") is not None}
+        cols = ("point", "ex", "ey", "ez", *(("sX", "sY", "sZ") if std else ()))
+        for col in cols:
             k.add_column(col, justify="left" if col == "point" else "right")
         for row in rec["check"]:
-            k.add_row(row["point"], _num(row["ex"], 4), _num(row["ey"], 4), _num(row["ez"], 4))
+            s = std.get(row["point"])
+            k.add_row(row["point"], _num(row["ex"], 4), _num(row["ey"], 4), _num(row["ez"], 4),
+                      *((_num(s["sX"], 3), _num(s["sY"], 3), _num(s["sZ"], 3)) if s else
+                        ("—",) * (len(cols) - 4)))
         con.print(k)
         r = rec["check_rmse"]
         con.print(f"  check rmse: x {_num(r['x'], 4)}  y {_num(r['y'], 4)}  "
@@ -89,7 +94,15 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     for p in rec["photos"]:
         con.print(f"  photo {p['photo']}: X {_num(p['X'], 9)}  Y {_num(p['Y'], 9)}  "
                   f"Z {_num(p['Z'], 9)}  ω {_num(p['omega'], 6)}  φ {_num(p['phi'], 6)}  "
-                  f"κ {_num(p['kappa'], 6)} [{u['angle']}]")
+                  f"κ {_num(p['kappa'], 6)} \\[{u['angle']}]")
+        if p.get("sX") is not None:
+            con.print(f"     std: X {_num(p['sX'], 3)}  Y {_num(p['sY'], 3)}  "
+                      f"Z {_num(p['sZ'], 3)}  ω {_num(p['somega'], 3)}  "
+                      f"φ {_num(p['sphi'], 3)}  κ {_num(p['skappa'], 3)}")
+    if rec.get("object_std"):
+        con.print("  object-space std: " + (
+            "the control's and the model's covariance carried through the fit"
+            if rec.get("with_model") else "the control fit's alone (model error-free)"))
     con.print()
 
 

@@ -116,6 +116,14 @@ class Similarity:
     obs_stats: ObservationStats  # over the used coordinates, in row-major order
     global_test: GlobalTest | None
     levels: Levels
+    weight_matrix: np.ndarray | None = None  # (n_used, n_used) P when not diagonal
+
+    @property
+    def p_used(self) -> np.ndarray:
+        """P of the used coordinates (row-major order): diagonal unless ``weight_matrix``."""
+        if self.weight_matrix is not None:
+            return self.weight_matrix
+        return np.diag(self.weights.ravel()[self.used.ravel()])
 
     @property
     def rotation(self) -> np.ndarray:
@@ -138,12 +146,18 @@ class Similarity:
 def solve_similarity(points: tuple[str, ...], model_xyz: np.ndarray, known_xyz: np.ndarray,
                      used: np.ndarray, sigma: np.ndarray | None = None, *,
                      sigma0: float | None = None, levels: Levels | None = None,
-                     tol: float = TOL, max_iter: int = MAX_ITER) -> Similarity:
+                     tol: float = TOL, max_iter: int = MAX_ITER,
+                     cofactor: np.ndarray | None = None) -> Similarity:
     """Least-squares similarity from the used coordinates of matched points.
 
     ``used`` (N, 3) bool selects the known coordinates in the fit; ``sigma`` (N, 3)
-    their std (None: unit weights).  Raises ModelError when the control cannot
-    determine the seven parameters.
+    their std (None: unit weights).  ``cofactor`` (n_used, n_used), when given, is the
+    full cofactor matrix of the used coordinates (row-major order; e.g. the control's
+    s^2 plus a strip's point covariance at object scale): the weights are then its
+    inverse, and the statistics are those of the decorrelated coordinates
+    W (l - f), W = cofactor^(-1/2) (the symmetric root, so that each decorrelated
+    coordinate stays nearest its own: its test names that coordinate).  Raises
+    ModelError when the control cannot determine the seven parameters.
     """
     lv = levels or Levels()
     m = np.asarray(model_xyz, float).reshape(-1, 3)
@@ -178,11 +192,21 @@ def solve_similarity(points: tuple[str, ...], model_xyz: np.ndarray, known_xyz: 
     w = 1.0 / sig**2
     lv_obs = used.ravel()
     pw = w.ravel()[lv_obs]
+    root = None  # W = cofactor^(-1/2), symmetric
+    if cofactor is not None:
+        ev, vec = np.linalg.eigh(np.asarray(cofactor, float))
+        if not ev.min() > 0:
+            raise ModelError("the cofactor matrix of the control coordinates is not "
+                             "positive definite")
+        root = (vec / np.sqrt(ev)[None, :]) @ vec.T
+        pw = np.ones(n_obs)
     it = 0
     while it < max_iter:
         it += 1
         a = design_matrix(p, m).reshape(-1, 7)[lv_obs]
         resid = (transform(p, m) - o).ravel()[lv_obs]  # v at p
+        if root is not None:
+            a, resid = root @ a, root @ resid
         n_mat = a.T @ (a * pw[:, None])
         try:
             dp = -np.linalg.solve(n_mat, a.T @ (pw * resid))
@@ -193,6 +217,8 @@ def solve_similarity(points: tuple[str, ...], model_xyz: np.ndarray, known_xyz: 
         if np.max(np.abs(dp) / np.maximum(1.0, np.abs(p))) < tol:
             break
     a = design_matrix(p, m).reshape(-1, 7)[lv_obs]
+    if root is not None:
+        a = root @ a
     n_mat = a.T @ (a * pw[:, None])
     if np.linalg.cond(n_mat) > 1e14:
         raise ModelError("the control does not determine the similarity (normal equations "
@@ -200,6 +226,8 @@ def solve_similarity(points: tuple[str, ...], model_xyz: np.ndarray, known_xyz: 
     q = np.linalg.inv(n_mat)
     v_all = transform(p, m) - o
     v = v_all.ravel()[lv_obs]
+    if root is not None:
+        v = root @ v
     vtpv = float(np.sum(pw * v * v))
     dof = n_obs - 7
     stats = stack_stats(a[None], pw[None], v[None], q[None], np.array([vtpv]), dof,
@@ -207,7 +235,7 @@ def solve_similarity(points: tuple[str, ...], model_xyz: np.ndarray, known_xyz: 
     obs, gt = split(stats, 0, lv, dof)
     m0 = float(np.sqrt(vtpv / dof)) if dof > 0 else None
     return Similarity(p, q, sigma0, m0, dof, start, start_params, it, tuple(points), used,
-                      v_all, w, obs, gt, lv)
+                      v_all, w, obs, gt, lv, None if root is None else root @ root)
 
 
 def used_of_roles(roles: tuple[str, ...]) -> np.ndarray:

@@ -8,12 +8,18 @@ A^T P (A dp + B dr_m - dl) = 0):
 
     dp = K (dl - B dr_m),  K = Q A^T P,  Q = (A^T P A)^-1,  B = d r_o / d r_m = lambda R
 
-so Cov(p) = sigma0^2 Q + K B Sigma_m B^T K^T: the control fit's own covariance plus the
-model's, carried through the fit.  Every object-space output y = g(p, z) -- a camera's
+so Cov(p) = K Sigma_l K^T + K B Sigma_m B^T K^T: the control's covariance plus the
+model's, carried through the fit (K Sigma_l K^T = sigma0^2 Q when the weights are the
+control's own, 1 / s^2).  With a strip's covariance the weights are the inverse of the
+full cofactor matrix diag(s^2) + B Sigma_m B^T / sigma0^2 of the control coordinates
+(``model_cov_in_object``, B from a first fit with the control's own weights): the
+model's precision and its correlations enter the fit, so that the control's sigmas can
+be their own and the global test still holds.
+Every object-space output y = g(p, z) -- a camera's
 centre lambda R C_m + t and its angles (of M_m R^T), a point's lambda R r_m + t -- with z
 the model (or strip) quantities, then has
 
-    Cov(y) = G_p sigma0^2 Q G_p^T + (G_z - G_p K B S) Sigma_z (G_z - G_p K B S)^T
+    Cov(y) = G_p K Sigma_l K^T G_p^T + (G_z - G_p K B S) Sigma_z (G_z - G_p K B S)^T
 
 (G = dg/dp, dg/dz; S picks the control points' model coordinates out of z; the control
 and the image coordinates are independent).  Sigma_z is the strip's propagated
@@ -65,14 +71,29 @@ def _angle_jacobians(ang_m: np.ndarray, ang_p: np.ndarray) -> tuple[np.ndarray, 
     return out[0], out[1]
 
 
+def model_cov_in_object(sim: Similarity, model_cov: np.ndarray, offset: int,
+                        control_rows: np.ndarray) -> np.ndarray:
+    """(3N, 3N): the covariance of the control points' model coordinates at object scale
+    and orientation, B Sigma_m B^T (B = lambda R per point), at the similarity ``sim``;
+    ``offset`` is where the points start in ``model_cov``."""
+    lr = float(sim.params[0]) * sim.rotation
+    idx = np.concatenate([offset + 3 * int(r) + np.arange(3) for r in control_rows])
+    big = np.kron(np.eye(len(control_rows)), lr)
+    out: np.ndarray = big @ model_cov[np.ix_(idx, idx)] @ big.T
+    return out
+
+
 def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndarray,
                      rotations: np.ndarray, xyz: np.ndarray,
-                     model_cov: np.ndarray | None = None) -> ObjectPrecision:
+                     model_cov: np.ndarray | None = None,
+                     control_sd: np.ndarray | None = None) -> ObjectPrecision:
     """The std in object space (see the module docstring).
 
     ``control_rows``: the model point index of each of ``sim.points``; z is laid out as
     the cameras' X, Y, Z, omega, phi, kappa (angles of their M_m), then the points'
-    X, Y, Z (``model_cov`` in that order)."""
+    X, Y, Z (``model_cov`` in that order).  ``control_sd`` (N, 3): the control's own std
+    (times sigma0) when the fit's weights are not theirs alone (they hold the model's
+    precision too): the control part is then K Sigma_l K^T instead of sigma0^2 Q."""
     p = sim.params
     lam, r = float(p[0]), sim.rotation
     n_cam, n_pts = len(centres), len(xyz)
@@ -80,8 +101,7 @@ def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndar
     used = sim.used.ravel()
     m_ctrl = xyz[control_rows]
     a = design_matrix(p, m_ctrl).reshape(-1, 7)[used]
-    pw = sim.weights.ravel()[used]
-    k_mat = sim.cofactor @ (a.T * pw[None, :])  # (7, n_used)
+    k_mat = sim.cofactor @ a.T @ sim.p_used  # (7, n_used)
     b = np.zeros((len(used), n_z))  # d (transformed control) / d z, every coordinate
     for i, row in enumerate(control_rows):
         c0 = 6 * n_cam + 3 * int(row)
@@ -103,6 +123,10 @@ def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndar
     for i in range(n_pts):
         g_z[o + 3 * i:o + 3 * i + 3, o + 3 * i:o + 3 * i + 3] = lam * r
     c_l = sim.covariance
+    if control_sd is not None:
+        s0 = sim.sigma0 if sim.sigma0 is not None else (sim.m0 or float("nan"))
+        var_l = (s0 * np.asarray(control_sd, float).ravel()[used]) ** 2
+        c_l = (k_mat * var_l[None, :]) @ k_mat.T
     var = np.einsum("ij,jk,ik->i", g_p, c_l, g_p)
     p_cov = c_l.copy()
     if model_cov is not None:

@@ -37,7 +37,11 @@ from roorient.orient.absolute import (
     solve_similarity,
     used_of_roles,
 )
-from roorient.orient.absolute_cov import ObjectPrecision, object_precision
+from roorient.orient.absolute_cov import (
+    ObjectPrecision,
+    model_cov_in_object,
+    object_precision,
+)
 from roorient.record import clean
 from roorient.result import correlation_of
 from roorient.rotation import angles_from_matrix
@@ -80,6 +84,7 @@ class AbsoluteResult:
     check_errors: np.ndarray  # (K, 3) transformed - known
     unmatched: tuple[str, ...]
     precision: ObjectPrecision | None = None  # the object-space std (absolute_cov)
+    model_sd: np.ndarray | None = None  # (N, 3) the control points' model std in object space
 
     @property
     def object_points(self) -> np.ndarray:
@@ -120,20 +125,32 @@ def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | N
     m_xyz = model.xyz[[index[control.points[j]] for j in rows]]
     known = control.xyz[rows]
     sig = None if control.sigma is None else control.sigma[rows]
-    sim = solve_similarity(tuple(control.points[j] for j in rows), m_xyz, known,
-                           used_of_roles(roles), sig, sigma0=sigma0, levels=levels)
+    ctrl_rows = np.array([index[control.points[j]] for j in rows], int)
+    names = tuple(control.points[j] for j in rows)
+    sim = solve_similarity(names, m_xyz, known, used_of_roles(roles), sig, sigma0=sigma0,
+                           levels=levels)
+    s_model = None
+    if model_cov is not None:  # weights from the control's and the model's precision
+        cm = model_cov_in_object(sim, model_cov, 6 * len(model.cameras), ctrl_rows)
+        s_model = np.sqrt(np.clip(np.diag(cm), 0.0, None)).reshape(-1, 3)
+        own = np.ones(3 * len(rows)) if sig is None else np.asarray(sig, float).ravel()
+        u = used_of_roles(roles).ravel()
+        cof = (np.diag(own**2) + cm / (sigma0 or 1.0) ** 2)[np.ix_(u, u)]
+        sim = solve_similarity(names, m_xyz, known, used_of_roles(roles), sig,
+                               sigma0=sigma0, levels=levels, cofactor=cof)
     chk_pts = tuple(control.points[j] for j in chk)
     if chk:
         e = sim.apply(model.xyz[[index[control.points[j]] for j in chk]]) - control.xyz[chk]
     else:
         e = np.zeros((0, 3))
     cams = model.cameras
+    own_sd = np.ones((len(rows), 3)) if sig is None else np.asarray(sig, float)
     prec = object_precision(
-        sim, np.array([index[control.points[j]] for j in rows], int),
-        np.array([c.centre for c in cams], float).reshape(-1, 3),
-        np.array([c.rotation for c in cams], float).reshape(-1, 3, 3), model.xyz, model_cov)
+        sim, ctrl_rows, np.array([c.centre for c in cams], float).reshape(-1, 3),
+        np.array([c.rotation for c in cams], float).reshape(-1, 3, 3), model.xyz, model_cov,
+        control_sd=own_sd if model_cov is not None else None)
     return AbsoluteResult(model, control, sim, roles, known, chk_pts, e, tuple(unmatched),
-                          prec)
+                          prec, s_model)
 
 
 def _rmse(e: np.ndarray, mask: np.ndarray | None = None) -> dict[str, float | None]:
@@ -207,7 +224,7 @@ def encode(res: AbsoluteResult, angle_unit: str = "rad") -> dict[str, Any]:
         "m0": sim.m0,
         "sigma0": {"value": sim.sigma0 if sim.sigma0 is not None else sim.m0,
                    "source": "a priori" if sim.sigma0 is not None else "m0 (a posteriori)"},
-        "weighting": "unit" if res.control.sigma is None else "sigma",
+        "weighting": _weighting(res),
         "control": control,
         "rmse": _rmse(sim.v, used),
         "check": [{"point": pt, "ex": float(e[0]), "ey": float(e[1]), "ez": float(e[2])}
@@ -230,12 +247,25 @@ def encode(res: AbsoluteResult, angle_unit: str = "rad") -> dict[str, Any]:
         "unmatched": list(res.unmatched),
     }
     if res.precision is not None:
-        _add_precision(rec, res.precision, f)
+        _add_precision(rec, res.precision, f, res.model_sd)
     return rec
 
 
-def _add_precision(rec: dict[str, Any], prec: ObjectPrecision, f: float) -> None:
+def _weighting(res: AbsoluteResult) -> str:
+    own = "unit" if res.control.sigma is None else "sigma"
+    if res.model_sd is None:
+        return own
+    return (f"{own} combined with the model points' covariance in object space: "
+            "P = (diag(s^2) + B Sigma_m B^T / sigma0^2)^-1, full; the tests are those of the "
+            "decorrelated coordinates P^(1/2) v")
+
+
+def _add_precision(rec: dict[str, Any], prec: ObjectPrecision, f: float,
+                   res_model_sd: np.ndarray | None = None) -> None:
     """The object-space std of every photo and point (roorient.orient.absolute_cov)."""
+    if res_model_sd is not None:
+        for row, s in zip(rec["control"], res_model_sd):
+            row["s_model"] = {a: float(s[k]) for k, a in enumerate(AXES)}
     for row, s in zip(rec["points"], prec.point_std):
         row.update({"sX": float(s[0]), "sY": float(s[1]), "sZ": float(s[2])})
     for row, s in zip(rec["photos"], prec.camera_std):
@@ -243,8 +273,9 @@ def _add_precision(rec: dict[str, Any], prec: ObjectPrecision, f: float) -> None
                     "somega": float(s[3] * f), "sphi": float(s[4] * f),
                     "skappa": float(s[5] * f)})
     rec["object_std"] = (
-        "first order: the control fit's covariance sigma0^2 Q, plus the model's covariance "
-        "carried through the fit (dp = -Q A^T P B dr_m) and through the transformation"
+        "first order: the control's covariance carried through the fit (K Sigma_l K^T, "
+        "K = Q A^T P), plus the model's covariance carried through the fit "
+        "(dp = -K B dr_m) and through the transformation"
         if prec.with_model else
         "the control fit's covariance sigma0^2 Q alone: the model coordinates are taken as "
         "error-free (no model covariance given)")
