@@ -10,7 +10,10 @@ The input decides the picture (``--kind auto``):
   ``source`` (or ``--coords``);
 * a layout CSV without py (point, x, y, z and a base) is drawn as a layout
   with the redundancy number or the MDB of each point;
-* a ``roorient design --sweep`` JSON (schema roorient/sweep/1) is Figure 2.
+* a ``roorient design --sweep`` JSON (schema roorient/sweep/1) is Figure 2;
+* ``roorient design --strip K`` records (schema roorient/design-strip/1; JSON, or
+  JSON Lines for several layouts in one picture) draw the growth of the std along
+  the strip.
 
 ``--kind layout`` draws a measured model as a layout too.  matplotlib is
 imported only here, through ``roorient.plot.draw``, and only when drawing.
@@ -27,7 +30,7 @@ import click
 from roorient.cli import options
 
 FORMATS = {".png": "png", ".svg": "svg"}
-KINDS = ("auto", "residuals", "layout", "sweep")
+KINDS = ("auto", "residuals", "layout", "sweep", "growth")
 
 
 # ----------------------------------------------------------------- writing
@@ -83,6 +86,7 @@ PLANNED = "a layout CSV"
 RECORDS = "adjust records"
 RECORDS_LAYOUT = "adjust records drawn as a layout"
 SWEEP = "a design --sweep document"
+GROWTH = "design --strip records"
 _ADJUST = ("base", "height", "centre", "sigma0", "method", "alpha", "alpha0", "beta", "snoop",
            "robust")
 MODES: dict[str, tuple[str, ...]] = {
@@ -93,6 +97,7 @@ MODES: dict[str, tuple[str, ...]] = {
     RECORDS: ("file", "coords_path", "height", "scale", "model_id"),
     RECORDS_LAYOUT: ("file", "coords_path", "height", "alpha0", "beta", "show", "model_id"),
     SWEEP: ("file",),
+    GROWTH: ("file",),
 }
 COMMON = ("output", "per_model", "picture_format", "kind", "dpi", "config_path")
 
@@ -112,12 +117,14 @@ def _check_before_reading(s: Any, path: str, kind: str) -> None:
     from roorient.cli import settings
 
     is_json = _is_json(path)
-    candidates = {RECORDS, RECORDS_LAYOUT, SWEEP} if is_json else {CSV, CSV_LAYOUT, PLANNED}
+    candidates = ({RECORDS, RECORDS_LAYOUT, SWEEP, GROWTH} if is_json
+                  else {CSV, CSV_LAYOUT, PLANNED})
     candidates &= {"residuals": {RECORDS, CSV}, "layout": {RECORDS_LAYOUT, CSV_LAYOUT, PLANNED},
-                   "sweep": {SWEEP}}.get(kind, candidates)
+                   "sweep": {SWEEP}, "growth": {GROWTH}}.get(kind, candidates)
     label = {(True, "auto"): "a JSON file (adjust records or a --sweep document)",
              (True, "residuals"): RECORDS, (True, "layout"): RECORDS_LAYOUT,
-             (True, "sweep"): SWEEP, (False, "auto"): "a CSV file (a parallax or a layout CSV)",
+             (True, "sweep"): SWEEP, (True, "growth"): GROWTH,
+             (False, "auto"): "a CSV file (a parallax or a layout CSV)",
              (False, "residuals"): CSV, (False, "layout"): "a CSV drawn as a layout"
              }.get((is_json, kind), "FILE")
     if candidates:
@@ -129,6 +136,8 @@ def _input_mode(path: str, chosen: str, jobs: list[Any]) -> str:
     """Which of MODES a FILE is drawn in (after ``read_jobs``)."""
     if chosen == "sweep":
         return SWEEP
+    if chosen == "growth":
+        return GROWTH
     if _is_json(path):
         return RECORDS if chosen == "residuals" else RECORDS_LAYOUT
     if chosen == "residuals":
@@ -146,7 +155,7 @@ def _input_mode(path: str, chosen: str, jobs: list[Any]) -> str:
 @options.picture_format_opt
 @click.option("--kind", type=click.Choice(KINDS), default="auto", show_default=True,
               help="auto: residuals for a measured model, layout for a CSV without py, "
-              "sweep for a design --sweep document.")
+              "sweep for a design --sweep document, growth for design --strip records.")
 @click.option("--show", type=click.Choice(["r", "mdb"]), default="r", show_default=True,
               help="Layout: colour the points by the redundancy number r or by the MDB.")
 @click.option("--model", "model_id", default=None, help="Draw only the model with this id.")
@@ -173,7 +182,8 @@ def plot(ctx: click.Context, **_: Any) -> int:
 
     FILE is a parallax CSV (adjusted as by `roorient adjust`), a JSON/JSONL
     result of `roorient adjust`, a layout CSV (point, x, y, z and a base), or a
-    `roorient design --sweep` JSON; or --layout N draws the paper's layout
+    `roorient design --sweep` JSON, or `roorient design --strip K` records
+    (the growth of the std along the strip); or --layout N draws the paper's layout
     (--base and --height set its b and z).
     The model is drawn in plan view from above: x along the base to the
     right, +y (right of the flight) downwards.
@@ -246,6 +256,8 @@ def plot(ctx: click.Context, **_: Any) -> int:
 
         if chosen == "sweep":
             return plotting.sweep_figure(job.sweep or {}, dpi=resolution)
+        if chosen == "growth":
+            return plotting.growth_figure(job.growth, dpi=resolution)
         if chosen == "layout":
             return plotting.layout_figure(job.view, show, alpha0=a0, beta=b0, dpi=resolution)
         from roorient.plot.canvas import residual_unit

@@ -3,9 +3,9 @@
 A parallax CSV is adjusted with ``roorient.adjustment.stream.adjust_many`` (the code of
 ``roorient adjust``); a layout CSV without py is read by the same reader
 (``roorient.io.parallax``) with py = 0 (the parallaxes do not enter Q or r); a JSON /
-JSON Lines file holds adjust records (roorient/adjust/1) or a design --sweep
-document (roorient/sweep/1).  Every unreadable input raises ``InputError``
-(one line, exit code 2).
+JSON Lines file holds adjust records (roorient/adjust/1), a design --sweep
+document (roorient/sweep/1) or design --strip records (roorient/design-strip/1).
+Every unreadable input raises ``InputError`` (one line, exit code 2).
 """
 
 from __future__ import annotations
@@ -126,10 +126,12 @@ def _with_zero_py(path: str, data: bytes) -> bytes:
 class Job:
     """One picture to draw: a model view or a sweep document."""
 
-    def __init__(self, name: str, view: Any = None, sweep: dict[str, Any] | None = None):
+    def __init__(self, name: str, view: Any = None, sweep: dict[str, Any] | None = None,
+                 growth: list[Any] | None = None):
         self.name = name
         self.view = view
         self.sweep = sweep
+        self.growth = growth  # design --strip records (roorient.plot.growth.GrowthView)
 
 
 def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[str],
@@ -221,9 +223,13 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
                                  f"design --sweep --format json): {bad_sweep}", source=path,
                                  line=numbered[0][0])
             return "sweep", [Job("figure2", sweep=records[0])]
-        if kind == "sweep":
-            raise InputError(f"schema is {short(first_schema)}; expected 'roorient/sweep/1' "
-                             "(roorient design --sweep --format json)", source=path)
+        if first_schema == "roorient/design-strip/1":
+            return "growth", [_growth_job(path, numbered, kind)]
+        if kind in ("sweep", "growth"):
+            want = ("'roorient/sweep/1' (roorient design --sweep --format json)"
+                    if kind == "sweep" else
+                    "'roorient/design-strip/1' (roorient design --strip K --format json)")
+            raise InputError(f"schema is {short(first_schema)}; expected {want}", source=path)
         cache: dict[str, list[Any]] = {}
         jobs = []
         for k, (number, rec) in enumerate(numbered, start=1):
@@ -247,6 +253,8 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
         return ("residuals" if kind == "auto" else kind), jobs
     if kind == "sweep":
         raise InputError("expected a design --sweep JSON document", source=path)
+    if kind == "growth":
+        raise InputError("expected a design --strip JSON record", source=path)
     measured = _has_py(path, data)
     chosen = kind if kind != "auto" else ("residuals" if measured else "layout")
     if chosen == "residuals" and not measured:
@@ -254,6 +262,19 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
                          "CSV for residuals (a layout draws with --kind layout)", source=path)
     views = _csv_views(path, data, not measured, opts, warnings, failures)
     return chosen, [Job(v.model, view=v) for v in views]
+
+
+def _growth_job(path: str, numbered: list[tuple[int | None, dict[str, Any]]],
+                kind: str) -> Job:
+    """One picture of every design --strip record of FILE (a JSON document or JSON Lines:
+    several layouts are drawn side by side)."""
+    from roorient.plot.growth import growth_view
+
+    if kind not in ("auto", "growth"):
+        raise click.UsageError(f"{path} holds design --strip records; they draw only "
+                               "--kind growth (the growth of the std along the strip)")
+    return Job("growth", growth=[growth_view(rec, source=path, line=number)
+                                 for number, rec in numbered])
 
 
 def paper_job(n_points: int, case: str, opts: Any) -> Job:

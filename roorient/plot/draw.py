@@ -302,3 +302,50 @@ def sweep_figure(
     if sub:
         ax.set_title("\n".join(sub), fontsize=8)
     return fig
+
+
+def growth_figure(views: Any, *, figsize: tuple[float, float] = (9.0, 3.8),
+                  dpi: float = DPI) -> Any:
+    """The predicted growth of the std along a strip (``design --strip K`` records,
+    ``roorient.plot.growth``): left the projection centres' sZ (solid) and sX (dashed),
+    right the rotations' sω (solid) and sφ (dashed), one colour per record, with the
+    k^1.5 and k^0.5 lines of successive connection through the first record's first
+    value and the --target line.  Lines have gids ``growth:<N>:<name>``."""
+    from roorient.plot.growth import power_law
+
+    matplotlib_module()
+    fig = new_figure(figsize, dpi)
+    ax1, ax2 = fig.subplots(1, 2)
+    first = views[0]
+    rad = first.angle_unit == "rad"
+    af, au = (1e3, "mrad") if rad else (1.0, first.angle_unit)
+    markers = ("o", "s", "^", "D", "v")
+    for view, mk in zip(views, markers * (len(views) // len(markers) + 1)):
+        (line,) = ax1.plot(view.k, view.centre["sZ"], marker=mk, ms=4,
+                           label=f"{view.label}: sZ", gid=f"growth:{view.n}:sZ")
+        ax1.plot(view.k, view.centre["sX"], ls="--", color=line.get_color(), lw=1.0,
+                 label=f"{view.label}: sX", gid=f"growth:{view.n}:sX")
+        ax2.plot(view.k, view.rotation["somega"] * af, marker=mk, ms=4,
+                 color=line.get_color(), label=f"{view.label}: sω",
+                 gid=f"growth:{view.n}:somega")
+        ax2.plot(view.k, view.rotation["sphi"] * af, ls="--", color=line.get_color(), lw=1.0,
+                 label=f"{view.label}: sφ", gid=f"growth:{view.n}:sphi")
+    ax1.plot(first.k, power_law(first.k, first.centre["sZ"], 1.5), "k:", label="∝ k^1.5",
+             gid="growth:reference:1.5")
+    ax2.plot(first.k, power_law(first.k, first.rotation["somega"] * af, 0.5), "k:",
+             label="∝ k^0.5", gid="growth:reference:0.5")
+    if first.target is not None:
+        ax1.axhline(first.target, color="red", ls="-.", lw=1.0, gid="growth:target",
+                    label=f"target {fmt(first.target)}")
+    unit = first.length_unit
+    ax1.set(xlabel="models from the first photo k",
+            ylabel=f"std of the centre [{unit}]" if unit else "std of the centre",
+            title="projection centres")
+    ax2.set(xlabel="models from the first photo k", ylabel=f"std of the angle [{au}]",
+            title="rotations")
+    for ax in (ax1, ax2):
+        ax.grid(True, color="0.9", lw=0.6)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"predicted std along a strip of {int(first.k.max())} models (image std "
+                 f"{fmt(first.sigma0)} {unit}, model scale)", fontsize=10)
+    return fig

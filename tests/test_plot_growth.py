@@ -1,0 +1,83 @@
+"""``roorient plot`` of ``design --strip K`` records: the growth of the std along a strip.
+The data side (roorient.plot.growth) is tested without matplotlib; the pictures only
+when it is installed."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from conftest import run
+
+from roorient.errors import InputError
+from roorient.plot.growth import growth_exponent, growth_view, power_law
+
+
+def _doc(capsys, n="6", k="5", *extra):
+    code, out, err = run(["design", "--strip", k, "--layout", n, "--sigma0", "0.005",
+                          "--unit", "mm", "--format", "json", *extra], capsys)
+    assert code == 0, err
+    return json.loads(out)
+
+
+def test_growth_view_reads_the_record(capsys):
+    doc = _doc(capsys)
+    v = growth_view(doc)
+    assert v.n == 6 and v.length_unit == "mm" and v.angle_unit == "rad"
+    assert list(v.k) == [1, 2, 3, 4, 5]
+    assert np.array_equal(v.centre["sZ"], [r["sZ"] for r in doc["photos"]])
+    assert np.array_equal(v.rotation["somega"], [r["somega"] for r in doc["photos"]])
+    # the theory of successive connection: heights like k^1.5, rotations like k^0.5
+    assert 1.2 < growth_exponent(v.k[1:], v.centre["sZ"][1:]) < 1.8
+    assert 0.3 < growth_exponent(v.k, v.rotation["somega"]) < 0.7
+
+
+def test_power_law_goes_through_the_first_value():
+    k = np.array([1.0, 2.0, 4.0])
+    assert np.allclose(power_law(k, np.array([3.0, 0, 0]), 1.5), [3.0, 3.0 * 2**1.5, 24.0])
+    assert growth_exponent(k, 2.0 * k**0.5) == pytest.approx(0.5)
+    assert growth_exponent(k[:1], k[:1]) is None
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"schema": "roorient/adjust/1"}, "expected 'roorient/design-strip/1'"),
+    ({"schema": "roorient/design-strip/1", "photos": []}, "photos holds no rows"),
+    ({"schema": "roorient/design-strip/1", "sigma0": 1, "photos": [{"models": 1, "sX": "x"}]},
+     "photos[0].sX is 'x'; expected a number"),
+])
+def test_a_bad_record_is_one_line(bad, message):
+    with pytest.raises(InputError) as exc:
+        growth_view(bad, source="g.json", line=3)
+    assert message in str(exc.value) and "g.json:3" in str(exc.value)
+
+
+def test_cli_draws_the_growth_of_several_layouts(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    g = tmp_path / "g.jsonl"
+    g.write_text("".join(json.dumps(_doc(capsys, n)) + "\n" for n in ("6", "20")))
+    out = tmp_path / "growth.svg"
+    code, _, err = run(["plot", str(g), "-o", str(out)], capsys)
+    assert code == 0, err
+    svg = out.read_text()
+    for gid in ("growth:6:sZ", "growth:20:sZ", "growth:20:somega", "growth:reference:1.5"):
+        assert f'id="{gid}"' in svg, gid
+    code, _, err = run(["plot", str(g), "--kind", "sweep", "-o", str(out)], capsys)
+    assert code == 2
+    code, _, err = run(["plot", str(g), "--show", "mdb", "-o", str(out)], capsys)
+    assert code == 2 and "--show" in err
+
+
+def test_cli_draws_the_target(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    g = tmp_path / "g.json"
+    code, out, err = run(["design", "--strip", "4", "--target", "1.0", "--sigma0", "0.005",
+                          "--format", "json"], capsys)
+    assert code == 0, err
+    g.write_text(out)
+    png = tmp_path / "growth.png"
+    code, _, err = run(["plot", str(g), "-o", str(png)], capsys)
+    assert code == 0, err and png.read_bytes()[:4] == b"\x89PNG"
+    svg = tmp_path / "growth.svg"
+    code, _, err = run(["plot", str(g), "--kind", "growth", "-o", str(svg)], capsys)
+    assert code == 0 and 'id="growth:target"' in svg.read_text()
