@@ -1,5 +1,6 @@
 """Make samples/strips/strip6.csv (image observations of a simulated strip of 6 photos) and
-samples/strips/strip6-control.csv (ground control in metres, with check points), seeded.
+samples/strips/strip6-control.csv (ground control in metres, with check points), seeded;
+samples/strips/strip6-blunder.csv is strip6.csv with a 0.05 mm blunder in one y.
 
     python scripts/make_strip_samples.py
 
@@ -31,6 +32,11 @@ def main() -> None:
     for ph, pt, x, y in zip(obs.photos, obs.points, obs.x, obs.y):
         lines.append(f"{ph},{pt},{x:.3f},{y:.3f},0.005")
     (HERE / "strips" / "strip6.csv").write_text("\n".join(lines) + "\n")
+    # the same strip with a blunder of 0.05 mm (10 sigma) in y of P008 on photo 3
+    bad = [f"{ln.rsplit(',', 2)[0]},{float(ln.rsplit(',', 2)[1]) + 0.05:.3f},0.005"
+           if ln.startswith("3,P008,") else ln for ln in lines]
+    bad[0] = "# samples/strips/strip6.csv with y of P008 on photo 3 off by +0.05 mm"
+    (HERE / "strips" / "strip6-blunder.csv").write_text("\n".join(bad) + "\n")
     rng = np.random.default_rng(SEED + 1)
     rows = ["# ground control of samples/strips/strip6.csv, metres (scripts/make_strip_samples.py)",
             "# unit: m", "point,X,Y,Z,sx,sy,sz,role"]
