@@ -174,10 +174,9 @@ robust_opt = _option(
 criterion_opt = click.option(
     "--criterion", type=click.Choice(["parallax", "coplanarity", "collinearity"]),
     default="parallax", show_default=True,
-    help="Estimation criterion of relative orientation: parallax (Jochmann's eq. (1) "
-    "iterated on the model y-parallaxes), coplanarity (least squares on "
-    "det[B; r_L; M_R^T r_R] = 0, the textbook method) or collinearity (a bundle with the "
-    "model points as unknowns).")
+    help="Estimation criterion: parallax (Jochmann's eq. (1) iterated on the model "
+    "y-parallaxes), coplanarity (least squares on det[B; r_L; M_R^T r_R] = 0, the "
+    "textbook method) or collinearity (a bundle with the model points as unknowns).")
 
 # ------------------------------------------------------------- output
 
