@@ -171,7 +171,7 @@ robust_opt = _option(
     config_key="robust",
     help="Robust IRLS weight function (none: plain least squares); final statistics from "
     "an ordinary adjustment of the accepted observations.")
-criterion_opt = click.option(
+criterion_opt = _option(
     "--criterion", type=click.Choice(["parallax", "coplanarity", "collinearity"]),
     default="parallax", show_default=True,
     help="Estimation criterion: parallax (Jochmann's eq. (1) iterated on the model "
