@@ -11,8 +11,11 @@ Record layout (schema ``roorient/absolute/1``, JSON Schema in
      "control": [{"point", "role", "vx", "vy", "vz", "used", per coordinate r, w, mdb,
                   outlier}],
      "rmse": {"x", "y", "z"}, "check": [{"point", "ex", "ey", "ez"}],
-     "check_rmse": {"x", "y", "z"}, "points": [{"point", "X", "Y", "Z"}],
-     "photos": [{"photo", "X", "Y", "Z", "omega", "phi", "kappa"}],
+     "check_rmse": {"x", "y", "z"}, "points": [{"point", "X", "Y", "Z", "sX", "sY", "sZ"}],
+     "photos": [{"photo", "X", "Y", "Z", "omega", "phi", "kappa", "sX", "sY", "sZ",
+                 "somega", "sphi", "skappa"}],
+     "object_std": how the object-space std were found (roorient.orient.absolute_cov),
+     "with_model": {the seven parameters' std from the propagation} (a strip's covariance),
      "statistics": {"test", "critical_value", "global_test", "redundancy",
                     "outliers": [{"point", "coordinate", "v", "w", "r", "blunder"}]},
      "unmatched": [point ids of the control file not in the model]}
