@@ -1,15 +1,16 @@
 """Make samples/strips/strip6.csv (image observations of a simulated strip of 6 photos) and
-samples/strips/strip6-control.csv (ground control in metres, with check points), seeded.
+samples/strips/strip6-control.csv (ground control in metres, with check points), seeded;
+samples/strips/strip6-blunder.csv is strip6.csv with a 0.05 mm blunder in one y.
 
     python scripts/make_strip_samples.py
 
 Truth: roorient.orient.strip_sim.simulate_strip(6, seed=20261215, noise=0.005): 152 mm
 focal, 1:10000, 60 % overlap, relief +-8 %, image noise 0.005 mm (rounded to 0.001 mm).
 Control at the start of the strip only: the nadir points of photos 1, 2 (full) and the
-middle one of photo 3 (height), noise 0.02 m, given sigmas sx = sy = 0.08 m, sz = 0.15 m
-(the control's own 0.02 m and the model points' precision at object scale: the model
-coordinates are held fixed in the similarity); check points: the nadir points of photos 5
-and 6, which show the error carried to the far end of the strip.
+middle one of photo 3 (height), noise 0.02 m, given sigmas sx = sy = sz = 0.02 m (the
+control's own: `roorient strip --control` adds the strip points' covariance to the
+weights); check points: the nadir points of photos 5 and 6, which show the error carried
+to the far end of the strip.
 """
 
 from __future__ import annotations
@@ -31,6 +32,11 @@ def main() -> None:
     for ph, pt, x, y in zip(obs.photos, obs.points, obs.x, obs.y):
         lines.append(f"{ph},{pt},{x:.3f},{y:.3f},0.005")
     (HERE / "strips" / "strip6.csv").write_text("\n".join(lines) + "\n")
+    # the same strip with a blunder of 0.05 mm (10 sigma) in y of P008 on photo 3
+    bad = [f"{ln.rsplit(',', 2)[0]},{float(ln.rsplit(',', 2)[1]) + 0.05:.3f},0.005"
+           if ln.startswith("3,P008,") else ln for ln in lines]
+    bad[0] = "# samples/strips/strip6.csv with y of P008 on photo 3 off by +0.05 mm"
+    (HERE / "strips" / "strip6-blunder.csv").write_text("\n".join(bad) + "\n")
     rng = np.random.default_rng(SEED + 1)
     rows = ["# ground control of samples/strips/strip6.csv, metres (scripts/make_strip_samples.py)",
             "# unit: m", "point,X,Y,Z,sx,sy,sz,role"]
@@ -39,7 +45,7 @@ def main() -> None:
              15: "check", 16: "check", 17: "check"}
     for i, role in roles.items():
         x = truth.xyz[i] + rng.normal(0, 0.02, 3)
-        rows.append(f"{truth.points[i]},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.08,0.08,0.15,{role}")
+        rows.append(f"{truth.points[i]},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.02,0.02,0.02,{role}")
     (HERE / "strips" / "strip6-control.csv").write_text("\n".join(rows) + "\n")
     pair_control()
 
