@@ -162,25 +162,35 @@ def _unused_settings(rows: _Rows, base: np.ndarray, height: np.ndarray,
     * the file's '# base:' or '# height:' when another value is used: a base column,
       --base/--height, a manifest entry, ROORIENT_BASE or a config file overrode it.
     """
-    out: list[tuple[str, ...]] = []
-    for i in range(len(rows.names)):
+    m = len(rows.names)
+    # the file's numbers, read once per metadata dict (a block's models share one)
+    seen: dict[int, list[float]] = {}
+    for meta in rows.meta:
+        if id(meta) not in seen:
+            seen[id(meta)] = [np.nan if v is None else v for v in
+                              (_meta_number(meta, "base"), _meta_number(meta, "height"))]
+    file_values = np.array([seen[id(meta)] for meta in rows.meta], dtype=float).reshape(m, 2)
+    given_height = rows.has_z & ~np.isnan(height)
+    used = np.column_stack([base, np.where(rows.has_z, np.nan, height)])
+    with np.errstate(invalid="ignore"):
+        overridden = (~np.isnan(file_values) & np.isfinite(used)
+                      & ~np.isclose(file_values, used, rtol=1e-12))
+    out: list[tuple[str, ...]] = [()] * m
+    for i in np.flatnonzero(given_height | overridden.any(axis=1)).tolist():
         notes = []
-        if rows.has_z[i] and not np.isnan(height[i]):
+        if given_height[i]:
             notes.append(f"a height of {height[i]:g} was given but is not used: the model "
                          "has a z column (a height is only for a file without z)")
-        for key, used in (("base", base[i]),
-                          ("height", np.nan if rows.has_z[i] else height[i])):
-            meta = _meta_number(rows.meta[i], key)
-            if meta is not None and np.isfinite(used) and not np.isclose(meta, used,
-                                                                          rtol=1e-12):
+        for k, key in enumerate(("base", "height")):
+            if overridden[i, k]:
                 if getattr(options, key) is not None:
                     where = f"--{key}"
                 else:
                     where = ("a base column, " if key == "base" else "") + \
                         f"a manifest entry, ROORIENT_{key.upper()} or a config file"
-                notes.append(f"the file's '# {key}: {meta:g}' is not used: {key} "
-                             f"{used:g} came from {where}")
-        out.append(tuple(notes))
+                notes.append(f"the file's '# {key}: {file_values[i, k]:g}' is not used: "
+                             f"{key} {used[i, k]:g} came from {where}")
+        out[i] = tuple(notes)
     return out
 
 
