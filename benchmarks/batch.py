@@ -8,7 +8,8 @@ x, y, z, py; a '# base:' and a '# unit:' line), then times, in the same run:
 
 * numpy.loadtxt parsing the file's four numeric columns (in this process);
 * roorient lean:  `roorient adjust FILE --format jsonl --no-residuals -o OUT`;
-* roorient full:  `roorient adjust FILE --format jsonl -o OUT` (residuals, matrices);
+* roorient full:  `roorient adjust FILE --format jsonl -o OUT` (residuals, matrices;
+  the MDB effects on the elements only with --effects, not timed here);
 * the straightforward script (benchmarks/naive_adjust.py: csv module,
   numpy.linalg.lstsq per model, json.dumps per record, same fields);
 
@@ -21,7 +22,7 @@ prints each figure and the ratios against the targets:
 Peak resident memory of the lean run comes from /usr/bin/time -v ("Maximum
 resident set size") when it exists, else from resource.getrusage of the
 child.  With --big it also generates a file of 10x the observations and
-reports its peak memory (target < 300 MB); --big-full adds the full records.
+reports its peak memory (target < 150 MB, issue 15); --big-full adds the full records.
 Also checks that the lean records have the naive script's fields and agree
 with its numbers (to about 1e-9 relative), so the baseline is honest.
 """
@@ -193,7 +194,7 @@ def main() -> None:
         big_cmd = [*ROORIENT, "adjust", str(big), "--format", "jsonl", "--no-residuals",
                    "-o", str(work / "big.jsonl")]
         print(f"peak RSS lean, {10 * n_obs:,} observations: {peak_rss_mb(big_cmd):6.1f} MB "
-              "(target < 300)")
+              "(target < 150)")
         if args.big_full:
             big_full = [*ROORIENT, "adjust", str(big), "--format", "jsonl",
                         "-o", str(work / "big_full.jsonl")]
