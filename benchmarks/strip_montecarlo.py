@@ -39,7 +39,8 @@ def main(runs: int = 150, photos: int = 6, criterion: str = "parallax") -> int:
         r = orient_strip(o, focal=152.0, bx=BX, sigma0=1.0, std=False, criterion=criterion)
         out.append(outputs(r.geometry, r.q))
     spread = np.std(np.array(out), axis=0, ddof=1)
-    print(f"{criterion}: {runs} runs of a strip of {photos} photos in {time.perf_counter() - t0:.1f} s; "
+    took = time.perf_counter() - t0
+    print(f"{criterion}: {runs} runs of a strip of {photos} photos in {took:.1f} s; "
           f"standard error of a std: {100 / np.sqrt(2 * (runs - 1)):.1f} %")
     print("photo   predicted std: X Y Z omega phi kappa  |  spread / predicted")
     ok = True
