@@ -172,7 +172,7 @@ ORIENT_SAMPLES = ["orient_pair.csv", "orient_pair_calgary.csv"]
 @pytest.mark.parametrize("name", ORIENT_SAMPLES)
 def test_orient_samples_stay_silent(no_config, name, capsys):
     code, out, err = run(["orient", sample(name), "--format", "json"], capsys)
-    assert code == 0 and "warning" not in err and "warnings" not in json.loads(out)
+    assert code == 0 and "warning" not in err and json.loads(out)["warnings"] == []
 
 
 def test_adjust_samples_without_config_have_no_warnings(no_config, capsys):

@@ -235,8 +235,7 @@ class OrientResult:
         }
         if fit is not None:
             rec.update(fit.extra)
-        if self.warnings:
-            rec["warnings"] = list(self.warnings)
+        rec["warnings"] = list(self.warnings)  # always there, as in adjust records
         if self.accepted is not None:
             rec["n_accepted"] = int(np.count_nonzero(self.accepted))
             rec["rejected"] = list(self.rejected)
