@@ -8,6 +8,7 @@ from dataclasses import replace
 
 import jsonschema
 import numpy as np
+import pytest
 from conftest import run
 
 from roorient.cli.design_strip import record_schema
@@ -77,3 +78,18 @@ def test_fast_chain_jacobian_equals_the_full_central_differences():
     assert fast.shape == full.shape
     assert np.abs(fast - full).max() < 1e-9 * np.abs(full).max()
     assert np.abs(full).max() > 1.0
+
+
+def test_case_a_stacked_readings_count_as_the_mean_of_their_readings():
+    """Case A stacks the readings at the six von Gruber places (N = 12: two at each). The
+    strip of it is the strip of N = 6 with every image std divided by sqrt(2), so every
+    predicted std is the N = 6 one over sqrt(2).  (They were merged into one reading each,
+    and every N of case A gave the N = 6 answer: review of issue 14.)"""
+    six = strip_growth(paper_layout(6, "A", 90.0, 80.0, 152.0), 4, 0.005)
+    twelve = strip_growth(paper_layout(12, "A", 90.0, 80.0, 152.0), 4, 0.005)
+    for a, b in zip(six.rows, twelve.rows):
+        for key in ("sX", "sY", "sZ", "somega", "sphi", "skappa"):
+            assert b[key] == pytest.approx(a[key] / np.sqrt(2.0), rel=1e-9, abs=1e-15), key
+    # and N = 42 of case A is better still (the end of the strip)
+    assert strip_growth(paper_layout(42, "A", 90.0, 80.0, 152.0), 4, 0.005).end_error \
+        < twelve.end_error

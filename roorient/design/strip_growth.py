@@ -31,20 +31,36 @@ PAPER_NS = (6, 12, 20, 42, 110)
 
 def strip_observations(layout: Layout, k_models: int, sigma0: float
                        ) -> tuple[Observations, float]:
-    """The noise-free image observations of a strip of ``k_models`` of ``layout``."""
+    """The noise-free image observations of a strip of ``k_models`` of ``layout``.
+
+    A point of the layout at the place where the next model's point is (x = b of one
+    model, x = 0 of the next) is one ground point of the strip.  Several readings at
+    one place (the paper's case A stacks N/6 of them at each von Gruber position) are
+    one ground point whose image coordinates have the std sigma0/sqrt(n), the mean of
+    its n readings.
+    """
     b = float(layout.base)
     c = float(np.median(layout.z))
-    key: dict[tuple[float, float], int] = {}
-    xyz: list[tuple[float, float, float]] = []
     tol = 1e-9 * b
+    readings: dict[tuple[int, int], int] = {}  # readings at each place of one model
+    for x, y in zip(layout.x, layout.y):
+        place = (round(x / tol), round(y / tol))
+        readings[place] = readings.get(place, 0) + 1
+    key: dict[tuple[int, int], int] = {}
+    xyz: list[tuple[float, float, float]] = []
+    count: list[int] = []
     for j in range(k_models):
         for x, y, z in zip(layout.x, layout.y, layout.z):
             k = (round((x + j * b) / tol), round(y / tol))
+            n = readings[(round(x / tol), round(y / tol))]
             if k not in key:
                 key[k] = len(xyz)
                 xyz.append((x + j * b, -y, -z))
+                count.append(n)
+            else:
+                count[key[k]] = max(count[key[k]], n)
     pts = np.array(xyz)
-    photos, points, xs, ys = [], [], [], []
+    photos, points, xs, ys, sig = [], [], [], [], []
     for i in range(k_models + 1):
         dx = pts[:, 0] - i * b
         for p in np.flatnonzero(np.abs(dx) <= b * (1 + 1e-9)):
@@ -52,9 +68,9 @@ def strip_observations(layout: Layout, k_models: int, sigma0: float
             points.append(f"P{p + 1:04d}")
             xs.append(-c * dx[p] / pts[p, 2])
             ys.append(-c * pts[p, 1] / pts[p, 2])
+            sig.append(float(sigma0) / np.sqrt(count[p]))
     obs = Observations("<design>", tuple(photos), tuple(points), np.array(xs), np.array(ys),
-                       np.full(len(xs), float(sigma0)), tuple(range(len(xs))),
-                       {"unit": layout.unit})
+                       np.array(sig), tuple(range(len(xs))), {"unit": layout.unit})
     return obs, c
 
 
