@@ -216,3 +216,22 @@ def test_strip_from_raw_scans_equals_the_strip_of_refined_coordinates(tmp_path, 
     code, _, err = run(["strip", str(raw / "obs.csv"), "--marks", str(raw / "marks.csv")],
                        capsys)
     assert code == 2 and "--marks needs --camera" in err
+
+
+def test_too_little_control_still_writes_the_strip(tmp_path, capsys):
+    """Two control points (6 coordinates) cannot orient the strip: one line naming the
+    control file, exit 1, and the strip record is still written (without 'absolute'),
+    as a failed model leaves the part before it."""
+    from conftest import SAMPLES, run
+
+    lines = (SAMPLES / "strips" / "strip6-control.csv").read_text().splitlines()
+    head = next(i for i, ln in enumerate(lines) if ln.startswith("point"))
+    control = tmp_path / "two.csv"
+    control.write_text("\n".join(lines[head:head + 3]) + "\n")
+    out = tmp_path / "s.json"
+    code, _, err = run(["strip", str(SAMPLES / "strips" / "strip6.csv"), "--control",
+                        str(control), "--format", "json", "-o", str(out)], capsys)
+    assert code == 1 and err.count("\n") == 1 and str(control) in err
+    assert "expected at least 7" in err
+    rec = json.loads(out.read_text())
+    assert len(rec["photos"]) == 6 and "absolute" not in rec

@@ -111,6 +111,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
     from roorient.cli.absolute import read_control
     from roorient.cli.output import Output
     from roorient.cli.same_file import check_output
+    from roorient.errors import ModelError
     from roorient.io.ground import read_observations
     from roorient.io.model_input import Camera, ModelInput
     from roorient.orient.absolute_result import orient_absolute
@@ -167,13 +168,20 @@ def strip(ctx: click.Context, **_: Any) -> int:
             settings.warn(f"model {g.left}-{g.right}: {line}; not used in the model or the "
                           "scale transfer")
     absolute = None
+    control_failed = False
     if control is not None and res.chained is not None:
         ch = res.chained
         cams = tuple(Camera(p, ch.centres[j], ch.rotations[j]) for j, p in enumerate(res.photos))
         model = ModelInput(obs.source, "strip", ch.points, ch.xyz, cams)
         k = len(res.models)  # the strip's covariance without its k scales
         model_cov = None if res.cov is None else res.cov[k:, k:]
-        absolute = orient_absolute(model, control, sigma0=s["sigma0"], model_cov=model_cov)
+        try:
+            absolute = orient_absolute(model, control, sigma0=s["sigma0"],
+                                       model_cov=model_cov)
+        except ModelError as exc:  # the strip itself is still written (exit 1)
+            settings.error(f"{s['control']}: the strip could not be oriented to this "
+                           f"control: {exc}")
+            control_failed = True
     rec = to_dict(res, unit, absolute)
     rec["source"] = obs.source
     if res.stopped:
@@ -183,4 +191,4 @@ def strip(ctx: click.Context, **_: Any) -> int:
         out_ctx.keep("no model was oriented")
     with out_ctx as out:
         write(rec, fmt_name, out)
-    return 0 if res.stopped is None else 1
+    return 0 if res.stopped is None and not control_failed else 1
