@@ -63,13 +63,16 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         e = rec["translation"][a]
         t.add_row("t" + a, u["length"], _num(e["value"], 10), _num(e["std"], 3))
     con.print(t)
-    c = Table(title="control (v = transformed - known)", show_edge=False, pad_edge=False)
+    c = Table(title="control (v = transformed - known; (v): not used in the fit)",
+              show_edge=False, pad_edge=False)
     for col in ("point", "role", "vx", "vy", "vz", "w max"):
         c.add_column(col, justify="left" if col in ("point", "role") else "right")
     for row in rec["control"]:
         ws = [abs(row[k]) for k in ("wx", "wy", "wz") if row.get(k) is not None]
-        c.add_row(show_id(row["point"]), row["role"], _num(row["vx"], 4), _num(row["vy"], 4),
-                  _num(row["vz"], 4), _num(max(ws), 3) if ws else "—")
+        used = row.get("used") or {}
+        cells = [_num(row[f"v{a}"], 4) if used.get(a, True) else f"({_num(row[f'v{a}'], 4)})"
+                 for a in ("x", "y", "z")]  # a horizontal point's vz is no residual
+        c.add_row(show_id(row["point"]), row["role"], *cells, _num(max(ws), 3) if ws else "—")
     con.print(c)
     r = rec["rmse"]
     con.print(f"  rmse: x {_num(r['x'], 4)}  y {_num(r['y'], 4)}  z {_num(r['z'], 4)}")
