@@ -235,3 +235,18 @@ def test_too_little_control_still_writes_the_strip(tmp_path, capsys):
     assert "expected at least 7" in err
     rec = json.loads(out.read_text())
     assert len(rec["photos"]) == 6 and "absolute" not in rec
+
+
+def test_a_pair_s_verdict_is_said_when_it_is_not_accepted(capsys):
+    """Without --snoop a blunder flows into the chain: each pair whose verdict is not
+    'accepted' says so on stderr (the clean sample stays silent)."""
+    from conftest import SAMPLES, run
+
+    code, _, err = run(["strip", str(SAMPLES / "strips" / "strip6-blunder.csv"), "--sigma0",
+                        "1", "--format", "json"], capsys)
+    assert code == 0
+    said = [ln for ln in err.splitlines() if "blunder suspected at P008" in ln]
+    assert [ln.split(":")[2].strip() for ln in said] == ["model 2-3", "model 3-4"]
+    code, _, err = run(["strip", str(SAMPLES / "strips" / "strip6.csv"), "--sigma0", "1",
+                        "--format", "json"], capsys)
+    assert code == 0 and "warning" not in err

@@ -167,6 +167,11 @@ def strip(ctx: click.Context, **_: Any) -> int:
         for line in rejected_lines({"rejected": rejected}):
             settings.warn(f"model {g.left}-{g.right}: {line}; not used in the model or the "
                           "scale transfer")
+    for g, pair in zip(res.geometry, res.models):  # each pair's verdict, when it is not
+        adj = pair.adjustment                       # "accepted" (the parallax criterion)
+        verdict = adj.verdict if adj is not None else None
+        if verdict is not None and verdict["status"] != "accepted":
+            settings.warn(f"model {g.left}-{g.right}: {verdict['text']}")
     absolute = None
     control_failed = False
     if control is not None and res.chained is not None:
