@@ -81,3 +81,16 @@ def test_cli_draws_the_target(tmp_path, capsys):
     svg = tmp_path / "growth.svg"
     code, _, err = run(["plot", str(g), "--kind", "growth", "-o", str(svg)], capsys)
     assert code == 0 and 'id="growth:target"' in svg.read_text()
+
+
+def test_a_strip_record_is_named_by_its_schema(tmp_path, capsys):
+    """A strip record also holds a 'models' list; plot names its real schema in the
+    refusal (it said "schema is empty (null)": review of issue 14)."""
+    from conftest import SAMPLES, run
+
+    rec = tmp_path / "s.json"
+    code, _, _ = run(["strip", str(SAMPLES / "strips" / "strip6.csv"), "--format", "json",
+                      "-o", str(rec)], capsys)
+    assert code == 0
+    code, _, err = run(["plot", str(rec), "-o", str(tmp_path / "x.png")], capsys)
+    assert code == 2 and "schema is 'roorient/strip/1'" in err and err.count("\n") == 1

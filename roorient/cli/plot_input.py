@@ -55,6 +55,9 @@ def _json_documents(path: str, data: bytes) -> list[tuple[int | None, dict[str, 
     except RecursionError:
         raise InputError(_TOO_DEEP, source=path) from None
     if isinstance(doc, dict):
+        outer = doc.get("schema")
+        if isinstance(doc.get("models"), list) and outer not in (None, "roorient/adjust/1"):
+            return [(None, doc)]  # another record with a 'models' list (a strip): its schema
         if isinstance(doc.get("models"), list):
             found: list[tuple[int | None, dict[str, Any]]] = [
                 (None, r) for r in doc["models"] if isinstance(r, dict)]
@@ -254,8 +257,9 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
         for k, (number, rec) in enumerate(numbered, start=1):
             if rec.get("schema") != "roorient/adjust/1":
                 raise InputError(f"schema is {short(rec.get('schema'))}; expected "
-                                 "'roorient/adjust/1' (roorient adjust) or 'roorient/sweep/1'",
-                                 source=path, line=number)
+                                 "'roorient/adjust/1' (roorient adjust), 'roorient/sweep/1' "
+                                 "(design --sweep) or 'roorient/design-strip/1' (design "
+                                 "--strip)", source=path, line=number)
             bad = problem(rec)
             if bad is not None:
                 which = "the record" if number is not None else f"record {k}"
