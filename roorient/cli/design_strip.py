@@ -61,9 +61,10 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
               f"image std sigma0 = {_num(doc['sigma0'])} {u['length']}")
     t = Table(show_edge=False, pad_edge=False,
               title=f"predicted std (lengths in {u['length']} at model scale, angles in "
-                    f"{u['angle']})")
+                    f"{u['angle']}; pts max: the largest std of the points of the model that "
+                    "ends at the photo)")
     for col in ("photo", "models", "sX", "sY", "sZ", "sω", "sφ", "sκ", "s(scale)",
-                "points sX", "points sY", "points sZ"):
+                "pts max sX", "pts max sY", "pts max sZ"):
         t.add_column(col, justify="right")
     for r in doc["photos"]:
         t.add_row(str(r["photo"]), str(r["models"]),
