@@ -116,19 +116,9 @@ def render(con: Any, rec: dict[str, Any]) -> None:
 
 
 def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
-    from roorient.cli.output import CsvWriter, JsonLinesWriter, console, dumps
+    from roorient.cli.output import console, write_data
 
-    if fmt_name == "json":
-        out.write(dumps(rec) + "\n")
-    elif fmt_name == "jsonl":
-        w: Any = JsonLinesWriter(out)
-        w.write(rec)
-        w.close()
-    elif fmt_name == "csv":
-        w = CsvWriter(out, flatten)
-        w.write(rec)
-        w.close()
-    else:
+    if not write_data(out, rec, fmt_name, lambda: [flatten(rec)]):
         render(console(out), rec)
 
 

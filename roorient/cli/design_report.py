@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import IO, Any
 
-from roorient.cli.output import CsvWriter, JsonLinesWriter, console, dumps, printable
+from roorient.cli.output import console, printable, write_data
 from roorient.cli.report_format import NOISE, clean_num, show_id
 
 PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
@@ -23,23 +23,6 @@ def _num(v: Any, digits: int = 6) -> str:
     if isinstance(v, str):
         return v
     return f"{v:.{digits}g}"
-
-
-def _json(out: IO[str], doc: dict[str, Any], fmt: str) -> bool:
-    if fmt == "json":
-        out.write(dumps(doc) + "\n")
-        return True
-    if fmt == "jsonl":
-        JsonLinesWriter(out).write(doc)
-        return True
-    return False
-
-
-def _csv(out: IO[str], rows: list[dict[str, Any]]) -> None:
-    w = CsvWriter(out, lambda r: r)
-    for r in rows:
-        w.write(r)
-    w.close()
 
 
 # ------------------------------------------------------------------ one layout
@@ -63,10 +46,7 @@ def flatten_design(rec: dict[str, Any]) -> dict[str, Any]:
 
 
 def emit_design(out: IO[str], rec: dict[str, Any], fmt: str) -> None:
-    if _json(out, rec, fmt):
-        return
-    if fmt == "csv":
-        _csv(out, [flatten_design(rec)])
+    if write_data(out, rec, fmt, lambda: [flatten_design(rec)]):
         return
     from rich.table import Table
 
@@ -171,10 +151,7 @@ def flatten_table1(doc: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def emit_table1(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
-    if _json(out, doc, fmt):
-        return
-    if fmt == "csv":
-        _csv(out, flatten_table1(doc))
+    if write_data(out, doc, fmt, lambda: flatten_table1(doc)):
         return
     from rich.table import Table
 
@@ -224,10 +201,7 @@ def flatten_sweep(doc: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def emit_sweep(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
-    if _json(out, doc, fmt):
-        return
-    if fmt == "csv":
-        _csv(out, flatten_sweep(doc))
+    if write_data(out, doc, fmt, lambda: flatten_sweep(doc)):
         return
     from rich.table import Table
 
@@ -248,11 +222,8 @@ def emit_sweep(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
 # ------------------------------------------------------------------ optimizer
 
 def emit_optimize(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
-    if _json(out, doc, fmt):
-        return
-    if fmt == "csv":
-        _csv(out, [{"point": c["point"], "x": c["x"], "y": c["y"], "z": c["z"]}
-                   for c in doc["chosen"]])
+    if write_data(out, doc, fmt, lambda: [{"point": c["point"], "x": c["x"], "y": c["y"],
+                                           "z": c["z"]} for c in doc["chosen"]]):
         return
     from rich.table import Table
 

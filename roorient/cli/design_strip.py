@@ -42,16 +42,9 @@ def document(growth: Any, angle_unit: str, target: float | None = None,
 
 
 def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
-    from roorient.cli.output import CsvWriter, console, dumps
+    from roorient.cli.output import console, write_data
 
-    if fmt_name in ("json", "jsonl"):
-        out.write(dumps(doc) + "\n")
-        return
-    if fmt_name == "csv":
-        w = CsvWriter(out, lambda r: r)
-        for row in doc["photos"]:
-            w.write(row)
-        w.close()
+    if write_data(out, doc, fmt_name, lambda: doc["photos"]):
         return
     from rich.table import Table
 

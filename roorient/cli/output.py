@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import IO, Any
 
@@ -81,6 +81,24 @@ def csv_cell(value: Any) -> Any:
 def dumps(record: Any) -> str:
     """Compact, strict JSON (NaN has already been turned into null by ``clean``)."""
     return json.dumps(record, allow_nan=False, ensure_ascii=False, separators=(",", ":"))
+
+
+def write_data(out: IO[str], doc: dict[str, Any], fmt: str,
+               rows: Callable[[], Iterable[dict[str, Any]]]) -> bool:
+    """One record or document of a command in a data format: json and jsonl as one
+    line of JSON, csv as ``rows()`` (one CSV row each, the header from the first).
+    False for a table: the command renders that itself."""
+    if fmt in ("json", "jsonl"):
+        out.write(dumps(doc) + "\n")
+        out.flush()
+        return True
+    if fmt == "csv":
+        w = CsvWriter(out, lambda r: r)
+        for row in rows():
+            w.write(row)
+        w.close()
+        return True
+    return False
 
 
 class JsonLinesWriter:
