@@ -15,7 +15,6 @@ one bad row spoils it all.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
@@ -26,7 +25,6 @@ from roorient.errors import InputError
 from roorient.io import table
 from roorient.io.header import Kind
 from roorient.io.kinds import CONTROL, MODEL_POINTS
-from roorient.io.table import Lines, open_source
 
 ROLES = ("control", "check", "horizontal", "vertical")
 
@@ -65,24 +63,12 @@ class Observations:
 def _one_group(source: str | Path | IO[bytes] | IO[str], kind: Kind, name: str | None,
                warnings: list[str] | None) -> tuple[table.Group, table.Checked, table.Preamble,
                                                     str]:
-    stream, label, owned = open_source(source, name)
-    sink = warnings if warnings is not None else []
-    lines = Lines.of_stream(stream, str(label))
-    try:
-        it: Iterator[tuple[int, str]] = iter(lines)
-        pre = table.read_preamble(it)
-        header = table.resolve_header(kind, pre, str(label), sink)
-        header.require()
-        groups = list(table.read_groups(header, it, "points"))
-    finally:
-        sink.extend(lines.warnings)
-        if owned:
-            stream.close()
+    header, pre, groups, label = table.read_table(kind, source, name, warnings, "points")
     g = groups[0]
     checked = table.check_group(header, g, lambda _name: "")
     if checked.error is not None:
-        raise InputError(checked.error, source=str(label), line=checked.error_line)
-    return g, checked, pre, str(label)
+        raise InputError(checked.error, source=label, line=checked.error_line)
+    return g, checked, pre, label
 
 
 def read_control(source: str | Path | IO[bytes] | IO[str], *, name: str | None = None,

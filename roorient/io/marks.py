@@ -17,7 +17,7 @@ import numpy as np
 
 from roorient.io import table
 from roorient.io.kinds import MARKS, OBSERVATIONS
-from roorient.io.table import Kind, Lines, open_source
+from roorient.io.table import Kind
 
 
 @dataclass(frozen=True)
@@ -55,19 +55,7 @@ def read_observations(source: str | Path | IO[bytes] | IO[str], *, name: str | N
 
 def _read(kind: Kind, source: str | Path | IO[bytes] | IO[str], name: str | None,
           warnings: list[str] | None) -> list[PhotoRows]:
-    stream, label, owned = open_source(source, name)
-    sink = warnings if warnings is not None else []
-    lines = Lines.of_stream(stream, str(label))
-    try:
-        it = iter(lines)
-        pre = table.read_preamble(it)
-        header = table.resolve_header(kind, pre, str(label), sink)
-        header.require()
-        groups = list(table.read_groups(header, it, ""))
-    finally:
-        sink.extend(lines.warnings)
-        if owned:
-            stream.close()
+    header, pre, groups, label = table.read_table(kind, source, name, warnings, "")
     out = []
     for g in groups:
         checked = table.check_group(header, g, lambda n: f"photo '{n}'")
@@ -76,7 +64,7 @@ def _read(kind: Kind, source: str | Path | IO[bytes] | IO[str], name: str | None
             err = err.replace(f"model '{g.name}' appears again after other models",
                               f"photo '{g.name}' appears again after other photos").replace(
                 "the rows of a model", "the rows of a photo")
-        out.append(PhotoRows(g.name, str(label), tuple(g.points), checked.columns["x"],
+        out.append(PhotoRows(g.name, label, tuple(g.points), checked.columns["x"],
                              checked.columns["y"], tuple(g.lines), g.first_line, err,
                              checked.error_line, checked.columns.get("sigma"),
                              dict(pre.meta)))

@@ -31,6 +31,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from pathlib import Path
+from typing import IO
 
 import numpy as np
 
@@ -94,6 +96,28 @@ class Group:
         """Keep the first failure of the group."""
         if self.error is None:
             self.error, self.error_line, self.error_column = message, line, column
+
+
+def read_table(kind: Kind, source: str | Path | IO[bytes] | IO[str], name: str | None,
+               warnings: list[str] | None, default_group: str
+               ) -> tuple[Header, Preamble, list[Group], str]:
+    """A whole file of ``kind`` (a path or a stream): its header, preamble, groups (rows
+    without a group column are one group named ``default_group``) and label.  The reader's
+    warnings go to ``warnings``; a stream it opened is closed."""
+    stream, label, owned = open_source(source, name)
+    sink = warnings if warnings is not None else []
+    lines = Lines.of_stream(stream, str(label))
+    try:
+        it = iter(lines)
+        pre = read_preamble(it)
+        header = resolve_header(kind, pre, str(label), sink)
+        header.require()
+        groups = list(read_groups(header, it, default_group))
+    finally:
+        sink.extend(lines.warnings)
+        if owned:
+            stream.close()
+    return header, pre, groups, str(label)
 
 
 def appears_again(name: str, first_line: int) -> str:
