@@ -8,17 +8,27 @@ The convention (also stated in docs/development.md):
   block, are its expected standard output.  A line ``...`` stands for any
   number of omitted lines (none included).  A command with no lines after it
   is run, but its output is not compared.
-* Each command runs with ``bash -o pipefail -c`` and must exit 0, unless it
-  ends in a shell comment ``# exit N``: then it must exit N.  A failing command
-  can also show its status: ``$ roorient adjust nothing.csv; echo "exit code $?"``.
+* Each command runs with ``bash -c`` and must exit 0, unless it ends in a shell
+  comment ``# exit N``: then it must exit N.  A pipeline's status is that of its
+  last command, as in a reader's shell; a command whose status needs the shell's
+  ``pipefail`` says so, ``# exit N (with pipefail)``, and only then runs under it.
+  A failing command can also show its status:
+  ``$ roorient adjust nothing.csv; echo "exit code $?"``.
   Standard error is not compared; show it with ``2>&1``.
 * The commands of one block run in order in a fresh temporary folder holding
   copies of ``samples/``, ``scripts/`` and ``docs/`` (so ``-o`` never touches
   the checkout), with this interpreter's ``bin`` first on PATH, no
   ``ROORIENT_*`` variables and an empty user config.
 * A quoted line matches an output line when the two are equal after
-  collapsing runs of spaces and of table rules (``━``, ``─``): every number
-  is compared exactly as printed, in order, and so is every word.
+  collapsing runs of spaces and of table rules (``━``, ``─``), with every
+  number compared as a value: the words, ids, signs and exit codes exactly,
+  the numbers within a relative 1e-9 (``RTOL``).  The last digits of a
+  17-digit number depend on the processor's floating-point kernels (an AMD
+  EPYC prints 26.562759988305668 where the Xeon that made the page printed
+  26.562759988305697), so no page's spelling of a float is compared across
+  machines.  A block whose numbers come from numerical differentiation may
+  widen the tolerance, and must name why, on the line just before its fence:
+  ``<!-- docs-test: rtol=1e-6 (the strip's Jacobian is a central difference) -->``.
 * The ``pycon`` blocks (``>>> `` lines) of a page are one Python session, run
   in order by doctest in such a folder; a ``python`` block is run as a script
   there and must not fail.
@@ -49,7 +59,9 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
 PAGES = [p for p in PAGES if p.exists()]
 COPIED = ("samples", "scripts", "docs")
 NUMBER = re.compile(r"[-+−]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
-EXIT = re.compile(r"\s#\s*exit\s+(\d+)\s*$")
+EXIT = re.compile(r"\s#\s*exit\s+(\d+)(\s*\(with pipefail\))?\s*$")
+RTOL = 1e-9                 # relative tolerance of a quoted number (see the docstring)
+WIDER = re.compile(r"<!--\s*docs-test:\s*rtol=([0-9.eE+-]+)\s*\((.+)\)\s*-->")
 FENCE = re.compile(r"^(\s*)(`{3,}|~{3,})\s*([\w+-]*)")
 
 
@@ -65,6 +77,12 @@ class Command:
         m = EXIT.search(self.text)
         return int(m.group(1)) if m else 0
 
+    @property
+    def pipefail(self) -> bool:
+        """True when the command says its status holds only under the shell's pipefail."""
+        m = EXIT.search(self.text)
+        return bool(m and m.group(2))
+
 
 @dataclass
 class Block:
@@ -72,6 +90,7 @@ class Block:
     line: int                     # line of the opening fence
     lang: str
     body: list[str]
+    rtol: float = RTOL            # widened by a '<!-- docs-test: rtol=... (why) -->' line
 
     @property
     def where(self) -> str:
@@ -96,7 +115,9 @@ def blocks(page: Path) -> list[Block]:
             text = lines[i]
             body.append(text[len(indent):] if text.startswith(indent) else text.lstrip())
             i += 1
-        out.append(Block(page, start + 1, lang, body))
+        wider = WIDER.search(lines[start - 1]) if start else None
+        rtol = float(wider.group(1)) if wider else RTOL
+        out.append(Block(page, start + 1, lang, body, rtol))
         i += 1
     return out
 
@@ -129,7 +150,37 @@ def normalise(line: str) -> str:
     return " ".join(line.split())
 
 
-def match(expected: list[str], actual: list[str]) -> str | None:
+def _value(text: str) -> float:
+    return float(text.replace("−", "-"))
+
+
+def same_line(want: str, got: str, rtol: float = RTOL) -> bool:
+    """True when two normalised lines agree: the words exactly, the numbers as values.
+
+    Two numbers agree when they are spelled alike, or when both are decimals of
+    the same sign that differ by at most rtol of the larger magnitude.  Integers
+    (counts, exit codes, the digits of an id such as P008) and a number's place
+    among the words are compared exactly.
+    """
+    if want == got:
+        return True
+    wnum, gnum = NUMBER.findall(want), NUMBER.findall(got)
+    if len(wnum) != len(gnum) or NUMBER.split(want) != NUMBER.split(got):
+        return False
+    for w, g in zip(wnum, gnum):
+        if w == g:
+            continue
+        if not any(c in w + g for c in ".eE"):
+            return False
+        a, b = _value(w), _value(g)
+        if (w.lstrip()[:1] in "-−") != (g.lstrip()[:1] in "-−"):
+            return False
+        if abs(a - b) > rtol * max(abs(a), abs(b)):
+            return False
+    return True
+
+
+def match(expected: list[str], actual: list[str], rtol: float = RTOL) -> str | None:
     """None when the quoted lines match the output; else what went wrong."""
     act = [normalise(a) for a in actual]
     while act and not act[-1]:
@@ -150,22 +201,24 @@ def match(expected: list[str], actual: list[str]) -> str | None:
         last = k == len(segments) - 1 and not open_end
         found = None
         for p in range(pos, len(act) - len(seg) + 1):
-            if act[p:p + len(seg)] == seg and (not first or p == 0) \
+            if all(same_line(w, g, rtol) for w, g in zip(seg, act[p:p + len(seg)])) \
+                    and (not first or p == 0) \
                     and (not last or p + len(seg) == len(act)):
                 found = p
                 break
             if first:
                 break
         if found is None:
-            return explain(seg, act[pos:], first, last)
+            return explain(seg, act[pos:], first, last, rtol)
         pos = found + len(seg)
     return None
 
 
-def explain(seg: list[str], act: list[str], first: bool, last: bool) -> str:
+def explain(seg: list[str], act: list[str], first: bool, last: bool,
+            rtol: float = RTOL) -> str:
     """The quoted line that was not found, and the closest output line by numbers."""
     for want in seg:
-        if want in act:
+        if any(same_line(want, a, rtol) for a in act):
             continue
         wnum = NUMBER.findall(want)
         words = set(NUMBER.sub(" ", want).split())
@@ -218,7 +271,8 @@ def test_console_block(block: Block, tmp_path: Path):
     cwd, env = sandbox(tmp_path)
     problems = []
     for cmd in commands(block):
-        proc = subprocess.run(["bash", "-o", "pipefail", "-c", cmd.text], cwd=cwd, env=env,
+        shell = ["bash", "-o", "pipefail", "-c"] if cmd.pipefail else ["bash", "-c"]
+        proc = subprocess.run([*shell, cmd.text], cwd=cwd, env=env,
                               capture_output=True, text=True, timeout=300)
         where = f"{block.page.relative_to(ROOT)}:{cmd.line}: $ {cmd.text}"
         if proc.returncode != cmd.status:
@@ -226,7 +280,7 @@ def test_console_block(block: Block, tmp_path: Path):
                             f"\n  stderr: {proc.stderr}")
             break
         if cmd.expected:
-            why = match(cmd.expected, proc.stdout.splitlines())
+            why = match(cmd.expected, proc.stdout.splitlines(), block.rtol)
             if why:
                 problems.append(f"{where}\n  {why}")
     assert not problems, "\n\n".join(problems)
@@ -289,7 +343,14 @@ def test_the_matcher_is_strict():
     assert match(["a = 1.5", "b = 2", "c = 3"], out) is None
     assert match(["a  =  1.5", "...", "c = 3"], out) is None
     assert match(["...", "b = 2", "..."], out) is None
-    assert match(["a = 1.50", "..."], out) is not None        # as printed, not as a value
+    assert match(["a = 1.50", "..."], out) is None            # a number is compared as a value
+    assert match(["a = 1.5000000000001", "..."], out) is None   # within RTOL
+    assert match(["a = 1.5001", "..."], out) is not None      # outside it
+    assert match(["a = -1.5", "..."], out) is not None        # the sign exactly
+    assert match(["a: 1.5", "..."], out) is not None          # the words exactly
+    assert match(["a = 1.5", "b = 2 3", "..."], out) is not None   # the count of numbers
+    assert match(["...", "b = 02", "..."], out) is not None   # integers and ids exactly
+    assert match(["a = 1.5", "..."], ["a = 1.5000001"], rtol=1e-6) is None   # a wider rtol
     assert match(["a = 1.5", "c = 3"], out) is not None       # an omission needs '...'
     assert match(["b = 2", "..."], out) is not None           # anchored at the start
     assert match(["...", "b = 2"], out) is not None           # and at the end
