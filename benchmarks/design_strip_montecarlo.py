@@ -16,8 +16,8 @@ import numpy as np
 
 from roorient.design.layouts import paper_layout
 from roorient.design.strip_growth import strip_growth, strip_observations
-from roorient.orient.strip import orient_strip
-from roorient.orient.strip_cov import outputs
+from roorient.strip.orient import orient_strip
+from roorient.strip.propagate import outputs
 
 args = [int(a) for a in sys.argv[1:4]] + [20, 6, 200][len(sys.argv[1:4]):]
 n, k, runs = args

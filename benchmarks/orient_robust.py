@@ -29,7 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from roorient.io.images import ImagePair  # noqa: E402
-from roorient.orient.relative import orient_pair, project_pair  # noqa: E402
+from roorient.relative.iterate import orient_pair, project_pair  # noqa: E402
 
 FOCAL, BX, SIGMA = 153.0, 90.0, 0.005
 

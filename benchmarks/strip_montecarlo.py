@@ -1,5 +1,5 @@
 """The full Monte Carlo of a strip (issue 14): the predicted std of every photo's position
-and angles (first-order propagation of every model's covariance, roorient.orient.strip_cov)
+and angles (first-order propagation of every model's covariance, roorient.strip.propagate)
 against the spread of RUNS noisy strips; the last photo must agree within 15 %.
 
     python benchmarks/strip_montecarlo.py [RUNS=150] [PHOTOS=6] [CRITERION=parallax]
@@ -15,9 +15,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from roorient.orient.strip import orient_strip
-from roorient.orient.strip_cov import outputs
-from roorient.orient.strip_sim import simulate_strip
+from roorient.strip.orient import orient_strip
+from roorient.strip.propagate import outputs
+from roorient.strip.simulate import simulate_strip
 
 NOISE = 0.005  # mm
 BX = 92.0

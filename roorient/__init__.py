@@ -3,7 +3,7 @@
 The library depends on numpy only.  The usual entry points are::
 
     from roorient import adjust, read_models   # also weight_numbers, sweep (planning)
-    from roorient.orient.relative import orient         # from image coordinates
+    from roorient.relative.iterate import orient         # from image coordinates
     from roorient.design.simulate import simulate     # synthetic parallaxes
     result = adjust(x, y, z, py, base=90.0)          # arrays in, frozen result out
     for model in read_models("samples/gruber6.csv"):  # or a parsed CSV

@@ -1,6 +1,6 @@
 """Rotation matrices of the photogrammetric convention (Wolf & Dewitt, Kraus).
 
-Convention, used everywhere in ``roorient.orient.relative`` and ``roorient.orient.coplanarity``:
+Convention, used everywhere in ``roorient.relative.iterate`` and ``roorient.relative.coplanarity``:
 
 * image coordinates are right-handed with the image plane at z = -c, so a
   measured point (x, y) has the image vector u = (x, y, -c);

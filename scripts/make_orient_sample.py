@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roorient.orient.relative import project_pair
+from roorient.relative.iterate import project_pair
 
 FOCAL = 152.0
 BX = 92.0

@@ -3,7 +3,7 @@ measurements of a synthetic stereo pair, for docs/interior.md.
 
     python scripts/make_raw_samples.py [FOLDER]
 
-The camera and the pair come from ``roorient.orient.synthetic`` (c = 152.1 mm, eight
+The camera and the pair come from ``roorient.interior.synthetic`` (c = 152.1 mm, eight
 fiducials, principal point (0.012, -0.008) mm, radial and decentering distortion of a few
 micrometres, refraction for a flight 3000 m above the datum over terrain at 400 m); two
 photos L and R scanned at 21 um (about 11000 x 11000 pixels, rows counted downwards),
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roorient.orient.synthetic import FIDUCIALS, raw_pair
+from roorient.interior.synthetic import FIDUCIALS, raw_pair
 
 SEED = 20261215
 NOISE_PX = 0.2

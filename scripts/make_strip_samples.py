@@ -4,7 +4,7 @@ samples/strips/strip6-blunder.csv is strip6.csv with a 0.05 mm blunder in one y.
 
     python scripts/make_strip_samples.py
 
-Truth: roorient.orient.strip_sim.simulate_strip(6, seed=20261215, noise=0.005): 152 mm
+Truth: roorient.strip.simulate.simulate_strip(6, seed=20261215, noise=0.005): 152 mm
 focal, 1:10000, 60 % overlap, relief +-8 %, image noise 0.005 mm (rounded to 0.001 mm).
 Control at the start of the strip only: the nadir points of photos 1, 2 (full) and the
 middle one of photo 3 (height), noise 0.02 m, given sigmas sx = sy = sz = 0.02 m (the
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roorient.orient.strip_sim import simulate_strip
+from roorient.strip.simulate import simulate_strip
 
 SEED = 20261215
 HERE = Path(__file__).resolve().parent.parent / "samples"
@@ -56,8 +56,8 @@ def pair_control() -> None:
     t = (5000, 8000, 900) m), with 0.05 m noise, a 1 m blunder in P03's Z, and P06 a check
     point."""
     from roorient.io.images import read_image_pair
-    from roorient.orient.absolute import transform
-    from roorient.orient.relative import orient_pair
+    from roorient.absolute.similarity import transform
+    from roorient.relative.iterate import orient_pair
 
     r = orient_pair(read_image_pair(HERE / "orient_pair.csv"), bx=92.0, std=False)
     truth = np.array([50.0, *np.radians([3.0, -4.0, 120.0]), 5000.0, 8000.0, 900.0])

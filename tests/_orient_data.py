@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roorient.orient.relative import project_pair
+from roorient.relative.iterate import project_pair
 
 FOCAL = 153.0
 BX = 90.0

@@ -9,7 +9,7 @@ import pytest
 
 from roorient.errors import InputError
 from roorient.io.camera import Camera, read_camera
-from roorient.orient.refine import EARTH_RADIUS, bertram_k, radial_distortion, refine
+from roorient.interior.refine import EARTH_RADIUS, bertram_k, radial_distortion, refine
 
 GOOD = """\
 focal: 152.058

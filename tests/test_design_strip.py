@@ -14,8 +14,8 @@ from conftest import run
 from roorient.cli.design_strip import record_schema
 from roorient.design.layouts import paper_layout
 from roorient.design.strip_growth import strip_growth, strip_observations
-from roorient.orient.strip import orient_strip
-from roorient.orient.strip_cov import outputs
+from roorient.strip.orient import orient_strip
+from roorient.strip.propagate import outputs
 
 
 def test_strip_of_a_layout_has_the_triple_overlap():
@@ -68,7 +68,7 @@ def test_cli_table_grows_and_target(capsys):
 def test_fast_chain_jacobian_equals_the_full_central_differences():
     """The chain's Jacobian (analytic columns for the points that carry no scale) against
     the old central differences of every parameter, on a small strip."""
-    from roorient.orient.strip_cov import chain_jacobian, numeric_jacobian, steps_of
+    from roorient.strip.propagate import chain_jacobian, numeric_jacobian, steps_of
 
     lay = paper_layout(12, "M", 90.0, 80.0, 152.0)
     obs, c = strip_observations(lay, 4, 0.005)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from roorient.errors import ModelError
-from roorient.orient.interior import TRANSFORMS, apply, fit_interior, needed, snoop_interior
-from roorient.orient.interior_record import record_schema, to_dict
+from roorient.interior.transform import TRANSFORMS, apply, fit_interior, needed, snoop_interior
+from roorient.interior.record import record_schema, to_dict
 
 # /work/shared/reference/README.md section 2 (Noobeed "Interior Orientation Report")
 NOOBEED = np.array([

@@ -9,7 +9,7 @@ import jsonschema
 import pytest
 from conftest import parse_jsonl, run
 
-from roorient.orient.interior_record import record_schema
+from roorient.interior.record import record_schema
 
 CAMERA = """\
 focal: 152.058

@@ -1,4 +1,4 @@
-"""roorient.orient.relative: exact recovery, the coplanarity cross-check, invariances, failures."""
+"""roorient.relative.iterate: exact recovery, the coplanarity cross-check, invariances, failures."""
 
 from __future__ import annotations
 
@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from _orient_data import BX, FOCAL, images, layout, totals
 
-from roorient.orient.coplanarity import solve_coplanarity
+from roorient.relative.coplanarity import solve_coplanarity
 from roorient.errors import InputError, ModelError
 from roorient.io.images import ImagePair
-from roorient.orient.relative import intersect, orient, orient_pair, project_pair
+from roorient.relative.iterate import intersect, orient, orient_pair, project_pair
 from roorient.rotation import (
     angles_from_matrix,
     rotation_derivatives,
@@ -225,7 +225,7 @@ def test_coincident_points_are_a_geometry_failure():
 
 
 def test_parallax_gradient_matches_finite_differences():
-    from roorient.orient.relative import check_pair, parallax_gradient
+    from roorient.relative.iterate import check_pair, parallax_gradient
 
     truth = CASES[3]
     x1, y1, x2, y2 = images(truth, seed=9)
@@ -245,7 +245,7 @@ def test_parallax_gradient_matches_finite_differences():
 
 
 def test_each_iteration_solves_eq1_with_the_adjust_code(monkeypatch):
-    import roorient.orient.relative as mod
+    import roorient.relative.iterate as mod
 
     calls = []
     real = mod.adjust

@@ -193,7 +193,7 @@ def test_reader_refuses_unsplittable_lines_cleanly(tmp_path):
 def test_records_match_the_json_schema(tmp_path, capsys, extra_args, n, status):
     import jsonschema
 
-    from roorient.orient.result import record_schema
+    from roorient.relative.result import record_schema
     from roorient.result import record_schema as adjust_schema
 
     f = write_pair(tmp_path / "pair.csv", n=n)

@@ -12,8 +12,8 @@ from _orient_data import BX, FOCAL, images, totals
 from conftest import run
 
 from roorient.io.images import ImagePair, read_image_pair
-from roorient.orient.coplanarity import solve_coplanarity
-from roorient.orient.relative import orient, orient_pair
+from roorient.relative.coplanarity import solve_coplanarity
+from roorient.relative.iterate import orient, orient_pair
 
 # Lichti, ENGO 431 relative orientation (/work/shared/reference/README.md, section 1)
 CALGARY = """\
@@ -146,7 +146,7 @@ def test_sigma_weighted_coplanarity_is_the_independent_solution():
 def test_cli_criterion_option(tmp_path, capsys):
     import jsonschema
 
-    from roorient.orient.result import record_schema
+    from roorient.relative.result import record_schema
 
     f = tmp_path / "calgary.csv"
     f.write_text(CALGARY)

@@ -1,4 +1,4 @@
-"""Degenerate geometry named in words (roorient.orient.degenerate), as adjust does."""
+"""Degenerate geometry named in words (roorient.relative.degenerate), as adjust does."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from _orient_data import BX, FOCAL, images, totals
 from conftest import run
 
 from roorient.errors import GeometryError
-from roorient.orient.relative import orient, project_pair
+from roorient.relative.iterate import orient, project_pair
 
 TRUTH = totals(1.0, -1.0, 1.0, -1.0, 1.0)
 

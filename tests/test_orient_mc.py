@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from _orient_data import BX, FOCAL, images, totals
 
-from roorient.orient.relative import orient
+from roorient.relative.iterate import orient
 
 R = 700
 SIGMA = 0.005

@@ -7,7 +7,7 @@ import pytest
 from _orient_data import BX, FOCAL, images, totals
 
 from roorient.io.images import ImagePair
-from roorient.orient.relative import orient_pair
+from roorient.relative.iterate import orient_pair
 
 TRUTH = totals(3.0, -2.0, 2.0, -1.5, 2.5)
 N, SIGMA, RUNS = 15, 0.005, 150

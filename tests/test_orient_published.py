@@ -20,9 +20,9 @@ import io
 
 import numpy as np
 
-from roorient.orient.coplanarity import solve_coplanarity
+from roorient.relative.coplanarity import solve_coplanarity
 from roorient.io.images import read_image_pair
-from roorient.orient.relative import orient_pair
+from roorient.relative.iterate import orient_pair
 
 DEWITT = """\
 # Dewitt, relor.c sample data (Wolf & Dewitt, Elements of Photogrammetry)

@@ -10,7 +10,7 @@ import pytest
 from conftest import run
 
 from roorient.io.images import ImagePair
-from roorient.orient.relative import orient_pair, project_pair
+from roorient.relative.iterate import orient_pair, project_pair
 
 FOCAL, BX, SIGMA = 153.0, 90.0, 0.005
 
@@ -112,8 +112,8 @@ def test_robust_with_another_criterion_fits_it_on_the_accepted_points(criterion)
 
 
 def test_the_least_median_start_finds_a_contaminated_pair():
-    from roorient.orient.rays import check_pair
-    from roorient.orient.relative import _ransac  # noqa: PLC2701  (a test of the start)
+    from roorient.relative.rays import check_pair
+    from roorient.relative.iterate import _ransac  # noqa: PLC2701  (a test of the start)
 
     truth, dirty, clean, _ = simulate(np.random.default_rng(21), 150, 0.4)
     start = _ransac(check_pair(dirty, bx=BX))["totals"]

@@ -22,7 +22,7 @@ from _orient_data import BX, FOCAL, totals
 from roorient.adjustment.stream import AdjustOptions
 from roorient.io.images import ImagePair
 from roorient.model import ELEMENTS
-from roorient.orient.relative import check_pair, differential, project_pair
+from roorient.relative.iterate import check_pair, differential, project_pair
 from roorient.rotation import angles_from_matrix, rotation_matrix, small_rotation
 
 EPS = 1e-6
@@ -99,7 +99,7 @@ def test_operator_convention_py_equals_A_x():
     # the parallaxes of a displaced right camera are reproduced by eq. (1) with the
     # solved elements, and p_y = -(Y_right - Y_left): a right camera shifted +Y gives
     # Y_right - Y_left = +d by, so the paper's p_y is -d by everywhere
-    from roorient.orient.relative import intersect
+    from roorient.relative.iterate import intersect
 
     x1, y1, x2, y2 = project_pair(*_grid(), focal=FOCAL, bx=BX, totals=NORMAL)
     cur = NORMAL + np.array([1e-4 * BX, 0, 0, 0, 0])

@@ -8,9 +8,9 @@ import pytest
 from conftest import parse_jsonl, run
 
 from roorient.io.marks import PhotoRows
-from roorient.orient.raw import image_pair, interior_of, refine_photos, single_points
-from roorient.orient.relative import orient_pair
-from roorient.orient.synthetic import FIDUCIALS, raw_pair
+from roorient.interior.raw import image_pair, interior_of, refine_photos, single_points
+from roorient.relative.iterate import orient_pair
+from roorient.interior.synthetic import FIDUCIALS, raw_pair
 
 
 def _rows(photo, ids, uv):

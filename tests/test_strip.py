@@ -15,11 +15,11 @@ from conftest import run
 
 from roorient.io.ground import read_observations
 from roorient.io.images import ImagePair
-from roorient.orient.relative import orient_pair
-from roorient.orient.strip import orient_strip, pair_of
-from roorient.orient.strip_cov import model_jacobian, outputs
-from roorient.orient.strip_result import record_schema
-from roorient.orient.strip_sim import simulate_strip
+from roorient.relative.iterate import orient_pair
+from roorient.strip.orient import orient_strip, pair_of
+from roorient.strip.propagate import model_jacobian, outputs
+from roorient.strip.result import record_schema
+from roorient.strip.simulate import simulate_strip
 from roorient.rotation import angles_from_matrix
 
 BX = 92.0

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 from conftest import run
 
-from roorient.orient.relative import orient_pair
-from roorient.orient.strip import _solver, orient_strip, pair_of
-from roorient.orient.strip_cov import model_jacobian, outputs, pair_jacobian
-from roorient.orient.strip_result import record_schema, to_dict
-from roorient.orient.strip_sim import simulate_strip
+from roorient.relative.iterate import orient_pair
+from roorient.strip.orient import _solver, orient_strip, pair_of
+from roorient.strip.propagate import model_jacobian, outputs, pair_jacobian
+from roorient.strip.result import record_schema, to_dict
+from roorient.strip.simulate import simulate_strip
 
 BX = 92.0
 FOCAL = 152.0

@@ -1,6 +1,6 @@
 """The object-space std of a strip oriented to ground control: the strip's propagated
 covariance carried through the similarity, plus the control fit's own
-(roorient.orient.absolute_cov), against a seeded Monte Carlo with known truth."""
+(roorient.absolute.precision), against a seeded Monte Carlo with known truth."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import numpy as np
 
 from roorient.io.ground import PointTable
 from roorient.io.model_input import Camera, ModelInput
-from roorient.orient.absolute_result import orient_absolute
-from roorient.orient.strip import orient_strip
-from roorient.orient.strip_sim import simulate_strip
+from roorient.absolute.result import orient_absolute
+from roorient.strip.orient import orient_strip
+from roorient.strip.simulate import simulate_strip
 
 BX = 92.0
 NOISE = 0.005  # mm, image

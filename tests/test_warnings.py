@@ -222,9 +222,9 @@ def test_reduced_pairs_do_not_warn():
     from _orient_data import BX, FOCAL, images, totals
 
     from roorient.io.images import ImagePair
-    from roorient.orient.degenerate import image_warnings
-    from roorient.orient.rays import check_pair
-    from roorient.orient.relative import project_pair
+    from roorient.relative.degenerate import image_warnings
+    from roorient.relative.rays import check_pair
+    from roorient.relative.iterate import project_pair
 
     rng = np.random.default_rng(12)
     cases = []

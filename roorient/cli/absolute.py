@@ -152,11 +152,11 @@ def absolute(ctx: click.Context, **_: Any) -> int:
     coordinates.  r_o = scale R r_m + t with R = R3(κ) R2(φ) R1(ω), solved by
     least squares from a closed-form start (SVD), with the statistics of adjust.
     """
+    from roorient.absolute.result import orient_absolute
     from roorient.cli import settings
     from roorient.cli.output import Output
     from roorient.cli.same_file import check_output
     from roorient.io.model_input import read_model
-    from roorient.orient.absolute_result import orient_absolute
     from roorient.stats import Levels
 
     check_output(ctx.params.get("output"), (ctx.params.get("model"), ctx.params.get("control"),

@@ -117,11 +117,11 @@ def interior(ctx: click.Context, **_: Any) -> int:
     from roorient.cli.output import CsvWriter, JsonLinesWriter, JsonWriter, Output, console
     from roorient.cli.same_file import check_output
     from roorient.errors import ModelError
+    from roorient.interior.raw import interior_of
+    from roorient.interior.record import to_dict
+    from roorient.interior.transform import SCHEMA
     from roorient.io.camera import read_camera
     from roorient.io.marks import read_marks
-    from roorient.orient.interior import SCHEMA
-    from roorient.orient.interior_record import to_dict
-    from roorient.orient.raw import interior_of
     from roorient.stats import Levels
 
     check_output(ctx.params.get("output"), (ctx.params.get("file"), ctx.params.get("camera"),

@@ -255,8 +255,8 @@ def orient(ctx: click.Context, **_: Any) -> int:
     from roorient.cli.output import dumps as json_dumps
     from roorient.cli.same_file import check_output
     from roorient.errors import ModelError
-    from roorient.orient.relative import MAX_ITER, TOL, orient_pair
-    from roorient.orient.result import SCHEMA
+    from roorient.relative.iterate import MAX_ITER, TOL, orient_pair
+    from roorient.relative.result import SCHEMA
 
     check_output(ctx.params.get("output"), (ctx.params.get("file"), ctx.params.get("camera"),
                                             ctx.params.get("marks"),
@@ -273,7 +273,7 @@ def orient(ctx: click.Context, **_: Any) -> int:
     no_residuals = s["residuals"] is False
     warnings: list[str] = []
     pair = read_pair(s, warnings)  # a pair file, or the long form (cli/orient_input.py)
-    from roorient.orient.sanity import focal_warning
+    from roorient.relative.sanity import focal_warning
 
     unit_warning = focal_warning(pair, focal)
     if unit_warning:

@@ -66,9 +66,9 @@ def read_pair(s: Any, warnings: list[str]) -> ImagePair:
 
 
 def _long_pair(s: Any, warnings: list[str]) -> ImagePair:
+    from roorient.interior.raw import image_pair, interior_of, refine_photos, single_points
     from roorient.io.camera import Camera, read_camera
     from roorient.io.marks import PhotoRows, read_marks, read_observations
-    from roorient.orient.raw import image_pair, interior_of, refine_photos, single_points
 
     file = s["file"]
     photos = read_observations(sys.stdin.buffer if file == "-" else file,

@@ -59,9 +59,9 @@ def refine(ctx: click.Context, **_: Any) -> int:
     from roorient.cli import settings
     from roorient.cli.output import CsvWriter, JsonLinesWriter, JsonWriter, Output, console
     from roorient.cli.same_file import check_output
+    from roorient.interior.raw import interior_of, refine_photos
     from roorient.io.camera import read_camera
     from roorient.io.marks import read_marks, read_observations
-    from roorient.orient.raw import interior_of, refine_photos
 
     check_output(ctx.params.get("output"), (ctx.params.get("file"), ctx.params.get("camera"),
                                             ctx.params.get("marks"),

@@ -96,6 +96,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
     are orient's, for every pair; a point a pair rejects is named in the record
     and is not used in that model or its scale transfer.
     """
+    from roorient.absolute.result import orient_absolute
     from roorient.cli import settings
     from roorient.cli.absolute import read_control
     from roorient.cli.output import Output
@@ -103,9 +104,8 @@ def strip(ctx: click.Context, **_: Any) -> int:
     from roorient.errors import ModelError
     from roorient.io.ground import read_observations
     from roorient.io.model_input import Camera, ModelInput
-    from roorient.orient.absolute_result import orient_absolute
-    from roorient.orient.strip import orient_strip
-    from roorient.orient.strip_result import to_dict
+    from roorient.strip.orient import orient_strip
+    from roorient.strip.result import to_dict
 
     p = ctx.params
     check_output(p.get("output"), (p.get("file"), p.get("control"), p.get("camera"),
@@ -122,10 +122,10 @@ def strip(ctx: click.Context, **_: Any) -> int:
     warnings: list[str] = []
     focal = s["focal"]
     if s["camera"] is not None:  # the raw chain: interior orientation, refinement
+        from roorient.interior.raw import interior_of, refined_observations
         from roorient.io.camera import read_camera
         from roorient.io.marks import read_marks
         from roorient.io.marks import read_observations as read_photos
-        from roorient.orient.raw import interior_of, refined_observations
 
         camera = read_camera(s["camera"])
         rows = read_photos(s["file"], warnings=warnings)

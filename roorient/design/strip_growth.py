@@ -8,7 +8,7 @@ triple overlap that carries the scale).  Photo i sees the points within one base
 Image coordinates (noise-free, focal c = the layout's median z, so image and model
 scale agree) get the std sigma0 (the image-coordinate std, in the layout's unit); the
 strip is then oriented and its std propagated exactly as ``roorient strip`` does
-(``roorient.orient.strip``).  Object system: Kraus (X = x, Y = -y, Z = -z).
+(``roorient.strip.orient``).  Object system: Kraus (X = x, Y = -y, Z = -z).
 
 ``target``: the smallest of the paper's layouts (N = 6, 12, 20, 42, 110 of the same case,
 b, k, z) whose end-of-strip error, the largest std of the last projection centre's X,
@@ -24,7 +24,7 @@ import numpy as np
 
 from roorient.design.layouts import Layout, paper_layout
 from roorient.io.ground import Observations
-from roorient.orient.strip import orient_strip
+from roorient.strip.orient import orient_strip
 
 PAPER_NS = (6, 12, 20, 42, 110)
 

@@ -2,7 +2,7 @@
 precision").
 
 The similarity r_o = lambda R r_m + t is fitted to the control coordinates l with the
-model coordinates held fixed (``roorient.orient.absolute``).  Its estimate is a
+model coordinates held fixed (``roorient.absolute.similarity``).  Its estimate is a
 function of both, to first order (v = transformed - known, normal equations
 A^T P (A dp + B dr_m - dl) = 0):
 
@@ -23,7 +23,7 @@ the model (or strip) quantities, then has
 
 (G = dg/dp, dg/dz; S picks the control points' model coordinates out of z; the control
 and the image coordinates are independent).  Sigma_z is the strip's propagated
-covariance (``roorient.orient.strip_cov``: photos' X, Y, Z, omega, phi, kappa, then the
+covariance (``roorient.strip.propagate``: photos' X, Y, Z, omega, phi, kappa, then the
 points), correlations included; without it (a model from an orient record) the model is
 taken as error-free and only the first term is given.  sigma0 is the fit's
 (``Similarity.covariance``: a priori, else its m0).  The angle derivatives are central
@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roorient.orient.absolute import Similarity, design_matrix
+from roorient.absolute.similarity import Similarity, design_matrix
 from roorient.rotation import angles_from_matrix, rotation_matrix
 
 STEP = 1e-7  # rad, the central differences of the camera angles

@@ -4,7 +4,7 @@ minimal sets of eq. (1).
 At the totals ``theta`` the rays are intersected (points whose rays do not meet in
 front of both cameras are left out) and the linearised eq. (1) is written in the
 paper's system about the base centre (b, 0, 0), so its five unknowns are the
-base-centred elements that ``roorient.orient.relative.apply_correction`` applies.
+base-centred elements that ``roorient.relative.iterate.apply_correction`` applies.
 ``SAMPLES`` random minimal sets of 5 points are solved exactly; the set whose
 elements leave the smallest median |p_y - A x| over all points wins (least median
 of squares: no threshold to choose, up to 50 % mismatches).  The winner is refined
@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from roorient.model import base_centre, design_matrix
-from roorient.orient.rays import CheckedPair, intersect
+from roorient.relative.rays import CheckedPair, intersect
 
 SAMPLES = 300
 ROUNDS = 3

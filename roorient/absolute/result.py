@@ -14,7 +14,7 @@ Record layout (schema ``roorient/absolute/1``, JSON Schema in
      "check_rmse": {"x", "y", "z"}, "points": [{"point", "X", "Y", "Z", "sX", "sY", "sZ"}],
      "photos": [{"photo", "X", "Y", "Z", "omega", "phi", "kappa", "sX", "sY", "sZ",
                  "somega", "sphi", "skappa"}],
-     "object_std": how the object-space std were found (roorient.orient.absolute_cov),
+     "object_std": how the object-space std were found (roorient.absolute.precision),
      "with_model": {the seven parameters' std from the propagation} (a strip's covariance),
      "statistics": {"test", "critical_value", "global_test", "redundancy",
                     "outliers": [{"point", "coordinate", "v", "w", "r", "blunder"}]},
@@ -31,20 +31,20 @@ from typing import Any
 
 import numpy as np
 
-from roorient.errors import ModelError
-from roorient.io.ground import PointTable
-from roorient.io.model_input import ModelInput
-from roorient.orient.absolute import (
+from roorient.absolute.precision import (
+    ObjectPrecision,
+    model_cov_in_object,
+    object_precision,
+)
+from roorient.absolute.similarity import (
     Similarity,
     camera_in_object,
     solve_similarity,
     used_of_roles,
 )
-from roorient.orient.absolute_cov import (
-    ObjectPrecision,
-    model_cov_in_object,
-    object_precision,
-)
+from roorient.errors import ModelError
+from roorient.io.ground import PointTable
+from roorient.io.model_input import ModelInput
 from roorient.record import clean
 from roorient.result import correlation_of
 from roorient.rotation import angles_from_matrix
@@ -111,7 +111,7 @@ def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | N
 
     ``model_cov``: the covariance of the model's cameras (X, Y, Z, omega, phi, kappa of
     each) and points (X, Y, Z), e.g. a strip's; it is carried into the object-space std
-    (``roorient.orient.absolute_cov``).  Without it the model is taken as error-free."""
+    (``roorient.absolute.precision``).  Without it the model is taken as error-free."""
     index = {p: i for i, p in enumerate(model.points)}
     rows, chk, unmatched = [], [], []
     for j, p in enumerate(control.points):
@@ -265,7 +265,7 @@ def _weighting(res: AbsoluteResult) -> str:
 
 def _add_precision(rec: dict[str, Any], prec: ObjectPrecision, f: float,
                    res_model_sd: np.ndarray | None = None) -> None:
-    """The object-space std of every photo and point (roorient.orient.absolute_cov)."""
+    """The object-space std of every photo and point (roorient.absolute.precision)."""
     if res_model_sd is not None:
         for row, s in zip(rec["control"], res_model_sd):
             row["s_model"] = {a: float(s[k]) for k, a in enumerate(AXES)}

@@ -1,7 +1,7 @@
 """Precision of the model points: sigma X, Y, Z of every point.
 
 A model point P = (X, Y, Z) is the intersection of its two rays
-(``roorient.orient.rays.intersect``: X and Z where the rays meet, Y the mean of the
+(``roorient.relative.rays.intersect``: X and Z where the rays meet, Y the mean of the
 two rays' Y), a function P(theta, u) of the five totals theta = (by, bz, omega,
 phi, kappa) and of the point's four image coordinates u = (x1, y1, x2, y2).  To
 first order
@@ -16,7 +16,7 @@ determined theta) is neglected.  sigma_u is the image sigma of the point times t
 ratio m0 (or the a priori sigma0) when the file has a sigma column; without one it
 is the criterion's sigma0 turned into an image-coordinate std (see
 ``image_sigma``).  The collinearity bundle has the points among its unknowns and
-gives C_P directly (``roorient.orient.collinearity``).
+gives C_P directly (``roorient.relative.collinearity``).
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from roorient.orient.rays import CheckedPair, intersect
-from roorient.orient.result import OrientResult
+from roorient.relative.rays import CheckedPair, intersect
+from roorient.relative.result import OrientResult
 
 
 def _point(p: CheckedPair, theta: np.ndarray, u: list[np.ndarray]) -> np.ndarray:

@@ -16,7 +16,7 @@ How (docs/strips.md, "How the std are propagated"):
    stacked covariance D Sigma_obs D^T holds the correlations of the models (neighbours
    share a photo, so the same coordinates) and, within a model, those of the orientation
    with the points.
-3. The chaining function F (``roorient.orient.strip_chain.chain``: scales, projection
+3. The chaining function F (``roorient.strip.chain.chain``: scales, projection
    centres, rotations, points) is differentiated numerically (central differences):
    Cov(F) = (dF/dq) D Sigma_obs D^T (dF/dq)^T, Sigma_obs = sigma0^2 diag(sigma_i^2).
 """
@@ -27,8 +27,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from roorient.orient.strip_chain import ModelGeometry, chain, point_index, transfer_points
 from roorient.rotation import angles_from_matrix, rotation_matrix
+from roorient.strip.chain import ModelGeometry, chain, point_index, transfer_points
 
 
 def intersection(obs: np.ndarray, c: float, bx: float, theta: np.ndarray

@@ -1,6 +1,6 @@
 """The rays of a stereo pair: intersection, the checked input, synthetic projection.
 
-Convention (``roorient.orient.relative`` has the whole of it): image vector
+Convention (``roorient.relative.iterate`` has the whole of it): image vector
 u = (x, y, -c); left image fixed (M1 = I at the origin); right centre at
 B = (bx, by, bz) with M2 = M_kappa M_phi M_omega; a ray in the model is r = M^T u;
 model system Kraus (X along bx, Z up).

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from roorient.orient.interior import SCHEMA, TRANSFORMS, InteriorResult
+from roorient.interior.transform import SCHEMA, TRANSFORMS, InteriorResult
 from roorient.record import clean
 from roorient.units import angle_factor
 

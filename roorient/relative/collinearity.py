@@ -4,7 +4,7 @@ B. A. Dewitt's ``relor`` method (Wolf & Dewitt, *Elements of Photogrammetry*):
 the unknowns are the five totals theta = (by, bz, omega, phi, kappa) and the
 model coordinates P_i = (X, Y, Z) of every point; the observations are the four
 image coordinates of every point, each with its own residual.  Convention as in
-``roorient.orient.rays``: left camera at the origin with M1 = I, right camera at
+``roorient.relative.rays``: left camera at the origin with M1 = I, right camera at
 C = (bx, by, bz) with M2 = M_kappa M_phi M_omega, and for a camera (M, C)
 
     v = M (P - C),   x = -c v_x / v_z,   y = -c v_y / v_z.
@@ -29,9 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from roorient.orient.coplanarity import solve_coplanarity
-from roorient.orient.rays import CheckedPair, intersect
-from roorient.orient.result import Fit, OrientResult
+from roorient.relative.coplanarity import solve_coplanarity
+from roorient.relative.rays import CheckedPair, intersect
+from roorient.relative.result import Fit, OrientResult
 from roorient.rotation import rotation_derivatives, rotation_matrix
 
 

@@ -1,4 +1,4 @@
-"""The frozen result of ``roorient.orient.relative``; ``to_dict()`` gives the JSON record.
+"""The frozen result of ``roorient.relative.iterate``; ``to_dict()`` gives the JSON record.
 
 Record layout (schema ``roorient/orient/1``)::
 
@@ -28,7 +28,7 @@ from roorient.result import AdjustmentResult, clean, correlation_of
 from roorient.units import angle_factor
 
 if TYPE_CHECKING:
-    from roorient.orient.rays import CheckedPair, Intersection
+    from roorient.relative.rays import CheckedPair, Intersection
 
 SCHEMA = "roorient/orient/1"
 #: the estimation criteria of ``roorient orient --criterion``
@@ -105,11 +105,11 @@ class OrientResult:
     adjustment: AdjustmentResult | None  # the final differential adjustment (eq. 1)
     criterion: str = "parallax"
     fit: Fit | None = None  # the criterion's own statistics (None: parallax, see adjustment)
-    point_std: np.ndarray | None = None  # (N, 3) sigma of X, Y, Z (roorient.orient.precision)
+    point_std: np.ndarray | None = None  # (N, 3) sigma of X, Y, Z (roorient.relative.precision)
     accepted: np.ndarray | None = None  # (N,) bool: used in the final solution (robust)
     rejected: tuple[dict[str, Any], ...] = ()  # rejected points with their test values
     robust: dict[str, Any] | None = None  # how points were rejected (snooping / IRLS logs)
-    warnings: tuple[str, ...] = ()  # the geometry in words (roorient.orient.degenerate)
+    warnings: tuple[str, ...] = ()  # the geometry in words (roorient.relative.degenerate)
 
     @classmethod
     def build(cls, pair: CheckedPair, theta: np.ndarray, res: AdjustmentResult,

@@ -1,7 +1,7 @@
 """The coplanarity criterion: Gauss-Newton on the coplanarity condition (``--criterion
-coplanarity``), also an independent check of ``roorient.orient.relative``.
+coplanarity``), also an independent check of ``roorient.relative.iterate``.
 
-Same convention and parametrisation as ``roorient.orient.relative`` (see there and
+Same convention and parametrisation as ``roorient.relative.iterate`` (see there and
 ``roorient.rotation``): left ray r1 = (x1, y1, -c), right ray
 r2 = M2^T (x2, y2, -c) with M2 = M_kappa M_phi M_omega, base
 B = (bx, by, bz), bx fixed.  For each point the condition is
@@ -38,9 +38,9 @@ from typing import Any
 
 import numpy as np
 
-from roorient.orient.precision import image_sigma, with_precision
-from roorient.orient.rays import CheckedPair, intersect, rays
-from roorient.orient.result import Fit, OrientResult
+from roorient.relative.precision import image_sigma, with_precision
+from roorient.relative.rays import CheckedPair, intersect, rays
+from roorient.relative.result import Fit, OrientResult
 from roorient.rotation import rotation_derivatives, rotation_matrix
 from roorient.stats import Levels, stack_stats
 

@@ -1,7 +1,7 @@
 """A strip of photos: every consecutive pair oriented by ``orient_pair``, the models joined
-by successive model connection (``roorient.orient.strip_chain``), and the precision
+by successive model connection (``roorient.strip.chain``), and the precision
 propagated along the strip with every model's full covariance
-(``roorient.orient.strip_cov``).
+(``roorient.strip.propagate``).
 
 Weights: the image coordinates' std are the observations' ``sigma`` column, else 1 (equal
 weights; ``m0`` is then the image-coordinate std in the image unit).  sigma0 is the a
@@ -24,10 +24,10 @@ import numpy as np
 from roorient.errors import InputError, RoorientError
 from roorient.io.ground import Observations
 from roorient.io.images import ImagePair
-from roorient.orient.relative import orient_pair
-from roorient.orient.result import OrientResult
-from roorient.orient.strip_chain import Chained, ModelGeometry, chain, transfer_points
-from roorient.orient.strip_cov import model_jacobian, pair_jacobian, propagate
+from roorient.relative.iterate import orient_pair
+from roorient.relative.result import OrientResult
+from roorient.strip.chain import Chained, ModelGeometry, chain, transfer_points
+from roorient.strip.propagate import model_jacobian, pair_jacobian, propagate
 
 
 @dataclass(frozen=True)

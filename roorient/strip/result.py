@@ -15,7 +15,7 @@
 
 Lengths in the strip system (the first model's scale: the image unit at the scale of
 the first base bx), angles in ``units.angle``.  The std are those of the propagation
-(``roorient.orient.strip_cov``): every model's full covariance, correlations included.
+(``roorient.strip.propagate``): every model's full covariance, correlations included.
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from roorient.orient.strip import StripResult
 from roorient.record import clean
 from roorient.rotation import angles_from_matrix
+from roorient.strip.orient import StripResult
 from roorient.units import angle_factor
 
 SCHEMA = "roorient/strip/1"

@@ -3,8 +3,8 @@
 ``interior_of`` fits one photo's interior orientation from its marks (``PhotoRows`` of a
 marks file) and the camera's calibrated fiducials; ``refine_photos`` takes the photos of
 an observations file through their interior orientation (when there are marks) and the
-refinement of ``roorient.orient.refine``; ``image_pair`` makes the ``ImagePair`` of two
-refined photos for ``roorient.orient.relative``.  Errors name the file and the line:
+refinement of ``roorient.interior.refine``; ``image_pair`` makes the ``ImagePair`` of two
+refined photos for ``roorient.relative.iterate``.  Errors name the file and the line:
 ``ModelError`` (exit 1) for a photo that cannot be oriented, ``InputError`` (exit 2) for
 observations that cannot be refined.
 """
@@ -17,16 +17,16 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import InputError, ModelError
-from roorient.io.camera import Camera
-from roorient.io.images import ImagePair
-from roorient.io.marks import PhotoRows
-from roorient.orient.interior import (
+from roorient.interior.refine import CORRECTIONS, Refined, refine
+from roorient.interior.transform import (
     DEFAULT_TRANSFORM,
     InteriorResult,
     fit_interior,
     snoop_interior,
 )
-from roorient.orient.refine import CORRECTIONS, Refined, refine
+from roorient.io.camera import Camera
+from roorient.io.images import ImagePair
+from roorient.io.marks import PhotoRows
 from roorient.stats import Levels
 
 
@@ -136,8 +136,8 @@ def refined_observations(camera: Camera, photos: list[PhotoRows],
     every photo through its interior orientation (with marks) and the refinement.  A
     sigma column in measured units is scaled to mm by each photo's transform (the square
     root of the area scale of its linear part, at the centre of its marks)."""
+    from roorient.interior.transform import linear_part
     from roorient.io.ground import Observations
-    from roorient.orient.interior import linear_part
 
     refined = refine_photos(camera, photos, interiors, marks_source)
     sigma = None

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from roorient.interior.refine import CORRECTIONS, refine
 from roorient.io.camera import Camera
-from roorient.orient.refine import CORRECTIONS, refine
-from roorient.orient.relative import project_pair
+from roorient.relative.iterate import project_pair
 
 #: a mapping camera: 8 fiducials (corners and sides), mm
 FIDUCIALS = {"1": (-110.0, 0.0), "2": (110.0, 0.0), "3": (0.0, 110.0), "4": (0.0, -110.0),

@@ -1,6 +1,6 @@
 """Rigorous dependent relative orientation from image coordinates (Jochmann's method).
 
-``orient_pair`` is the entry for every criterion (``roorient.orient.result.CRITERIA``):
+``orient_pair`` is the entry for every criterion (``roorient.relative.result.CRITERIA``):
 ``parallax`` is this module's iteration of eq. (1); ``coplanarity`` and
 ``collinearity`` live in their own modules; ``--snoop`` / ``--robust`` run this
 iteration through the adjust code's snooping / IRLS (``orient_robust``).
@@ -62,12 +62,12 @@ from roorient.errors import GeometryError, InputError, ModelError
 from roorient.io.images import ImagePair
 from roorient.io.parallax import ParsedModel
 from roorient.model import ELEMENTS
-from roorient.orient.collinearity import fit_collinearity
-from roorient.orient.coplanarity import fit_coplanarity, image_gradient
-from roorient.orient.degenerate import base_warnings, check_lines, image_warnings
-from roorient.orient.precision import image_sigma, with_precision
-from roorient.orient.ransac import ROUNDS, SEED, lmeds_step
-from roorient.orient.rays import (
+from roorient.relative.collinearity import fit_collinearity
+from roorient.relative.coplanarity import fit_coplanarity, image_gradient
+from roorient.relative.degenerate import base_warnings, check_lines, image_warnings
+from roorient.relative.precision import image_sigma, with_precision
+from roorient.relative.ransac import ROUNDS, SEED, lmeds_step
+from roorient.relative.rays import (
     CheckedPair,
     Intersection,
     check_front,
@@ -77,7 +77,7 @@ from roorient.orient.rays import (
     project_pair,
     rays,
 )
-from roorient.orient.result import CRITERIA, OrientResult
+from roorient.relative.result import CRITERIA, OrientResult
 from roorient.result import AdjustmentResult
 from roorient.rotation import angles_from_matrix, rotation_matrix, small_rotation
 
@@ -226,13 +226,13 @@ def orient_pair(
     robust: str | None = None,
 ) -> OrientResult:
     """Orient one pair by ``criterion`` (parallax, coplanarity, collinearity; see
-    ``roorient.orient.result.CRITERIA``).  Raises InputError/ModelError for unusable
+    ``roorient.relative.result.CRITERIA``).  Raises InputError/ModelError for unusable
     input; a run that does not converge returns a result with ``converged=False``,
     ``status='failed'`` and the iteration history.
 
     ``snoop``/``robust`` reject blunders through the adjust code
     (``roorient.adjustment.robust``) on every iteration of eq. (1); see
-    ``roorient.orient.robust``.  With another criterion the points are rejected so, and
+    ``_iterate`` below.  With another criterion the points are rejected so, and
     the criterion is then fitted on the accepted points.
     """
     if criterion not in CRITERIA:
@@ -286,7 +286,7 @@ def _fit(p: CheckedPair, criterion: str, start: np.ndarray, **kw: Any) -> Orient
 
 
 def _ransac(p: CheckedPair) -> dict[str, Any]:
-    """``ROUNDS`` least-median steps from zero (``roorient.orient.ransac``)."""
+    """``ROUNDS`` least-median steps from zero (``roorient.relative.ransac``)."""
     rng = np.random.default_rng(SEED)
     theta = np.zeros(5)
     rounds = []
@@ -310,7 +310,7 @@ def orient_robust(p: CheckedPair, *, sigma0: float | None, tol: float, max_iter:
     (an ordinary solution: its statistics are those of the accepted points), and
     the model coordinates and sigmas are given for every input point.  When the
     iteration from zero does not converge, it restarts from a RANSAC start
-    (``roorient.orient.ransac``).
+    (``roorient.relative.ransac``).
     """
     options = AdjustOptions(base=p.bx, centre="diagonal", sigma0=sigma0, snoop=snoop,
                             robust=robust)

@@ -19,7 +19,7 @@ coordinates, before anything is solved (and, for the base, from the model after)
   coordinates larger than 3 c: a warning.
 
 Thresholds (``THIN``, ``ALONG_BASE``, ``SHORT_BASE``, ``OFF_BOX``, ``OFF_Y``, ``WIDE``) are
-named below; the convention is that of ``roorient.orient.rays`` (image vector
+named below; the convention is that of ``roorient.relative.rays`` (image vector
 (x, y, -c), x along the base at the normal case).
 """
 
@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from roorient.errors import GeometryError
-from roorient.orient.rays import CheckedPair
+from roorient.relative.rays import CheckedPair
 
 #: points whose spread across their best line is below THIN times their extent
 #: along it are "on one line"
