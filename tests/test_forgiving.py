@@ -18,7 +18,8 @@ from roorient.io.careful import read_careful
 from roorient.io.ground import read_control, read_model_points
 from roorient.io.images import read_image_pair
 from roorient.io.layout import read_layout
-from roorient.io.marks import read_marks, read_observations
+from roorient.io.marks import read_marks
+from roorient.io.observations import read_observations
 from roorient.io.table import stream_lines
 from roorient.units import ANGLE_UNITS, angle_factor, angle_unit
 
@@ -129,7 +130,7 @@ KINDS = {  # reader, a header with units, a row, what the unit is checked agains
     "image pair": (read_image_pair, "point,x1 [mm],y1 [mm],x2 [mm],y2 [mm],sigma [µm]",
                    ["1,0,0,-90,0,5", "2,90,0,0,0,5"]),
     "marks": (read_marks, "photo,fiducial,x [mm],y [mm]", ["L,1,0,0", "L,2,1,1"]),
-    "observations": (read_observations, "photo,point,x [mm],y [mm],sigma [µm]",
+    "observations": (lambda p: list(read_observations(p).photos), "photo,point,x [mm],y [mm],sigma [µm]",
                      ["L,1,0,0,5", "L,2,1,1,5"]),
     "control": (read_control, "point,X [mm],Y [mm],Z [mm],sx [µm],sy [µm],sz [µm]",
                 ["1,0,0,0,5,5,5", "2,1,1,1,5,5,5"]),

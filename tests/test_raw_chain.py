@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from conftest import parse_jsonl, run
 
+from roorient.interior.raw import interior_of, refine_photos, refined_observations
 from roorient.io.marks import PhotoRows
-from roorient.interior.raw import image_pair, interior_of, refine_photos, single_points
 from roorient.relative.iterate import orient_pair
 from roorient.interior.synthetic import FIDUCIALS, raw_pair
 
@@ -26,7 +26,7 @@ def chain(raw, transform="affine"):
            for p in ("L", "R")}
     photos = [_rows(p, raw.points, raw.pixels[p]) for p in ("L", "R")]
     left, right = refine_photos(cam, photos, ios, marks_source="marks.csv")
-    pair = image_pair(left, right, focal=cam.focal)
+    pair = refined_observations(cam, photos, ios, "marks.csv").pair("L", "R", focal=cam.focal)
     return ios, left, right, orient_pair(pair, bx=raw.bx)
 
 
@@ -54,8 +54,8 @@ def test_the_corrections_matter():
     bare = replace(cam, radial_k=None, decentering=None, refraction=None)
     ios = {p: interior_of(bare, _rows(p, FIDUCIALS, raw.marks[p])) for p in ("L", "R")}
     photos = [_rows(p, raw.points, raw.pixels[p]) for p in ("L", "R")]
-    left, right = refine_photos(bare, photos, ios, marks_source="m")
-    res = orient_pair(image_pair(left, right, focal=cam.focal), bx=raw.bx)
+    pair = refined_observations(bare, photos, ios, "m").pair("L", "R", focal=cam.focal)
+    res = orient_pair(pair, bx=raw.bx)
     got = np.array([res.elements[k][0] for k in ("by", "bz", "omega", "phi", "kappa")])
     assert np.max(np.abs(got - raw.truth)) > 1e-5
 
@@ -81,9 +81,8 @@ def test_points_in_one_photo_only_are_named():
     photos = [_rows("L", raw.points, raw.pixels["L"]),
               _rows("R", raw.points[:5] + ("X9",), raw.pixels["R"])]
     ios = {p: interior_of(cam, _rows(p, FIDUCIALS, raw.marks[p])) for p in ("L", "R")}
-    left, right = refine_photos(cam, photos, ios, marks_source="m")
-    assert single_points(left, right) == [("P06", "L", 7), ("X9", "R", 7)]
-    assert image_pair(left, right, focal=cam.focal).n == 5
+    pair = refined_observations(cam, photos, ios, "m").pair("L", "R", focal=cam.focal)
+    assert pair.points == raw.points[:5] and pair.n == 5
 
 
 def _write_raw(tmp_path, raw):
@@ -159,11 +158,12 @@ def test_orient_long_form_errors_name_file_and_line(tmp_path, capsys):
     assert code == 2 and f"{obs}: has no photo 'Q' (--right)" in err
     lines = obs.read_text().splitlines()
     obs.write_text("\n".join(lines[:-1] + ["R,Z99,1,1"]) + "\n")  # P12 only in L, Z99 only in R
-    code, _, err = run(base, capsys)
-    assert code == 2
-    assert err.strip() == (f"roorient: error: {obs}:13: point 'P12' of photo 'L' is not "
-                           "measured in photo 'R' (and 1 more); expected every point in both "
-                           "photos")
+    code, out, err = run(base + ["--format", "json"], capsys)  # the pair is the 11 shared points
+    assert code == 0, err
+    note = ("pair L-R: 11 points measured in both photos; left out 1 point of photo 'L' and "
+            "1 point of photo 'R' not measured in the other")
+    assert note in err and note in parse_jsonl(out)[0]["warnings"]
+    assert parse_jsonl(out)[0]["n"] == 11
     (tmp_path / "m1.csv").write_text("photo,fiducial,x,y\nL,1,1,1\nL,2,2,2\nL,3,3,1\n")
     code, _, err = run(base[:4] + ["--marks", str(tmp_path / "m1.csv")], capsys)
     assert code == 2 and f"{obs}:" in err and "photo 'R' has no marks in" in err

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from conftest import run
 
-from roorient.io.ground import read_observations
+from roorient.io.observations import read_observations
 from roorient.io.images import ImagePair
 from roorient.relative.iterate import orient_pair
 from roorient.strip.orient import orient_strip, pair_of
@@ -131,7 +131,7 @@ def test_cli_record_is_valid(tmp_path, capsys):
     assert rec["photos"][0]["X"] == 0 and rec["photos"][-1]["sX"] > rec["photos"][2]["sX"]
     assert rec["models"][0]["scale"] == {"value": 1.0, "std": 0.0}
     assert all(len(m["transfer_points"]) >= 2 for m in rec["models"][1:])
-    assert read_observations(str(f)).photo_order() == ("1", "2", "3", "4", "5", "6")
+    assert read_observations(str(f)).observations().photo_order() == ("1", "2", "3", "4", "5", "6")
 
 
 def test_cli_stops_with_exit_1_and_reports_the_part_before(tmp_path, capsys):
@@ -149,8 +149,8 @@ def test_observation_reader_errors(tmp_path):
     f = tmp_path / "o.csv"
     f.write_text("photo,point,x,y\n1,A,1,2\n1,A,3,4\n")
     with pytest.raises(InputError) as exc:
-        read_observations(str(f))
-    # the one reader of long-form observations (roorient.io.marks), its wording
+        read_observations(str(f)).observations()
+    # the one reader of long-form observations (roorient.io.observations), its wording
     assert str(exc.value).startswith(f"{f}:3: point 'A' appears twice in photo '1' "
                                      "(lines 2 and 3)")
     f.write_text("photo,point,x\n1,A,1\n")

@@ -5,9 +5,12 @@ The long form is read when the header has a ``photo`` column, or when one of
 ``--left``, ``--right``, ``--camera``, ``--marks`` is given.  Without ``--camera`` its
 coordinates are taken as already refined (reduced to the principal point, in the unit of
 c); with ``--camera`` they are refined (``roorient refine``) and c is the camera's; with
-``--marks`` each photo first goes through its interior orientation.  The two photos are
-``--left`` and ``--right``, by default the first two photos in file order.  Every point
-must be measured in both photos.
+``--marks`` each photo first goes through its interior orientation.  The file is read by
+the one reader of the long form (``roorient.io.observations``: its sigma column and its
+``# focal:``, ``# bx:``, ``# unit:`` lines, rows in any order).  The two photos are
+``--left`` and ``--right``; a missing one is the first photo that shares at least 5 points
+with the other, neither the first two photos that do.  The pair is the points the two
+share; how many of each photo are left out is a warning (stderr and the record).
 """
 
 from __future__ import annotations
@@ -66,55 +69,44 @@ def read_pair(s: Any, warnings: list[str]) -> ImagePair:
 
 
 def _long_pair(s: Any, warnings: list[str]) -> ImagePair:
-    from roorient.interior.raw import image_pair, interior_of, refine_photos, single_points
-    from roorient.io.camera import Camera, read_camera
-    from roorient.io.marks import PhotoRows, read_marks, read_observations
+    from dataclasses import replace
 
-    file = s["file"]
-    photos = read_observations(sys.stdin.buffer if file == "-" else file,
-                               name="<stdin>" if file == "-" else None, warnings=warnings)
-    label = photos[0].source
-    by_id: dict[str, PhotoRows] = {}
-    for ph in photos:
-        by_id.setdefault(ph.photo, ph)
-    order = list(by_id)
-    left_id = s["left"] if s["left"] is not None else order[0]
-    right_id = s["right"] if s["right"] is not None else (order[1] if len(order) > 1 else None)
-    for flag, pid in (("--left", left_id), ("--right", right_id)):
-        if pid is None or pid not in by_id:
-            what = f"photo '{pid}' ({flag})" if pid is not None else "a second photo"
-            raise InputError(f"has no {what}; expected one of the photos {', '.join(order)}",
-                             source=label)
-    if left_id == right_id:
-        raise InputError(f"--left and --right are both '{left_id}'; expected two photos",
-                         source=label)
+    from roorient.cli.stdin import once, source
+    from roorient.interior.raw import interior_of, refined_observations
+    from roorient.io.camera import read_camera
+    from roorient.io.marks import read_marks
+    from roorient.io.observations import read_observations
+
+    once(FILE=s["file"], **{"--marks": s["marks"]})
+    src, name = source(s["file"])
+    read = read_observations(src, name=name, warnings=warnings)
+    left, right = read.pick_pair(s["left"], s["right"])
+    note = read.left_out(left, right)
+    if note is not None:
+        warnings.append(note)
     if s["marks"] is not None and s["camera"] is None:
         raise InputError("--marks needs --camera: the calibrated fiducials are in it",
                          source=s["marks"])
-    if s["camera"] is not None:
+    chosen = [ph for ph in read.photos if ph.photo in (left, right)]
+    if s["camera"] is not None:  # refined here: c is the camera's, the unit mm
         camera = read_camera(s["camera"])
-    else:  # already refined: an identity camera (no corrections, principal point 0, 0)
-        camera = Camera(focal=s["focal"] or 1.0)
-    chosen = [by_id[str(left_id)], by_id[str(right_id)]]
-    interiors = None
-    if s["marks"] is not None:
-        marks = {ph.photo: ph for ph in read_marks(s["marks"], warnings=warnings)}
-        interiors = {ph.photo: interior_of(camera, marks[ph.photo], transform=s["transform"],
-                                           sigma_measured=None)
-                     for ph in chosen if ph.photo in marks}
-    left, right = refine_photos(camera, chosen, interiors, marks_source=s["marks"])
-    single = single_points(left, right)
-    if single:
-        point, photo, line = single[0]
-        other = right_id if photo == left_id else left_id
-        more = f" (and {len(single) - 1} more)" if len(single) > 1 else ""
-        raise InputError(f"point '{point}' of photo '{photo}' is not measured in photo "
-                         f"'{other}'{more}; expected every point in both photos",
-                         source=label, line=line)
-    focal = camera.focal if s["camera"] is not None else None
-    pair = image_pair(left, right, focal=focal or 0.0, name=f"{left_id}-{right_id}")
-    if focal is None:  # the pair has no focal: --focal or the error of check_pair
-        from dataclasses import replace
-
-        pair = replace(pair, focal=None, unit="unspecified")
+        interiors = None
+        if s["marks"] is not None:
+            msrc, mname = source(s["marks"])
+            marks = {ph.photo: ph for ph in read_marks(msrc, name=mname, warnings=warnings)}
+            interiors = {ph.photo: interior_of(camera, marks[ph.photo],
+                                               transform=s["transform"], sigma_measured=None)
+                         for ph in chosen if ph.photo in marks}
+        obs = refined_observations(camera, chosen, interiors, marks_source=s["marks"])
+        pair = replace(obs.pair(left, right, focal=camera.focal), unit="mm")
+    else:  # already refined: c and the unit from the file (or --focal)
+        pair = read.observations((left, right)).pair(left, right, focal=read.focal)
+    if read.bx is not None:  # '# bx:' is the base of the file's first pair
+        first = read.ids[:2]
+        if (left, right) == first:
+            pair = replace(pair, bx=read.bx)
+        elif s["bx"] is None:
+            warnings.append(f"the file's '# bx: {read.meta['bx']}' is the base of its first "
+                            f"pair {first[0]}-{first[1]}; pair {left}-{right} takes its mean "
+                            "x-parallax (give --bx for another base)")
     return pair

@@ -54,14 +54,14 @@ def refine(ctx: click.Context, **_: Any) -> int:
     distortion, refraction, earth curvature; the result is reduced to the principal
     point.  One row per point (schema roorient/refine/1).
     """
-    import sys
-
     from roorient.cli import settings
     from roorient.cli.output import CsvWriter, JsonLinesWriter, JsonWriter, Output, console
     from roorient.cli.same_file import check_output
+    from roorient.cli.stdin import once, source
     from roorient.interior.raw import interior_of, refine_photos
     from roorient.io.camera import read_camera
-    from roorient.io.marks import read_marks, read_observations
+    from roorient.io.marks import read_marks
+    from roorient.io.observations import read_observations
 
     check_output(ctx.params.get("output"), (ctx.params.get("file"), ctx.params.get("camera"),
                                             ctx.params.get("marks"),
@@ -76,11 +76,13 @@ def refine(ctx: click.Context, **_: Any) -> int:
     camera = read_camera(s["camera"])
     warnings: list[str] = []
     file = s["file"]
-    photos = read_observations(sys.stdin.buffer if file == "-" else file,
-                               name="<stdin>" if file == "-" else None, warnings=warnings)
+    once(FILE=file, **{"--marks": s["marks"]})
+    src, name = source(file)
+    photos = list(read_observations(src, name=name, warnings=warnings).photos)
     interiors = None
     if s["marks"] is not None:
-        marks = {ph.photo: ph for ph in read_marks(s["marks"], warnings=warnings)}
+        msrc, mname = source(s["marks"])
+        marks = {ph.photo: ph for ph in read_marks(msrc, name=mname, warnings=warnings)}
         interiors = {}
         for ph in photos:  # only the photos observed; one without marks fails below
             if ph.photo in marks and ph.photo not in interiors:

@@ -101,9 +101,10 @@ def strip(ctx: click.Context, **_: Any) -> int:
     from roorient.cli.absolute import read_control
     from roorient.cli.output import Output
     from roorient.cli.same_file import check_output
+    from roorient.cli.stdin import once, source
     from roorient.errors import ModelError
-    from roorient.io.ground import read_observations
     from roorient.io.model_input import Camera, ModelInput
+    from roorient.io.observations import read_observations
     from roorient.strip.orient import orient_strip
     from roorient.strip.result import to_dict
 
@@ -121,18 +122,20 @@ def strip(ctx: click.Context, **_: Any) -> int:
     fmt_name = settings.text_format(s)
     warnings: list[str] = []
     focal = s["focal"]
+    once(FILE=s["file"], **{"--marks": s["marks"], "--control": s["control"]})
     if s["camera"] is not None:  # the raw chain: interior orientation, refinement
         from roorient.interior.raw import interior_of, refined_observations
         from roorient.io.camera import read_camera
         from roorient.io.marks import read_marks
-        from roorient.io.marks import read_observations as read_photos
 
         camera = read_camera(s["camera"])
-        rows = read_photos(s["file"], warnings=warnings)
+        src, name = source(s["file"])
+        rows = list(read_observations(src, name=name, warnings=warnings).photos)
         interiors = None
         if s["marks"] is not None:
+            msrc, mname = source(s["marks"])
             interiors = {m.photo: interior_of(camera, m, transform=s["transform"])
-                         for m in read_marks(s["marks"], warnings=warnings)}
+                         for m in read_marks(msrc, name=mname, warnings=warnings)}
         obs = refined_observations(camera, rows, interiors, s["marks"])
         focal = focal if focal is not None else camera.focal
     elif s["marks"] is not None:
@@ -140,7 +143,8 @@ def strip(ctx: click.Context, **_: Any) -> int:
     elif "transform" in s.given:
         raise click.UsageError("--transform needs --marks and --camera")
     else:
-        obs = read_observations(s["file"], warnings=warnings)
+        src, name = source(s["file"])
+        obs = read_observations(src, name=name, warnings=warnings).observations()
     for w in warnings:
         settings.warn(w)
     control = read_control(s["control"]) if s["control"] else None

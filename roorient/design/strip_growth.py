@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from roorient.design.layouts import Layout, paper_layout
-from roorient.io.ground import Observations
+from roorient.io.observations import Observations
 from roorient.strip.orient import orient_strip
 
 PAPER_NS = (6, 12, 20, 42, 110)

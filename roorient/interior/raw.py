@@ -3,8 +3,9 @@
 ``interior_of`` fits one photo's interior orientation from its marks (``PhotoRows`` of a
 marks file) and the camera's calibrated fiducials; ``refine_photos`` takes the photos of
 an observations file through their interior orientation (when there are marks) and the
-refinement of ``roorient.interior.refine``; ``image_pair`` makes the ``ImagePair`` of two
-refined photos for ``roorient.relative.iterate``.  Errors name the file and the line:
+refinement of ``roorient.interior.refine``; ``refined_observations`` makes them the
+long form again (``roorient.io.observations.Observations``, whose ``pair`` is the
+``ImagePair`` of two photos for ``roorient.relative.iterate``).  Errors name the file and the line:
 ``ModelError`` (exit 1) for a photo that cannot be oriented, ``InputError`` (exit 2) for
 observations that cannot be refined.
 """
@@ -25,7 +26,6 @@ from roorient.interior.transform import (
     snoop_interior,
 )
 from roorient.io.camera import Camera
-from roorient.io.images import ImagePair
 from roorient.io.marks import PhotoRows
 from roorient.stats import Levels
 
@@ -107,37 +107,15 @@ def refine_photos(camera: Camera, photos: list[PhotoRows],
     return out
 
 
-def image_pair(left: RefinedPhoto, right: RefinedPhoto, *, focal: float,
-               name: str | None = None) -> ImagePair:
-    """The points measured in both photos, in the left photo's order, as an ``ImagePair``
-    of refined coordinates (mm, reduced to the principal point)."""
-    where = {p: i for i, p in enumerate(right.points)}
-    common = [i for i, p in enumerate(left.points) if p in where]
-    j = [where[left.points[i]] for i in common]
-    lx, ly, rx, ry = left.refined.x, left.refined.y, right.refined.x, right.refined.y
-    return ImagePair(name=name or f"{left.photo}-{right.photo}", source=left.source,
-                     points=tuple(left.points[i] for i in common),
-                     x1=lx[common], y1=ly[common], x2=rx[j], y2=ry[j], focal=focal,
-                     unit="mm", lines=tuple(left.lines[i] for i in common))
-
-
-def single_points(left: RefinedPhoto, right: RefinedPhoto) -> list[tuple[str, str, int]]:
-    """(point, photo, line) of every point measured in only one of the two photos."""
-    lp, rp = set(left.points), set(right.points)
-    out = [(p, left.photo, ln) for p, ln in zip(left.points, left.lines) if p not in rp]
-    out += [(p, right.photo, ln) for p, ln in zip(right.points, right.lines) if p not in lp]
-    return out
-
-
 def refined_observations(camera: Camera, photos: list[PhotoRows],
                          interiors: dict[str, InteriorResult] | None = None,
                          marks_source: str | None = None) -> Any:
-    """A strip's observations (``roorient.io.ground.Observations``) after the raw chain:
+    """A strip's observations (``roorient.io.observations.Observations``) after the raw chain:
     every photo through its interior orientation (with marks) and the refinement.  A
     sigma column in measured units is scaled to mm by each photo's transform (the square
     root of the area scale of its linear part, at the centre of its marks)."""
     from roorient.interior.transform import linear_part
-    from roorient.io.ground import Observations
+    from roorient.io.observations import Observations
 
     refined = refine_photos(camera, photos, interiors, marks_source)
     sigma = None

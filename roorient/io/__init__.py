@@ -13,6 +13,10 @@
       clean_chunk.py  one clean chunk parsed with numpy into a ParsedBlock
       blocks.py     ParsedBlock, CHUNK_END
     images.py       read_image_pair: image coordinates of a stereo pair
+    marks.py        read_marks, read_photos: the photos of a long-form file (PhotoRows)
+    observations.py read_observations: the long form photo, point, x, y[, sigma], its
+                    metadata and its pairs (ObservationFile, Observations)
+    ground.py       read_control, read_model_points: object-space points
     layout.py       read_layout: planned points for ``roorient design FILE``
     manifest.py     strip manifests (YAML)
 """

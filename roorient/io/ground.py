@@ -1,16 +1,14 @@
-"""Reading object-space tables: control points, model points and strip observations.
+"""Reading object-space tables: control points and model points.
 
 * control points (``CONTROL`` of ``roorient.io.kinds``): ``point, X, Y, Z`` and optionally
   ``sx, sy, sz`` (the std of each coordinate, in the unit of X, Y, Z) and ``role``:
   ``control`` (the default; an empty cell too), ``check`` (not used in the fit; its
   errors are reported), ``horizontal`` (only X and Y are used), ``vertical`` (only Z);
-* model points (``MODEL_POINTS``): ``point, X, Y, Z`` in the model system;
-* strip observations (``OBSERVATIONS``): the long form ``photo, point, x, y`` and
-  optionally ``sigma`` (the std of each image coordinate), one row per point per photo.
+* model points (``MODEL_POINTS``): ``point, X, Y, Z`` in the model system.
 
-All three go through the one table reader (``roorient.io.table``); a bad row or a bad
-role is an ``InputError`` naming FILE:LINE (exit 2): a table of points is one group, so
-one bad row spoils it all.
+(Image observations in long form: ``roorient.io.observations``.)  Both go through the
+one table reader (``roorient.io.table``); a bad row or a bad role is an ``InputError``
+naming FILE:LINE (exit 2): a table of points is one group, so one bad row spoils it all.
 """
 
 from __future__ import annotations
@@ -40,24 +38,6 @@ class PointTable:
     roles: tuple[str, ...] = ()
     lines: tuple[int, ...] = ()
     meta: dict[str, str] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class Observations:
-    """Image observations of a strip, long form, in file order."""
-
-    source: str
-    photos: tuple[str, ...]  # per row
-    points: tuple[str, ...]  # per row
-    x: np.ndarray
-    y: np.ndarray
-    sigma: np.ndarray | None
-    lines: tuple[int, ...]
-    meta: dict[str, str] = field(default_factory=dict)
-
-    def photo_order(self) -> tuple[str, ...]:
-        """The photos in the order of their first row."""
-        return tuple(dict.fromkeys(self.photos))
 
 
 def _one_group(source: str | Path | IO[bytes] | IO[str], kind: Kind, name: str | None,
@@ -107,28 +87,3 @@ def read_model_points(source: str | Path | IO[bytes] | IO[str], *, name: str | N
     return PointTable(label, tuple(g.points),
                       np.column_stack([cols["X"], cols["Y"], cols["Z"]]),
                       lines=tuple(g.lines), meta=dict(pre.meta))
-
-
-def read_observations(source: str | Path | IO[bytes] | IO[str], *, name: str | None = None,
-                      warnings: list[str] | None = None) -> Observations:
-    """Read a strip's image observations (long form ``photo, point, x, y``), by the raw
-    chain's reader of the same file kind (``roorient.io.marks``); a bad row stops the
-    strip (``InputError`` naming FILE:LINE)."""
-    from roorient.io.marks import read_observations as read_photos
-
-    photos = read_photos(source, name=name, warnings=warnings)
-    for ph in photos:
-        if ph.error is not None:
-            raise InputError(ph.error, source=ph.source, line=ph.error_line)
-    sigma = None
-    if photos and all(ph.sigma is not None for ph in photos):
-        sigma = np.concatenate([ph.sigma for ph in photos if ph.sigma is not None])
-    return Observations(
-        photos[0].source if photos else str(name or source),
-        tuple(ph.photo for ph in photos for _ in ph.points),
-        tuple(p for ph in photos for p in ph.points),
-        np.concatenate([ph.x for ph in photos]) if photos else np.empty(0),
-        np.concatenate([ph.y for ph in photos]) if photos else np.empty(0),
-        sigma, tuple(line for ph in photos for line in ph.lines),
-        dict(photos[0].meta) if photos else {},
-    )

@@ -63,6 +63,10 @@ class Kind:
     #: here are repeated readings of one point (kept as separate observations); empty:
     #: point ids must be unique
     repeatable: tuple[str, ...] = ()
+    #: the rows of a group may come in any order (the long form: rows by point, ``L,G00``
+    #: ``R,G00`` ``L,G01`` ...): the rows of one group id are gathered wherever they are,
+    #: in file order (``roorient.io.table.gather``); else they must be contiguous
+    any_order: bool = False
 
     @cached_property
     def aliases(self) -> dict[str, str]:

@@ -94,6 +94,7 @@ MARKS = Kind(
     rows="rows of measured fiducial marks",
     group="photo",
     point="fiducial",
+    any_order=True,  # row order is no information: a photo's rows are gathered
 )
 
 #: image observations in long form (``roorient refine``, ``orient``, ``strip``): one row per
@@ -109,10 +110,11 @@ OBSERVATIONS = Kind(
     ),
     example="photo,point,x,y",
     expected="expected photo, point, x, y and optionally sigma (one row per measured image "
-             "point, the rows of a photo together)",
+             "point, in any order)",
     rows="rows of image observations",
     group="photo",
     point="point",
+    any_order=True,  # rows by photo or by point alike: a photo's rows are gathered
 )
 
 #: object-space points: ground control (``roorient absolute --control``, ``strip --control``)

@@ -112,12 +112,34 @@ def read_table(kind: Kind, source: str | Path | IO[bytes] | IO[str], name: str |
         pre = read_preamble(it)
         header = resolve_header(kind, pre, str(label), sink)
         header.require()
-        groups = list(read_groups(header, it, default_group))
+        groups = list(read_groups(header, it, default_group, any_order=header.kind.any_order))
+        if header.kind.any_order:
+            groups = gather(groups)
     finally:
         sink.extend(lines.warnings)
         if owned:
             stream.close()
     return header, pre, groups, str(label)
+
+
+def gather(groups: list[Group]) -> list[Group]:
+    """The blocks of each group id as one group, in the order of their first rows, the
+    rows in file order (a kind whose rows may come in any order, ``Kind.any_order``).
+    The merged group keeps the failure of its earliest line."""
+    merged: dict[str, Group] = {}
+    for g in groups:
+        m = merged.get(g.name)
+        if m is None:
+            merged[g.name] = g
+            continue
+        m.points.extend(g.points)
+        m.rows.extend(g.rows)
+        m.lines.extend(g.lines)
+        for tname, values in g.texts.items():
+            m.texts.setdefault(tname, []).extend(values)
+        if g.error is not None and (m.error is None or (g.error_line or 0) < (m.error_line or 0)):
+            m.error, m.error_line, m.error_column = g.error, g.error_line, g.error_column
+    return list(merged.values())
 
 
 def appears_again(name: str, first_line: int) -> str:
@@ -129,10 +151,11 @@ def appears_again(name: str, first_line: int) -> str:
 
 def read_groups(
     header: Header, lines: Iterator[tuple[int, str]], default_name: str,
-    seen: SeenIds | None = None,
+    seen: SeenIds | None = None, *, any_order: bool = False,
 ) -> Iterator[Group]:
     """The groups of the data rows, in file order.  A group id that comes back after
-    other groups starts a failed block (``appears_again``).  ``seen`` (a ``SeenIds``)
+    other groups starts a failed block (``appears_again``), unless ``any_order`` (the
+    block is then a block like any other, for ``gather``).  ``seen`` (a ``SeenIds``)
     keeps where each group began, across calls; raises ``InputError`` when the file has
     no data row at all."""
     seen = seen if seen is not None else SeenIds()
@@ -159,7 +182,7 @@ def read_groups(
             if current is not None:
                 yield current
             current = Group(name, number)
-            before = seen.get(name)
+            before = None if any_order else seen.get(name)
             if before is not None:
                 current.fail(appears_again(name, before), number)
             else:

@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import InputError, RoorientError
-from roorient.io.ground import Observations
 from roorient.io.images import ImagePair
+from roorient.io.observations import Observations
 from roorient.relative.iterate import orient_pair
 from roorient.relative.result import OrientResult
 from roorient.strip.chain import Chained, ModelGeometry, chain, transfer_points
@@ -53,35 +53,10 @@ class StripResult:
 
 
 def pair_of(obs: Observations, left: str, right: str, focal: float | None) -> ImagePair:
-    """The points seen on both photos, in the order of the left photo's rows."""
-    rows: dict[str, dict[str, int]] = {left: {}, right: {}}
-    for i, (ph, pt) in enumerate(zip(obs.photos, obs.points)):
-        if ph in rows:
-            rows[ph][pt] = i
-    common = [p for p in rows[left] if p in rows[right]]
-    i1 = np.array([rows[left][p] for p in common], int)
-    i2 = np.array([rows[right][p] for p in common], int)
-    sig = None
-    if obs.sigma is not None:
-        sig = np.sqrt(0.5 * (obs.sigma[i1] ** 2 + obs.sigma[i2] ** 2))
-    else:
-        sig = np.ones(len(common))
-    unit = obs.meta.get("unit", "unspecified")
-    return ImagePair(name=f"{left}-{right}", source=obs.source, points=tuple(common),
-                     x1=obs.x[i1], y1=obs.y[i1], x2=obs.x[i2], y2=obs.y[i2], sigma=sig,
-                     focal=focal, unit=unit, lines=tuple(obs.lines[i] for i in i1))
-
-
-def meta_number(obs: Observations, key: str) -> float:
-    """A positive number of a ``# key: value`` line."""
-    try:
-        value = float(obs.meta[key].replace(",", "."))
-    except ValueError:
-        value = float("nan")
-    if not (np.isfinite(value) and value > 0):
-        raise InputError(f"metadata '{key}' is {obs.meta[key]!r}; expected a positive number",
-                         source=obs.source)
-    return value
+    """The points seen on both photos, in the order of the left photo's rows
+    (``Observations.pair``); without a sigma column every coordinate gets 1."""
+    pair = obs.pair(left, right, focal=focal)
+    return pair if pair.sigma is not None else replace(pair, sigma=np.ones(pair.n))
 
 
 def obs_index(obs: Observations) -> dict[tuple[str, str], int]:
@@ -107,10 +82,10 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     if len(order) < 2:
         raise InputError(f"the strip has {len(order)} photo; expected at least 2",
                          source=obs.source)
-    if focal is None and "focal" in obs.meta:
-        focal = meta_number(obs, "focal")
-    if bx is None and "bx" in obs.meta:
-        bx = meta_number(obs, "bx")
+    if focal is None:
+        focal = obs.focal  # '# focal:' (checked by the reader, roorient.io.observations)
+    if bx is None:
+        bx = obs.bx
     models: list[OrientResult] = []
     geoms: list[ModelGeometry] = []
     pairs: list[ImagePair] = []
@@ -141,7 +116,7 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
         models.append(res)
         geoms.append(g)
         pairs.append(used)
-    unit = obs.meta.get("unit", "unspecified")
+    unit = obs.unit
     if not models:
         return StripResult(tuple(order[:1]), (), (), np.zeros(0), None, None, None, "none",
                            (), stopped, tuple(order), unit, criterion)

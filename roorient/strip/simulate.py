@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roorient.io.ground import Observations
+from roorient.io.observations import Observations
 from roorient.rotation import rotation_matrix
 
 
