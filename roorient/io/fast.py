@@ -141,9 +141,12 @@ class _Chunked:
 
     # -- cutting the stream into chunks of whole models ---------------------------------
     def _model_of(self, raw: bytes) -> str | None:
-        """The model id of a raw line, None for a line that is no data row."""
+        """The model id of a raw line, None for a line that is no data row.  A line that
+        is no text goes with the model named on it (``table.bad_row_group``), or where
+        that id cannot be read with the rows before it (the careful reader then fails
+        the models on both sides: ``SeenIds.pending`` carries it to the next chunk)."""
         if table.line_problem(raw) is not None:
-            return None  # no text: it goes with the rows before it
+            return table.bad_row_group(raw, self.head.i_model, ",", self.head.default_name)
         try:
             text = raw.decode("utf-8")
         except UnicodeDecodeError:
@@ -225,7 +228,7 @@ class _Chunked:
             want = self.size
             if chunk or first:
                 block = None
-                if not first:
+                if not first and self.seen.pending is None:  # else the careful reader
                     block = parse_clean(chunk, line0, self.head, self.seen, self.label)
                 if block is None:
                     if first or self._has_data(chunk):

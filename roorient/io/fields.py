@@ -55,6 +55,28 @@ def data_fields(text: str, delim: str) -> list[str] | None:
     return fields
 
 
+def bad_row_group(raw: bytes, i_group: int | None, delim: str, default: str) -> str | None:
+    """The group id on a line that is no text (a NUL byte, too long: ``line_problem``), for
+    the rule that a bad row belongs to the group named on it: the id cell when it can be
+    read (no NUL or undecodable byte in it, wholly within the bytes read of an over-long
+    line), ``default`` for a blank cell or a table without a group column, and None when
+    the id itself cannot be read (the reader then fails the groups on both sides)."""
+    if i_group is None:
+        return default
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
+    fields = split_fields(text.rstrip("\r\n"), delim)
+    whole = getattr(raw, "size", len(raw)) <= len(raw)  # an over-long line: its first bytes
+    if i_group >= len(fields) - (0 if whole else 1):
+        return None
+    cell = fields[i_group]
+    if "\x00" in cell:
+        return None
+    return cell or default
+
+
 def has_data(lines: list[bytes], delim: str) -> bool:
     """Whether any of these raw lines is a data row (a line that is no text is none)."""
     for raw in lines:

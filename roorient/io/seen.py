@@ -22,6 +22,14 @@ class SeenIds:
     def __init__(self) -> None:
         self.runs: list[tuple[np.ndarray, np.ndarray]] = []  # (sorted ids, lines)
         self.recent: dict[bytes, int] = {}
+        #: the failure a line that is no text and whose id cannot be read leaves for the
+        #: group of the next data row (``roorient.io.table.read_groups``), across chunks
+        self.pending: tuple[str, int] | None = None
+
+    @property
+    def started(self) -> bool:
+        """Whether any id was met (a chunk of a file after its first data rows)."""
+        return bool(self.recent or self.runs)
 
     @staticmethod
     def _key(name: str) -> bytes:

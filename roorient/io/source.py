@@ -132,10 +132,12 @@ def split_lines(data: bytes) -> list[bytes]:
 
 
 class BadLine(str):
-    """A line that is no text (a NUL byte, or too long), in place of its text: the
-    reader fails the group whose rows come before it (``roorient.io.table``)."""
+    """A line that is no text (a NUL byte, or too long), in place of its text, with its
+    ``raw`` bytes (of an over-long line the first ones): the reader fails the group named
+    on it, or both groups beside it when its id cannot be read (``roorient.io.table``)."""
 
     message: str
+    raw: bytes
 
 
 def line_problem(raw: bytes) -> str | None:
@@ -210,6 +212,7 @@ class Lines:
                     raise InputError(problem, source=self.source, line=number)
                 bad = BadLine()
                 bad.message = problem
+                bad.raw = raw
                 yield number, bad
                 continue
             try:

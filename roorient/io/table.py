@@ -19,7 +19,8 @@ This module is its interface (it re-exports the names of its parts) and reads gr
   one id: ``repeat_error``; a constant column, positive values);
 * the messages, ``FILE:LINE[:COL]: found X; expected Y``.  Whole-file problems raise
   ``InputError``; a bad row fails only its group, and so does a line that is no text
-  (a NUL byte, too long) after the first data row.
+  (a NUL byte, too long) after the first data row: the group named on it, or, where its
+  id cannot be read, both groups beside it (``bad_row_group``).
 
 The fast numpy path of big strip files (``roorient.io.fast``) uses the same rules: the
 array functions (``within_magnitude``, ``first_repeat``, ``first_change``,
@@ -40,6 +41,7 @@ from roorient.errors import InputError
 from roorient.io.fields import (  # noqa: F401  (the table reader's interface)
     DELIMITERS,
     MAX_MAGNITUDE,
+    bad_row_group,
     data_fields,
     detect_delimiter,
     first_change,
@@ -165,12 +167,37 @@ def read_groups(
     texts = [(c.name, header.index[c.name]) for c in header.kind.columns
              if not c.numeric and c.read and c.name in header.index
              and c.name not in (header.kind.group, header.kind.point)]
+    what = header.kind.group or "group"
     current: Group | None = None
+
+    def start(name: str, number: int) -> Group:
+        g = Group(name, number)
+        before = None if any_order else seen.get(name)
+        if before is not None:
+            g.fail(appears_again(name, before), number)
+        else:
+            seen.add(name, number)
+        return g
+
     for number, text in lines:
         if isinstance(text, BadLine):  # a NUL byte or an over-long line
-            if current is None:  # before any data: not a text file
+            if current is None and not seen.started:  # before any data: no text file
                 raise InputError(text.message, source=header.label, line=number)
-            current.fail(text.message, number)  # the group whose rows come before it
+            name = bad_row_group(text.raw, i_group, delim, default_name)
+            if name is None:  # the id is unreadable: the groups before and after fail
+                if current is not None:
+                    current.fail(f"{text.message}; the {what} id on this line cannot be "
+                                 f"read, so the {what}s before and after it fail", number)
+                seen.pending = (f"line {number}, before this {what}'s first row: "
+                                f"{text.message}; its {what} id cannot be read, so the "
+                                f"{what}s before and after it fail", number)
+                continue
+            if current is None or name != current.name:  # the first row of a group
+                if current is not None:
+                    yield current
+                current = start(name, number)
+            current.fail(text.message, number)  # the group named on the line
+            seen.pending = None  # a group after an unreadable line: failed now
             continue
         fields = data_fields(text, delim)
         if fields is None:
@@ -181,12 +208,10 @@ def read_groups(
         if current is None or name != current.name:
             if current is not None:
                 yield current
-            current = Group(name, number)
-            before = None if any_order else seen.get(name)
-            if before is not None:
-                current.fail(appears_again(name, before), number)
-            else:
-                seen.add(name, number)
+            current = start(name, number)
+            if seen.pending is not None:
+                current.fail(*seen.pending)
+        seen.pending = None  # the row after a bad line: its group is failed now
         if len(fields) != ncols:  # else count_error has nothing to say
             message = header.count_error(fields, text)
             if message is not None:
