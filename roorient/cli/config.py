@@ -205,17 +205,19 @@ def load_file(path: Path, cfg: Config) -> None:
     """Merge one YAML file into ``cfg`` (later calls override earlier ones)."""
     import yaml  # imported only when a config file exists
 
+    from roorient.io.yaml_guard import YamlLimit, check, read_text
+
     label = str(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path)
+    except YamlLimit as exc:
+        raise ConfigError(exc.message, source=label) from None
     except FileNotFoundError:
         raise ConfigError("no such config file", source=label) from None
     except UnicodeDecodeError:
         raise ConfigError("config file is not UTF-8 text; expected YAML", source=label) from None
     except OSError as exc:
         raise ConfigError(f"cannot read the config file: {exc.strerror}", source=label) from None
-    from roorient.io.yaml_guard import YamlLimit, check
-
     try:
         check(yaml.parse(text, Loader=yaml.SafeLoader))
         data = yaml.safe_load(text)

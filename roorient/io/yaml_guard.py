@@ -11,15 +11,22 @@ event stream (read by PyYAML's iterative parser) is checked:
 * nesting deeper than ``MAX_DEPTH`` lists/mappings is refused;
 * more than ``MAX_NODES`` nodes are refused.
 
+Before any of that, a file over ``MAX_BYTES`` (4 MiB; roorient's YAML files are a few
+kB) is refused unparsed (``read_text``): PyYAML takes about a second and 5 MB of memory
+per MB of YAML.
+
 ``short(value)`` is the one way a YAML value reaches an error message: at most
 ``SHORT`` characters, and a list or mapping is named by its kind, never printed.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterable
 from typing import Any
 
+#: the largest YAML file (camera file, config, manifest) read, in bytes
+MAX_BYTES = 4 << 20
 MAX_DEPTH = 50
 MAX_NODES = 1_000_000
 SHORT = 40
@@ -62,6 +69,20 @@ def check(events: Iterable[Any]) -> None:
             raise YamlLimit(f"found more than {MAX_NODES} values; expected a smaller file", line)
 
 
+def read_text(path: Any) -> str:
+    """The text of a YAML file, read as UTF-8, at most ``MAX_BYTES`` of it: a bigger file
+    raises ``YamlLimit`` before it is parsed (or read whole).  ``OSError`` and
+    ``UnicodeDecodeError`` are the caller's to word."""
+    with open(path, "rb") as fh:
+        data = fh.read(MAX_BYTES + 1)
+        if len(data) > MAX_BYTES:
+            size = os.fstat(fh.fileno()).st_size
+            what = f"{size} bytes" if size > MAX_BYTES else f"over {MAX_BYTES} bytes"
+            raise YamlLimit(f"the file is {what}; expected a YAML file of at most {MAX_BYTES} "
+                            f"bytes ({MAX_BYTES / 2 ** 20:g} MiB)", None)
+    return data.decode("utf-8")
+
+
 def short(value: Any) -> str:
     """A bounded description of a YAML value for an error message."""
     if isinstance(value, (list, tuple)):
@@ -91,12 +112,15 @@ def compose_file(path: Any, what: str) -> Any:
 
     label = str(path)
     try:
-        with open(path, encoding="utf-8") as fh:
-            text = fh.read()
+        text = read_text(path)
+    except YamlLimit as exc:
+        raise InputError(exc.message, source=label) from None
     except FileNotFoundError:
         raise InputError("no such file", source=label) from None
     except UnicodeDecodeError:
         raise InputError(f"is not UTF-8 text; expected {what}", source=label) from None
+    except IsADirectoryError:
+        raise InputError(f"is a directory; expected {what}", source=label) from None
     except OSError as exc:
         raise InputError(f"cannot read the file: {exc.strerror}", source=label) from None
     try:
