@@ -116,6 +116,8 @@ def design(ctx: click.Context, **_: Any) -> int:
         out_ctx = Output(s["output"])
         if doc["design"]["singular"]:  # nothing succeeded: -o keeps its old target
             out_ctx.keep("the chosen layout is singular")
+        if doc["design"]["singular"]:
+            settings.failed()  # exit 1, also when stdout closes early
         with out_ctx as out:
             render.emit_optimize(out, doc, fmt_name)
         return 1 if doc["design"]["singular"] else 0
@@ -172,6 +174,8 @@ def _strip_mode(s: Any, fmt_name: str, unit_a: str) -> int:
             doc = design_strip.document(strip_growth(lay, k_models, sigma0), unit_a)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--strip") from None
+    if s["target"] is not None and doc["target"]["n"] is None:
+        settings.failed()  # exit 1, also when stdout closes early
     with Output(s["output"]) as out:
         design_strip.emit(out, doc, fmt_name)
     return 0 if s["target"] is None or doc["target"]["n"] is not None else 1

@@ -17,11 +17,12 @@ import os
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import Any, NoReturn
 
 import click
 
 from roorient import __version__
+from roorient.cli import settings
 from roorient.cli.settings import error
 
 #: command name -> "module:attribute"
@@ -154,6 +155,12 @@ def _quiet_stdout() -> None:
         pass
 
 
+def _closed_early() -> NoReturn:
+    """The exit of a run whose stdout closed early (``| head``): 1 when a model, photo,
+    pair or point failed before (``settings.failed``), else 0."""
+    _quiet_stdout()
+    sys.exit(1 if settings.failures() else 0)
+
 
 @contextmanager
 def _numeric_warnings(debug: bool) -> Iterator[None]:
@@ -190,6 +197,7 @@ def main(argv: list[str] | None = None) -> None:
     from roorient.errors import RoorientError
 
     args = sys.argv[1:] if argv is None else argv
+    settings.reset()
     debug = _debug_requested(args)
     _guard_standard_fds()
     try:
@@ -201,15 +209,14 @@ def main(argv: list[str] | None = None) -> None:
         error(f"terminated by {signal.Signals(exc.signum).name}")
         sys.exit(128 + exc.signum)
     except StdoutClosed:
-        # the reader of our stdout went away (e.g. `| head`): not an error of ours
-        _quiet_stdout()
-        sys.exit(0)
+        # the reader of our stdout went away (e.g. `| head`): not an error of ours, but
+        # what failed before it still fails the run
+        _closed_early()
     except SystemExit as exc:
         if exc.code == 1 and type(sys.stdout).__name__ == "_PacifyFlushWrapper":
             # click met EPIPE on stdout (click.echo) and chose exit 1, which means
-            # "a model failed" here: a closed pipe is exit 0
-            _quiet_stdout()
-            sys.exit(0)
+            # "a model failed" here: a closed pipe is exit 0 unless something failed
+            _closed_early()
         raise
     except click.exceptions.Abort:
         _fail("interrupted", 130, debug)
@@ -224,9 +231,7 @@ def main(argv: list[str] | None = None) -> None:
     except RoorientError as exc:
         _fail(str(exc).replace("\n", " "), exc.exit_code, debug)
     except BrokenPipeError:
-        # the reader of our stdout went away (e.g. `| head`): not an error of ours
-        _quiet_stdout()
-        sys.exit(0)
+        _closed_early()  # the reader of our stdout went away (e.g. `| head`)
     except MemoryError:
         _fail("out of memory; process the input in smaller parts", 2, debug)
     except Exception as exc:  # a bug of ours: still one line, unless --debug

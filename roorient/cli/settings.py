@@ -23,10 +23,35 @@ import click
 from click.core import ParameterSource
 
 
+class _Run:
+    """What this run has reported so far: ``failures`` counts the models, photos, pairs and
+    points said to have failed (``error``, ``failed``)."""
+
+    failures = 0
+
+
+def reset() -> None:
+    """A new run (``roorient.cli.main.main``; tests run many in one process)."""
+    _Run.failures = 0
+
+
+def failed() -> None:
+    """Note that something of this run failed (its exit code is 1): a run whose stdout
+    closes early (``| head``) still exits 1 then (``roorient.cli.main``)."""
+    _Run.failures += 1
+
+
+def failures() -> int:
+    """How many failures this run has noted so far (``failed``, ``error``)."""
+    return _Run.failures
+
+
 def error(message: str) -> None:
-    """One line on stderr, control characters shown escaped (``output.printable``)."""
+    """One line on stderr, control characters shown escaped (``output.printable``); a
+    failure of the run (``failed``)."""
     from roorient.cli.output import printable
 
+    failed()
     click.echo(f"roorient: error: {printable(message)}", err=True)
 
 
