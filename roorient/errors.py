@@ -8,6 +8,19 @@ Exit codes (see the README):
 
 from __future__ import annotations
 
+#: the most characters of a user's value that a message quotes (``shown``)
+SHOWN = 40
+
+
+def shown(value: object, limit: int = SHOWN) -> str:
+    """A user's value as a message quotes it: its repr, cut to ``limit`` characters and
+    saying how long it was (``'99999...' (5000 characters)``), so that a 5000-digit number
+    makes a readable message."""
+    text = str(value)
+    if len(text) <= limit:
+        return repr(text)
+    return f"{text[:limit - 3]!r}... ({len(text)} characters)"
+
 
 class RoorientError(Exception):
     """Base class of every error roorient raises on purpose."""

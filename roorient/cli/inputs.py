@@ -57,11 +57,13 @@ def expand(args: tuple[str, ...], warnings: list[str] | None = None) -> list[Sou
             out.append(Source("-"))
             continue
         p = Path(arg)
+        before = len(warnings)
         if p.is_dir():
-            files = sorted(str(f) for f in p.iterdir()
-                           if f.is_file() and f.suffix.lower() == ".csv")
+            files = _files(sorted(str(f) for f in p.iterdir() if f.suffix.lower() == ".csv"),
+                           warnings)
             if not files:
-                raise click.UsageError(f"{arg}: directory holds no *.csv file; expected a "
+                raise click.UsageError(f"{arg}: directory holds no *.csv file"
+                                       f"{_dangling(warnings, before)}; expected a "
                                        "folder of parallax CSV files")
             out.extend(Source(f) for f in files)
         elif p.exists() or not (GLOB_CHARS & set(arg)):
@@ -73,7 +75,8 @@ def expand(args: tuple[str, ...], warnings: list[str] | None = None) -> list[Sou
         else:
             files = _glob(arg, warnings)
             if not files:
-                raise click.UsageError(f"{arg}: no file matches this pattern")
+                raise click.UsageError(f"{arg}: no file matches this pattern"
+                                       f"{_dangling(warnings, before)}")
             out.extend(Source(f) for f in files)
     return out
 
@@ -96,7 +99,7 @@ def with_defaults(sources: list[Source], base: float | None, height: float | Non
 def _glob(pattern: str, warnings: list[str]) -> list[str]:
     """The files a pattern matches, each real file once, symlink loops reported."""
     if "**" not in pattern:
-        return sorted(f for f in glob.glob(pattern) if Path(f).is_file())
+        return _files(sorted(glob.glob(pattern)), warnings)
     head, _, tail = pattern.partition("**")
     root = head.rstrip("/") or ("/" if head.startswith("/") else ".")
     rest = tail.lstrip("/") or "*"
@@ -114,7 +117,7 @@ def _glob(pattern: str, warnings: list[str]) -> list[str]:
         seen_dirs.add(real)
         found = glob.glob(rest) if folder == "." else \
             glob.glob(os.path.join(glob.escape(folder), rest))
-        matches.extend(f for f in found if Path(f).is_file())
+        matches.extend(_files(found, warnings))
         try:
             children = sorted(os.scandir(folder), key=lambda d: d.name, reverse=True)
         except OSError:
@@ -122,6 +125,29 @@ def _glob(pattern: str, warnings: list[str]) -> list[str]:
         stack.extend(os.path.join(folder, d.name) if folder != "." else d.name
                      for d in children if not d.name.startswith(".") and _is_dir(d))
     return _unique(sorted(matches))
+
+
+def _files(paths: list[str], warnings: list[str]) -> list[str]:
+    """The paths that are files; a symbolic link to nothing is a warning, not silence
+    (the folder or pattern meant it, and it cannot be read)."""
+    out = []
+    for f in paths:
+        if Path(f).is_file():
+            out.append(f)
+        elif os.path.islink(f) and not os.path.exists(f):
+            try:
+                target = os.readlink(f)
+            except OSError:
+                target = "?"
+            warnings.append(f"{f}: a symbolic link to {target}, which does not exist; "
+                            "skipped")
+    return out
+
+
+def _dangling(warnings: list[str], before: int) -> str:
+    """" (only N symbolic links to nothing)" for an error, when ``_files`` skipped some."""
+    n = sum("which does not exist; skipped" in w for w in warnings[before:])
+    return f" (only {n} symbolic link{'' if n == 1 else 's'} to nothing)" if n else ""
 
 
 def _is_dir(entry: os.DirEntry[str]) -> bool:

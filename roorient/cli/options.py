@@ -47,7 +47,9 @@ class Checked(click.ParamType):
         try:
             return self.coercer(value)
         except (ValueError, TypeError):
-            self.fail(f"{value!r}; expected {self.expected}", param, ctx)
+            from roorient.errors import shown
+
+            self.fail(f"{shown(value)}; expected {self.expected}", param, ctx)
 
 
 class Setting(Checked):

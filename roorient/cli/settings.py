@@ -46,20 +46,38 @@ def failures() -> int:
     return _Run.failures
 
 
+#: a quoted value this long in a message is cut (``readable``)
+LONG_QUOTED = 100
+
+
+def readable(message: str) -> str:
+    """A message with every quoted value over ``LONG_QUOTED`` characters cut to a few
+    dozen, saying how long it was (``roorient.errors.shown``): a 5000-character point id
+    or number stays one readable line."""
+    if len(message) <= LONG_QUOTED:
+        return message
+    import re
+
+    from roorient.errors import shown
+
+    pattern = "'([^'\n]{" + str(LONG_QUOTED) + ",})'"
+    return re.sub(pattern, lambda m: shown(m.group(1)), message)
+
+
 def error(message: str) -> None:
-    """One line on stderr, control characters shown escaped (``output.printable``); a
-    failure of the run (``failed``)."""
+    """One line on stderr, control characters shown escaped (``output.printable``), long
+    quoted values cut (``readable``); a failure of the run (``failed``)."""
     from roorient.cli.output import printable
 
     failed()
-    click.echo(f"roorient: error: {printable(message)}", err=True)
+    click.echo(f"roorient: error: {printable(readable(message))}", err=True)
 
 
 def warn(message: str) -> None:
-    """One warning line on stderr, control characters shown escaped."""
+    """One warning line on stderr, control characters shown escaped, long values cut."""
     from roorient.cli.output import printable
 
-    click.echo(f"roorient: warning: {printable(message)}", err=True)
+    click.echo(f"roorient: warning: {printable(readable(message))}", err=True)
 
 
 @dataclass(frozen=True)

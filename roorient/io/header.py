@@ -13,7 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
-from roorient.errors import InputError
+from roorient.errors import InputError, shown
 from roorient.io.fields import (
     DELIMITERS,
     MAX_MAGNITUDE,
@@ -136,10 +136,11 @@ def meta_float(pre: Preamble, key: str, source: str) -> float | None:
         value = float(text)
     except ValueError:
         raise InputError(
-            f"metadata '{key}' is {pre.meta[key]!r}; expected a number", source=source, line=line
+            f"metadata '{key}' is {shown(pre.meta[key])}; expected a number", source=source,
+            line=line
         ) from None
     if not math.isfinite(value):
-        raise InputError(f"metadata '{key}' is {pre.meta[key]!r}; expected a finite number",
+        raise InputError(f"metadata '{key}' is {shown(pre.meta[key])}; expected a finite number",
                          source=source, line=line)
     return value
 
@@ -225,10 +226,10 @@ class Header:
             try:
                 value = number(cell, decimal_comma)
             except ValueError:
-                return (f"column {col + 1} ('{self.names[col]}'): found {cell[:40]!r}; "
+                return (f"column {col + 1} ('{self.names[col]}'): found {shown(cell)}; "
                         "expected a number", col + 1)
             if not in_range(value):
-                return (f"column {col + 1} ('{self.names[col]}'): found {cell[:40]!r}; "
+                return (f"column {col + 1} ('{self.names[col]}'): found {shown(cell)}; "
                         f"expected a finite number of magnitude below {MAX_MAGNITUDE:g}",
                         col + 1)
             out.append(value)

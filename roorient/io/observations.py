@@ -35,7 +35,7 @@ from typing import IO
 
 import numpy as np
 
-from roorient.errors import InputError
+from roorient.errors import InputError, shown
 from roorient.io.images import FOCAL_KEYS, ImagePair
 from roorient.io.kinds import OBSERVATIONS
 from roorient.io.marks import PhotoRows, read_photos
@@ -58,7 +58,7 @@ def meta_positive(meta: dict[str, str], key: str, source: str,
     except ValueError:
         value = math.nan
     if not (math.isfinite(value) and value > 0):
-        raise InputError(f"metadata '{key}' is {meta[key]!r}; expected a positive number",
+        raise InputError(f"metadata '{key}' is {shown(meta[key])}; expected a positive number",
                          source=source, line=line)
     return value
 
