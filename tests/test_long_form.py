@@ -195,3 +195,16 @@ def test_strip_and_refine_and_marks_read_stdin(tmp_path):
              stdin=(raw / "marks.csv").read_text())
     assert c.returncode == 2
     assert "FILE and --marks are all '-'; stdin can feed one input only" in c.stderr
+
+
+def test_orient_reads_the_long_form_from_stdin_by_its_header():
+    """'-' is read like a file: its header (a photo column) picks the long-form reader."""
+    f = SAMPLES / "strips" / "strip6.csv"
+    a = _cli("orient", str(f), "--format", "json")
+    b = _cli("orient", "-", "--format", "json", stdin=f.read_text())
+    assert a.returncode == b.returncode == 0, b.stderr
+    ra, rb = json.loads(a.stdout), json.loads(b.stdout)
+    assert rb["model"] == ra["model"] == "1-2" and rb["source"] == "<stdin>"
+    np.testing.assert_allclose(_values(rb), _values(ra), rtol=1e-12, atol=0)
+    c = _cli("orient", "-", "--format", "json", stdin=(SAMPLES / "orient_pair.csv").read_text())
+    assert c.returncode == 0 and json.loads(c.stdout)["n"] == 15

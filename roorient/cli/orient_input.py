@@ -15,8 +15,8 @@ share; how many of each photo are left out is a warning (stderr and the record).
 
 from __future__ import annotations
 
-import sys
-from typing import Any
+import io
+from typing import IO, Any
 
 from roorient.errors import InputError, RoorientError
 from roorient.io.images import ImagePair
@@ -24,7 +24,7 @@ from roorient.io.images import ImagePair
 LONG_FLAGS = ("left", "right", "camera", "marks")
 
 
-def _has_photo_column(path: str) -> bool:
+def _has_photo_column(path: str | IO[bytes]) -> bool:
     import codecs
 
     from roorient.io.kinds import OBSERVATIONS
@@ -59,16 +59,21 @@ def read_pair(s: Any, warnings: list[str]) -> ImagePair:
         raise click.UsageError("--transform cannot be used without --marks: it is the "
                                "interior orientation of the marks")
     file = s["file"]
+    stdin = None
+    if file == "-":  # its header decides the reader as a file's does
+        from roorient.cli.stdin import with_head
+
+        head, stdin = with_head()
     long_form = any(s[k] is not None for k in LONG_FLAGS) or (
-        file != "-" and _has_photo_column(file))
+        _has_photo_column(io.BytesIO(head) if stdin is not None else file))
     if not long_form:
-        if file == "-":
-            return read_image_pair(sys.stdin.buffer, name="<stdin>", warnings=warnings)
+        if stdin is not None:
+            return read_image_pair(stdin, name="<stdin>", warnings=warnings)
         return read_image_pair(file, warnings=warnings)
-    return _long_pair(s, warnings)
+    return _long_pair(s, warnings, stdin)
 
 
-def _long_pair(s: Any, warnings: list[str]) -> ImagePair:
+def _long_pair(s: Any, warnings: list[str], stdin: IO[bytes] | None = None) -> ImagePair:
     from dataclasses import replace
 
     from roorient.cli.stdin import once, source
@@ -78,7 +83,7 @@ def _long_pair(s: Any, warnings: list[str]) -> ImagePair:
     from roorient.io.observations import read_observations
 
     once(FILE=s["file"], **{"--marks": s["marks"]})
-    src, name = source(s["file"])
+    src, name = (stdin, "<stdin>") if stdin is not None else source(s["file"])
     read = read_observations(src, name=name, warnings=warnings)
     left, right = read.pick_pair(s["left"], s["right"])
     note = read.left_out(left, right)
