@@ -70,3 +70,18 @@ def schema() -> dict:
     from roorient.result import record_schema
 
     return record_schema()
+
+
+def printed(value: float, text: str) -> bool:
+    """True when ``value`` reproduces a published number ``text`` to its printed digits.
+
+    The value must lie within half a unit of the last printed digit of ``text``
+    (``0.059988375432533``: within 5e-16; ``1.15148e-10``: within 5e-16), with a
+    relative 1e-9 of that half unit for a value that falls on the rounding boundary.
+    A comparison of ``f"{value:.15f}"`` with the text would instead depend on the last
+    bits of the processor's floating-point kernels (tests must pass on any machine).
+    """
+    mantissa, _, exponent = text.lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    half = 0.5 * 10.0 ** (int(exponent or 0) - decimals)
+    return abs(value - float(text)) <= half * (1 + 1e-9)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import jsonschema
 import numpy as np
 import pytest
+from conftest import printed
 
 from roorient.errors import ModelError
 from roorient.interior.transform import TRANSFORMS, apply, fit_interior, needed, snoop_interior
@@ -28,17 +29,17 @@ def _noobeed(**kw):
 def test_noobeed_parameters_to_the_printed_digits():
     res = _noobeed()
     a, b, c, d, tx, ty = res.params
-    assert f"{a:.15f}" == "0.059988375432533"
-    assert f"{b:.15f}" == "-0.000122683929039"
-    assert f"{c:.15f}" == "0.000090795180294"
-    assert f"{d:.15f}" == "0.059990480540713"
-    assert f"{tx:.3f}" == "-123.432"
-    assert f"{ty:.3f}" == "-122.551"
+    assert printed(a, "0.059988375432533")
+    assert printed(b, "-0.000122683929039")
+    assert printed(c, "0.000090795180294")
+    assert printed(d, "0.059990480540713")
+    assert printed(tx, "-123.432")
+    assert printed(ty, "-122.551")
     # residuals about ±0.0128 (x) and ±0.0150 (y), antisymmetric with four fiducials
-    assert f"{np.abs(res.vx).mean():.4f}" == "0.0128"
-    assert f"{np.abs(res.vy).mean():.4f}" == "0.0150"
+    assert printed(np.abs(res.vx).mean(), "0.0128")
+    assert printed(np.abs(res.vy).mean(), "0.0150")
     assert res.vx.sum() == pytest.approx(0, abs=1e-12) and res.redundancy == 2
-    assert f"{res.s0:.4f}" == "0.0278"  # unweighted: sqrt(v'v / 2) mm
+    assert printed(res.s0, "0.0278")  # unweighted: sqrt(v'v / 2) mm
 
 
 def test_noobeed_variances_to_the_printed_digits():
@@ -47,11 +48,11 @@ def test_noobeed_variances_to_the_printed_digits():
     # (x, y) with the covariance 0.003² I + 0.3² J Jᵀ: with these var(a) != var(c).
     res = _noobeed(sigma_fiducial=0.003, sigma_measured=0.3)
     cov = res.cov
-    assert f"{cov[0, 0]:.5e}" == "1.15148e-10"
-    assert f"{cov[1, 1]:.5e}" == "1.15148e-10"
-    assert f"{cov[2, 2]:.5e}" == "1.15156e-10"
-    assert f"{cov[3, 3]:.5e}" == "1.15156e-10"
-    assert f"{cov[0, 4]:.8e}" == "-2.37278428e-07"
+    assert printed(cov[0, 0], "1.15148e-10")
+    assert printed(cov[1, 1], "1.15148e-10")
+    assert printed(cov[2, 2], "1.15156e-10")
+    assert printed(cov[3, 3], "1.15156e-10")
+    assert printed(cov[0, 4], "-2.37278428e-07")
     # the same parameters as the unweighted fit (every fiducial has the same covariance)
     np.testing.assert_allclose(res.params, _noobeed().params, rtol=1e-12)
     # unweighted, s0^2 (A'A)^-1 gives var(a) = var(c), not the print

@@ -7,7 +7,7 @@ import json
 
 import jsonschema
 import pytest
-from conftest import parse_jsonl, run
+from conftest import parse_jsonl, printed, run
 
 from roorient.interior.record import record_schema
 
@@ -47,8 +47,8 @@ def test_interior_json_is_valid_and_reproduces_noobeed(files, capsys):
     assert doc["schema"] == "roorient/interior/1"
     (rec,) = doc["photos"]
     jsonschema.validate(rec, record_schema())
-    assert f"{rec['parameters']['a']['value']:.15f}" == "0.059988375432533"
-    assert f"{rec['parameters']['ty']['value']:.3f}" == "-122.551"
+    assert printed(rec['parameters']['a']['value'], "0.059988375432533")
+    assert printed(rec['parameters']['ty']['value'], "-122.551")
 
 
 def test_interior_csv_and_table(files, capsys):
@@ -57,7 +57,8 @@ def test_interior_csv_and_table(files, capsys):
     assert code == 0
     head, row = out.splitlines()
     assert head.startswith("photo,status,transform,n,redundancy,a,a_std,b")
-    assert row.startswith("nb,ok,affine,4,2,0.0599883754")
+    assert row.split(",")[:5] == ["nb", "ok", "affine", "4", "2"]
+    assert printed(float(row.split(",")[5]), "0.0599883754")
     code, out, _ = run(["interior", str(files / "marks.csv"), "--camera",
                         str(files / "cam.yaml"), "--format", "table"], capsys)
     assert code == 0 and "photo nb" in out and "residuals" in out
