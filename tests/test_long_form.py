@@ -134,6 +134,8 @@ def test_the_default_pair_is_the_first_two_photos_that_share_five_points(tmp_pat
     f.write_text("\n".join(rows) + "\n")
     obs = read_observations(f)
     assert obs.pick_pair() == ("3", "4")
+    strip = read_observations(SAMPLES / "strips" / "strip6.csv")
+    assert strip.pick_pair(left="3") == ("3", "4") and strip.pick_pair(right="3") == ("2", "3")
     assert obs.pick_pair(left="4") == ("4", "3") and obs.pick_pair(right="3") == ("4", "3")
     with pytest.raises(InputError, match="photos 'A' and 'B' share 3 points; expected at "
                                          "least 5 points measured in both"):

@@ -51,8 +51,9 @@ LONG_QUOTED = 100
 
 
 def readable(message: str) -> str:
-    """A message with every quoted value over ``LONG_QUOTED`` characters cut to a few
-    dozen, saying how long it was (``roorient.errors.shown``): a 5000-character point id
+    """A message with every quoted value over ``LONG_QUOTED`` characters without a space
+    in it (a number, an id; never the prose between two quotes) cut to a few dozen,
+    saying how long it was (``roorient.errors.shown``): a 5000-character point id
     or number stays one readable line."""
     if len(message) <= LONG_QUOTED:
         return message
@@ -60,7 +61,7 @@ def readable(message: str) -> str:
 
     from roorient.errors import shown
 
-    pattern = "'([^'\n]{" + str(LONG_QUOTED) + ",})'"
+    pattern = "'([^'\\s]{" + str(LONG_QUOTED) + ",})'"  # no space: a value, not prose
     return re.sub(pattern, lambda m: shown(m.group(1)), message)
 
 

@@ -147,8 +147,17 @@ class ObservationFile:
     def ids(self) -> tuple[str, ...]:
         return tuple(ph.photo for ph in self.photos)
 
+    @cached_property
+    def by_id(self) -> dict[str, PhotoRows]:
+        return {ph.photo: ph for ph in self.photos}
+
+    @cached_property
+    def point_sets(self) -> dict[str, frozenset[str]]:
+        """photo -> its point ids, built once (choosing a pair of a block asks often)."""
+        return {ph.photo: frozenset(ph.points) for ph in self.photos}
+
     def photo(self, photo: str) -> PhotoRows | None:
-        return next((ph for ph in self.photos if ph.photo == photo), None)
+        return self.by_id.get(photo)
 
     @property
     def has_sigma(self) -> bool:
@@ -156,16 +165,16 @@ class ObservationFile:
 
     def shared(self, a: str, b: str) -> tuple[str, ...]:
         """The points of photo ``a`` that photo ``b`` has too, in ``a``'s order."""
-        pa, pb = self.photo(a), self.photo(b)
-        if pa is None or pb is None:
+        pa, other = self.photo(a), self.point_sets.get(b)
+        if pa is None or other is None:
             return ()
-        other = set(pb.points)
         return tuple(p for p in dict.fromkeys(pa.points) if p in other)
 
     def pick_pair(self, left: str | None = None, right: str | None = None) -> tuple[str, str]:
         """Two photos that share at least ``MIN_SHARED`` points: ``left`` and ``right``
-        when given; a missing one is the first photo (in the order of first rows) that
-        shares that many with the other; neither: the first two photos that do.
+        when given; with ``left`` alone the first photo after it (in the order of first
+        rows, then the nearest before it) that shares that many, with ``right`` alone the
+        nearest one before it (then after); neither: the first two photos that do.
         ``InputError`` when the photos are unknown or share too few points."""
         order = self.ids
         for flag, pid in (("--left", left), ("--right", right)):
@@ -186,16 +195,21 @@ class ObservationFile:
                                  "points measured in both", source=self.source)
             return left, right
         given = left if left is not None else right
-        if given is not None:
-            for other in order:
-                if other != given and len(self.shared(given, other)) >= MIN_SHARED:
+        if given is not None:  # the next photo after a left one, the nearest before a right
+            i = order.index(given)
+            after, before = list(order[i + 1:]), list(order[:i])
+            others = after + before[::-1] if left is not None else before[::-1] + after
+            sets = self.point_sets
+            for other in others:
+                if len(sets[given] & sets[other]) >= MIN_SHARED:
                     return (given, other) if left is not None else (other, given)
             raise InputError(f"no photo shares {MIN_SHARED} points with photo '{given}'; "
                              f"expected a pair of photos with at least {MIN_SHARED} points "
                              "measured in both", source=self.source)
+        sets = self.point_sets
         for i, a in enumerate(order):
             for b in order[i + 1:]:
-                if len(self.shared(a, b)) >= MIN_SHARED:
+                if len(sets[a] & sets[b]) >= MIN_SHARED:
                     return a, b
         raise InputError(f"no two photos share {MIN_SHARED} points; expected a pair of "
                          f"photos with at least {MIN_SHARED} points measured in both",
@@ -208,7 +222,7 @@ class ObservationFile:
         parts = []
         for pid in (left, right):
             ph = self.photo(pid)
-            k = len(set(ph.points)) - n if ph is not None else 0
+            k = len(self.point_sets[pid]) - n if ph is not None else 0
             if k:
                 parts.append(f"{k} point{'' if k == 1 else 's'} of photo '{pid}'")
         if not parts:
