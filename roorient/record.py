@@ -22,7 +22,6 @@ import numpy as np
 
 from roorient.adjustment.checks import model_warnings
 from roorient.adjustment.stacks import SolvedStack
-from roorient.model import ANGLES, ELEMENTS
 from roorient.readings import reading_numbers, rows_with_repeats
 from roorient.stats import UNCONTROLLED_R, WEAK_R, split
 from roorient.template import Template, name_json, point_json
@@ -127,12 +126,15 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool, effects: bool) ->
     tpl.number(st.sigma0, like=m0_slot)
     tpl.text(',"source":' + dumps(st.sigma0_source) + '},"weighting":')
     tpl.strings(_json_of(prep.weightings))
+    es = st.elements
+    names, angles = es.names, es.angles
+    tpl.text(',"element_set":' + dumps(es.name))
     slots: dict[tuple[int, str], int] = {}
     for which, x, dd in ((0, st.x, d), (1, st.base_x, bd)):
         tpl.text(',"elements":{' if which == 0 else ',"base_elements":{')
         std = dd * st.sigma0[:, None]
-        for i, name in enumerate(ELEMENTS):
-            k = f if name in ANGLES else 1.0
+        for i, name in enumerate(names):
+            k = f if name in angles else 1.0
             tpl.text(("," if i else "") + dumps(name) + ':{"value":')
             slots[which, name] = tpl.number(x[:, i] * k, like=slots.get((0, name)))
             tpl.text(',"std":')
@@ -140,11 +142,11 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool, effects: bool) ->
                 std[:, i] * k, like=slots.get((0, name + "_std")))
             tpl.text("}")
         tpl.text("}")
-    # the values to set on the right projector to clear the parallax: minus the
+    # the values to set on the projectors to clear the parallax: minus the
     # base-centred elements (the base_elements column's strings, negated)
     tpl.text(',"corrections":{')
-    for i, name in enumerate(ELEMENTS):
-        k = f if name in ANGLES else 1.0
+    for i, name in enumerate(names):
+        k = f if name in angles else 1.0
         tpl.text(("," if i else "") + dumps(name) + ":")
         tpl.negated(st.base_x[:, i] * k, slots[1, name])
     tpl.text("}")
@@ -184,7 +186,7 @@ def _format(st: SolvedStack, angle_unit: str, residuals: bool, effects: bool) ->
             if key == "cofactor":
                 q_slots = mine
         tpl.text(',"residuals":[')
-        kf = np.array([f if name in ANGLES else 1.0 for name in ELEMENTS])
+        kf = es.factors(f)
         rs = _ResidualColumns(st, kf, effects)
         named = _with_readings(pj, points)
         for j in range(st.n):
@@ -309,7 +311,8 @@ class _ResidualColumns:
                         + 8 * (ss.weak & ~ss.uncontrolled) + 16 * ss.ties)
         self.effects = [(f',"{key}":{{', eff * kf) for key, eff in
                         zip(("mdb_effect", "mdb_effect_base"), ss.effects())] if effects else []
-        self.names = [("," if e else "") + f'"{name}":' for e, name in enumerate(ELEMENTS)]
+        self.names = [("," if e else "") + f'"{name}":'
+                      for e, name in enumerate(st.elements.names)]
 
     def write(self, tpl: Template, j: int) -> None:
         for key, col in self.columns:

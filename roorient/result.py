@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from roorient.adjustment.stacks import SolvedStack
-from roorient.model import ELEMENTS
+from roorient.elements import ElementSet
 from roorient.record import SCHEMA, clean, encode
 from roorient.stats import GlobalTest, ObservationStats, split
 
@@ -27,10 +27,11 @@ class Element:
     std: float | None
 
 
-def _elements(x: np.ndarray, std: np.ndarray | None) -> dict[str, Element]:
+def _elements(names: tuple[str, ...], x: np.ndarray, std: np.ndarray | None
+              ) -> dict[str, Element]:
     return {
         name: Element(float(x[i]), None if std is None else float(std[i]))
-        for i, name in enumerate(ELEMENTS)
+        for i, name in enumerate(names)
     }
 
 
@@ -195,17 +196,24 @@ class AdjustmentResult:
         return np.sqrt(np.diag(self.base_Q)) * self.sigma0
 
     @property
+    def element_set(self) -> ElementSet:
+        """The elements solved for (``roorient.elements``: dependent or independent)."""
+        return self.stack.elements
+
+    @property
     def elements(self) -> dict[str, Element]:
-        return _elements(self.x, self.std)
+        return _elements(self.element_set.names, self.x, self.std)
 
     @property
     def base_elements(self) -> dict[str, Element]:
-        return _elements(self.base_x, self.base_std)
+        return _elements(self.element_set.names, self.base_x, self.base_std)
 
     @property
     def corrections(self) -> np.ndarray:
-        """The values to set on the right projector to clear the parallax: minus
-        the base-centred elements (db_y, db_z, dkappa, dphi, domega; radians)."""
+        """The values to set on the projectors to clear the parallax: minus the
+        base-centred elements (db_y, db_z, dkappa, dphi, domega on the right; the
+        independent set's dkappa1, dphi1 on the left and dkappa2, dphi2, domega2 on
+        the right; radians)."""
         out: np.ndarray = -self.base_x + 0.0  # + 0.0: no -0.0
         return out
 

@@ -26,7 +26,6 @@ from __future__ import annotations
 import numpy as np
 
 from roorient.adjustment.stacks import SolvedStack
-from roorient.model import ELEMENTS
 
 LINEAR_ANGLE = 0.05
 LINEAR_SHIFT = 0.05
@@ -38,10 +37,13 @@ def model_checks(st: SolvedStack) -> list[tuple[str, ...]]:
     g = len(st)
     out: list[tuple[str, ...]] = [()] * g
     x = st.base_x
+    names = st.elements.names
+    lengths = np.array([n not in st.elements.angles for n in names])
+    limit = np.where(lengths, LINEAR_SHIFT, LINEAR_ANGLE)
     with np.errstate(invalid="ignore"):
-        shift = np.abs(x[:, :2]) / st.prepared.base[:, None]
-        angle = np.abs(x[:, 2:])
-        linear = (np.any(shift > LINEAR_SHIFT, axis=1) | np.any(angle > LINEAR_ANGLE, axis=1))
+        # a shift as a fraction of the base, an angle in radians
+        size = np.abs(x) / np.where(lengths, st.prepared.base[:, None], 1.0)
+        linear = np.any(size > limit, axis=1)
         ratio = st.m0 / st.sigma0
         sigma_col = np.array([w == "sigma" for w in st.prepared.weightings])
         # a sigma0 that is itself far from 1 (a sigma column means weights 1/sigma^2, so
@@ -60,10 +62,8 @@ def model_checks(st: SolvedStack) -> list[tuple[str, ...]]:
     for i in np.flatnonzero(linear | off | untested).tolist():
         notes = list(st.prepared.notes_of(i))
         if linear[i]:
-            k = int(np.argmax(np.concatenate([shift[i] / LINEAR_SHIFT,
-                                              angle[i] / LINEAR_ANGLE])))
-            what = (f"|{ELEMENTS[k]}| = {shift[i, k]:.3g} b" if k < 2
-                    else f"|{ELEMENTS[k]}| = {angle[i, k - 2]:.3g} rad")
+            k = int(np.argmax(size[i] / limit))
+            what = f"|{names[k]}| = {size[i, k]:.3g} {'b' if lengths[k] else 'rad'}"
             notes.append(f"elements far outside the linear range of eq. (1) ({what}): "
                          "are p_y and x, y, z in the same unit?")
         if off[i]:

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from roorient.model import ELEMENTS, design_matrix, reference_scale
+from roorient.elements import DEPENDENT, ElementSet
 from roorient.solve import NEGLIGIBLE
 
-#: element names as printed in messages
-PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
+#: element names as printed in messages (the dependent set's)
+PRETTY = DEPENDENT.pretty
 
 
 def _collinear(x: np.ndarray, y: np.ndarray, tol: float) -> bool:
@@ -27,7 +27,7 @@ def _collinear(x: np.ndarray, y: np.ndarray, tol: float) -> bool:
 
 def undetermined_elements(
     x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray, centre: np.ndarray,
-    tol: float = 1e-5,
+    tol: float = 1e-5, elements: ElementSet = DEPENDENT, base: float = 0.0,
 ) -> list[str]:
     """Elements whose column of A is (nearly) a combination of the columns before it.
 
@@ -36,16 +36,17 @@ def undetermined_elements(
     column, what is new.  On points along y = const on flat terrain, db_z repeats
     db_y, dphi repeats dkappa and domega repeats db_y: those three are named.
     """
-    a = design_matrix(x, y, z, centre) * np.sqrt(p)[:, None]
+    names = elements.names
+    a = elements.design(x, y, z, centre, base) * np.sqrt(p)[:, None]
     norms = np.linalg.norm(a, axis=0)
-    norms = np.where(norms < NEGLIGIBLE * reference_scale(x, y, z, p), 0.0, norms)
-    out = [ELEMENTS[j] for j in range(5) if not norms[j] > 0]
+    norms = np.where(norms < NEGLIGIBLE * elements.reference(x, y, z, p), 0.0, norms)
+    out = [names[j] for j in range(5) if not norms[j] > 0]
     safe = np.where(norms > 0, norms, 1.0)
     if len(x) >= 5:
         r = np.asarray(np.linalg.qr(a / safe, mode="r"))
-        out += [ELEMENTS[j] for j in range(5)
-                if norms[j] > 0 and abs(r[j, j]) < tol and ELEMENTS[j] not in out]
-    return [e for e in ELEMENTS if e in out]
+        out += [names[j] for j in range(5)
+                if norms[j] > 0 and abs(r[j, j]) < tol and names[j] not in out]
+    return [e for e in names if e in out]
 
 
 def explain_singular(
@@ -55,18 +56,21 @@ def explain_singular(
     p: np.ndarray,
     centre: np.ndarray,
     cond: float,
+    elements: ElementSet = DEPENDENT,
+    base: float = 0.0,
 ) -> str:
-    """One sentence: which element is not determined, and why."""
+    """One sentence: which element is not determined, and why (in ``elements``)."""
     x = np.asarray(x, float)
     y = np.asarray(y, float)
     z = np.asarray(z, float)
-    order = undetermined_elements(x, y, z, np.asarray(p, float), np.asarray(centre, float))
+    order = undetermined_elements(x, y, z, np.asarray(p, float), np.asarray(centre, float),
+                                  elements=elements, base=base)
     if not order:  # near-singular as a whole: name the weakest direction
-        a = design_matrix(x, y, z, centre) * np.sqrt(p)[:, None]
+        a = elements.design(x, y, z, centre, base) * np.sqrt(p)[:, None]
         a = a / np.where(np.linalg.norm(a, axis=0) > 0, np.linalg.norm(a, axis=0), 1.0)
         _, vecs = np.linalg.eigh(a.T @ a)
-        order = [ELEMENTS[int(np.argmax(np.abs(vecs[:, 0])))]]
-    pretty = [PRETTY[e] for e in order]
+        order = [elements.names[int(np.argmax(np.abs(vecs[:, 0])))]]
+    pretty = [elements.pretty[e] for e in order]
     names = pretty[0] if len(pretty) == 1 else ", ".join(pretty[:-1]) + " and " + pretty[-1]
     verb = "are" if len(pretty) > 1 else "is"
     size = max(float(np.ptp(x)), float(np.ptp(y)), float(np.abs(x).max()), 1e-300)

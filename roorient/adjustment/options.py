@@ -27,6 +27,9 @@ class AdjustOptions:
     beta: float = BETA  # power of the MDB
     snoop: bool = False  # iterative data snooping (roorient.adjustment.robust)
     robust: str | None = None  # IRLS weight function: huber, danish, igg3
+    #: the element set solved for: "dependent" (eq. 1) or "independent" (eq. 1i,
+    #: ``roorient.elements``)
+    elements: str = "dependent"
     #: lines about the settings themselves (the config file they came from), added to the
     #: ``warnings`` of every record
     notes: tuple[str, ...] = ()

@@ -5,12 +5,15 @@ For every model of the stack (axis 0, no Python loop per model):
 
 1. the rotation centre: the diagonalising centre of eq. (11) (x_d = weighted mean
    x, y_d = 0, z_d = weighted mean of z + y^2/z), the base (b, 0, 0), or given;
-2. the design matrix of eq. (1)/(3) about it (``roorient.model.design_matrix``);
+2. the design matrix of eq. (1)/(3) about it in the element set of the options
+   (``roorient.elements``: the dependent elements of ``roorient.model.design_matrix``,
+   or the independent ones of eq. (1i), which turn about the projection centres);
 3. weighted least squares on the column-scaled system (``roorient.solve``);
    a model whose scaled condition number exceeds the limit is undetermined and
    fails with a message naming the undetermined elements
    (``roorient.adjustment.explain``);
-4. the base-centred elements and their cofactor by the general eq. (2);
+4. the base-centred elements and their cofactor by the general eq. (2) (the
+   independent elements are already about the projection centres);
 5. m0 = sqrt(v^T P v / f), f = N - 5, and the statistics of ``roorient.stats``
    with sigma0 a priori when given, else m0 (a posteriori).
 """
@@ -21,14 +24,9 @@ import numpy as np
 
 from roorient.adjustment.options import AdjustOptions, CentreSpec
 from roorient.adjustment.stacks import PreparedStack, SolvedStack
+from roorient.elements import ElementSet, element_set, projection_centres
 from roorient.errors import GeometryError
-from roorient.model import (
-    base_centre,
-    design_matrix,
-    diagonal_centre,
-    reference_scale,
-    to_base_matrix,
-)
+from roorient.model import base_centre, diagonal_centre
 from roorient.result import FailedModel
 from roorient.solve import solve_stack
 from roorient.stats import stack_stats
@@ -37,8 +35,12 @@ from roorient.stats import stack_stats
 Entry = tuple[SolvedStack, int] | FailedModel
 
 
-def centres(prep: PreparedStack, spec: CentreSpec) -> tuple[np.ndarray, str]:
-    """The rotation centre of every model (M, 3) and the name of the choice."""
+def centres(prep: PreparedStack, spec: CentreSpec, elements: ElementSet | None = None
+            ) -> tuple[np.ndarray, str]:
+    """The rotation centre of every model (M, 3) and the name of the choice; for an
+    element set that turns about the projection centres, the right one (b, 0, 0)."""
+    if elements is not None and not elements.centred:
+        return projection_centres(prep.base), "projection centres"
     if isinstance(spec, tuple):
         return np.tile(np.asarray(spec, float), (len(prep), 1)), "explicit"
     if spec == "base":
@@ -68,11 +70,12 @@ def solve_prepared(prep: PreparedStack, options: AdjustOptions
     """Adjust every model of ``prep``; returns the solved stack (all models, in order:
     undetermined ones hold NaN) and, per model, the ``GeometryError`` of an
     undetermined model (None for a determined one)."""
-    centre, mode = centres(prep, options.centre)
-    a = design_matrix(prep.x, prep.y, prep.z, centre)
+    es = element_set(options.elements)
+    centre, mode = centres(prep, options.centre, es)
+    a = es.design(prep.x, prep.y, prep.z, centre, prep.base)
     sol = solve_stack(a, prep.py, prep.p, method=options.method, cond_limit=options.cond_limit,
-                      reference=reference_scale(prep.x, prep.y, prep.z, prep.p))
-    t = to_base_matrix(centre, prep.base)
+                      reference=es.reference(prep.x, prep.y, prep.z, prep.p))
+    t = es.to_base(centre, prep.base)
     bx = np.einsum("mij,mj->mi", t, sol.x)
     bq = t @ sol.Q @ np.swapaxes(t, -1, -2)
     f = prep.n - 5
@@ -92,7 +95,7 @@ def solve_prepared(prep: PreparedStack, options: AdjustOptions
         from roorient.adjustment.explain import explain_singular  # only for failures
 
         msg = explain_singular(prep.x[i], prep.y[i], prep.z[i], prep.p[i], centre[i],
-                               float(sol.cond[i]))
+                               float(sol.cond[i]), es, float(prep.base[i]))
         lines = prep.line_numbers(i)
         span = f" (lines {lines[0]}-{lines[-1]})" if lines else ""
         errors[i] = GeometryError(f"model '{prep.names[i]}'{span}: {msg}",
@@ -104,7 +107,7 @@ def solve_prepared(prep: PreparedStack, options: AdjustOptions
         prepared=prep, centre=centre, centre_mode=mode, x=sol.x, Q=sol.Q, base_x=bx,
         base_Q=bq, v=sol.v, m0=m0, sigma0=sigma0, sigma0_source=source,
         a_priori=options.sigma0 is not None, condition=sol.cond, stats=stats,
-        levels=options.levels, warnings=stack_warnings(f, options),
+        levels=options.levels, warnings=stack_warnings(f, options), elements=es,
     )
     return solved, errors
 

@@ -49,7 +49,6 @@ from roorient.adjustment.options import AdjustOptions
 from roorient.adjustment.pipeline import Entry, solve_entries, solve_prepared
 from roorient.adjustment.stacks import PreparedStack, SolvedStack
 from roorient.distributions import t_ppf
-from roorient.model import design_matrix
 from roorient.result import AdjustmentResult, FailedModel
 
 TUNING: dict[str, dict[str, float]] = {
@@ -114,7 +113,7 @@ def _rejected(res: AdjustmentResult, group: PreparedStack, j: int, keep: np.ndar
     if idx.size == 0:
         return out
     x, y, z, py, p = (group.x[j], group.y[j], group.z[j], group.py[j], group.p[j])
-    a = design_matrix(x[idx], y[idx], z[idx], np.asarray(res.centre))
+    a = res.stack.elements.design(x[idx], y[idx], z[idx], np.asarray(res.centre), res.base)
     v = a @ res.x - py[idx]
     qv = 1.0 / p[idx] + np.einsum("ni,ij,nj->n", a, res.Q, a)
     s0 = res.sigma0

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from roorient.elements import DEPENDENT, ElementSet
 from roorient.stats import Levels, StackStats
 
 
@@ -180,8 +181,8 @@ def _take_stats(stats: StackStats, idx: np.ndarray) -> StackStats:
 class SolvedStack:
     """A prepared stack adjusted: eq. (1) about ``centre``, solved, and eq. (2).
 
-    ``x``/``Q`` are the elements (db_y, db_z, dkappa, dphi, domega) about the
-    rotation centre and their cofactor matrix (A^T P A)^-1; ``base_x`` /
+    ``x``/``Q`` are the elements (db_y, db_z, dkappa, dphi, domega, or those of
+    ``elements``) about the rotation centre and their cofactor matrix (A^T P A)^-1; ``base_x`` /
     ``base_Q`` the base-centred elements of eq. (2).  ``m0`` is NaN where
     f = 0; ``sigma0`` (a priori, else m0) is NaN where neither exists.
     ``extras`` holds per model the logs of snooping or IRLS (None: none).
@@ -204,6 +205,9 @@ class SolvedStack:
     levels: Levels
     warnings: tuple[str, ...]
     extras: tuple[dict[str, Any] | None, ...] | None = None
+    #: the element set of ``x`` (``roorient.elements``); ``base_x`` is about the
+    #: projection centres in either
+    elements: ElementSet = DEPENDENT
 
     def __len__(self) -> int:
         return len(self.prepared)

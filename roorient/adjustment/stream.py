@@ -172,12 +172,14 @@ def adjust(
     centre: CentreSpec = "diagonal",
     sigma0: float | None = None,
     method: str = "auto",
+    elements: str = "dependent",
     options: AdjustOptions | None = None,
 ) -> AdjustmentResult:
     """Adjust one model.  Pass a ``ParsedModel``, or arrays x, y, z, py.
 
     ``z`` may be a scalar (flat terrain) or omitted when ``height`` is given.
-    ``options`` replaces base, height, centre, sigma0 and method when given.
+    ``elements``: "dependent" (eq. 1) or "independent" (eq. 1i, ``roorient.elements``).
+    ``options`` replaces base, height, centre, sigma0, method and elements when given.
     Raises ``ModelError`` (``GeometryError`` for undetermined geometry).
     """
     if isinstance(model, ParsedModel):
@@ -197,7 +199,7 @@ def adjust(
             base=base, height=height,
         )
     opts = options or AdjustOptions(base=base, height=height, centre=centre, sigma0=sigma0,
-                                    method=method)
+                                    method=method, elements=elements)
     errors, groups = check_chunk([parsed], opts)
     if errors[0] is not None:
         raise errors[0]

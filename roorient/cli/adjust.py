@@ -14,7 +14,7 @@ MODES = {
     "the records": ("residuals", "effects"),
     "--summary": ("summary",),
 }
-COMMON = ("files", "base", "height", "centre", "sigma0", "method", "alpha", "alpha0", "beta",
+COMMON = ("files", "base", "height", "centre", "elements", "sigma0", "method", "alpha", "alpha0", "beta",
           "snoop", "robust", "fail_fast", "fmt", "output", "angle_unit", "config_path", "verbose")
 
 
@@ -23,6 +23,7 @@ COMMON = ("files", "base", "height", "centre", "sigma0", "method", "alpha", "alp
 @options.base_opt
 @options.height_opt
 @options.centre_opt
+@options.elements_opt
 @options.sigma0_opt
 @options.method_opt
 @options.alpha_opt
@@ -51,7 +52,8 @@ def adjust(ctx: click.Context, **_: Any) -> int:
 
     Observation equation (1) of Jochmann about the diagonalising rotation
     centre; elements db_y, db_z, dκ, dφ, dω with mean square errors, and the
-    base-centred elements of eq. (2).
+    base-centred elements of eq. (2).  --elements independent solves for κ′, φ′
+    (left) and κ″, φ″, ω″ (right) instead, eq. (1i).
     """
     from roorient.cli import settings
     from roorient.cli.same_file import check_output

@@ -134,6 +134,11 @@ def _grid_callback(ctx: click.Context, param: click.Parameter, value: Any) -> An
 base_opt = _option(
     "--base", type=Setting("base"), default=None, config_key="base",
     help="Base b (overrides the file's '# base:').")
+elements_opt = _option(
+    "--elements", type=click.Choice(("dependent", "independent")), default=None,
+    help="The elements solved for: dependent (default; db_y, db_z, dκ, dφ, dω of the right "
+    "projector) or independent (κ′, φ′ of the left, κ″, φ″, ω″ of the right; the base "
+    "fixed; docs/conventions.md).")
 height_opt = _option(
     "--height", type=Setting("height"), default=None, config_key="height",
     help="Model height z for points without a z column (flat terrain).")

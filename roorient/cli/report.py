@@ -8,7 +8,6 @@ import numpy as np
 
 from roorient.cli.report_format import (
     NOISE,
-    PRETTY,
     clean_num,
     factors,
     fixed,
@@ -19,7 +18,7 @@ from roorient.cli.report_format import (
     show_id,
     value_of,
 )
-from roorient.model import ANGLES, ELEMENTS
+from roorient.model import ELEMENTS
 from roorient.readings import label, reading_numbers
 
 
@@ -43,18 +42,19 @@ def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
                     "condition": None, "max_correlation": None, "angle_unit": angle_unit,
                     "error": res.error})
         return row
-    k = factors(angle_unit)
+    es = res.element_set
+    k = factors(angle_unit, es)
     row["m0"] = res.m0
     row.update(zip(("x_d", "y_d", "z_d"), res.centre))
     for x, std, prefix in ((res.x, res.std, ""), (res.base_x, res.base_std, "base_")):
         values = scaled(x, k)
         stds = [None] * 5 if std is None else scaled(std, k)
-        for name, v, s in zip(ELEMENTS, values, stds):
+        for name, v, s in zip(es.names, values, stds):
             row[prefix + name] = v
             row[prefix + name + "_std"] = s
-    # what to set on the right projector: minus the base-centred elements (as the record)
+    # what to set on the projectors: minus the base-centred elements (as the record)
     row.update(("correction_" + name, None if v is None else -v + 0.0)
-               for name, v in zip(ELEMENTS, scaled(res.base_x, k)))
+               for name, v in zip(es.names, scaled(res.base_x, k)))
     row["sigma0"] = res.sigma0
     row["sigma0_source"] = res.sigma0_source
     gt = res.global_test
@@ -206,26 +206,27 @@ def global_line(res: Any) -> str:
 
 
 def _render_elements(con: Any, res: Any, units: dict[str, str], angle_unit: str) -> None:
-    """The corrections to set on the right projector, with the base-centred elements
-    and their std (rotation about the right projection centre)."""
+    """The corrections to set on the projectors, with the base-centred elements
+    and their std (rotations about the projection centres); the words are the element
+    set's (``roorient.elements``)."""
     from rich.table import Table
 
-    k = factors(angle_unit)
+    es = res.element_set
+    k = factors(angle_unit, es)
     based = pairs(res.base_x, res.base_std, k)
     corr = scaled(res.corrections, k)
     t = Table(title=None, show_edge=False, pad_edge=False)
-    t.add_column("right projector")
+    t.add_column(es.heading)
     t.add_column("unit")
     t.add_column("set (correction)", justify="right", no_wrap=True)
-    t.add_column("base-centred", justify="right", no_wrap=True)
+    t.add_column(es.base_heading, justify="right", no_wrap=True)
     t.add_column("std", justify="right", no_wrap=True)
-    for name, c, (value, std) in zip(ELEMENTS, corr, based):
-        unit = units["angle"] if name in ANGLES else units["length"]
+    for name, c, (value, std) in zip(es.names, corr, based):
+        unit = units["angle"] if name in es.angles else units["length"]
         noise = NOISE * max(abs(value or 0.0), std or 0.0)
-        t.add_row(PRETTY[name], unit, clean_num(c, noise), clean_num(value, noise),
-                  num(std, 3))
-    con.print("  corrections to set on the right projector = minus the base-centred "
-              "elements:")
+        label = es.pretty[name] if es.centred else f"{es.pretty[name]} {es.projector[name]}"
+        t.add_row(label, unit, clean_num(c, noise), clean_num(value, noise), num(std, 3))
+    con.print(f"  {es.corrections_text}")
     con.print(t)
 
 

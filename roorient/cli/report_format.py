@@ -30,8 +30,13 @@ def scaled(values: Any, factor: Any) -> list[float | None]:
             for v in (np.asarray(values, float) * factor).tolist()]
 
 
-def factors(angle_unit: str) -> np.ndarray:
+def factors(angle_unit: str, elements: Any = None) -> np.ndarray:
+    """Per element of ``elements`` (an ``ElementSet``; None: the dependent set): the
+    factor from radians to ``angle_unit`` for an angle, 1 for a length."""
     fa = angle_factor(angle_unit)
+    if elements is not None:
+        out: np.ndarray = elements.factors(fa)
+        return out
     return np.array([fa if name in ANGLES else 1.0 for name in ELEMENTS])
 
 

@@ -14,7 +14,6 @@ import numpy as np
 
 from roorient.cli.report_format import (
     NOISE,
-    PRETTY,
     clean_num,
     num,
     p_text,
@@ -23,7 +22,6 @@ from roorient.cli.report_format import (
     show_id,
     value_of,
 )
-from roorient.model import ANGLES, ELEMENTS
 from roorient.readings import labels
 
 
@@ -33,22 +31,30 @@ def render(con: Any, res: Any, units: dict[str, str], angle_unit: str,
 
     from roorient.cli.report_format import factors
 
+    es = res.element_set
     x_d, y_d, z_d = res.centre
-    con.print(f"  rotation centre ({res.centre_mode}): x_d = {num(x_d)}, y_d = {num(y_d)}, "
-              f"z_d = {num(z_d)}   base b = {num(res.base)} {units['length']}")
+    if es.centred:
+        con.print(f"  rotation centre ({res.centre_mode}): x_d = {num(x_d)}, "
+                  f"y_d = {num(y_d)}, z_d = {num(z_d)}   base b = {num(res.base)} "
+                  f"{units['length']}")
+    else:
+        con.print(f"  rotation centres: O′ = (0, 0, 0) and O″ = (b, 0, 0)   base b = "
+                  f"{num(res.base)} {units['length']}")
     con.print(f"  largest correlation (centred) = "
               f"{clean_num(value_of(res.max_correlation), NOISE, 3)}   "
               f"condition = {num(value_of(res.condition), 4)}")
     _settings(con, res)
-    k = factors(angle_unit)
+    k = factors(angle_unit, es)
+    names, pretty = es.names, es.pretty
     t = Table(title=None, show_edge=False, pad_edge=False)
-    for col in ("element", "unit", "about the centre", "std", "value/std"):
+    for col in ("element", "unit", "about the centre" if es.centred else "value", "std",
+                "value/std"):
         t.add_column(col, justify="left" if col in ("element", "unit") else "right")
-    for name, (value, std) in zip(ELEMENTS, pairs(res.x, res.std, k)):
-        unit = units["angle"] if name in ANGLES else units["length"]
+    for name, (value, std) in zip(names, pairs(res.x, res.std, k)):
+        unit = units["angle"] if name in es.angles else units["length"]
         noise = NOISE * max(abs(value or 0.0), std or 0.0)
         ratio = "—" if not std or value is None else f"{value / std:.2f}"
-        t.add_row(PRETTY[name], unit, clean_num(value, noise), num(std, 3), ratio)
+        t.add_row(pretty[name], unit, clean_num(value, noise), num(std, 3), ratio)
     con.print(t)
     if not residuals:
         return
@@ -56,12 +62,12 @@ def render(con: Any, res: Any, units: dict[str, str], angle_unit: str,
                               ("cofactor Q", res.Q, NOISE * float(np.max(np.abs(res.Q))))):
         c_t = Table(title=None, show_edge=False, pad_edge=False)
         c_t.add_column(title)
-        for name in ELEMENTS:
-            c_t.add_column(PRETTY[name], justify="right")
+        for name in names:
+            c_t.add_column(pretty[name], justify="right")
         rows = [scaled(row, 1.0) for row in mat]
-        for i, name in enumerate(ELEMENTS):
-            c_t.add_row(PRETTY[name], *["" if j > i else clean_num(rows[i][j], noise, 3)
-                                        for j in range(len(ELEMENTS))])
+        for i, name in enumerate(names):
+            c_t.add_row(pretty[name], *["" if j > i else clean_num(rows[i][j], noise, 3)
+                                        for j in range(len(names))])
         con.print(c_t)
     if res.n:
         _residuals(con, res, units, k)
@@ -108,16 +114,19 @@ def _residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None
                   num(cols["t"][i], 3), num(cols["blunder"][i], 3), num(cols["mdb"][i], 3),
                   f"[bold red]{marks}[/]" if obs.outlier[i] else marks)
     con.print(r)
+    es = res.element_set
     e = Table(title=None, show_edge=False, pad_edge=False)
     e.add_column("MDB effect")
-    for name in ELEMENTS:
-        unit = units["angle"] if name in ANGLES else lu
-        e.add_column(show_id(f"{PRETTY[name]} [{unit}]"), justify="right")
-    e.add_column("base db_y, db_z", justify="right")
+    for name in es.names:
+        unit = units["angle"] if name in es.angles else lu
+        e.add_column(show_id(f"{es.pretty[name]} [{unit}]"), justify="right")
+    if es.centred:
+        e.add_column("base db_y, db_z", justify="right")
     for i, point in enumerate(labels([show_id(p) for p in res.points])):
         eff = scaled(obs.effect[i], k)
         beff = scaled(obs.base_effect[i], k)
         ref = NOISE * max((abs(x) for x in eff + beff if x is not None), default=0.0)
-        e.add_row(point, *[clean_num(x, ref, 3) for x in eff],
-                  f"{clean_num(beff[0], ref, 3)}, {clean_num(beff[1], ref, 3)}")
+        base = [f"{clean_num(beff[0], ref, 3)}, {clean_num(beff[1], ref, 3)}"] \
+            if es.centred else []
+        e.add_row(point, *[clean_num(x, ref, 3) for x in eff], *base)
     con.print(e)

@@ -153,12 +153,15 @@ def adjust_options(s: Settings) -> Any:
 
     kwargs: dict[str, Any] = {}
     for name in ("base", "height", "sigma0", "method", "alpha", "alpha0", "beta", "snoop",
-                 "robust"):
+                 "robust", "elements"):
         value = s.values.get(name)
         if value is not None and not (name == "robust" and value == "none"):
             kwargs[name] = value
     centre = s.values.get("centre")
     if centre is not None:
+        if kwargs.get("elements") == "independent" and "centre" in s.given:
+            raise click.UsageError("--centre is for the dependent elements: the independent "
+                                   "ones turn about the projection centres")
         kwargs["centre"] = parse_centre(centre)
     return AdjustOptions(notes=s.notes, **kwargs)
 

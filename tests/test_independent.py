@@ -1,0 +1,232 @@
+"""Issue 25: independent relative orientation (κ′, φ′ of the left projector, κ″, φ″, ω″ of
+the right; the base fixed), eq. (1i) of roorient.elements, beside the dependent elements."""
+
+from __future__ import annotations
+
+import jsonschema
+import numpy as np
+import pytest
+from conftest import SAMPLES, parse_jsonl, run
+
+from roorient.adjustment.options import AdjustOptions
+from roorient.adjustment.stream import adjust, adjust_many
+from roorient.elements import (
+    DEPENDENT,
+    INDEPENDENT,
+    base_to_independent,
+    independent_design_matrix,
+    independent_to_base,
+    to_dependent,
+    to_independent,
+)
+from roorient.io.parallax import read_models
+from roorient.model import base_centre, design_matrix, to_base_matrix
+from roorient.rotation import small_rotation
+
+SAMPLE_FILES = ("gruber6.csv", "model20.csv", "blunder20.csv")
+
+
+def _points(seed=3, n=25, b=90.0):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-5, b + 5, n)
+    y = rng.uniform(-85, 85, n)
+    z = 152.0 + rng.uniform(-12, 12, n)
+    return b, x, y, z
+
+
+def _y_at_depth(centre, direction, depth):
+    """y where the ray from ``centre`` along ``direction`` reaches z = depth."""
+    t = (depth - centre[2]) / direction[2]
+    return centre[1] + t * direction[1]
+
+
+def _turn(dkappa, dphi, domega):
+    """The active turn of a bundle by the elements of that name: dkappa about +z,
+    dphi about +y, domega about -x (the parallaxes of eq. (1), docs/conventions.md)."""
+    return small_rotation(np.array([-domega, dphi, dkappa]))
+
+
+def _parallax(b, x, y, z, left, right, shift=(0.0, 0.0)):
+    """The y-parallax at each point's depth after turning the left bundle by ``left``
+    (dkappa, dphi, domega) about O′ and the right by ``right`` about O″ shifted by
+    (db_y, db_z): exact ray geometry, no linearisation."""
+    o1 = np.zeros(3)
+    o2 = np.array([b, shift[0], shift[1]])
+    r1, r2 = _turn(*left), _turn(*right)
+    out = []
+    for p in np.column_stack([x, y, z]):
+        y1 = _y_at_depth(o1, r1 @ (p - np.zeros(3)), p[2])
+        y2 = _y_at_depth(o2, r2 @ (p - np.array([b, 0.0, 0.0])), p[2])
+        out.append(y2 - y1)
+    return np.array(out)
+
+
+def test_eq_1i_is_the_first_order_parallax_of_turning_both_bundles():
+    """The derivation: eq. (1i) is the linear part of the exact parallax of small turns
+    of the left bundle (κ′, φ′) about O′ and the right (κ″, φ″, ω″) about O″."""
+    b, x, y, z = _points()
+    a = independent_design_matrix(x, y, z, None, b)
+    for k in range(5):
+        e = np.zeros(5)
+        e[k] = 1e-6
+        left, right = (e[0], e[1], 0.0), (e[2], e[3], e[4])
+        exact = _parallax(b, x, y, z, left, right)
+        # second order: |error| ~ 1e-12 * size; the first-order term ~ 1e-6 * size
+        np.testing.assert_allclose(exact, a @ e, rtol=0, atol=1e-4 * np.max(np.abs(a @ e)))
+
+
+def test_dependent_base_centred_eq_1_from_the_same_geometry():
+    """The dependent elements about the base from the same ray geometry: db_y shifts the
+    right centre to +y, db_z down, the angles turn the right bundle (the conventions the
+    relation (2i) compares with)."""
+    b, x, y, z = _points(4)
+    a = design_matrix(x, y, z, base_centre(b))
+    for k in range(5):
+        e = np.zeros(5)
+        e[k] = 1e-6
+        exact = _parallax(b, x, y, z, (0.0, 0.0, 0.0), (e[2], e[3], e[4]), (e[0], e[1]))
+        np.testing.assert_allclose(exact, a @ e, rtol=0, atol=1e-4 * np.max(np.abs(a @ e)))
+
+
+def test_the_relation_2i_is_exact_for_the_design_matrices():
+    """A_independent = A_base J: the two sets span the same correction space."""
+    b, x, y, z = _points(5)
+    j = independent_to_base(b)
+    np.testing.assert_allclose(independent_design_matrix(x, y, z, None, b),
+                               design_matrix(x, y, z, base_centre(b)) @ j,
+                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(j @ base_to_independent(b), np.eye(5), atol=1e-15)
+    e = np.array([1e-4, -2e-4, 3e-4, 4e-4, -5e-4])
+    np.testing.assert_allclose(to_independent(to_dependent(e, b), b), e, rtol=1e-12)
+    # the printed relation, element by element
+    d = to_dependent(e, b)
+    np.testing.assert_allclose(d, [-b * e[0], b * e[1], e[2] - e[0], e[3] - e[1], e[4]],
+                               rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", SAMPLE_FILES)
+def test_same_residuals_m0_and_corrections_on_the_samples(name):
+    (model,) = read_models(SAMPLES / name)
+    dep = adjust(model, options=AdjustOptions())
+    ind = adjust(model, options=AdjustOptions(elements="independent"))
+    assert ind.element_set is INDEPENDENT and dep.element_set is DEPENDENT
+    assert ind.m0 == pytest.approx(dep.m0, rel=1e-9)
+    scale = float(np.max(np.abs(model.py)))
+    np.testing.assert_allclose(ind.v, dep.v, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(ind.obs_stats.r, dep.obs_stats.r, rtol=0, atol=1e-9)
+    # the independent elements and cofactors are eq. (2i) of the base-centred ones
+    ji = base_to_independent(dep.base)
+    np.testing.assert_allclose(ind.x, ji @ dep.base_x, rtol=1e-9,
+                               atol=1e-9 * np.max(np.abs(ind.x)))
+    np.testing.assert_allclose(ind.Q, ji @ dep.base_Q @ ji.T, rtol=1e-8,
+                               atol=1e-9 * np.max(np.abs(ind.Q)))
+    np.testing.assert_allclose(ind.base_x, ind.x, rtol=0, atol=0)
+    np.testing.assert_allclose(ind.corrections, -ind.x, rtol=0, atol=0)
+
+
+def test_same_statistics_with_sigma0_snooping_and_robust():
+    (model,) = read_models(SAMPLES / "blunder20.csv")
+    for extra in ({"sigma0": 1.0}, {"sigma0": 1.0, "snoop": True},
+                  {"sigma0": 1.0, "robust": "huber"}, {"robust": "danish"}):
+        dep = adjust(model, options=AdjustOptions(**extra))
+        ind = adjust(model, options=AdjustOptions(elements="independent", **extra))
+        assert ind.m0 == pytest.approx(dep.m0, rel=1e-9), extra
+        assert ind.points == dep.points, extra
+        for key in ("r", "w", "mdb", "blunder"):
+            np.testing.assert_allclose(getattr(ind.obs_stats, key), getattr(dep.obs_stats, key),
+                                       rtol=1e-7, atol=1e-9, err_msg=f"{extra} {key}")
+        gd, gi = dep.global_test, ind.global_test
+        assert (gd is None) == (gi is None)
+        if gd is not None:
+            assert gi.statistic == pytest.approx(gd.statistic, rel=1e-9)
+            assert gi.passed == gd.passed
+        assert ind.verdict["status"] == dep.verdict["status"]
+        assert ind.verdict["point"] == dep.verdict["point"]
+
+
+def test_a_strip_of_models_at_once():
+    dep = list(adjust_many(read_models(SAMPLES / "strip.csv"), AdjustOptions()))
+    ind = list(adjust_many(read_models(SAMPLES / "strip.csv"),
+                           AdjustOptions(elements="independent")))
+    assert len(dep) == len(ind) == 5
+    for d, i in zip(dep, ind):
+        assert i.m0 == pytest.approx(d.m0, rel=1e-9)
+        ji = base_to_independent(d.base)
+        np.testing.assert_allclose(i.x, ji @ d.base_x, rtol=1e-8,
+                                   atol=1e-9 * np.max(np.abs(i.x)))
+
+
+def test_the_mdb_effects_are_those_of_the_dependent_ones_through_2i():
+    (model,) = read_models(SAMPLES / "model20.csv")
+    dep = adjust(model, options=AdjustOptions(sigma0=1.0))
+    ind = adjust(model, options=AdjustOptions(sigma0=1.0, elements="independent"))
+    ji = base_to_independent(dep.base)
+    np.testing.assert_allclose(ind.obs_stats.effect, dep.obs_stats.base_effect @ ji.T,
+                               rtol=1e-7, atol=1e-12)
+
+
+def test_the_record_names_its_elements(capsys, schema):
+    code, out, err = run(["adjust", str(SAMPLES / "model20.csv"), "--elements", "independent",
+                          "--sigma0", "1", "--effects", "--format", "jsonl",
+                          "--angle-unit", "mgon"], capsys)
+    assert code == 0, err
+    rec = parse_jsonl(out)[0]
+    jsonschema.validate(rec, schema)
+    assert rec["element_set"] == "independent"
+    names = ["dkappa1", "dphi1", "dkappa2", "dphi2", "domega2"]
+    assert list(rec["elements"]) == names == list(rec["corrections"])
+    assert rec["centre"]["mode"] == "projection centres"
+    assert rec["centre"]["x_d"] == rec["base"]
+    for n in names:
+        assert rec["corrections"][n] == -rec["elements"][n]["value"]
+        assert rec["elements"][n]["std"] > 0
+    assert list(rec["residuals"][0]["mdb_effect"]) == names
+    code, out, _ = run(["adjust", str(SAMPLES / "model20.csv"), "--sigma0", "1",
+                        "--format", "jsonl"], capsys)
+    dep = parse_jsonl(out)[0]
+    assert dep["element_set"] == "dependent"
+    assert rec["m0"] == pytest.approx(dep["m0"], rel=1e-9)
+    assert rec["global_test"]["statistic"] == pytest.approx(dep["global_test"]["statistic"],
+                                                            rel=1e-9)
+    # a correlation of the independent cofactor, against eq. (2i) of the dependent one
+    q = np.array(dep["base_cofactor"])
+    ji = base_to_independent(dep["base"])
+    qi = ji @ q @ ji.T
+    np.testing.assert_allclose(np.array(rec["cofactor"]), qi, rtol=1e-7,
+                               atol=1e-9 * np.max(np.abs(qi)))
+    d = np.sqrt(np.diag(qi))
+    np.testing.assert_allclose(np.array(rec["correlation"]), qi / np.outer(d, d), atol=1e-9)
+
+
+def test_table_and_csv(capsys):
+    code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), "--elements", "independent",
+                          "--format", "table", "-v"], capsys)
+    assert code == 0, err
+    assert "κ′ left" in out and "ω″ right" in out and "each projector" in out
+    assert "O″ = (b, 0, 0)" in out
+    code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), "--elements", "independent",
+                          "--format", "table"], capsys)
+    assert max(len(line) for line in out.splitlines()) <= 80
+    code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), "--elements", "independent",
+                          "--format", "csv"], capsys)
+    assert code == 0, err
+    head = out.splitlines()[0].split(",")
+    assert "dkappa1" in head and "correction_domega2" in head and "db_y" not in head
+
+
+def test_centre_is_for_the_dependent_elements(capsys):
+    code, out, err = run(["adjust", str(SAMPLES / "gruber6.csv"), "--elements", "independent",
+                          "--centre", "base"], capsys)
+    assert code == 2 and out == ""
+    assert "--centre" in err and "independent" in err and "Traceback" not in err
+
+
+def test_an_undetermined_layout_names_independent_elements():
+    from roorient.adjustment.explain import explain_singular
+
+    x = np.array([0.0, 20, 40, 60, 80, 90])
+    y = np.zeros(6)
+    z = np.full(6, 150.0)
+    msg = explain_singular(x, y, z, np.ones(6), base_centre(90.0), 1e17, INDEPENDENT, 90.0)
+    assert "φ′" in msg and "base line" in msg
+    assert to_base_matrix(base_centre(90.0), 90.0).shape == (5, 5)
