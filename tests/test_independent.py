@@ -230,3 +230,22 @@ def test_an_undetermined_layout_names_independent_elements():
     msg = explain_singular(x, y, z, np.ones(6), base_centre(90.0), 1e17, INDEPENDENT, 90.0)
     assert "φ′" in msg and "base line" in msg
     assert to_base_matrix(base_centre(90.0), 90.0).shape == (5, 5)
+
+
+@pytest.mark.parametrize("k, z", [(80.0, 152.0), (30.0, 150.0), (100.0, 90.0)])
+def test_von_gruber_correlations_closed_form(k, z):
+    """docs/conventions.md: on the six von Gruber points no centre decorrelates the
+    independent elements; rho(κ′, ω″) = (3 + 2t)/sqrt((3 + 2t)^2 + 4t^2), t = k^2/z^2,
+    rho(κ′, κ″) = rho(κ′, ω″)^2, whatever b; φ′ and φ″ are uncorrelated."""
+    for b in (90.0, 60.0):
+        x = np.array([0.0, b, 0.0, b, 0.0, b])
+        y = np.array([0.0, 0.0, k, k, -k, -k])
+        res = adjust(x, y, np.full(6, z), np.zeros(6), base=b, elements="independent")
+        c = res.correlation
+        t = k * k / (z * z)
+        rho = (3 + 2 * t) / np.sqrt((3 + 2 * t) ** 2 + 4 * t * t)
+        assert c[0, 4] == pytest.approx(rho, rel=1e-9)
+        assert c[2, 4] == pytest.approx(rho, rel=1e-9)
+        assert c[0, 2] == pytest.approx(rho * rho, rel=1e-9)
+        for i in (1, 3):
+            assert np.all(np.abs(np.delete(c[i], i)) < 1e-12)
