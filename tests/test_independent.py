@@ -249,3 +249,56 @@ def test_von_gruber_correlations_closed_form(k, z):
         assert c[0, 2] == pytest.approx(rho * rho, rel=1e-9)
         for i in (1, 3):
             assert np.all(np.abs(np.delete(c[i], i)) < 1e-12)
+
+
+def test_table_1i_against_the_dependent_weights_through_2i():
+    from roorient.design.table1 import table1
+    from roorient.design.table_independent import table1_independent
+
+    ti = table1_independent()
+    t1 = table1()
+    assert len(ti.rows) == 10
+    for r, r1 in zip(ti.rows, t1.rows):
+        assert (r.n, r.case) == (r1.n, r1.case)
+        for name, v in r.computed.items():
+            assert v == pytest.approx(r.from_dependent[name], rel=1e-9), (r.n, r.case, name)
+        # dω = ω″ and the angles' cofactor does not depend on the centre
+        assert r.computed["a_omega2"] == pytest.approx(r1.computed["a_omega"], rel=1e-9)
+    # N = 6: a_kappa1 = 1/sqrt(3 (1 - rho)), rho = rho(κ′, κ″) of the closed form
+    t = (80.0 / 152.0) ** 2
+    rho = (3 + 2 * t) ** 2 / ((3 + 2 * t) ** 2 + 4 * t * t)
+    assert ti.rows[0].computed["a_kappa1"] == pytest.approx(1 / np.sqrt(3 * (1 - rho)),
+                                                            rel=1e-9)
+    assert ti.rows[0].computed["a_phi1"] == pytest.approx(np.sqrt(0.5), rel=1e-9)
+    # a_phi and a_omega2 are pure numbers; a_kappa depends on k/z
+    other = table1_independent(60.0, 40.0, 150.0)
+    for r, o in zip(ti.rows, other.rows):
+        for name in ("a_phi1", "a_phi2", "a_omega2"):
+            assert o.computed[name] == pytest.approx(r.computed[name], rel=1e-9)
+    assert other.rows[0].computed["a_kappa1"] > 2 * ti.rows[0].computed["a_kappa1"]
+
+
+def test_design_cli_independent(capsys):
+    import json
+
+    code, out, err = run(["design", "--table1", "--elements", "independent", "--format",
+                          "json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["schema"] == "roorient/table1i/1" and doc["largest_difference"] < 1e-9
+    code, out, err = run(["design", "--table1", "--elements", "independent", "--format",
+                          "table"], capsys)
+    assert code == 0 and "Table 1i" in out and "agree within 1e-9" in out
+    assert max(len(line) for line in out.splitlines()) <= 80
+    code, out, err = run(["design", "--layout", "20", "--elements", "independent",
+                          "--sigma0", "0.003", "--format", "json"], capsys)
+    assert code == 0, err
+    rec = json.loads(out)
+    assert rec["element_set"] == "independent"
+    assert list(rec["Q"]) == ["dkappa1", "dphi1", "dkappa2", "dphi2", "domega2"]
+    code, out, err = run(["design", "--layout", "20", "--sigma0", "0.003", "--format",
+                          "json"], capsys)
+    dep = json.loads(out)
+    # the first-order relation: Q_φ′ = Q_db_z(base) / b^2
+    assert rec["Q"]["dphi1"] == pytest.approx(dep["base_Q"]["db_z"] / 90.0**2, rel=1e-9)
+    assert rec["Q"]["domega2"] == pytest.approx(dep["Q"]["domega"], rel=1e-9)

@@ -14,8 +14,9 @@ MODES = {
     "the records": ("residuals", "effects"),
     "--summary": ("summary",),
 }
-COMMON = ("files", "base", "height", "centre", "elements", "sigma0", "method", "alpha", "alpha0", "beta",
-          "snoop", "robust", "fail_fast", "fmt", "output", "angle_unit", "config_path", "verbose")
+COMMON = ("files", "base", "height", "centre", "elements", "sigma0", "method", "alpha",
+          "alpha0", "beta", "snoop", "robust", "fail_fast", "fmt", "output", "angle_unit",
+          "config_path", "verbose")
 
 
 @click.command()

@@ -13,8 +13,8 @@ _MEASURED = ("sigma0", "angle_unit")
 OPT_GRID = "--optimize over a --grid"
 OPT_FILE = "--optimize over a FILE"
 MODES: dict[str, tuple[str, ...]] = {
-    **{mode: (*names, *_MEASURED) for mode, names in layout_args.MODES.items()},
-    "--table1": ("table1", "b", "k", "z"),
+    **{mode: (*names, *_MEASURED, "elements") for mode, names in layout_args.MODES.items()},
+    "--table1": ("table1", "b", "k", "z", "elements"),
     "--sweep": ("do_sweep", "steps", "b", "k", "z"),
     OPT_GRID: ("optimize_n", "objective", "grid", *layout_args.PARAMETRIC, *_MEASURED),
     OPT_FILE: ("optimize_n", "objective", "file", "base", "height", *_MEASURED),
@@ -29,7 +29,9 @@ COMMON = ("fmt", "output", "config_path")
 @click.argument("file", required=False)
 @options.layout_options
 @options.sigma0_opt
-@click.option("--table1", is_flag=True, help="Reproduce the paper's Table 1.")
+@options.elements_opt
+@click.option("--table1", is_flag=True, help="Reproduce the paper's Table 1 (with "
+              "--elements independent: Table 1i, the independent elements' weight numbers).")
 @click.option("--sweep", "do_sweep", is_flag=True,
               help="Figure 2: N = 20 as the areas grow from case A to case M.")
 @click.option("--steps", type=click.IntRange(2, 10001), default=11, show_default=True,
@@ -77,10 +79,18 @@ def design(ctx: click.Context, **_: Any) -> int:
     unit_a = settings.angle_unit(s)
     b, k = s["b"], s["k"]
     z = s["z"] if s["z"] is not None else 152.0
+    elements = s["elements"] or "dependent"
     if s["table1"]:
+        settings.check_mode(s, "--table1", MODES, COMMON)
+        if elements == "independent":
+            from roorient.design.table_independent import table1_independent
+
+            doc = table1_independent(b, k, z).to_dict()
+            with Output(s["output"]) as out:
+                render.emit_table1i(out, doc, fmt_name)
+            return 0
         from roorient.design.table1 import table1 as make_table
 
-        settings.check_mode(s, "--table1", MODES, COMMON)
         doc = make_table(b, k, z).to_dict()
         with Output(s["output"]) as out:
             render.emit_table1(out, doc, fmt_name)
@@ -129,7 +139,7 @@ def design(ctx: click.Context, **_: Any) -> int:
         from roorient.errors import GeometryError
 
         raise GeometryError(f"layout has {lay.n} points; expected at least 5")
-    result = weight_numbers(lay, sigma0=s["sigma0"])
+    result = weight_numbers(lay, sigma0=s["sigma0"], elements=elements)
     rec = result.to_dict(unit_a)
     if rec["singular"]:
         settings.error("the layout leaves an element undetermined (singular normal matrix)")

@@ -7,7 +7,8 @@ from typing import IO, Any
 from roorient.cli.output import console, printable, write_data
 from roorient.cli.report_format import NOISE, clean_num, show_id
 
-PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
+PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω",
+          "dkappa1": "κ′", "dphi1": "φ′", "dkappa2": "κ″", "dphi2": "φ″", "domega2": "ω″"}
 COEFS = ("a_bz", "a_kappa", "a_phi", "a_omega")
 #: what each --objective minimises (eq. 20's weight numbers, dimensionless)
 OBJECTIVE_NAMES = {"dphi": "a_φ² (weight number of dφ, eq. 20)",
@@ -55,8 +56,11 @@ def emit_design(out: IO[str], rec: dict[str, Any], fmt: str) -> None:
     ref = rec["reference"]
     con.print(f"[bold]{show_id(rec['layout'])}[/]   N = {rec['n']}   base b = "
               f"{_num(rec['base'])}   length unit: {rec['units']['length']}")
-    con.print(f"  rotation centre: x_d = {_num(c['x_d'])}, y_d = {_num(c['y_d'])}, "
-              f"z_d = {_num(c['z_d'], 10)}")
+    if rec.get("element_set", "dependent") == "dependent":
+        con.print(f"  rotation centre: x_d = {_num(c['x_d'])}, y_d = {_num(c['y_d'])}, "
+                  f"z_d = {_num(c['z_d'], 10)}")
+    else:
+        con.print("  rotation centres: the projection centres O′ = (0, 0, 0), O″ = (b, 0, 0)")
     if c["z_d_eq11"] is not None:
         con.print(f"  (eq. 11: z_d = {_num(c['z_d_eq11'], 10)})")
     # below the rounding noise of its computation a correlation is 0
@@ -81,9 +85,10 @@ def emit_design(out: IO[str], rec: dict[str, Any], fmt: str) -> None:
         t.add_row(*cells)
     con.print(t)
     co = rec["coefficients"]
+    names = list(co)
     con.print(f"  eq. (20) at b = {_num(ref['b'])}, k = {_num(ref['k'])}, z = {_num(ref['z'])}: "
-              + "   ".join(f"{n} = {co[n]:.4f}" for n in COEFS[:2]))
-    con.print("    " + "   ".join(f"{n} = {co[n]:.4f}" for n in COEFS[2:]))
+              + "   ".join(f"{n} = {co[n]:.4f}" for n in names[:2]))
+    con.print("    " + "   ".join(f"{n} = {co[n]:.4f}" for n in names[2:]))
     _reliability(con, rec)
 
 
@@ -186,6 +191,43 @@ def emit_table1(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
     for case, blk in doc["asymptotic"].items():
         for f in blk["flags"]:
             con.print(f"  N→∞ {case}: {f}")
+
+
+def flatten_table1i(doc: dict[str, Any]) -> list[dict[str, Any]]:
+    rows = []
+    for r in doc["rows"]:
+        row: dict[str, Any] = {"n": r["n"], "case": r["case"]}
+        for src in ("computed", "from_dependent"):
+            row.update({f"{src}_{name}": v for name, v in r[src].items()})
+        rows.append(row)
+    return rows
+
+
+def emit_table1i(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
+    """Table 1i (``roorient.design.table_independent``): the independent elements'
+    coefficients of eq. (20), computed from eq. (1i)."""
+    if write_data(out, doc, fmt, lambda: flatten_table1i(doc)):
+        return
+    from rich.table import Table
+
+    con = console(out)
+    ref = doc["reference"]
+    names = list(doc["forms"])
+    t = Table(title="Table 1i: independent elements, eq. (20)", show_edge=False)
+    t.add_column("N")
+    t.add_column("case")
+    for name in names:
+        t.add_column(name, justify="right")
+    for r in doc["rows"]:
+        t.add_row(str(r["n"]), r["case"], *[f"{r['computed'][n]:.3f}" for n in names])
+    con.print(t)
+    con.print(f"  at b = {_num(ref['b'])}, k = {_num(ref['k'])}, z = {_num(ref['z'])} "
+              "(a_kappa1,2 depend on k/z): sqrt(Q) = a_kappa/b,")
+    con.print("  a_phi z/(k b), a_omega2 z/k² (eq. 20; a_omega2 is Table 1's a_omega)")
+    ok = doc["largest_difference"] <= 1e-9
+    con.print("  against the dependent weights through (2i): "
+              + ("agree within 1e-9 (relative)" if ok else
+                 f"DIFFER by {doc['largest_difference']:.3g} (relative)"))
 
 
 # ------------------------------------------------------------------ Figure 2

@@ -1,7 +1,8 @@
 """Planning a layout: weight numbers before anyone measures (paper, sections 1-2).
 
 Every number here comes from the one implementation of eq. (1):
-``roorient.model.design_matrix`` about ``diagonal_centre``, the weighted
+``roorient.model.design_matrix`` about ``diagonal_centre`` (or eq. (1i) of the
+independent elements, ``roorient.elements``), the weighted
 normal matrix A^T P A, Q = its inverse (the adjust pipeline's solve,
 ``roorient.adjustment.pipeline``, with zero observations, column-scaled), and
 ``to_base_matrix`` (general eq. 2) for the base-centred elements.  The closed
@@ -41,12 +42,41 @@ from roorient.adjustment.options import AdjustOptions
 from roorient.adjustment.pipeline import solve_prepared
 from roorient.adjustment.stacks import PreparedStack
 from roorient.design.layouts import Layout
-from roorient.model import ELEMENTS, design_matrix
+from roorient.elements import DEPENDENT, ElementSet, element_set
 from roorient.record import clean
 from roorient.result import max_offdiagonal_correlation
 
 SCHEMA = "roorient/design/1"
 COEFFICIENTS = ("a_bz", "a_kappa", "a_phi", "a_omega")
+
+
+def _over_k_z(b: float, k: float, z: float) -> float:
+    return k / z
+
+
+def _times_b(b: float, k: float, z: float) -> float:
+    return b
+
+
+def _k_b_over_z(b: float, k: float, z: float) -> float:
+    return k * b / z
+
+
+def _k2_over_z(b: float, k: float, z: float) -> float:
+    return k * k / z
+
+
+#: eq. (20)'s coefficients per element set: (name, element, the factor s of
+#: a = sqrt(Q) * s).  The independent ones take the normalisation of the dependent
+#: element of the same kind: a_kappa1 = sqrt(Q) b, a_phi1 = sqrt(Q) k b / z,
+#: a_omega2 = sqrt(Q) k^2 / z (docs/design.md, "independent elements")
+COEFFICIENT_FORMS: dict[str, tuple[tuple[str, str, Any], ...]] = {
+    "dependent": (("a_bz", "db_z", _over_k_z), ("a_kappa", "dkappa", _times_b),
+                  ("a_phi", "dphi", _k_b_over_z), ("a_omega", "domega", _k2_over_z)),
+    "independent": (("a_kappa1", "dkappa1", _times_b), ("a_phi1", "dphi1", _k_b_over_z),
+                    ("a_kappa2", "dkappa2", _times_b), ("a_phi2", "dphi2", _k_b_over_z),
+                    ("a_omega2", "domega2", _k2_over_z)),
+}
 
 
 @dataclass(frozen=True)
@@ -66,6 +96,7 @@ class DesignResult:
     r: np.ndarray | None = None  # redundancy numbers (roorient.stats)
     mdb: np.ndarray | None = None  # MDB per point with sigma0 (roorient.stats)
     locatable: bool | None = None  # could a blunder at any point be located
+    elements: ElementSet = DEPENDENT  # the element set of Q (roorient.elements)
 
     @property
     def redundancy(self) -> int:
@@ -77,22 +108,19 @@ class DesignResult:
 
     @property
     def q(self) -> dict[str, float]:
-        return {name: float(self.Q[i, i]) for i, name in enumerate(ELEMENTS)}
+        return {name: float(self.Q[i, i]) for i, name in enumerate(self.elements.names)}
 
     @property
     def base_q(self) -> dict[str, float]:
-        return {name: float(self.base_Q[i, i]) for i, name in enumerate(ELEMENTS)}
+        return {name: float(self.base_Q[i, i]) for i, name in enumerate(self.elements.names)}
 
     @property
     def coefficients(self) -> dict[str, float]:
+        """Eq. (20)'s coefficients of the element set (``COEFFICIENT_FORMS``)."""
         b, k, z = self.reference
         q = self.q
-        return {
-            "a_bz": math.sqrt(q["db_z"]) * k / z,
-            "a_kappa": math.sqrt(q["dkappa"]) * b,
-            "a_phi": math.sqrt(q["dphi"]) * k * b / z,
-            "a_omega": math.sqrt(q["domega"]) * k * k / z,
-        }
+        return {name: math.sqrt(q[element]) * factor(b, k, z)
+                for name, element, factor in COEFFICIENT_FORMS[self.elements.name]}
 
     @property
     def normal_max_correlation(self) -> float:
@@ -111,8 +139,9 @@ class DesignResult:
         return {k: math.sqrt(v) * self.sigma0 for k, v in q.items()}
 
     def to_dict(self, angle_unit: str = "rad") -> dict[str, Any]:
-        from roorient.model import ANGLES
         from roorient.units import angle_factor
+
+        angles = self.elements.angles
 
         f = angle_factor(angle_unit)
         lay = self.layout
@@ -121,7 +150,7 @@ class DesignResult:
             s = self.std(base)
             if s is None:
                 return None
-            return {k: v * (f if k in ANGLES else 1.0) for k, v in s.items()}
+            return {k: v * (f if k in angles else 1.0) for k, v in s.items()}
 
         x_d, y_d, z_d = self.centre
         rec: dict[str, Any] = {
@@ -132,7 +161,10 @@ class DesignResult:
             "base": lay.base,
             "params": {k: v for k, v in lay.params.items()},
             "units": {"length": lay.unit, "angle": angle_unit,
-                      "Q": "length^2 for db_y, db_z; rad^2 for the angles (unit weight)"},
+                      "Q": ("length^2 for db_y, db_z; rad^2 for the angles (unit weight)"
+                            if self.elements.name == "dependent"
+                            else "rad^2 (unit weight)")},
+            "element_set": self.elements.name,
             "centre": {"x_d": x_d, "y_d": y_d, "z_d": z_d, "z_d_eq11": self.closed_centre},
             "singular": self.singular,
             "condition": self.condition,
@@ -164,8 +196,10 @@ def weight_numbers(
     sigma0: float | None = None,
     reference: tuple[float, float, float] | None = None,
     reliability: bool = True,
+    elements: str = "dependent",
 ) -> DesignResult:
-    """Weight numbers of ``layout`` about its diagonalising centre (eq. 1, 8, 13).
+    """Weight numbers of ``layout`` about its diagonalising centre (eq. 1, 8, 13), or
+    of the independent elements about the projection centres (``elements``, eq. 1i).
 
     ``p`` are observation weights (default 1).  ``reference`` = (b, k, z) for
     eq. (20); default (base, max |y|, mean z).  ``reliability=False`` skips the
@@ -184,9 +218,10 @@ def weight_numbers(
         points=np.array(list(layout.points) + [None], dtype=object)[None, :-1],
         lines=np.full((1, layout.n), -1, dtype=np.int64),
     )
-    solved, failures = solve_prepared(prep, AdjustOptions(sigma0=sigma0))
+    es = element_set(elements)
+    solved, failures = solve_prepared(prep, AdjustOptions(sigma0=sigma0, elements=es.name))
     centre = solved.centre[0]
-    a = design_matrix(x, y, z, centre)
+    a = es.design(x, y, z, centre, float(layout.base))
     normal = np.einsum("n,ni,nj->ij", w, a, a)
     q = solved.Q[0].copy()
     base_q = solved.base_Q[0].copy()
@@ -197,7 +232,7 @@ def weight_numbers(
         reference = (layout.base, k_ref, float(np.mean(z)))
     closed = None
     pr = layout.params
-    if pr.get("kind") == "section2" and p is None:
+    if pr.get("kind") == "section2" and p is None and es.centred:
         from roorient.design.closed_forms import general
 
         closed = general(pr["b"], pr["k"], pr["d"], pr["e"], pr["d_prime"], pr["e_prime"],
@@ -219,7 +254,7 @@ def weight_numbers(
         closed_centre=closed,
         singular=failures[0] is not None,
         condition=float(solved.condition[0]),
-        r=r, mdb=mdb, locatable=locatable,
+        r=r, mdb=mdb, locatable=locatable, elements=es,
     )
 
 
