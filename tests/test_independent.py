@@ -302,3 +302,70 @@ def test_design_cli_independent(capsys):
     # the first-order relation: Q_φ′ = Q_db_z(base) / b^2
     assert rec["Q"]["dphi1"] == pytest.approx(dep["base_Q"]["db_z"] / 90.0**2, rel=1e-9)
     assert rec["Q"]["domega2"] == pytest.approx(dep["Q"]["domega"], rel=1e-9)
+
+
+TRUTH_I = {"dkappa1": -1.3e-4, "dphi1": -2.0e-4, "dkappa2": 2.5e-5, "dphi2": -4.1e-4,
+           "domega2": 1.6e-4}
+
+
+def test_simulate_independent_noise_free_comes_back_to_1e_10():
+    from roorient.design.layouts import paper_layout
+    from roorient.design.simulate import simulate
+
+    for n, relief in ((20, 0.0), (42, 12.0), (6, 0.0)):
+        lay = paper_layout(n, "M")
+        sim = simulate(lay, TRUTH_I, sigma=0.0, relief=relief, seed=4, elements="independent")
+        m = sim.models[0]
+        res = adjust(m.x, m.y, m.z, m.py, base=lay.base, elements="independent")
+        truth = np.array([TRUTH_I[k] for k in INDEPENDENT.names])
+        np.testing.assert_allclose(res.x, truth, rtol=1e-10, atol=1e-10 * np.abs(truth).max())
+        assert sim.metadata()["truth_elements"] == "independent"
+        # the dependent truth beside it, by (2i)
+        np.testing.assert_allclose(m.truth_base, to_dependent(truth, lay.base), rtol=1e-12)
+
+
+def test_simulate_independent_cli_round_trip(tmp_path, capsys):
+    target = tmp_path / "sim.csv"
+    code, _, err = run(["simulate", "--layout", "20", "--elements", "independent", "--sigma",
+                        "0", "--truth", "dkappa1=-0.13,dphi1=-0.2,domega2=0.16",
+                        "--truth-angle-unit", "mrad", "-o", str(target)], capsys)
+    assert code == 0, err
+    code, out, err = run(["adjust", str(target), "--elements", "independent",
+                          "--format", "jsonl"], capsys)
+    assert code == 0, err
+    els = parse_jsonl(out)[0]["elements"]
+    for name, v in (("dkappa1", -1.3e-4), ("dphi1", -2e-4), ("dkappa2", 0.0),
+                    ("dphi2", 0.0), ("domega2", 1.6e-4)):
+        assert els[name]["value"] == pytest.approx(v, abs=1e-9)  # py rounded to 1e-8 mm
+    code, _, err = run(["simulate", "--layout", "20", "--elements", "independent",
+                        "--truth", "db_y=0.01"], capsys)
+    assert code == 2 and "dkappa1" in err
+    code, _, err = run(["simulate", "--layout", "20", "--elements", "independent",
+                        "--truth-frame", "centre"], capsys)
+    assert code == 2 and "--truth-frame" in err
+
+
+def test_simulate_independent_monte_carlo_std_ratio():
+    """Seeded Monte Carlo: the spread of the independent elements over K models is the
+    std the design predicts (ratio within 3 MC standard errors of 1, and in 0.9-1.1)."""
+    from roorient.design.layouts import paper_layout
+    from roorient.design.simulate import simulate
+    from roorient.design.weights import weight_numbers
+
+    k_models, sigma = 1000, 0.003
+    lay = paper_layout(20, "M")
+    sim = simulate(lay, TRUTH_I, sigma=sigma, seed=25, models=k_models,
+                   elements="independent")
+    from roorient.io.parallax import ParsedModel
+
+    models = [ParsedModel(name=m.name, source=None, points=m.points, x=m.x, y=m.y, z=m.z,
+                          py=m.py, base=lay.base) for m in sim.models]
+    est = np.array([r.x for r in adjust_many(models, AdjustOptions(elements="independent"))])
+    pred = weight_numbers(lay, sigma0=sigma, elements="independent").std()
+    truth = np.array([TRUTH_I[k] for k in INDEPENDENT.names])
+    ratio = (est - truth).std(axis=0, ddof=1) / np.array([pred[k] for k in INDEPENDENT.names])
+    se = 1 / np.sqrt(2 * (k_models - 1))
+    assert np.all(np.abs(ratio - 1) < 3 * se), ratio
+    assert np.all((0.9 < ratio) & (ratio < 1.1)), ratio
+    mean = (est - truth).mean(axis=0) / np.array([pred[k] for k in INDEPENDENT.names])
+    assert np.all(np.abs(mean) < 3 / np.sqrt(k_models)), mean

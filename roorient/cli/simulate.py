@@ -10,16 +10,21 @@ import click
 from roorient.cli import layout_args, options
 
 DEFAULT_TRUTH = "db_y=0.012,db_z=-0.018,dkappa=1.2e-4,dphi=-2.1e-4,domega=1.6e-4"
+#: the same orientation in the independent elements (eq. (2i) at b = 90)
+DEFAULT_TRUTH_INDEPENDENT = ("dkappa1=-1.3333e-4,dphi1=-2e-4,dkappa2=-1.3333e-5,"
+                             "dphi2=-4.1e-4,domega2=1.6e-4")
 COMMON = ("truth_text", "truth_frame", "truth_angle_unit", "sigma", "relief", "seed", "models",
-          "output", "config_path")
+          "output", "config_path", "elements")
 
 
 @click.command(short_help="Write y-parallaxes of eq. (1) for a layout, with known elements.")
 @click.argument("file", required=False)
 @options.layout_options
-@click.option("--truth", "truth_text", default=DEFAULT_TRUTH, show_default=True,
+@options.elements_opt
+@click.option("--truth", "truth_text", default=None,
               help="True elements NAME=VALUE,... (lengths in the layout unit; angles in "
-                   "--truth-angle-unit); missing elements are 0.")
+                   "--truth-angle-unit); missing elements are 0.  Default: "
+                   f"{DEFAULT_TRUTH} (--elements independent: {DEFAULT_TRUTH_INDEPENDENT}).")
 @click.option("--truth-frame", type=click.Choice(["centre", "base"]), default="base",
               show_default=True,
               help="The truth is about the diagonalising centre, or base-centred (eq. 2).")
@@ -56,8 +61,15 @@ def simulate(ctx: click.Context, **_: Any) -> int:
         factor = angle_factor(s["truth_angle_unit"])
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--truth-angle-unit") from None
+    elements = s["elements"] or "dependent"
+    if elements == "independent" and "truth_frame" in s.given:
+        raise click.UsageError("--truth-frame is for the dependent elements: the independent "
+                               "ones turn about the projection centres")
+    text = s["truth_text"]
+    if text is None:
+        text = DEFAULT_TRUTH_INDEPENDENT if elements == "independent" else DEFAULT_TRUTH
     try:
-        truth = parse_truth(s["truth_text"], factor)
+        truth = parse_truth(text, factor, elements)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--truth") from None
     mode = layout_args.layout_mode(s)
@@ -70,7 +82,7 @@ def simulate(ctx: click.Context, **_: Any) -> int:
                                      param_hint=f"--{name}")
     try:
         sim = run(lay, truth, frame=s["truth_frame"], sigma=s["sigma"], relief=s["relief"],
-                  seed=s["seed"], models=s["models"])
+                  seed=s["seed"], models=s["models"], elements=elements)
     except ValueError as exc:
         raise click.BadParameter(str(exc)) from None
     with Output(s["output"]) as out:

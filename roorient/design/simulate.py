@@ -32,6 +32,7 @@ from typing import IO, Any
 import numpy as np
 
 from roorient.design.layouts import Layout
+from roorient.elements import DEPENDENT, ElementSet, element_set, independent_to_base
 from roorient.model import ELEMENTS, diagonal_centre, predicted_parallax, to_base_matrix
 
 SCHEMA = "roorient/simulate/1"
@@ -61,6 +62,9 @@ class Simulation:
     truth: dict[str, float]
     meta: dict[str, str] = field(default_factory=dict)
     sigma_per_point: bool = False
+    #: the element set of ``truth`` (``roorient.elements``); the truth of the other set
+    #: is written beside it (eq. (2i): exact for the parallaxes of eq. (1)/(1i))
+    elements: ElementSet = DEPENDENT
 
     def metadata(self) -> dict[str, str]:
         """'# key: value' lines for the CSV (the reader keeps unknown keys)."""
@@ -82,6 +86,10 @@ class Simulation:
             meta[f"truth_{name}"] = f"{m0.truth_base[i]:.10g}"
         for i, name in enumerate(ELEMENTS):
             meta[f"truth_centre_{name}"] = f"{m0.truth_centre[i]:.10g}"
+        if not self.elements.centred:
+            meta["truth_elements"] = self.elements.name
+            for name in self.elements.names:
+                meta[f"truth_{name}"] = f"{self.truth[name]:.10g}"
         if len(self.models) > 1:
             # with relief every model has its own centre, hence its own centred truth
             meta["truth_centre_of"] = m0.name
@@ -107,25 +115,29 @@ class Simulation:
                 stream.write(",".join(row) + "\n")
 
 
-def parse_truth(text: str, angle_factor: float = 1.0) -> dict[str, float]:
-    """'db_y=0.01,dphi=-2e-4' -> dict; angles divided by ``angle_factor`` (to rad)."""
-    out = {name: 0.0 for name in ELEMENTS}
+def parse_truth(text: str, angle_factor: float = 1.0,
+                elements: str | ElementSet = "dependent") -> dict[str, float]:
+    """'db_y=0.01,dphi=-2e-4' -> dict; angles divided by ``angle_factor`` (to rad).
+    ``elements`` names the set ('independent': dkappa1=...,domega2=...)."""
+    es = element_set(elements)
+    names = es.names
+    out = {name: 0.0 for name in names}
     if not text.strip():
         return out
     for part in text.split(","):
         if "=" not in part:
             raise ValueError(f"{part!r}; expected NAME=VALUE with NAME one of "
-                             f"{', '.join(ELEMENTS)}")
+                             f"{', '.join(names)}")
         key, value = (s.strip() for s in part.split("=", 1))
         if key not in out:
-            raise ValueError(f"unknown element {key!r}; expected one of {', '.join(ELEMENTS)}")
+            raise ValueError(f"unknown element {key!r}; expected one of {', '.join(names)}")
         try:
             v = float(value)
         except ValueError:
             raise ValueError(f"{key}={value!r}; expected a number") from None
         if not math.isfinite(v):
             raise ValueError(f"{key}={value!r}; expected a finite number")
-        out[key] = v / angle_factor if key in ("dkappa", "dphi", "domega") else v
+        out[key] = v / angle_factor if key in es.angles else v
     return out
 
 
@@ -150,8 +162,13 @@ def simulate(
     seed: int | None = None,
     models: int = 1,
     rng: np.random.Generator | None = None,
+    elements: str = "dependent",
 ) -> Simulation:
     """Simulate ``models`` models of ``layout`` (module docstring).
+
+    ``elements="independent"``: ``truth`` holds dkappa1, dphi1, dkappa2, dphi2, domega2
+    (eq. 1i, about the projection centres; ``frame`` does not apply); they become the
+    base-centred truth by eq. (2i), which gives the parallaxes of eq. (1i) exactly.
 
     ``sigma`` is one std for every reading or one per point; the noise is
     ``rng.standard_normal(N) * sigma``.  ``rng`` (a numpy Generator) replaces
@@ -168,10 +185,15 @@ def simulate(
         raise ValueError(f"models = {models}; expected at least 1")
     if not relief >= 0:
         raise ValueError(f"relief = {relief}; expected relief >= 0")
-    unknown = set(truth) - set(ELEMENTS)
+    es = element_set(elements)
+    unknown = set(truth) - set(es.names)
     if unknown:
-        raise ValueError(f"unknown elements {sorted(unknown)}; expected {', '.join(ELEMENTS)}")
-    t = np.array([float(truth.get(name, 0.0)) for name in ELEMENTS])
+        raise ValueError(f"unknown elements {sorted(unknown)}; expected {', '.join(es.names)}")
+    given = np.array([float(truth.get(name, 0.0)) for name in es.names])
+    t = given
+    if not es.centred:  # eq. (2i): the base-centred dependent truth
+        t = independent_to_base(layout.base) @ given
+        frame = "base"
     if rng is None:
         rng = np.random.default_rng(seed)
     k = float(np.max(np.abs(layout.y))) if layout.n else 1.0
@@ -203,8 +225,8 @@ def simulate(
                                   t_centre, t_base))
     sigma_meta = float(sig) if sig.ndim == 0 else float(np.sqrt(np.mean(sig**2)))
     return Simulation(layout, tuple(out), sigma_meta, seed, float(relief), frame,
-                      {name: float(v) for name, v in zip(ELEMENTS, t)},
-                      sigma_per_point=bool(sig.ndim == 1))
+                      {name: float(v) for name, v in zip(es.names, given)},
+                      sigma_per_point=bool(sig.ndim == 1), elements=es)
 
 
 def summary(sim: Simulation) -> dict[str, Any]:
