@@ -34,6 +34,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -68,9 +69,8 @@ class ElementSet:
     pretty: dict[str, str]
     projector: dict[str, str]
     centred: bool
-    design: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
-                     np.ndarray]
-    to_base: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    design: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Any], np.ndarray]
+    to_base: Callable[[np.ndarray, Any], np.ndarray]
     reference: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None], np.ndarray]
     #: the report's words: the first column's head, the base-centred column's head, and
     #: the line above the corrections

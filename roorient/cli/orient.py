@@ -128,6 +128,8 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
         rms = rec["image_rms"]
         con.print(f"  image residual rms: x1 {_num(rms['x1'], 4)}  y1 {_num(rms['y1'], 4)}  "
                   f"x2 {_num(rms['x2'], 4)}  y2 {_num(rms['y2'], 4)}  all {_num(rms['all'], 4)}")
+    if rec.get("independent"):
+        _render_independent(con, rec["independent"], units)
     for line in rejected_lines(rec):
         con.print(f"  {line}")
     if rec.get("points"):
@@ -135,6 +137,37 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
     if rec.get("error"):
         con.print(f"  [bold red]error:[/] {show_id(rec['error'])}")
     con.print()
+
+
+def _independent_record(pair: Any, result: Any, s: Any, unit: str) -> dict[str, Any]:
+    """``--elements independent``: the record's ``independent`` block
+    (``roorient.relative.independent.independent_record``)."""
+    from roorient.relative.independent import independent_record
+    from roorient.relative.iterate import MAX_ITER, TOL
+    from roorient.relative.rays import check_pair
+
+    p = check_pair(pair, s["focal"], s["bx"])
+    return independent_record(p, result, unit, sigma0=s["sigma0"],
+                              tol=s["tol"] if s["tol"] is not None else TOL,
+                              max_iter=s["max_iter"] if s["max_iter"] is not None
+                              else MAX_ITER)
+
+
+def _render_independent(con: Any, block: dict[str, Any], units: dict[str, Any]) -> None:
+    """The independent elements of ``--elements independent``: base fixed along X."""
+    from rich.table import Table
+
+    con.print(f"  independent: base fixed, b = {_num(block['b'], 8)} {units['image']}; "
+              f"m0 = {_num(block.get('m0'), 4)}")
+    t = Table(show_edge=False, pad_edge=False)
+    for col, justify in (("element", "left"), ("unit", "left"), ("value", "right"),
+                         ("std", "right")):
+        t.add_column(col, justify=justify)  # type: ignore[arg-type]
+    for name, label in (("kappa1", "κ′"), ("phi1", "φ′"), ("kappa2", "κ″"), ("phi2", "φ″"),
+                        ("omega2", "ω″")):
+        e = block["elements"][name]
+        t.add_row(label, units["angle"], _num(e["value"], 8), _num(e["std"], 3))
+    con.print(t)
 
 
 def _points(con: Any, rec: dict[str, Any], adj: Any) -> None:
@@ -225,6 +258,7 @@ def _coplanarity_residuals(con: Any, rec: dict[str, Any], ru: str, kv: float) ->
 @options.transform_opt
 @options.sigma0_opt
 @options.criterion_opt
+@options.elements_opt
 @options.snoop_opt
 @options.robust_opt
 @click.option("--tol", type=float, default=None,
@@ -296,6 +330,8 @@ def orient(ctx: click.Context, **_: Any) -> int:
             rec["warnings"] = noted
         for line in rejected_lines(rec):
             settings.warn(f"pair '{rec['model']}': {line}")
+        if s["elements"] == "independent" and result.converged:
+            rec["independent"] = _independent_record(pair, result, s, unit)
         if no_residuals:
             rec.pop("adjustment", None)
     except ModelError as exc:

@@ -43,7 +43,13 @@ def intersect(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c:
               bx: float, theta: np.ndarray) -> Intersection:
     """Solve lam1 r1 - lam2 r2 = B in X and Z; p_Y is the Y gap between the rays."""
     r1, r2 = rays(x1, y1, x2, y2, c, theta)
-    by, bz = theta[0], theta[1]
+    return intersect_rays(r1, r2, bx, theta[0], theta[1])
+
+
+def intersect_rays(r1: np.ndarray, r2: np.ndarray, bx: float, by: float, bz: float
+                   ) -> Intersection:
+    """The intersection of model rays r1 from the origin and r2 from (bx, by, bz), (N, 3)
+    each: X and Z of both rays agree, p_Y is the Y gap (right minus left)."""
     d = r1[:, 2] * r2[:, 0] - r1[:, 0] * r2[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         lam1 = (r2[:, 0] * bz - r2[:, 2] * bx) / d
