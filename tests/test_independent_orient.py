@@ -4,14 +4,12 @@ independent model system, and orient --elements independent."""
 
 from __future__ import annotations
 
-import io
 import json
 
 import jsonschema
 import numpy as np
 import pytest
-from conftest import SAMPLES, run
-from test_orient_criteria import CALGARY, PRINTED, _fmt
+from conftest import SAMPLES, printed, run
 
 from roorient.io.images import ImagePair, read_image_pair
 from roorient.relative.independent import (
@@ -25,6 +23,9 @@ from roorient.relative.rays import check_pair, intersect, intersect_rays
 from roorient.relative.result import record_schema
 from roorient.rotation import rotation_matrix
 
+#: Lichti's Calgary example as printed (/work/shared/reference/README.md, section 1)
+PRINTED = {"by": "5.0455", "bz": "2.1725", "omega": "0.4392", "phi": "1.5080",
+           "kappa": "3.1575"}
 FOCAL = 152.0
 B = 90.0
 #: an independent orientation (kappa1, phi1, kappa2, phi2, omega2), radians
@@ -32,7 +33,7 @@ TRUTH = np.radians([-1.6, -1.1, 1.5, -2.7, 1.9])
 
 
 def _calgary(criterion):
-    pair = read_image_pair(io.BytesIO(CALGARY.encode()), name="calgary")
+    pair = read_image_pair(SAMPLES / "orient_pair_calgary.csv")
     return pair, orient_pair(pair, bx=92.0, criterion=criterion)
 
 
@@ -56,18 +57,18 @@ def _independent_pair(truth=TRUTH, b=B, noise=0.0, seed=1):
 
 def test_calgary_printed_orientation_converts_and_back_to_its_digits():
     deg = np.pi / 180
-    printed = np.array([5.0455, 2.1725, 0.4392 * deg, 1.5080 * deg, 3.1575 * deg])
-    b, ind = independent_totals(92.0, printed)
+    print_ = np.array([5.0455, 2.1725, 0.4392 * deg, 1.5080 * deg, 3.1575 * deg])
+    b, ind = independent_totals(92.0, print_)
     assert b == pytest.approx(np.linalg.norm([92.0, 5.0455, 2.1725]), rel=1e-12)
     back = dependent_totals(b, ind, 92.0)
-    np.testing.assert_allclose(back, printed, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(back, print_, rtol=1e-12, atol=1e-14)
     # the fitted orientation too: converted and back it prints the published digits
     _, res = _calgary("coplanarity")
     b, ind = independent_totals(res.bx, res.totals)
     back = dependent_totals(b, ind, res.bx)
     got = dict(zip(("by", "bz", "omega", "phi", "kappa"),
                    back * np.array([1, 1, 1 / deg, 1 / deg, 1 / deg])))
-    assert {k: _fmt(v, PRINTED[k]) for k, v in got.items()} == PRINTED
+    assert all(printed(v, PRINTED[k]) for k, v in got.items()), got
 
 
 def test_the_conversion_is_a_turn_of_the_model():
