@@ -369,3 +369,9 @@ def test_simulate_independent_monte_carlo_std_ratio():
     assert np.all((0.9 < ratio) & (ratio < 1.1)), ratio
     mean = (est - truth).mean(axis=0) / np.array([pred[k] for k in INDEPENDENT.names])
     assert np.all(np.abs(mean) < 3 / np.sqrt(k_models)), mean
+
+
+def test_summary_is_for_the_dependent_elements(capsys):
+    code, out, err = run(["adjust", str(SAMPLES / "strip.csv"), "--elements", "independent",
+                          "--summary"], capsys)
+    assert code == 2 and out == "" and "--summary" in err and "Traceback" not in err
