@@ -28,10 +28,15 @@ def model_points(n=10, seed=1):
 
 
 def test_transform_is_the_issue_formula():
+    """Default (object-to-model, Wolf & Dewitt / 3DCONF): X = s M^T x + T with
+    M = R3(kappa) R2(phi) R1(omega); model-to-object (Lichti): r_o = s R r_m + t with R
+    that matrix itself."""
     _, m = model_points(3)
     r = rotation_matrix(*TRUE[1:4])  # R3(kappa) R2(phi) R1(omega) of roorient.rotation
-    want = TRUE[0] * (r @ m.T).T + TRUE[4:]
-    assert np.allclose(transform(TRUE, m), want, rtol=0, atol=1e-9)
+    lichti = TRUE[0] * (r @ m.T).T + TRUE[4:]
+    textbook = TRUE[0] * (r.T @ m.T).T + TRUE[4:]
+    assert np.allclose(transform(TRUE, m), textbook, rtol=0, atol=1e-9)
+    assert np.allclose(transform(TRUE, m, "model-to-object"), lichti, rtol=0, atol=1e-9)
 
 
 @pytest.mark.parametrize("layout", ["full", "mixed", "minimal"])

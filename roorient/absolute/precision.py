@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from roorient.absolute.similarity import Similarity, design_matrix
+from roorient.absolute.similarity import Similarity, rotation_of
 from roorient.rotation import angles_from_matrix, rotation_matrix
 
 STEP = 1e-7  # rad, the central differences of the camera angles
@@ -48,16 +48,18 @@ class ObjectPrecision:
     point_std: np.ndarray  # (P, 3)
     params_cov: np.ndarray  # (7, 7) of the similarity, the model's covariance included
     with_model: bool  # False: the model coordinates taken as error-free
+    camera_parts: np.ndarray | None = None  # (C, 2, 6): the control's part, the model's
+    point_parts: np.ndarray | None = None  # (P, 2, 3): the control's part, the model's
 
 
-def _object_angles(ang_m: np.ndarray, ang_p: np.ndarray) -> np.ndarray:
-    m_o = rotation_matrix(*(float(a) for a in ang_m)) @ rotation_matrix(
-        *(float(a) for a in ang_p)).T
+def _object_angles(ang_m: np.ndarray, ang_p: np.ndarray, angles: str) -> np.ndarray:
+    m_o = rotation_matrix(*(float(a) for a in ang_m)) @ rotation_of(ang_p, angles).T
     return np.array(angles_from_matrix(m_o))
 
 
-def _angle_jacobians(ang_m: np.ndarray, ang_p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """d angles(M_m R^T) / d angles_m and / d (omega, phi, kappa) of R."""
+def _angle_jacobians(ang_m: np.ndarray, ang_p: np.ndarray, angles: str
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """d angles(M_m R^T) / d angles_m and / d (omega, phi, kappa) of the similarity."""
     out = []
     for which in (0, 1):
         jac = np.empty((3, 3))
@@ -66,7 +68,7 @@ def _angle_jacobians(ang_m: np.ndarray, ang_p: np.ndarray) -> tuple[np.ndarray, 
             dn = [ang_m.copy(), ang_p.copy()]
             up[which][j] += STEP
             dn[which][j] -= STEP
-            jac[:, j] = (_object_angles(*up) - _object_angles(*dn)) / (2 * STEP)
+            jac[:, j] = (_object_angles(*up, angles) - _object_angles(*dn, angles)) / (2 * STEP)
         out.append(jac)
     return out[0], out[1]
 
@@ -100,7 +102,7 @@ def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndar
     n_z = 6 * n_cam + 3 * n_pts
     used = sim.used.ravel()
     m_ctrl = xyz[control_rows]
-    a = design_matrix(p, m_ctrl).reshape(-1, 7)[used]
+    a = sim.design(m_ctrl).reshape(-1, 7)[used]
     k_mat = sim.cofactor @ a.T @ sim.p_used  # (7, n_used)
     b = np.zeros((len(used), n_z))  # d (transformed control) / d z, every coordinate
     for i, row in enumerate(control_rows):
@@ -112,14 +114,14 @@ def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndar
     g_z = np.zeros((n_y, n_z))
     ang_p = np.asarray(p[1:4], float)
     for j in range(n_cam):
-        g_p[6 * j:6 * j + 3] = design_matrix(p, centres[j][None])[0]
+        g_p[6 * j:6 * j + 3] = sim.design(centres[j][None])[0]
         g_z[6 * j:6 * j + 3, 6 * j:6 * j + 3] = lam * r
         ang_m = np.array(angles_from_matrix(rotations[j]))
-        d_m, d_p = _angle_jacobians(ang_m, ang_p)
+        d_m, d_p = _angle_jacobians(ang_m, ang_p, sim.angles)
         g_z[6 * j + 3:6 * j + 6, 6 * j + 3:6 * j + 6] = d_m
         g_p[6 * j + 3:6 * j + 6, 1:4] = d_p
     o = 6 * n_cam
-    g_p[o:] = design_matrix(p, xyz).reshape(-1, 7)
+    g_p[o:] = sim.design(xyz).reshape(-1, 7)
     for i in range(n_pts):
         g_z[o + 3 * i:o + 3 * i + 3, o + 3 * i:o + 3 * i + 3] = lam * r
     c_l = sim.covariance
@@ -127,12 +129,16 @@ def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndar
         s0 = sim.sigma0 if sim.sigma0 is not None else (sim.m0 or float("nan"))
         var_l = (s0 * np.asarray(control_sd, float).ravel()[used]) ** 2
         c_l = (k_mat * var_l[None, :]) @ k_mat.T
-    var = np.einsum("ij,jk,ik->i", g_p, c_l, g_p)
+    var_l = np.einsum("ij,jk,ik->i", g_p, c_l, g_p)
+    var_m = np.zeros_like(var_l)
     p_cov = c_l.copy()
     if model_cov is not None:
         jac = g_z + g_p @ k_m
-        var = var + np.einsum("ij,jk,ik->i", jac, model_cov, jac)
+        var_m = np.einsum("ij,jk,ik->i", jac, model_cov, jac)
         p_cov = p_cov + k_m @ model_cov @ k_m.T
-    sd = np.sqrt(np.clip(var, 0.0, None))
+    sd = np.sqrt(np.clip(var_l + var_m, 0.0, None))
+    parts = np.sqrt(np.clip(np.stack([var_l, var_m]), 0.0, None))  # (2, n_y)
     return ObjectPrecision(sd[:o].reshape(-1, 6), sd[o:].reshape(-1, 3), p_cov,
-                           model_cov is not None)
+                           model_cov is not None,
+                           parts[:, :o].reshape(2, -1, 6).transpose(1, 0, 2),
+                           parts[:, o:].reshape(2, -1, 3).transpose(1, 0, 2))

@@ -31,17 +31,20 @@ from typing import Any
 
 import numpy as np
 
+from roorient.absolute.model_cov import HOW, orient_model_cov
 from roorient.absolute.precision import (
     ObjectPrecision,
     model_cov_in_object,
     object_precision,
 )
 from roorient.absolute.similarity import (
+    DEFAULT_ANGLES,
     Similarity,
     camera_in_object,
     solve_similarity,
     used_of_roles,
 )
+from roorient.absolute.slips import check_slips
 from roorient.errors import ModelError
 from roorient.io.ground import PointTable
 from roorient.io.model_input import ModelInput
@@ -53,16 +56,30 @@ from roorient.units import angle_factor
 
 SCHEMA = "roorient/absolute/1"
 AXES = ("x", "y", "z")
-CONVENTION = {
-    "transformation": "r_o = scale R r_m + t (model point r_m to object point r_o)",
-    "rotation": "R = R3(kappa) R2(phi) R1(omega) = M_kappa M_phi M_omega of "
-                "roorient.rotation (Wolf & Dewitt elementary matrices)",
-    "cameras": "a camera with model rotation M_m has M_o = M_m R^T and centre "
-               "scale R C_m + t in object space",
-    "residuals": "v = transformed - known (control), e = transformed - known (check)",
-    "model": "model coordinates held fixed; the control coordinates are the observations, "
-             "weighted 1/s^2 (sx, sy, sz; else 1)",
+ROTATION = {
+    "object-to-model": "angles of M = R3(kappa) R2(phi) R1(omega) = M_kappa M_phi M_omega of "
+                       "roorient.rotation (Wolf & Dewitt elementary matrices), object to "
+                       "model: r_m ~ M (r_o - t), so R = M^T (X = s M^T x + T of Wolf & "
+                       "Dewitt, Kraus and 3DCONF; the photos' object-to-image form)",
+    "model-to-object": "angles of R = R3(kappa) R2(phi) R1(omega) = M_kappa M_phi M_omega of "
+                       "roorient.rotation (Wolf & Dewitt elementary matrices), model to "
+                       "object (Lichti)",
 }
+
+
+def convention(angles: str = DEFAULT_ANGLES) -> dict[str, str]:
+    """The record's ``convention`` for the angles' convention ``angles``."""
+    return {
+        "transformation": "r_o = scale R r_m + t (model point r_m to object point r_o)",
+        "angles": angles,
+        "rotation": ROTATION[angles],
+        "cameras": "a camera with model rotation M_m has M_o = M_m R^T and centre "
+                   "scale R C_m + t in object space",
+        "residuals": "v = transformed - known (control), e = transformed - known (check)",
+        "model": "model coordinates held fixed; the control coordinates are the "
+                 "observations, weighted 1/s^2 (sx, sy, sz; else 1), with the model's "
+                 "covariance when the model carries it",
+    }
 
 
 def record_schema() -> dict[str, Any]:
@@ -88,6 +105,8 @@ class AbsoluteResult:
     unmatched: tuple[str, ...]
     precision: ObjectPrecision | None = None  # the object-space std (absolute_cov)
     model_sd: np.ndarray | None = None  # (N, 3) the control points' model std in object space
+    warnings: tuple[str, ...] = ()  # unmatched control, a slip of the control
+    model_precision: str | None = None  # how the model's covariance was found; None: none
 
     @property
     def object_points(self) -> np.ndarray:
@@ -104,14 +123,8 @@ class AbsoluteResult:
         return clean(encode(self, angle_unit))
 
 
-def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | None = None,
-                    levels: Levels | None = None, model_cov: np.ndarray | None = None
-                    ) -> AbsoluteResult:
-    """Match the control to the model points by id and solve the similarity.
-
-    ``model_cov``: the covariance of the model's cameras (X, Y, Z, omega, phi, kappa of
-    each) and points (X, Y, Z), e.g. a strip's; it is carried into the object-space std
-    (``roorient.absolute.precision``).  Without it the model is taken as error-free."""
+def _match(model: ModelInput, control: PointTable
+           ) -> tuple[list[int], list[int], list[str], dict[str, int]]:
     index = {p: i for i, p in enumerate(model.points)}
     rows, chk, unmatched = [], [], []
     for j, p in enumerate(control.points):
@@ -122,25 +135,65 @@ def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | N
         else:
             rows.append(j)
     if not rows:
+        want = "expected control, horizontal or vertical points to fit the similarity to"
+        if control.roles and all(r == "check" for r in control.roles):
+            raise ModelError(f"every control point of {control.source} has the role "
+                             f"'check'; {want}", model=model.name)
+        if chk:
+            raise ModelError(f"the {len(chk)} control points of {control.source} that are "
+                             f"points of the model all have the role 'check'; {want}",
+                             model=model.name)
         raise ModelError(f"no control point of {control.source} is a point of the model "
                          f"{model.source}; expected matching point ids", model=model.name)
+    return rows, chk, unmatched, index
+
+
+def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | None = None,
+                    levels: Levels | None = None, model_cov: np.ndarray | None = None,
+                    angles: str = DEFAULT_ANGLES) -> AbsoluteResult:
+    """Match the control to the model points by id and solve the similarity.
+
+    ``model_cov``: the covariance of the model's cameras (X, Y, Z, omega, phi, kappa of
+    each) and points (X, Y, Z), e.g. a strip's; without it, that of an orient record's
+    precision (``roorient.absolute.model_cov``).  It weights the fit together with the
+    control's sigmas and is carried into the object-space std
+    (``roorient.absolute.precision``).  Without either the model is taken as
+    error-free.  ``angles``: the convention of the angles
+    (``roorient.absolute.similarity.ANGLES``)."""
+    rows, chk, unmatched, index = _match(model, control)
+    how = "given (the strip's propagated covariance)" if model_cov is not None else None
+    if model_cov is None and model.precision is not None:
+        model_cov = orient_model_cov(model.precision, model.xyz)
+        how = None if model_cov is None else HOW
     roles = tuple(control.roles[j] if control.roles else "control" for j in rows)
     m_xyz = model.xyz[[index[control.points[j]] for j in rows]]
     known = control.xyz[rows]
     sig = None if control.sigma is None else control.sigma[rows]
     ctrl_rows = np.array([index[control.points[j]] for j in rows], int)
     names = tuple(control.points[j] for j in rows)
-    sim = solve_similarity(names, m_xyz, known, used_of_roles(roles), sig, sigma0=sigma0,
-                           levels=levels)
-    s_model = None
-    if model_cov is not None:  # weights from the control's and the model's precision
-        cm = model_cov_in_object(sim, model_cov, 6 * len(model.cameras), ctrl_rows)
-        s_model = np.sqrt(np.clip(np.diag(cm), 0.0, None)).reshape(-1, 3)
+    used = used_of_roles(roles)
+
+    def fit(known_xyz: np.ndarray) -> tuple[Similarity, np.ndarray | None]:
+        first = solve_similarity(names, m_xyz, known_xyz, used, sig, sigma0=sigma0,
+                                 levels=levels, angles=angles)
+        if model_cov is None:
+            return first, None
+        # weights from the control's and the model's precision
+        cm = model_cov_in_object(first, model_cov, 6 * len(model.cameras), ctrl_rows)
         own = np.ones(3 * len(rows)) if sig is None else np.asarray(sig, float).ravel()
-        u = used_of_roles(roles).ravel()
+        u = used.ravel()
         cof = (np.diag(own**2) + cm / (sigma0 or 1.0) ** 2)[np.ix_(u, u)]
-        sim = solve_similarity(names, m_xyz, known, used_of_roles(roles), sig,
-                               sigma0=sigma0, levels=levels, cofactor=cof)
+        return solve_similarity(names, m_xyz, known_xyz, used, sig, sigma0=sigma0,
+                                levels=levels, cofactor=cof, angles=angles), cm
+
+    sim, cm = fit(known)
+    s_model = None if cm is None else np.sqrt(np.clip(np.diag(cm), 0.0, None)).reshape(-1, 3)
+    warnings = []
+    if unmatched:
+        warnings.append(unmatched_warning(unmatched, control, len(rows) + len(chk)))
+    slip = check_slips(sim, known, lambda o: fit(o)[0], control.sigma is not None)
+    if slip is not None:
+        warnings.append(slip)
     chk_pts = tuple(control.points[j] for j in chk)
     if chk:
         e = sim.apply(model.xyz[[index[control.points[j]] for j in chk]]) - control.xyz[chk]
@@ -153,7 +206,16 @@ def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | N
         np.array([c.rotation for c in cams], float).reshape(-1, 3, 3), model.xyz, model_cov,
         control_sd=own_sd if model_cov is not None else None)
     return AbsoluteResult(model, control, sim, roles, known, chk_pts, e, tuple(unmatched),
-                          prec, s_model)
+                          prec, s_model, tuple(warnings), how)
+
+
+def unmatched_warning(unmatched: list[str], control: PointTable, n_used: int) -> str:
+    """One line naming the control points that are not points of the model."""
+    shown = ", ".join(repr(p) for p in unmatched[:20])
+    more = f" and {len(unmatched) - 20} more" if len(unmatched) > 20 else ""
+    return (f"{control.source}: {len(unmatched)} of {len(control.points)} control points "
+            f"are not points of the model and were not used: {shown}{more} "
+            f"({n_used} matched)")
 
 
 def _rmse(e: np.ndarray, mask: np.ndarray | None = None) -> dict[str, float | None]:
@@ -209,7 +271,7 @@ def encode(res: AbsoluteResult, angle_unit: str = "rad") -> dict[str, Any]:
         "dof": sim.dof,
         "units": {"length": unit, "model_length": "the model's unit",
                   "angle": angle_unit, "scale": "object unit per model unit"},
-        "convention": CONVENTION,
+        "convention": convention(sim.angles),
         "start": {"method": sim.start, "scale": float(sim.start_params[0]),
                   "omega": float(sim.start_params[1] * f),
                   "phi": float(sim.start_params[2] * f),
@@ -248,6 +310,11 @@ def encode(res: AbsoluteResult, angle_unit: str = "rad") -> dict[str, Any]:
             "outliers": outliers,
         },
         "unmatched": list(res.unmatched),
+        "warnings": list(res.warnings),
+        "control_axes": res.control.axes,
+        "model_precision": res.model_precision or (
+            "none: the model carries no precision (a CSV of points, or a record without "
+            "std); it is taken as error-free"),
     }
     if res.precision is not None:
         _add_precision(rec, res.precision, f, res.model_sd)
@@ -269,12 +336,20 @@ def _add_precision(rec: dict[str, Any], prec: ObjectPrecision, f: float,
     if res_model_sd is not None:
         for row, s in zip(rec["control"], res_model_sd):
             row["s_model"] = {a: float(s[k]) for k, a in enumerate(AXES)}
-    for row, s in zip(rec["points"], prec.point_std):
+    for i, (row, s) in enumerate(zip(rec["points"], prec.point_std)):
         row.update({"sX": float(s[0]), "sY": float(s[1]), "sZ": float(s[2])})
-    for row, s in zip(rec["photos"], prec.camera_std):
+        if prec.point_parts is not None:
+            for part, q in zip(("control", "model"), prec.point_parts[i]):
+                row.update({f"s{a}_{part}": float(q[k]) for k, a in enumerate("XYZ")})
+    names = ("X", "Y", "Z", "omega", "phi", "kappa")
+    for i, (row, s) in enumerate(zip(rec["photos"], prec.camera_std)):
         row.update({"sX": float(s[0]), "sY": float(s[1]), "sZ": float(s[2]),
                     "somega": float(s[3] * f), "sphi": float(s[4] * f),
                     "skappa": float(s[5] * f)})
+        if prec.camera_parts is not None:
+            for part, q in zip(("control", "model"), prec.camera_parts[i]):
+                row.update({f"s{a}_{part}": float(q[k] * (f if k > 2 else 1.0))
+                            for k, a in enumerate(names)})
     rec["object_std"] = (
         "first order: the control's covariance carried through the fit (K Sigma_l K^T, "
         "K = Q A^T P), plus the model's covariance carried through the fit "

@@ -122,12 +122,18 @@ def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
         render(console(out), rec)
 
 
-def read_control(path: str) -> Any:
+def read_control(path: str, axes: str | None = None) -> Any:
+    """The control table (``-``: stdin), its reader's warnings on stderr."""
+    import sys
+
     from roorient.cli import settings
     from roorient.io.ground import read_control as read
 
     warnings: list[str] = []
-    table = read(path, warnings=warnings)
+    if path == "-":
+        table = read(sys.stdin.buffer, name="<stdin>", warnings=warnings, axes=axes)
+    else:
+        table = read(path, warnings=warnings, axes=axes)
     for w in warnings:
         settings.warn(w)
     return table
@@ -136,6 +142,8 @@ def read_control(path: str) -> Any:
 @click.command()
 @click.argument("model")
 @options.control_opt
+@options.control_axes_opt
+@options.absolute_angles_opt
 @options.sigma0_opt
 @options.alpha_opt
 @options.alpha0_opt
@@ -148,14 +156,19 @@ def absolute(ctx: click.Context, **_: Any) -> int:
     """Orient MODEL to ground control by a 7-parameter similarity.
 
     MODEL is an orient record (roorient orient --format json or jsonl; its model
-    points and both projection centres are used) or a CSV point, X, Y, Z in model
-    coordinates.  r_o = scale R r_m + t with R = R3(κ) R2(φ) R1(ω), solved by
-    least squares from a closed-form start (SVD), with the statistics of adjust.
+    points, both projection centres and their precision are used) or a CSV point,
+    X, Y, Z in model coordinates (taken as error-free); '-' reads stdin (MODEL or
+    --control, not both).  r_o = scale R r_m + t; the angles are those of
+    M = R3(κ) R2(φ) R1(ω) with R = Mᵀ (--angles object-to-model, the default) or of
+    R itself (model-to-object).  Solved by least squares from a closed-form start
+    (SVD), weighted by the control's sigmas and the model's covariance, with the
+    statistics of adjust.
     """
     from roorient.absolute.result import orient_absolute
     from roorient.cli import settings
     from roorient.cli.output import Output
     from roorient.cli.same_file import check_output
+    from roorient.errors import ModelError
     from roorient.io.model_input import read_model
     from roorient.stats import Levels
 
@@ -164,14 +177,23 @@ def absolute(ctx: click.Context, **_: Any) -> int:
     s = settings.resolve(ctx)
     if s["control"] is None:
         raise click.UsageError("Missing option '--control' (the ground control CSV)")
+    if s["model"] == "-" and s["control"] == "-":
+        raise click.UsageError("MODEL and --control are both '-'; expected stdin for at most "
+                               "one of them")
     unit = settings.angle_unit(s)
     fmt_name = settings.text_format(s)
     model = read_model(s["model"])
-    control = read_control(s["control"])
+    control = read_control(s["control"], s["control_axes"])
     lv = Levels(**{k: s[k] for k in ("alpha", "alpha0") if s[k] is not None})
-    result = orient_absolute(model, control, sigma0=s["sigma0"], levels=lv)
-    for p in result.unmatched:
-        settings.warn(f"control point '{p}' is not a point of the model; not used")
+    try:
+        result = orient_absolute(model, control, sigma0=s["sigma0"], levels=lv,
+                                 angles=s["angles"])
+    except ModelError as exc:  # the files it concerns
+        if exc.source is None:
+            exc.source = f"{model.source} to {control.source}"
+        raise
+    for w in result.warnings:
+        settings.warn(w)
     rec = result.to_dict(angle_unit=unit)
     with Output(s["output"], inputs=(s["model"], s["control"])) as out:
         write(rec, fmt_name, out)

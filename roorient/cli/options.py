@@ -292,7 +292,17 @@ def _positive_float(value: Any) -> float:
 control_opt = _option(
     "--control", "control", type=click.Path(dir_okay=False), default=None,
     help="CSV of ground control: point, X, Y, Z and optionally sx, sy, sz (std) and role "
-    "(control, check, horizontal, vertical).")
+    "(control, check, horizontal, vertical); '-' reads stdin.")
+control_axes_opt = _option(
+    "--control-axes", "control_axes", type=click.Choice(("ENU", "NEU"), case_sensitive=False),
+    default=None, help="Axes of the control file: ENU (X east, Y north, Z up; the default) "
+    "or NEU (a survey system with X north, Y east); overrides its '# axes:' line.")
+absolute_angles_opt = _option(
+    "--angles", "angles", type=click.Choice(("object-to-model", "model-to-object")),
+    default="object-to-model", show_default=True,
+    help="Convention of the absolute orientation's angles: object-to-model (Wolf & Dewitt, "
+    "Kraus, 3DCONF: M = R3(κ)R2(φ)R1(ω), r_m ~ M (r_o - t), R = Mᵀ) or model-to-object "
+    "(Lichti: r_o = λ R r_m + t with R = R3(κ)R2(φ)R1(ω)).")
 
 
 # ------------------------------------------------------------- image pairs and strips

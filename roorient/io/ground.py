@@ -4,6 +4,11 @@
   ``sx, sy, sz`` (the std of each coordinate, in the unit of X, Y, Z) and ``role``:
   ``control`` (the default; an empty cell too), ``check`` (not used in the fit; its
   errors are reported), ``horizontal`` (only X and Y are used), ``vertical`` (only Z);
+  an empty X, Y (a ``vertical`` point) or Z (a ``horizontal`` point) is allowed where
+  the role does not use it.  ``axes`` (``AXES``): ``ENU`` (the default: X east, Y north,
+  Z up, right-handed) or ``NEU`` (a survey system with X north, Y east: X and Y, and sx
+  and sy, are swapped on reading, so that the table is ENU); a ``# axes:`` line says
+  it, ``axes=`` (``--control-axes``) overrides it;
 * model points (``MODEL_POINTS``): ``point, X, Y, Z`` in the model system;
 * strip observations (``OBSERVATIONS``): the long form ``photo, point, x, y`` and
   optionally ``sigma`` (the std of each image coordinate), one row per point per photo.
@@ -27,6 +32,11 @@ from roorient.io.header import Kind
 from roorient.io.kinds import CONTROL, MODEL_POINTS
 
 ROLES = ("control", "check", "horizontal", "vertical")
+#: the axes a control file may be in: ENU (X east, Y north, Z up) or NEU (X north, Y east)
+AXES = ("ENU", "NEU")
+#: the coordinates a role may leave empty
+MAY_BE_EMPTY = {"horizontal": (False, False, True), "vertical": (True, True, False),
+                "check": (False, False, False), "control": (False, False, False)}
 
 
 @dataclass(frozen=True)
@@ -40,6 +50,7 @@ class PointTable:
     roles: tuple[str, ...] = ()
     lines: tuple[int, ...] = ()
     meta: dict[str, str] = field(default_factory=dict)
+    axes: str = "ENU"  # of the file, as read (the table itself is ENU)
 
 
 @dataclass(frozen=True)
@@ -71,10 +82,23 @@ def _one_group(source: str | Path | IO[bytes] | IO[str], kind: Kind, name: str |
     return g, checked, pre, label
 
 
+def _axes(given: str | None, pre: table.Preamble, label: str) -> str:
+    text = given if given is not None else pre.meta.get("axes")
+    if text is None:
+        return "ENU"
+    axes = str(text).strip().upper()
+    if axes not in AXES:
+        where = "--control-axes" if given is not None else "the '# axes:' line"
+        raise InputError(f"{where} is {str(text)[:40]!r}; expected ENU (X east, Y north) or "
+                         "NEU (X north, Y east)", source=label)
+    return axes
+
+
 def read_control(source: str | Path | IO[bytes] | IO[str], *, name: str | None = None,
-                 warnings: list[str] | None = None) -> PointTable:
+                 warnings: list[str] | None = None, axes: str | None = None) -> PointTable:
     """Read a control-point file (see the module docstring)."""
     g, checked, pre, label = _one_group(source, CONTROL, name, warnings)
+    axes_of_file = _axes(axes, pre, label)
     cols = checked.columns
     n = len(g.points)
     given = [c in cols for c in ("sx", "sy", "sz")]
@@ -88,15 +112,24 @@ def read_control(source: str | Path | IO[bytes] | IO[str], *, name: str | None =
                              source=label)
         sigma = np.column_stack([cols["sx"], cols["sy"], cols["sz"]])
     roles = []
+    xyz = np.column_stack([cols["X"], cols["Y"], cols["Z"]])
     for i, r in enumerate(g.texts.get("role", [""] * n)):
         role = r.lower() or "control"
         if role not in ROLES:
             raise InputError(f"role is {r!r}; expected one of {', '.join(ROLES)}",
                              source=label, line=g.lines[i])
+        for k, a in enumerate("XYZ"):
+            if np.isnan(xyz[i, k]) and not MAY_BE_EMPTY[role][k]:
+                only = "a vertical point" if a in "XY" else "a horizontal point"
+                raise InputError(f"{a} of point {g.points[i]!r} ({role}) is empty; expected a "
+                                 f"number (only {only} may leave {a} empty)",
+                                 source=label, line=g.lines[i])
         roles.append(role)
-    return PointTable(label, tuple(g.points),
-                      np.column_stack([cols["X"], cols["Y"], cols["Z"]]), sigma, tuple(roles),
-                      tuple(g.lines), dict(pre.meta))
+    if axes_of_file == "NEU":  # X north, Y east: swap to the ENU of the table
+        xyz = xyz[:, [1, 0, 2]]
+        sigma = None if sigma is None else sigma[:, [1, 0, 2]]
+    return PointTable(label, tuple(g.points), xyz, sigma, tuple(roles), tuple(g.lines),
+                      dict(pre.meta), axes_of_file)
 
 
 def read_model_points(source: str | Path | IO[bytes] | IO[str], *, name: str | None = None,

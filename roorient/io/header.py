@@ -45,6 +45,9 @@ class Column:
     #: a measured quantity (py, a std) whose header may name another length unit than the
     #: file's (``py [µm]`` in a file in mm): converted; the coordinates must match
     convert: bool = False
+    #: an empty cell reads as NaN, for the kind's reader to judge (a horizontal control
+    #: point's Z)
+    blank: bool = False
 
 
 @dataclass(frozen=True)
@@ -172,6 +175,12 @@ class Header:
         return [col for _, col in self.numeric]
 
     @cached_property
+    def blank_columns(self) -> frozenset[int]:
+        """The columns whose empty cells read as NaN (``Column.blank``)."""
+        return frozenset(self.index[c.name] for c in self.kind.columns
+                         if c.blank and c.name in self.index)
+
+    @cached_property
     def decimal_comma(self) -> bool:
         return self.delim in (";", "\t")
 
@@ -216,8 +225,12 @@ class Header:
         out: list[float] = []
         decimal_comma = self.decimal_comma
         number, in_range = parse_number, within_magnitude
+        blank = self.blank_columns
         for col in self.numeric_columns:
             cell = fields[col]
+            if blank and col in blank and not cell.strip():
+                out.append(float("nan"))
+                continue
             try:
                 value = number(cell, decimal_comma)
             except ValueError:

@@ -121,9 +121,9 @@ CONTROL = Kind(
     name="control points",
     columns=(
         POINT,
-        Column("X", ("x", "e", "east", "easting"), required=True),
-        Column("Y", ("y", "n", "north", "northing"), required=True),
-        Column("Z", ("z", "h", "height", "elevation"), required=True),
+        Column("X", ("x", "e", "east", "easting"), required=True, blank=True),
+        Column("Y", ("y", "n", "north", "northing"), required=True, blank=True),
+        Column("Z", ("z", "h", "height", "elevation"), required=True, blank=True),
         Column("sx", ("sigma_x", "std_x", "sdx"), positive="expected a positive number",
                convert=True),
         Column("sy", ("sigma_y", "std_y", "sdy"), positive="expected a positive number",

@@ -1,0 +1,99 @@
+"""The covariance of a model read from an orient record (docs/strips.md, "The model's
+precision").
+
+An orient record carries the std and correlation of its elements theta = (by, bz, omega,
+phi, kappa) and every point's sX, sY, sZ, which ``roorient.relative.precision`` found as
+
+    C_P = J_theta C_theta J_theta^T + sigma_u^2 J_u J_u^T
+
+(J = d P / d theta and d P / d u of the rays' intersection ``roorient.relative.rays``,
+u = the point's four image coordinates).  The part through theta is shared by every
+point and by the right camera, so the points are correlated; the part through u is each
+point's own.  This module rebuilds the full covariance of the model's cameras and points
+from the record:
+
+* the image coordinates u of each point are its projection into the two cameras (left at
+  the origin with M = I, right at (bx, by, bz) with M2(omega, phi, kappa); image plane at
+  z = -c), the model point being the intersection of those rays;
+* J_theta and J_u are central differences of the intersection (steps 1e-6 bx, 1e-6 rad,
+  1e-6 c), as in ``roorient.relative.precision``;
+* sigma_u^2 of each point is the least-squares fit of sX^2, sY^2, sZ^2 minus the theta
+  part to the diagonal of J_u J_u^T (clipped at 0);
+* Sigma_z = J C_theta J^T + blockdiag(sigma_u^2 J_u J_u^T), z = the cameras' X, Y, Z,
+  omega, phi, kappa (the left camera fixed: its rows are zero; the right one's Y, Z are
+  by, bz and its angles are theta's), then the points' X, Y, Z.
+
+As in ``roorient.relative.precision`` the small correlation between theta and a point's
+own image coordinates is neglected.  For the collinearity criterion, whose point std come
+from its bundle, the same rebuild is a first-order approximation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from roorient.io.model_input import OrientPrecision
+from roorient.relative.rays import intersect
+from roorient.rotation import rotation_matrix
+
+HOW = ("rebuilt from the orient record: the elements' covariance (std and correlation) "
+       "carried to the cameras and every point (shared, so the points are correlated), "
+       "plus each point's own part from its image coordinates, fitted to its sX, sY, sZ "
+       "(roorient.absolute.model_cov)")
+
+
+def _points(u: list[np.ndarray], c: float, bx: float, theta: np.ndarray) -> np.ndarray:
+    i = intersect(u[0], u[1], u[2], u[3], c, bx, theta)
+    return np.column_stack([i.X, i.Y, i.Z])
+
+
+def image_coordinates(prec: OrientPrecision, xyz: np.ndarray) -> list[np.ndarray]:
+    """x1, y1, x2, y2 of the model points projected into the two cameras."""
+    c, th = prec.focal, prec.theta
+    xyz = np.asarray(xyz, float)
+    u2 = (xyz - np.array([prec.bx, th[0], th[1]])) @ rotation_matrix(*th[2:]).T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return [-c * xyz[:, 0] / xyz[:, 2], -c * xyz[:, 1] / xyz[:, 2],
+                -c * u2[:, 0] / u2[:, 2], -c * u2[:, 1] / u2[:, 2]]
+
+
+def orient_model_cov(prec: OrientPrecision, xyz: np.ndarray) -> np.ndarray | None:
+    """(12 + 3N, 12 + 3N): Sigma_z of the two cameras and the N points (see the module
+    docstring); None when the points cannot be projected into both cameras."""
+    xyz = np.asarray(xyz, float)
+    n = len(xyz)
+    u = image_coordinates(prec, xyz)
+    if not all(np.isfinite(a).all() for a in u):
+        return None
+    c, bx, th = prec.focal, prec.bx, prec.theta
+    steps = np.array([1e-6 * bx, 1e-6 * bx, 1e-6, 1e-6, 1e-6])
+    j_t = np.empty((n, 3, 5))
+    for j in range(5):
+        up, dn = th.copy(), th.copy()
+        up[j] += steps[j]
+        dn[j] -= steps[j]
+        j_t[:, :, j] = (_points(u, c, bx, up) - _points(u, c, bx, dn)) / (2 * steps[j])
+    h = 1e-6 * c
+    j_u = np.empty((n, 3, 4))
+    for k in range(4):
+        uu = [a.copy() for a in u]
+        ud = [a.copy() for a in u]
+        uu[k] += h
+        ud[k] -= h
+        j_u[:, :, k] = (_points(uu, c, bx, th) - _points(ud, c, bx, th)) / (2 * h)
+    if not (np.isfinite(j_t).all() and np.isfinite(j_u).all()):
+        return None
+    shared = np.einsum("nij,jk,nik->ni", j_t, prec.theta_cov, j_t)  # diag of the theta part
+    own = np.einsum("nij,nij->ni", j_u, j_u)  # diag of J_u J_u^T
+    rest = prec.point_sd**2 - shared
+    var_u = np.clip(np.sum(own * rest, axis=1) / np.maximum(np.sum(own * own, axis=1),
+                                                             1e-300), 0.0, None)
+    jac = np.zeros((12 + 3 * n, 5))
+    jac[7, 0] = jac[8, 1] = 1.0  # the right camera's Y = by, Z = bz
+    jac[9:12, 2:5] = np.eye(3)  # its angles
+    jac[12:] = j_t.reshape(3 * n, 5)
+    cov: np.ndarray = jac @ prec.theta_cov @ jac.T
+    blocks = var_u[:, None, None] * (j_u @ np.swapaxes(j_u, 1, 2))
+    for i in range(n):
+        cov[12 + 3 * i:15 + 3 * i, 12 + 3 * i:15 + 3 * i] += blocks[i]
+    return cov
