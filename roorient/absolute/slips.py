@@ -75,7 +75,13 @@ def check_slips(sim: Similarity, known: np.ndarray, refit: Callable[[np.ndarray]
                 f"{sim.m0:.4g}; check the control's axes and units")
     if ref is None:
         return None
+    largest = ""
+    obs = sim.obs_stats
+    if obs.largest >= 0:
+        i, k = divmod(int(np.flatnonzero(sim.used.ravel())[obs.largest]), 3)
+        largest = (f"; the largest test value is {sim.points[i]!r} {'XYZ'[k]} "
+                   f"({obs.test} = {float(obs.w[obs.largest]):.3g}, estimated blunder "
+                   f"{float(obs.blunder[obs.largest]):.4g}): a blunder?")
     return (f"m0 = {sim.m0:.4g} is {sim.m0 / ref:.3g} times the sigma0 of {ref:.4g} the "
             "control's sigmas allow, and none of the usual slips (X and Y swapped, a "
-            "left-handed system, Z down, heights in feet) fits far better; look at the "
-            "largest residuals and the outliers")
+            f"left-handed system, Z down, heights in feet) fits far better{largest}")

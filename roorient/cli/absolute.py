@@ -27,6 +27,7 @@ def flatten(rec: dict[str, Any]) -> dict[str, Any]:
     row["outliers"] = ";".join(f"{o['point']}.{o['coordinate']}"
                                for o in rec["statistics"]["outliers"])
     row["angle_unit"] = rec["units"]["angle"]
+    row["angles"] = (rec.get("convention") or {}).get("angles")
     return row
 
 
@@ -50,7 +51,11 @@ def render(con: Any, rec: dict[str, Any]) -> None:
 
         con.print(f"  global test: T = {_num(gt['statistic'], 4)}, p {p_text(gt['p_value'])}"
                   f" -> {'passed' if gt['passed'] else 'FAILED'}")
-    con.print("  r_o = scale R r_m + t, R = R3(κ) R2(φ) R1(ω)")
+    conv = (rec.get("convention") or {}).get("angles", "object-to-model")
+    con.print("  r_o = scale R r_m + t, " + (
+        "R = Mᵀ, M = R3(κ) R2(φ) R1(ω) object to model (--angles object-to-model)"
+        if conv == "object-to-model" else
+        "R = R3(κ) R2(φ) R1(ω) model to object (--angles model-to-object)"))
     t = Table(show_edge=False, pad_edge=False)
     for col, j in (("parameter", "left"), ("unit", "left"), ("value", "right"),
                    ("std", "right")):
@@ -112,6 +117,8 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         con.print("  object-space std: " + (
             "the control's and the model's covariance carried through the fit"
             if rec.get("with_model") else "the control fit's alone (model error-free)"))
+    if rec.get("model_precision"):
+        con.print(f"  model precision: {escape(rec['model_precision'])}")
     con.print()
 
 

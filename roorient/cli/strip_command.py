@@ -73,6 +73,8 @@ def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
 @options.marks_opt
 @options.transform_opt
 @options.control_opt
+@options.control_axes_opt
+@options.absolute_angles_opt
 @options.sigma0_opt
 @options.criterion_opt
 @options.snoop_opt
@@ -143,7 +145,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
         obs = read_observations(s["file"], warnings=warnings)
     for w in warnings:
         settings.warn(w)
-    control = read_control(s["control"]) if s["control"] else None
+    control = read_control(s["control"], s["control_axes"]) if s["control"] else None
     for value, name in ((s["focal"], "--focal"), (s["bx"], "--bx")):
         if value is not None and not (value > 0 and value < float("inf")):
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
@@ -171,7 +173,9 @@ def strip(ctx: click.Context, **_: Any) -> int:
         model_cov = None if res.cov is None else res.cov[k:, k:]
         try:
             absolute = orient_absolute(model, control, sigma0=s["sigma0"],
-                                       model_cov=model_cov)
+                                       model_cov=model_cov, angles=s["angles"])
+            for w in absolute.warnings:
+                settings.warn(w)
         except ModelError as exc:  # the strip itself is still written (exit 1)
             settings.error(f"{s['control']}: the strip could not be oriented to this "
                            f"control: {exc}")

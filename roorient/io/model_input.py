@@ -116,7 +116,8 @@ def _precision(rec: dict[str, Any], el: dict[str, Any], theta: np.ndarray,
                            str(rec.get("criterion") or "parallax"))
 
 
-def _record(rec: object, label: str, line: int | None) -> ModelInput:
+def model_of_record(rec: object, label: str, line: int | None = None) -> ModelInput:
+    """The model of one orient record (see the module docstring)."""
     if not isinstance(rec, dict) or rec.get("schema") != ORIENT_SCHEMA:
         found = rec.get("schema") if isinstance(rec, dict) else type(rec).__name__
         raise InputError(f"found schema {found!r}; expected an orient record "
@@ -184,7 +185,7 @@ def read_model(path: str) -> ModelInput:
         raise InputError(f"is not UTF-8 (byte {exc.start}); expected an orient record",
                          source=label) from None
     try:
-        return _record(json.loads(text), label, None)
+        return model_of_record(json.loads(text), label, None)
     except json.JSONDecodeError:
         pass
     except RecursionError:
@@ -202,4 +203,4 @@ def read_model(path: str) -> ModelInput:
     if len(recs) != 1:
         raise InputError(f"found {len(recs)} records; expected one orient record",
                          source=label)
-    return _record(recs[0][1], label, recs[0][0])
+    return model_of_record(recs[0][1], label, recs[0][0])
