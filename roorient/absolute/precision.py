@@ -68,7 +68,8 @@ def _angle_jacobians(ang_m: np.ndarray, ang_p: np.ndarray, angles: str
             dn = [ang_m.copy(), ang_p.copy()]
             up[which][j] += STEP
             dn[which][j] -= STEP
-            jac[:, j] = (_object_angles(*up, angles) - _object_angles(*dn, angles)) / (2 * STEP)
+            jac[:, j] = (_object_angles(up[0], up[1], angles)
+                         - _object_angles(dn[0], dn[1], angles)) / (2 * STEP)
         out.append(jac)
     return out[0], out[1]
 

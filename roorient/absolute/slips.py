@@ -9,7 +9,9 @@ of the usual slips:
 * X and Y swapped: a left-handed survey system with X north, Y east (read it with
   ``--control-axes NEU``).  Every mirror of one axis differs from this one by a rotation,
   which the similarity absorbs, so one of them stands for all: the message names them
-  together.  Z down (heights negated) is told apart from it by the tilt it needs;
+  together.  Z down (heights negated) is told apart from it by the tilt it needs: a slip
+  whose fit turns the model's Z axis more than 90 degrees from the object's is not
+  taken (the photographs look down in both systems);
 * heights in feet with X, Y in metres, and heights in metres with X, Y in feet (a
   common scale of all three coordinates is absorbed by the scale, so only a mixed one
   shows).
@@ -64,9 +66,8 @@ def check_slips(sim: Similarity, known: np.ndarray, refit: Callable[[np.ndarray]
             alt = refit(change(np.asarray(known, float)))
         except ModelError:
             continue
-        tilt = float(np.max(np.abs(np.asarray(alt.params[1:3]))))
-        if "Z pointing down" not in name and tilt > np.pi / 2:
-            continue  # this mirror needs the model upside down: Z down says it better
+        if not alt.rotation[2, 2] > 0:
+            continue  # it needs the model upside down (its Z axis tilted past 90 degrees)
         if alt.m0 is not None and alt.m0 * BETTER <= sim.m0 and (best is None or
                                                                   alt.m0 < best[0]):
             best = (alt.m0, name)

@@ -100,7 +100,7 @@ def _precision(rec: dict[str, Any], el: dict[str, Any], theta: np.ndarray,
             c = np.array([[_number(v, "a correlation", label, line) for v in row]
                           for row in corr], float)
         except TypeError:
-            c = np.zeros(0)
+            c = np.zeros((0, 0))
         if c.shape != (5, 5):
             raise InputError("the correlation is not 5 x 5; expected that of by, bz, omega, "
                              "phi, kappa", source=label, line=line)
