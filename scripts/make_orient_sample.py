@@ -28,20 +28,26 @@ SIGMA = 0.005
 SEED = 20261213
 
 
-def make_sample(seed: int = SEED) -> tuple[list[tuple[str, float, float, float, float]],
-                                           dict[str, float]]:
-    rng = np.random.default_rng(seed)
+def true_points(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The sample's model points X, Y, Z without noise (the first draws of ``rng``)."""
     xs = np.array([0.0, BX / 2, BX])
     ys = np.array([-85.0, -42.0, 0.0, 42.0, 85.0])
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     X = gx.ravel() + rng.uniform(-4, 4, gx.size)
     Y = gy.ravel() + rng.uniform(-4, 4, gy.size)
     Z = -FOCAL * (1 + rng.uniform(-0.1, 0.1, gx.size))
+    return X, Y, Z
+
+
+def make_sample(seed: int = SEED) -> tuple[list[tuple[str, float, float, float, float]],
+                                           dict[str, float]]:
+    rng = np.random.default_rng(seed)
+    X, Y, Z = true_points(rng)
     t = np.array([TRUTH["by"], TRUTH["bz"], *np.radians([TRUTH["omega"], TRUTH["phi"],
                                                         TRUTH["kappa"]])])
     coords = project_pair(X, Y, Z, focal=FOCAL, bx=BX, totals=t)
     noisy = [np.round(c + rng.normal(0.0, SIGMA, c.shape), 3) for c in coords]
-    rows = [(f"P{i + 1:02d}", *(float(c[i]) for c in noisy)) for i in range(gx.size)]
+    rows = [(f"P{i + 1:02d}", *(float(c[i]) for c in noisy)) for i in range(X.size)]
     return rows, dict(TRUTH)  # type: ignore[return-value]
 
 

@@ -51,27 +51,34 @@ def main() -> None:
 
 
 def pair_control() -> None:
-    """samples/strips/orient_pair-control.csv: the model of samples/orient_pair.csv (bx = 92) taken
-    to object space by a known similarity (scale 50, omega 3, phi -4, kappa 120 degrees,
-    t = (5000, 8000, 900) m), with 0.05 m noise, a 1 m blunder in P03's Z, and P06 a check
-    point."""
-    from roorient.io.images import read_image_pair
-    from roorient.absolute.similarity import transform
-    from roorient.relative.iterate import orient_pair
+    """samples/strips/orient_pair-control.csv: the true model points of samples/orient_pair.csv
+    (bx = 92, scripts/make_orient_sample.py) taken to object space by a known similarity
+    (scale 50, omega 3, phi -4, kappa 120 degrees in the default convention,
+    object-to-model: X = s M^T x + T; t = (5000, 8000, 900) m), with 0.05 m noise, a 10 m
+    blunder in P03's Z, and P06 a check point.  The model's own errors (the pair's image
+    noise) are in the differences: the fit weights them by the model's covariance."""
+    import sys
 
-    r = orient_pair(read_image_pair(HERE / "orient_pair.csv"), bx=92.0, std=False)
+    from roorient.absolute.similarity import transform
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from make_orient_sample import SEED as PAIR_SEED
+    from make_orient_sample import true_points
+
+    X, Y, Z = true_points(np.random.default_rng(PAIR_SEED))
     truth = np.array([50.0, *np.radians([3.0, -4.0, 120.0]), 5000.0, 8000.0, 900.0])
     rng = np.random.default_rng(SEED + 2)
     roles = ["control", "control", "control", "horizontal", "vertical", "check", "control",
              "vertical", "control"]
     rows = ["# ground control of samples/orient_pair.csv (scripts/make_strip_samples.py)",
-            "# truth: scale 50, omega 3, phi -4, kappa 120 deg, t = 5000, 8000, 900 m; "
-            "P03 Z off by +1 m", "# unit: m", "point,X,Y,Z,sx,sy,sz,role"]
+            "# truth: scale 50, omega 3, phi -4, kappa 120 deg (object-to-model), "
+            "t = 5000, 8000, 900 m; P03 Z off by +10 m", "# unit: m",
+            "point,X,Y,Z,sx,sy,sz,role"]
     for i, role in enumerate(roles):
-        x = transform(truth, np.array([[r.X[i], r.Y[i], r.Z[i]]]))[0] + rng.normal(0, 0.05, 3)
+        x = transform(truth, np.array([[X[i], Y[i], Z[i]]]))[0] + rng.normal(0, 0.05, 3)
         if i == 2:
-            x[2] += 1.0
-        rows.append(f"{r.points[i]},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.25,0.25,0.25,{role}")
+            x[2] += 10.0
+        rows.append(f"P{i + 1:02d},{x[0]:.3f},{x[1]:.3f},{x[2]:.3f},0.25,0.25,0.25,{role}")
     (HERE / "strips" / "orient_pair-control.csv").write_text("\n".join(rows) + "\n")
 
 
