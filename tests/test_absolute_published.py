@@ -3,7 +3,7 @@ sample (Wolf & Dewitt, Elements of Photogrammetry; /work/shared/reference/README
 section 4), X = s M^T x + T with M = R3(kappa) R2(phi) R1(omega), unweighted.  Every
 printed digit must come out with the default --angles object-to-model; a printed
 value v with d decimals is matched when |computed - v| <= half a unit of its last
-digit."""
+digit (conftest.printed)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import json
 
 import numpy as np
 import pytest
+from conftest import printed as matches
 from conftest import run
 
 from roorient.absolute.similarity import rotation_of, solve_similarity
@@ -35,11 +36,6 @@ POINTS = {"1": ("827.919", "500.595", "470.725", "0.266", "0.246", "0.237"),
           "4": ("864.319", "376.355", "85.261", "0.187", "0.211", "0.204"),
           "5": ("751.191", "287.683", "88.276", "0.200", "0.176", "0.172")}
 RESIDUALS = {"a": ("0.083", "-0.385", "0.112"), "e": ("-0.115", "0.298", "0.426")}
-
-
-def matches(value, printed: str) -> bool:
-    decimals = len(printed.split(".")[1]) if "." in printed else 0
-    return abs(value - float(printed)) <= 0.5 * 10.0**-decimals + 1e-12
 
 
 @pytest.fixture
