@@ -25,10 +25,10 @@ sys.path.insert(0, "tests")
 from test_absolute_model_cov import (  # noqa: E402  (the test's own pair and control)
     CONTROL,
     CTRL,
-    N,
     NOISE,
     POINTS,
     ROLES,
+    N,
     _pair,
 )
 

@@ -255,3 +255,16 @@ def test_stdin_for_the_model_or_the_control(tmp_path, capsys, monkeypatch):
         assert "<stdin>" in (got["source"], got["control_source"])
     code, out, err = run(["absolute", "-", "--control", "-"], capsys)
     assert code == 2 and "both '-'" in err
+
+
+def test_strip_control_names_its_unmatched_points(tmp_path, capsys):
+    """strip --control used the points it found and listed the others only in JSON."""
+    ctl = tmp_path / "c.csv"
+    ctl.write_text(open("samples/strips/strip6-control.csv", encoding="utf-8").read()
+                   + "Q901,1,2,3,0.02,0.02,0.02,control\nQ902,4,5,6,0.02,0.02,0.02,check\n")
+    code, out, err = run(["strip", "samples/strips/strip6.csv", "--control", str(ctl),
+                          "--sigma0", "1", "--format", "json"], capsys)
+    assert code == 0, err
+    lines = [x for x in err.splitlines() if "not points of the model" in x]
+    assert len(lines) == 1 and "'Q901', 'Q902'" in lines[0]
+    assert json.loads(out)["absolute"]["warnings"] == [lines[0].split("warning: ", 1)[1]]
