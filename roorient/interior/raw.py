@@ -17,11 +17,13 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import InputError, ModelError
+from roorient.interior.geometry import name_points, spread_problem
 from roorient.interior.refine import CORRECTIONS, Refined, refine
 from roorient.interior.transform import (
     DEFAULT_TRANSFORM,
     InteriorResult,
     fit_interior,
+    needed,
     snoop_interior,
 )
 from roorient.io.camera import Camera
@@ -47,6 +49,12 @@ def interior_of(camera: Camera, photo: PhotoRows, *, transform: str = DEFAULT_TR
                              f"file {camera.source}; expected one of {known}",
                              model=photo.photo, source=photo.source, line=line)
     xy = np.array([camera.fiducials[f] for f in photo.points], float).reshape(-1, 2)
+    why = spread_problem(xy[:, 0], xy[:, 1], transform)
+    if why is not None and len(photo.points) >= needed(transform):
+        fids = name_points(photo.points, [camera.fiducial_lines.get(f) for f in photo.points])
+        raise ModelError(f"photo '{photo.photo}': the calibrated {fids} of the camera file "
+                         f"{camera.source} {why}", model=photo.photo, source=photo.source,
+                         line=photo.first_line)
     fit = snoop_interior if snoop else fit_interior
     return fit(photo.x, photo.y, xy[:, 0], xy[:, 1], transform=transform,
                fiducials=photo.points, photo=photo.photo, sigma_fiducial=camera.fiducial_sigma,

@@ -26,10 +26,11 @@ from typing import Any
 
 import numpy as np
 
+from roorient.interior.atmosphere import EARTH_RADIUS, bertram_k
 from roorient.io.camera import Camera
 
-#: mean earth radius, m (for the earth-curvature correction)
-EARTH_RADIUS = 6_371_000.0
+__all__ = ["CORRECTIONS", "EARTH_RADIUS", "Refined", "bertram_k", "camera_summary",
+           "radial_distortion", "refine"]
 #: the corrections, in the order they are reported
 CORRECTIONS = ("radial", "decentering", "refraction", "curvature")
 
@@ -63,13 +64,6 @@ def _radial_over_r(camera: Camera, r: np.ndarray) -> np.ndarray:
         safe = np.where(r > 0, r, 1.0)
         return np.where(r > 0, radial_distortion(camera, safe) / safe, d1 / r1)
     return np.zeros_like(r)
-
-
-def bertram_k(flying_height: float, terrain_height: float) -> float:
-    """Bertram's refraction constant K (dimensionless); heights in m above the datum."""
-    h_fly, h_ter = flying_height / 1000.0, terrain_height / 1000.0
-    return (2410.0 * h_fly / (h_fly**2 - 6.0 * h_fly + 250.0)
-            - 2410.0 * h_ter / (h_ter**2 - 6.0 * h_ter + 250.0) * h_ter / h_fly) * 1e-6
 
 
 @dataclass(frozen=True)

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import ModelError
+from roorient.interior.geometry import name_points, spread_problem
 from roorient.stats import Levels, split, stack_stats
 
 SCHEMA = "roorient/interior/1"
@@ -174,6 +175,12 @@ def fit_interior(
             f"photo '{photo}' has {n} fiducial{'s' if n != 1 else ''}; the {transform} "
             f"transform ({k} parameters) needs at least {needed(transform)}",
             model=photo, source=source, line=lines[0] if lines else None)
+    for what, (px, py), ln in (("measured marks of", (uu, vv), lines),
+                               ("calibrated coordinates of", (xx, yy), ())):
+        why = spread_problem(px, py, transform)
+        if why is not None:
+            raise ModelError(f"photo '{photo}': the {what} {name_points(ids, ln)} {why}",
+                             model=photo, source=source, line=lines[0] if lines else None)
     lv = levels or Levels()
     weighted = sigma_fiducial is not None or sigma_measured is not None
     obs = np.empty(2 * n)
@@ -207,7 +214,16 @@ def fit_interior(
     f = 2 * n - k
     scale = np.linalg.norm(a, axis=0)
     scale[scale == 0] = 1.0
-    qs = np.linalg.inv((a / scale).T @ (a / scale))
+    nm = (a / scale).T @ (a / scale)
+    cond = np.linalg.cond(nm) if np.all(np.isfinite(nm)) else np.inf
+    if not cond < 1e12 or not np.all(np.isfinite(p)):
+        raise ModelError(
+            f"photo '{photo}': the marks of {name_points(ids, lines)} do not determine the "
+            f"{transform} transform (its normal matrix is singular, condition number "
+            f"{cond:.3g}); expected marks in general position (for a projective transform "
+            "four of them with no three on one line)",
+            model=photo, source=source, line=lines[0] if lines else None)
+    qs = np.linalg.inv(nm)
     q = qs / np.outer(scale, scale)
     vtpv = float(vw @ vw)
     s0 = math.sqrt(vtpv / f) if f > 0 else None
@@ -242,6 +258,10 @@ def snoop_interior(u: Any, v: Any, x: Any, y: Any, *, fiducials: Any = None,
         if k < 0 or not res.stats.outlier[k] or res.redundancy - 2 < 2:
             break
         i = int(sel[k // 2])
+        rest = sel[sel != i]
+        tr = kw.get("transform", DEFAULT_TRANSFORM)
+        if spread_problem(uu[rest], vv[rest], tr) or spread_problem(xx[rest], yy[rest], tr):
+            break  # the others alone would not determine the transform: keep it
         rejected.append({"fiducial": ids[i], "line": ln[i] if ln else None,
                          "axis": "xy"[k % 2], "test": res.stats.test,
                          "value": float(res.stats.w[k]), "critical": res.stats.critical})

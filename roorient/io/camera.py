@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from roorient.errors import InputError
+from roorient.interior.atmosphere import EARTH_RADIUS, bertram_k
 
 TOP_KEYS = ("focal", "principal_point", "fiducials", "fiducial_sigma", "radial",
             "decentering", "refraction", "earth_curvature", "name")
@@ -195,11 +196,19 @@ def read_camera(path: str | Path) -> Camera:
                 curv = refr
         else:
             curv = r.heights(node, "earth_curvature")
-    name = str(top["name"].value) if "name" in top else Path(path).stem
-    return Camera(focal=focal, principal_point=pp, fiducials=fiducials, fiducial_sigma=sigma,
-                  radial_k=radial_k, radial_table=radial_table, decentering=dec,
-                  refraction=refr, earth_curvature=curv, name=name, source=label,
-                  fiducial_lines=fid_lines)
+    name = Path(path).stem
+    if "name" in top:
+        node = top["name"]
+        if not isinstance(node, yaml.ScalarNode) or node.tag.endswith(":null") \
+                or not str(node.value).strip():
+            raise r.fail(f"'name' is {_show(node)}; expected one word or phrase (text)", node)
+        name = str(node.value)
+    cam = Camera(focal=focal, principal_point=pp, fiducials=fiducials, fiducial_sigma=sigma,
+                 radial_k=radial_k, radial_table=radial_table, decentering=dec,
+                 refraction=refr, earth_curvature=curv, name=name, source=label,
+                 fiducial_lines=fid_lines)
+    check_ranges(cam, r, top)
+    return cam
 
 
 def _table(r: _Reader, node: Any) -> tuple[tuple[float, float], ...]:
@@ -213,7 +222,121 @@ def _table(r: _Reader, node: Any) -> tuple[tuple[float, float], ...]:
     for item in node.value:
         rr, dr = r.numbers(item, "table", 2, expected)
         if not rr > last:
-            raise r.fail(f"table radius {rr:g} after {last:g}; expected {expected}", item)
+            where = (f"starts at radius {rr:g}" if not rows else
+                     f"has radius {rr:g} after radius {last:g}")
+            raise r.fail(f"'table' {where}; expected {expected} (the table starts at (0, 0) "
+                         "by itself)", item)
         rows.append((rr, dr))
         last = rr
     return tuple(rows)
+
+
+#: the plausible ranges of a camera's values (docs/interior.md, "Plausible ranges")
+FOCAL_RANGE = (1.0, 2000.0)  # mm
+FIDUCIAL_LIMIT = 1000.0  # mm, |x| and |y| of a calibrated fiducial
+FIDUCIAL_SIGMA_RANGE = (1e-6, 1.0)  # mm
+TERRAIN_RANGE = (-500.0, 9000.0)  # m above the datum: the lowest and the highest land
+FLYING_LIMIT = 50_000.0  # m above the datum: above any aircraft, within Bertram's atmosphere
+#: the largest correction at the format's corner, as a fraction of its radius
+MAX_CORRECTION = 0.05
+
+
+def format_radius(camera: Camera) -> float:
+    """The radius of the format's corner (mm) that the ranges judge the corrections at: the
+    corner of the smallest rectangle about the origin that holds the fiducials (they sit
+    at the middle of the sides or in the corners of the format), or c without fiducials
+    (a 90-degree field of view, a wide-angle camera)."""
+    big = math.hypot(max((abs(x) for x, _ in camera.fiducials.values()), default=0.0),
+                     max((abs(y) for _, y in camera.fiducials.values()), default=0.0))
+    return big if big > 0 else camera.focal
+
+
+def check_ranges(camera: Camera, r: _Reader, top: dict[str, Any]) -> None:
+    """Every value of the camera within its plausible range, or an ``InputError`` naming
+    the key and its file:line.  The corrections are judged at the format's corner
+    (``format_radius``): each at most ``MAX_CORRECTION`` of the radius there."""
+    c = camera.focal
+    if not FOCAL_RANGE[0] <= c <= FOCAL_RANGE[1]:
+        raise r.fail(f"'focal' is {c:g} mm; expected a principal distance of "
+                     f"{FOCAL_RANGE[0]:g} to {FOCAL_RANGE[1]:g} mm", top["focal"])
+    fids = r.mapping(top["fiducials"], "fiducials", "") if "fiducials" in top else {}
+    for fid, (x, y) in camera.fiducials.items():
+        if max(abs(x), abs(y)) > FIDUCIAL_LIMIT:
+            raise r.fail(f"'fiducial {fid}' is at ({x:g}, {y:g}) mm; expected |x|, |y| <= "
+                         f"{FIDUCIAL_LIMIT:g} mm (calibrated coordinates in mm)", fids[fid])
+    big = format_radius(camera)
+    where = f"at the format's corner, r = {big:.4g} mm"
+    xp, yp = camera.principal_point
+    if math.hypot(xp, yp) > big:
+        raise r.fail(f"'principal_point' ({xp:g}, {yp:g}) mm lies outside the format "
+                     f"(corner radius {big:.4g} mm); expected a point near the centre",
+                     top["principal_point"])
+    s = camera.fiducial_sigma
+    if s is not None and not FIDUCIAL_SIGMA_RANGE[0] <= s <= FIDUCIAL_SIGMA_RANGE[1]:
+        raise r.fail(f"'fiducial_sigma' is {s:g} mm; expected {FIDUCIAL_SIGMA_RANGE[0]:g} to "
+                     f"{FIDUCIAL_SIGMA_RANGE[1]:g} mm", top["fiducial_sigma"])
+
+    def too_big(part: float, key: str, node: Any, how: str) -> None:
+        if not part <= MAX_CORRECTION:  # also catches an overflow to inf
+            raise r.fail(f"'{key}' gives a correction of {_percent(part)} the radius "
+                         f"{where}{how}; expected at most {100 * MAX_CORRECTION:g} %", node)
+
+    if camera.radial_k is not None:
+        k = camera.radial_k
+        rad = _sub(top["radial"], "k")
+        too_big(sum(abs(ki) * big ** (2 * i) for i, ki in enumerate(k)), "k", rad,
+                " (|k0| + |k1| r^2 + |k2| r^4 + |k3| r^6)")
+    if camera.radial_table is not None:
+        rows = _sub(top["radial"], "table").value
+        last = (0.0, 0.0)
+        for (rr, dr), node in zip(camera.radial_table, rows):
+            if abs(dr) > MAX_CORRECTION * rr:
+                raise r.fail(f"'table' has dr = {dr:g} mm at r = {rr:g} mm, "
+                             f"{_percent(abs(dr) / rr)} the radius; expected at most "
+                             f"{100 * MAX_CORRECTION:g} %", node)
+            prev, last = last, (rr, dr)
+        if big > last[0]:  # the last segment extended to the corner
+            slope = (last[1] - prev[1]) / (last[0] - prev[0])
+            too_big(abs(slope), "table", rows[-1],
+                    f" (its last segment extended, slope {slope:.3g})")
+    if camera.decentering is not None:
+        p1, p2 = camera.decentering
+        dec = top["decentering"]
+        too_big(max(3 * abs(p1) + abs(p2), abs(p1) + 3 * abs(p2)) * big,
+                "p1" if abs(p1) >= abs(p2) else "p2",
+                _sub(dec, "p1" if abs(p1) >= abs(p2) else "p2"), " (up to (3|p1| + |p2|) r^2)")
+    for key, heights in (("refraction", camera.refraction),
+                         ("earth_curvature", camera.earth_curvature)):
+        if heights is None:
+            continue
+        node = top[key] if isinstance(top[key].value, list) else top["refraction"]
+        h_fly, h_ter = heights
+        if not TERRAIN_RANGE[0] <= h_ter <= TERRAIN_RANGE[1]:
+            raise r.fail(f"'terrain_height' is {h_ter:g} m; expected {TERRAIN_RANGE[0]:g} to "
+                         f"{TERRAIN_RANGE[1]:g} m above the datum (the lowest and the highest "
+                         "land)", _sub(node, "terrain_height"))
+        if not h_fly <= FLYING_LIMIT:
+            raise r.fail(f"'flying_height' is {h_fly:g} m; expected at most {FLYING_LIMIT:g} m "
+                         "above the datum (an aircraft in the atmosphere of Bertram's "
+                         "refraction model)", _sub(node, "flying_height"))
+        ratio = (big / c) ** 2
+        if key == "refraction":
+            part = abs(bertram_k(h_fly, h_ter)) * (1.0 + ratio)
+        else:
+            part = (h_fly - h_ter) * big * big / (2.0 * EARTH_RADIUS * c * c)
+        too_big(part, key, node, f" with c = {c:g} mm")
+
+
+def _percent(part: float) -> str:
+    if not math.isfinite(part):
+        return "more than 1e308 times"
+    return f"{part:.3g} times" if part >= 10 else f"{100 * part:.3g} % of"
+
+
+def _sub(node: Any, key: str) -> Any:
+    """The value node of ``key`` in a mapping node (the node itself when absent)."""
+    for k, v in getattr(node, "value", []) if isinstance(getattr(node, "value", None),
+                                                          list) else []:
+        if getattr(k, "value", None) == key:
+            return v
+    return node

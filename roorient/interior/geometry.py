@@ -1,0 +1,51 @@
+"""Whether a set of marks can determine a fiducial transform (``docs/interior.md``).
+
+A transform is determined only by points that spread as it needs: a similarity by two
+points apart, an affine or a projective transform by points spread in two directions
+(not on one line).  ``spread_problem`` says in words what is wrong, or None.  The test
+is on the singular values s1 >= s2 of the centred coordinates: all at one place when
+s1 is below 1e-12 of their magnitude, on one line when s2 < ``THIN`` s1.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+#: the spread across the best line, as a fraction of the spread along it, below which
+#: points are said to lie on one line (an affine fit from them would magnify the
+#: measuring error across the line more than a thousand times)
+THIN = 1e-3
+
+
+def spread_problem(x: Any, y: Any, transform: str) -> str | None:
+    """Why points (x, y) cannot determine ``transform``, or None when they can."""
+    xy = np.column_stack([np.asarray(x, float).ravel(), np.asarray(y, float).ravel()])
+    if len(xy) == 0:
+        return None
+    if not np.all(np.isfinite(xy)):
+        return "are not all finite numbers"
+    size = float(np.max(np.abs(xy)))
+    s = np.linalg.svd(xy - xy.mean(axis=0), compute_uv=False)
+    if s[0] <= 1e-12 * size or s[0] == 0.0:
+        return (f"all lie at one place ({xy[0, 0]:g}, {xy[0, 1]:g}); the {transform} "
+                "transform needs them apart")
+    if transform != "similarity" and (len(s) < 2 or s[1] < THIN * s[0]):
+        across = float(s[1]) if len(s) > 1 else 0.0
+        return (f"lie on one line (their spread across it is {100 * across / s[0]:.2g} % of "
+                f"that along it); the {transform} transform needs them spread in two "
+                "directions")
+    return None
+
+
+def name_points(ids: Any, lines: Any = ()) -> str:
+    """'fiducials 1, 2, 3 (lines 4-6)' for a message."""
+    ids = [str(i) for i in ids]
+    shown = ", ".join(ids[:12]) + (f" and {len(ids) - 12} more" if len(ids) > 12 else "")
+    text = f"fiducial{'s' if len(ids) != 1 else ''} {shown}"
+    ln = [int(v) for v in lines if v is not None]
+    if ln:
+        lo, hi = min(ln), max(ln)
+        text += f" (line {lo})" if lo == hi else f" (lines {lo}-{hi})"
+    return text
