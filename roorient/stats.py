@@ -311,8 +311,8 @@ class ObservationStats:
     def note(self, points: tuple[str, ...]) -> str | None:
         """A plain-words remark on what the tests can and cannot tell."""
         if self.dof == 0:
-            return "no redundancy (N = 5): no observation is checked; a blunder cannot even " \
-                   "be detected"
+            return ("no redundancy (f = 0: as many observations as unknowns): no test, no "
+                    "observation is checked; a blunder cannot even be detected")
         if self.test == "pope_tau" and self.dof < 2:
             return ("f = 1 without an a priori sigma0: |tau| = 1 for every observation, so no "
                     "blunder can be detected or located; give --sigma0 to test the model")

@@ -98,6 +98,8 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         con.print(f"  [bold red]outliers[/] (|{st['test']}| > {crit}): "
                   + ", ".join(f"{show_id(o['point'])} {o['coordinate']} (w = {o['w']:.2f}, "
                               f"estimated blunder {o['blunder']:.4g})" for o in st["outliers"]))
+    elif st.get("redundancy") == 0:
+        con.print("  outliers: no test (f = 0)")
     else:
         con.print(f"  no outlier (|{st['test']}| <= {_num(st['critical_value'], 3)})")
     for p in rec["photos"]:

@@ -150,7 +150,11 @@ def _strip_mode(s: Any, fmt_name: str, unit_a: str) -> int:
 
     if s["strip_k"] is None:
         raise click.UsageError("--target needs --strip K (the number of models)")
-    settings.check_mode(s, "--strip", MODES, COMMON)
+    mode = layout_args.layout_mode(s)  # --base and --height belong to a layout FILE
+    settings.check_mode(s, "--strip", {**MODES, "--strip": (*MODES["--strip"], "base",
+                                                             "height")}, COMMON)
+    settings.check_mode(s, mode, MODES, (*COMMON, "strip_k", "target", *_MEASURED),
+                        label=f"--strip over {layout_args.mode_label(s, mode)}")
     sigma0 = s["sigma0"] if s["sigma0"] is not None else 1.0
     k_models = s["strip_k"]
     try:
@@ -158,7 +162,6 @@ def _strip_mode(s: Any, fmt_name: str, unit_a: str) -> int:
             if not s["target"] > 0:
                 raise click.BadParameter(f"{s['target']}; expected a positive length",
                                          param_hint="--target")
-            mode = layout_args.layout_mode(s)
             if mode != layout_args.PAPER or s["layout"] is not None:
                 raise click.UsageError("--target chooses among the paper's layouts; expected "
                                        "no layout FILE, --layout, --grid or --d/--e")
@@ -168,7 +171,7 @@ def _strip_mode(s: Any, fmt_name: str, unit_a: str) -> int:
             shown = next((g for g in tried if g.n == n), tried[-1])
             doc = design_strip.document(shown, unit_a, s["target"], n, tried)
         else:
-            lay = layout_args.build_layout(s, layout_args.layout_mode(s))
+            lay = layout_args.build_layout(s, mode)
             doc = design_strip.document(strip_growth(lay, k_models, sigma0), unit_a)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--strip") from None

@@ -50,6 +50,16 @@ class Checked(click.ParamType):
             self.fail(f"{value!r}; expected {self.expected}", param, ctx)
 
 
+class Length(Checked):
+    """A positive length up to the readers' limit for coordinates (``config.length``): a
+    --focal or --bx of 1e308 is refused here, not met as parallel rays (issue 21, M3)."""
+
+    def __init__(self) -> None:
+        from roorient.cli.config import length, max_length
+
+        super().__init__(length, f"a positive length up to {max_length():g}")
+
+
 class Setting(Checked):
     """A flag value checked by the coercer of its configuration key, as a config value is."""
 
@@ -298,10 +308,10 @@ control_opt = _option(
 # ------------------------------------------------------------- image pairs and strips
 
 focal_opt = _option(
-    "--focal", "-c", "focal", type=float, default=None,
+    "--focal", "-c", "focal", type=Length(), default=None,
     help="Principal distance c, in the unit of the image coordinates "
     "(overrides the file's '# focal:').")
 bx_opt = _option(
-    "--bx", "bx", type=float, default=None,
+    "--bx", "bx", type=Length(), default=None,
     help="Base component bx, the model's scale (default: the mean x-parallax "
     "mean(x1 - x2) of the (first) pair; overrides the file's '# bx:').")

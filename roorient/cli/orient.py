@@ -89,7 +89,8 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
         obs = adj.obs_stats
         out = [f"{show_id(p)} ({'w' if obs.test == 'baarda_w' else 'τ'} = {obs.w[i]:.2f})"
                for i, p in enumerate(adj.points) if obs.outlier[i]]
-        wrapped(con, f"outliers: {', '.join(out) if out else 'none'}")
+        none = "no test (f = 0)" if rec["redundancy"] == 0 else "none"
+        wrapped(con, f"outliers: {', '.join(out) if out else none}")
     else:
         s0 = rec.get("sigma0") or {}
         wrapped(con, f"m0 = {_num(rec.get('m0'))} {escape('[' + units['m0'] + ']')}   "

@@ -49,13 +49,15 @@ def strip_observations(layout: Layout, k_models: int, sigma0: float
     key: dict[tuple[int, int], int] = {}
     xyz: list[tuple[float, float, float]] = []
     count: list[int] = []
+    names: list[str] = []  # the layout's id in the first model, 'id+j' shifted by j bases
     for j in range(k_models):
-        for x, y, z in zip(layout.x, layout.y, layout.z):
+        for x, y, z, name in zip(layout.x, layout.y, layout.z, layout.points):
             k = (round((x + j * b) / tol), round(y / tol))
             n = readings[(round(x / tol), round(y / tol))]
             if k not in key:
                 key[k] = len(xyz)
                 xyz.append((x + j * b, -y, -z))
+                names.append(name if j == 0 else f"{name}+{j}")
                 count.append(n)
             else:
                 count[key[k]] = max(count[key[k]], n)
@@ -65,12 +67,12 @@ def strip_observations(layout: Layout, k_models: int, sigma0: float
         dx = pts[:, 0] - i * b
         for p in np.flatnonzero(np.abs(dx) <= b * (1 + 1e-9)):
             photos.append(str(i + 1))
-            points.append(f"P{p + 1:04d}")
+            points.append(names[p])
             xs.append(-c * dx[p] / pts[p, 2])
             ys.append(-c * pts[p, 1] / pts[p, 2])
             sig.append(float(sigma0) / np.sqrt(count[p]))
     obs = Observations("<design>", tuple(photos), tuple(points), np.array(xs), np.array(ys),
-                       np.array(sig), tuple(range(len(xs))), {"unit": layout.unit})
+                       np.array(sig), (), {"unit": layout.unit})  # no file lines: a plan
     return obs, c
 
 
@@ -98,8 +100,14 @@ class StripGrowth:
 
 
 def strip_growth(layout: Layout, k_models: int, sigma0: float) -> StripGrowth:
-    """The predicted std of every projection centre and of the points, model by model."""
-    obs, c = strip_observations(layout, k_models, sigma0)
+    """The predicted std of every projection centre and of the points, model by model.
+
+    The strip is oriented with image std 1 and every std multiplied by ``sigma0``: they
+    are proportional to it (the observations are noise-free), and a sigma0 whose
+    weights 1/sigma0^2 a float cannot hold (1e-300) then plans as well as any."""
+    if not (np.isfinite(sigma0) and sigma0 > 0):
+        raise ValueError(f"sigma0 is {sigma0:g}; expected a positive image std")
+    obs, c = strip_observations(layout, k_models, 1.0)
     res = orient_strip(obs, focal=c, bx=float(layout.base), sigma0=1.0)
     if res.stopped is not None or res.cov is None or res.chained is None:
         raise ValueError(f"the strip of {layout.name} cannot be formed: {res.stopped}")
@@ -113,10 +121,11 @@ def strip_growth(layout: Layout, k_models: int, sigma0: float) -> StripGrowth:
         s = sd[k + 6 * j:k + 6 * j + 6]
         g = res.geometry[j - 1]
         ps = pstd[[index[p] for p in g.points]]
-        rows.append({"photo": j + 1, "models": j, "sX": s[0], "sY": s[1], "sZ": s[2],
-                     "somega": s[3], "sphi": s[4], "skappa": s[5],
-                     "scale_std": sd[j - 1], "points_sX": float(ps[:, 0].max()),
-                     "points_sY": float(ps[:, 1].max()), "points_sZ": float(ps[:, 2].max())})
+        std = {"sX": s[0], "sY": s[1], "sZ": s[2], "somega": s[3], "sphi": s[4],
+               "skappa": s[5], "scale_std": sd[j - 1], "points_sX": ps[:, 0].max(),
+               "points_sY": ps[:, 1].max(), "points_sZ": ps[:, 2].max()}
+        rows.append({"photo": j + 1, "models": j,
+                     **{k2: float(v) * sigma0 for k2, v in std.items()}})
     return StripGrowth(layout.name, layout.n, k_models, sigma0, layout.unit, tuple(rows))
 
 

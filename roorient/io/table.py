@@ -183,7 +183,7 @@ def read_groups(
         current.lines.append(number)
     if current is None:
         raise InputError(
-            f"the file has a header but no data rows; expected at least 5 {header.kind.rows}",
+            f"the file has a header but no data rows; expected {header.kind.rows} below it",
             source=header.label, line=header.line,
         )
     yield current

@@ -69,7 +69,8 @@ def pair_of(obs: Observations, left: str, right: str, focal: float | None) -> Im
     unit = obs.meta.get("unit", "unspecified")
     return ImagePair(name=f"{left}-{right}", source=obs.source, points=tuple(common),
                      x1=obs.x[i1], y1=obs.y[i1], x2=obs.x[i2], y2=obs.y[i2], sigma=sig,
-                     focal=focal, unit=unit, lines=tuple(obs.lines[i] for i in i1))
+                     focal=focal, unit=unit,
+                     lines=tuple(obs.lines[i] for i in i1) if obs.lines else ())
 
 
 def meta_number(obs: Observations, key: str) -> float:
