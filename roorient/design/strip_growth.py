@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from roorient.design.layouts import Layout, paper_layout
+from roorient.errors import GeometryError
 from roorient.io.ground import Observations
 from roorient.strip.orient import orient_strip
 
@@ -37,7 +38,9 @@ def strip_observations(layout: Layout, k_models: int, sigma0: float
     model, x = 0 of the next) is one ground point of the strip.  Several readings at
     one place (the paper's case A stacks N/6 of them at each von Gruber position) are
     one ground point whose image coordinates have the std sigma0/sqrt(n), the mean of
-    its n readings.
+    its n readings.  A ground point keeps the layout's id in the first model; the
+    models after it add the number of bases it is shifted by ('F+2': point F of the
+    third model).  A plan has no file lines: messages name the points.
     """
     b = float(layout.base)
     c = float(np.median(layout.z))
@@ -110,7 +113,7 @@ def strip_growth(layout: Layout, k_models: int, sigma0: float) -> StripGrowth:
     obs, c = strip_observations(layout, k_models, 1.0)
     res = orient_strip(obs, focal=c, bx=float(layout.base), sigma0=1.0)
     if res.stopped is not None or res.cov is None or res.chained is None:
-        raise ValueError(f"the strip of {layout.name} cannot be formed: {res.stopped}")
+        raise GeometryError(f"the strip of {layout.name} cannot be formed: {res.stopped}")
     k = len(res.models)
     sd = np.sqrt(np.clip(np.diag(res.cov), 0.0, None))
     off = k + 6 * (k + 1)

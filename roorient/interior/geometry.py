@@ -19,6 +19,20 @@ import numpy as np
 THIN = 1e-3
 
 
+def best_line(x: Any, y: Any) -> tuple[float, np.ndarray, float]:
+    """(thinness, direction, offset) of points (x, y): their spread across the best line
+    over their spread along it (s2/s1, 0 when they all lie at one place), its unit
+    direction and its signed distance from the origin.  Also the test of points on one
+    line in ``roorient.relative.degenerate``."""
+    x, y = np.asarray(x, float).ravel(), np.asarray(y, float).ravel()
+    pts = np.column_stack([x - x.mean(), y - y.mean()])
+    _, s, vt = np.linalg.svd(pts, full_matrices=False)
+    thin = abs(float(s[-1] / s[0])) if s[0] > 0 and len(s) > 1 else 0.0
+    d = vt[0]
+    normal = np.array([-d[1], d[0]])
+    return thin, d, float(np.array([x.mean(), y.mean()]) @ normal) + 0.0
+
+
 def spread_problem(x: Any, y: Any, transform: str) -> str | None:
     """Why points (x, y) cannot determine ``transform``, or None when they can."""
     xy = np.column_stack([np.asarray(x, float).ravel(), np.asarray(y, float).ravel()])
@@ -27,15 +41,14 @@ def spread_problem(x: Any, y: Any, transform: str) -> str | None:
     if not np.all(np.isfinite(xy)):
         return "are not all finite numbers"
     size = float(np.max(np.abs(xy)))
-    s = np.linalg.svd(xy - xy.mean(axis=0), compute_uv=False)
-    if s[0] <= 1e-12 * size or s[0] == 0.0:
+    extent = float(np.max(np.ptp(xy, axis=0)))
+    if extent <= 1e-12 * size or extent == 0.0:
         return (f"all lie at one place ({xy[0, 0]:g}, {xy[0, 1]:g}); the {transform} "
                 "transform needs them apart")
-    if transform != "similarity" and (len(s) < 2 or s[1] < THIN * s[0]):
-        across = float(s[1]) if len(s) > 1 else 0.0
-        return (f"lie on one line (their spread across it is {100 * across / s[0]:.2g} % of "
-                f"that along it); the {transform} transform needs them spread in two "
-                "directions")
+    thin = best_line(xy[:, 0], xy[:, 1])[0]
+    if transform != "similarity" and thin < THIN:
+        return (f"lie on one line (their spread across it is {100 * thin:.2g} % of that "
+                f"along it); the {transform} transform needs them spread in two directions")
     return None
 
 

@@ -110,9 +110,27 @@ def refine_photos(camera: Camera, photos: list[PhotoRows],
                                  f"'{ph.photo},FIDUCIAL,x,y'",
                                  source=ph.source, line=ph.first_line)
             x, y = io.to_fiducial(x, y)
-        out.append(RefinedPhoto(ph.photo, ph.source, ph.points, ph.lines,
-                                refine(camera, x, y), io))
+        refined = refine(camera, x, y)
+        _finite_or_refuse(ph, refined)
+        out.append(RefinedPhoto(ph.photo, ph.source, ph.points, ph.lines, refined, io))
     return out
+
+
+def _finite_or_refuse(ph: PhotoRows, r: Refined) -> None:
+    """An ``InputError`` naming the first point whose refinement is not a finite number (a
+    point on a projective transform's vanishing line, a camera made in code without the
+    reader's ranges): no command writes inf or NaN."""
+    parts = {"the fiducial-system coordinates": (r.x_fiducial, r.y_fiducial),
+             **{f"the {name} correction": r.corrections[name] for name in CORRECTIONS},
+             "the refined coordinates": (r.x, r.y)}
+    for what, (x, y) in parts.items():
+        bad = np.flatnonzero(~(np.isfinite(x) & np.isfinite(y)))
+        if bad.size:
+            i = int(bad[0])
+            raise InputError(f"photo '{ph.photo}': {what} of point '{ph.points[i]}' come "
+                             f"out as ({x[i]:g}, {y[i]:g}), not finite; expected a point inside the "
+                             "format and a camera within its plausible ranges "
+                             "(docs/interior.md)", source=ph.source, line=ph.lines[i])
 
 
 def image_pair(left: RefinedPhoto, right: RefinedPhoto, *, focal: float,

@@ -217,7 +217,7 @@ def _table(r: _Reader, node: Any) -> tuple[tuple[float, float], ...]:
     expected = "[[r, dr], ...] with r > 0 increasing (mm)"
     if not isinstance(node, yaml.SequenceNode) or not node.value:
         raise r.fail(f"'table' is {_show(node)}; expected {expected}", node)
-    rows = []
+    rows: list[tuple[float, float]] = []
     last = 0.0
     for item in node.value:
         rr, dr = r.numbers(item, "table", 2, expected)

@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from roorient.errors import GeometryError
+from roorient.interior.geometry import best_line
 from roorient.relative.rays import CheckedPair
 
 #: points whose spread across their best line is below THIN times their extent
@@ -45,17 +46,6 @@ OFF_Y = 0.4
 WIDE = 3.0
 
 
-def _line(x: np.ndarray, y: np.ndarray) -> tuple[float, np.ndarray, float]:
-    """(thinness, direction, offset): spread across / along the best line, its unit
-    direction and its signed distance from the origin."""
-    pts = np.column_stack([x - x.mean(), y - y.mean()])
-    _, s, vt = np.linalg.svd(pts, full_matrices=False)
-    thin = float(s[-1] / s[0]) if s[0] > 0 else 0.0
-    d = vt[0]
-    normal = np.array([-d[1], d[0]])
-    return thin, d, float(np.array([x.mean(), y.mean()]) @ normal)
-
-
 def check_lines(p: CheckedPair) -> None:
     """Raise GeometryError, in words, for points on one line or on a plane with the base."""
     size = max(float(np.ptp(p.x1)), float(np.ptp(p.y1)), 1e-300)
@@ -66,13 +56,14 @@ def check_lines(p: CheckedPair) -> None:
             f"by, bz, ω, φ and κ are not determined: only {len(distinct)} distinct point "
             "positions in the left image (coincident points); at least 5 are needed",
             model=p.name, source=p.source)
-    thin, d, offset = _line(p.x1, p.y1)
+    thin, d, offset = best_line(p.x1, p.y1)
     if thin >= THIN:
         return
     spread = f"their spread across it is {thin:.2g} of their extent along it"
+    unit = f" {p.unit}" if p.unit not in ("", "unspecified") else ""
     if abs(d[1]) < ALONG_BASE:
         why = (f"all points lie on a plane that contains the base: in the left image they are "
-               f"on one line along the base (y = {offset:.4g} {p.unit}; {spread}), the "
+               f"on one line along the base (y = {offset:.4g}{unit}; {spread}), the "
                "limiting case of the danger cylinder, where any rotation about the base "
                "fits as well as another; add points off that plane (across the overlap)")
     else:
