@@ -258,10 +258,6 @@ def snoop_interior(u: Any, v: Any, x: Any, y: Any, *, fiducials: Any = None,
         if k < 0 or not res.stats.outlier[k] or res.redundancy - 2 < 2:
             break
         i = int(sel[k // 2])
-        rest = sel[sel != i]
-        tr = kw.get("transform", DEFAULT_TRANSFORM)
-        if spread_problem(uu[rest], vv[rest], tr) or spread_problem(xx[rest], yy[rest], tr):
-            break  # the others alone would not determine the transform: keep it
         rejected.append({"fiducial": ids[i], "line": ln[i] if ln else None,
                          "axis": "xy"[k % 2], "test": res.stats.test,
                          "value": float(res.stats.w[k]), "critical": res.stats.critical})
