@@ -128,8 +128,8 @@ def _finite_or_refuse(ph: PhotoRows, r: Refined) -> None:
         if bad.size:
             i = int(bad[0])
             raise InputError(f"photo '{ph.photo}': {what} of point '{ph.points[i]}' come "
-                             f"out as ({x[i]:g}, {y[i]:g}), not finite; expected a point inside the "
-                             "format and a camera within its plausible ranges "
+                             f"out as ({x[i]:g}, {y[i]:g}), not finite; expected a point "
+                             "inside the format and a camera within its plausible ranges "
                              "(docs/interior.md)", source=ph.source, line=ph.lines[i])
 
 
