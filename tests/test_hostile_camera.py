@@ -100,6 +100,7 @@ def test_projective_from_four_marks_three_on_a_line_is_refused_in_words():
     ("focal: 152.1", "focal: 1e-300", "'focal' is 1e-300 mm"),
     ("focal: 152.1", "focal: 1e308", "'focal' is 1e+308 mm"),
     ("focal: 152.1", "focal: 0.5", "'focal' is 0.5 mm"),
+    ("focal: 152.1", "focal: 0.1521", "1 to 2000 mm (in metres? 0.1521 m is 152.1 mm)"),
     ("focal: 152.1", "focal: 2500", "'focal' is 2500 mm"),
     ("p1: 2.0e-07", "p1: 1.0e+307", "'p1' gives a correction of more than 1e308 times"),
     ("p2: -1.5e-07", "p2: -1.0e-03", "'p2' gives a correction of"),

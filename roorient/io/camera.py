@@ -257,8 +257,9 @@ def check_ranges(camera: Camera, r: _Reader, top: dict[str, Any]) -> None:
     (``format_radius``): each at most ``MAX_CORRECTION`` of the radius there."""
     c = camera.focal
     if not FOCAL_RANGE[0] <= c <= FOCAL_RANGE[1]:
+        slip = f" (in metres? {c:g} m is {1000 * c:g} mm)" if 1e-3 <= c < 1 else ""
         raise r.fail(f"'focal' is {c:g} mm; expected a principal distance of "
-                     f"{FOCAL_RANGE[0]:g} to {FOCAL_RANGE[1]:g} mm", top["focal"])
+                     f"{FOCAL_RANGE[0]:g} to {FOCAL_RANGE[1]:g} mm{slip}", top["focal"])
     fids = r.mapping(top["fiducials"], "fiducials", "") if "fiducials" in top else {}
     for fid, (x, y) in camera.fiducials.items():
         if max(abs(x), abs(y)) > FIDUCIAL_LIMIT:
