@@ -18,11 +18,13 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import InputError, ModelError
+from roorient.interior.geometry import name_points, spread_problem
 from roorient.interior.refine import CORRECTIONS, Refined, refine
 from roorient.interior.transform import (
     DEFAULT_TRANSFORM,
     InteriorResult,
     fit_interior,
+    needed,
     snoop_interior,
 )
 from roorient.io.camera import Camera
@@ -47,6 +49,12 @@ def interior_of(camera: Camera, photo: PhotoRows, *, transform: str = DEFAULT_TR
                              f"file {camera.source}; expected one of {known}",
                              model=photo.photo, source=photo.source, line=line)
     xy = np.array([camera.fiducials[f] for f in photo.points], float).reshape(-1, 2)
+    why = spread_problem(xy[:, 0], xy[:, 1], transform)
+    if why is not None and len(photo.points) >= needed(transform):
+        fids = name_points(photo.points, [camera.fiducial_lines.get(f) for f in photo.points])
+        raise ModelError(f"photo '{photo.photo}': the calibrated {fids} of the camera file "
+                         f"{camera.source} {why}", model=photo.photo, source=photo.source,
+                         line=photo.first_line)
     fit = snoop_interior if snoop else fit_interior
     return fit(photo.x, photo.y, xy[:, 0], xy[:, 1], transform=transform,
                fiducials=photo.points, photo=photo.photo, sigma_fiducial=camera.fiducial_sigma,
@@ -102,9 +110,27 @@ def refine_photos(camera: Camera, photos: list[PhotoRows],
                                  f"'{ph.photo},FIDUCIAL,x,y'",
                                  source=ph.source, line=ph.first_line)
             x, y = io.to_fiducial(x, y)
-        out.append(RefinedPhoto(ph.photo, ph.source, ph.points, ph.lines,
-                                refine(camera, x, y), io))
+        refined = refine(camera, x, y)
+        _finite_or_refuse(ph, refined)
+        out.append(RefinedPhoto(ph.photo, ph.source, ph.points, ph.lines, refined, io))
     return out
+
+
+def _finite_or_refuse(ph: PhotoRows, r: Refined) -> None:
+    """An ``InputError`` naming the first point whose refinement is not a finite number (a
+    point on a projective transform's vanishing line, a camera made in code without the
+    reader's ranges): no command writes inf or NaN."""
+    parts = {"the fiducial-system coordinates": (r.x_fiducial, r.y_fiducial),
+             **{f"the {name} correction": r.corrections[name] for name in CORRECTIONS},
+             "the refined coordinates": (r.x, r.y)}
+    for what, (x, y) in parts.items():
+        bad = np.flatnonzero(~(np.isfinite(x) & np.isfinite(y)))
+        if bad.size:
+            i = int(bad[0])
+            raise InputError(f"photo '{ph.photo}': {what} of point '{ph.points[i]}' come "
+                             f"out as ({x[i]:g}, {y[i]:g}), not finite; expected a point "
+                             "inside the format and a camera within its plausible ranges "
+                             "(docs/interior.md)", source=ph.source, line=ph.lines[i])
 
 
 def refined_observations(camera: Camera, photos: list[PhotoRows],

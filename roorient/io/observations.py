@@ -128,7 +128,8 @@ class Observations:
         return ImagePair(name=f"{left}-{right}", source=self.source, points=tuple(common),
                          x1=self.x[i1], y1=self.y[i1], x2=self.x[i2], y2=self.y[i2],
                          sigma=sig, focal=focal, unit=self.unit,
-                         lines=tuple(self.lines[i] for i in i1), meta=dict(self.meta))
+                         lines=tuple(self.lines[i] for i in i1) if self.lines else (),
+                         meta=dict(self.meta))
 
 
 @dataclass(frozen=True)
