@@ -29,37 +29,28 @@ from typing import Any
 
 import numpy as np
 
+from roorient.collinearity import image_coordinates, project, rotations
 from roorient.relative.coplanarity import solve_coplanarity
 from roorient.relative.rays import CheckedPair, intersect
 from roorient.relative.result import Fit, OrientResult
-from roorient.rotation import rotation_derivatives, rotation_matrix
-
-
-def _project(v: np.ndarray, c: float) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 2) image coordinates and (N, 2, 3) d(x, y) / d v of camera vectors v."""
-    xy = -c * v[:, :2] / v[:, 2:3]
-    d = np.zeros((len(v), 2, 3))
-    d[:, 0, 0] = d[:, 1, 1] = -c / v[:, 2]
-    d[:, :, 2] = c * v[:, :2] / v[:, 2:3] ** 2
-    return xy, d
 
 
 def _normal(p: CheckedPair, t: np.ndarray, pts: np.ndarray, w: np.ndarray
             ) -> tuple[np.ndarray, ...]:
-    """Residuals (N, 4), A_P (N, 4, 3), A_t (N, 4, 5) at (t, pts)."""
+    """Residuals (N, 4), A_P (N, 4, 3), A_t (N, 4, 5) at (t, pts), by the one set of
+    collinearity equations (``roorient.collinearity``): left camera M = I, C = 0."""
     n = len(pts)
-    m2 = rotation_matrix(t[2], t[3], t[4])
+    xy1, d1 = image_coordinates(pts, p.c)
+    m2, dm2 = rotations(t[2:5])
     centre = np.array([p.bx, t[0], t[1]])
-    xy1, d1 = _project(pts, p.c)
-    rel = pts - centre
-    xy2, d2 = _project(rel @ m2.T, p.c)
+    right = project(np.repeat(m2, n, axis=0), np.repeat(dm2, n, axis=0),
+                    np.broadcast_to(centre, (n, 3)), pts, p.c)
     v = np.column_stack([xy1 - np.column_stack([p.x1, p.y1]),
-                         xy2 - np.column_stack([p.x2, p.y2])])
-    a_p = np.concatenate([d1, d2 @ m2], axis=1)  # (N, 4, 3)
+                         right.xy - np.column_stack([p.x2, p.y2])])
+    a_p = np.concatenate([d1, right.d_point], axis=1)  # (N, 4, 3)
     a_t = np.zeros((n, 4, 5))
-    a_t[:, 2:, 0:2] = -(d2 @ m2)[:, :, 1:3]
-    for j, dm in enumerate(rotation_derivatives(t[2], t[3], t[4])):
-        a_t[:, 2:, 2 + j] = np.einsum("nij,nj->ni", d2, rel @ dm.T)
+    a_t[:, 2:, 0:2] = right.d_centre[:, :, 1:3]
+    a_t[:, 2:, 2:] = right.d_angles
     return v, a_p, a_t
 
 
