@@ -163,19 +163,22 @@ def stack_stats(
     base_t: np.ndarray | None = None,
     sigma0_prior: float | None = None,
     levels: Levels | None = None,
+    hat: np.ndarray | None = None,
 ) -> StackStats:
     """All statistics of M adjusted models at once.  See the module docstring.
 
     ``a`` (M, N, 5), ``p``/``v`` (M, N), ``q`` (M, 5, 5), ``vtpv`` (M,),
     ``f`` redundancy (scalar or (M,)), ``base_t`` (M, 5, 5) the eq. (2)
-    transformation to the base-centred elements.
+    transformation to the base-centred elements.  ``hat`` (M, N), when given, is the
+    diagonal of A Q A^T formed elsewhere (the bundle's blocks of Q); ``a`` and ``q`` are
+    then zeros of one column, so no ties and no MDB effects are found.
     """
     lv = levels or Levels()
     m, n, _ = a.shape
     f_arr = np.broadcast_to(np.asarray(f, dtype=float), (m,)).copy()
     with np.errstate(all="ignore"):
         aq = a @ q  # (M, N, 5): row i is a_i Q (= (Q a_i^T)^T, Q symmetric)
-        aqa = np.sum(aq * a, axis=-1)
+        aqa = np.sum(aq * a, axis=-1) if hat is None else np.asarray(hat, dtype=float)
         r = np.clip(1.0 - p * aqa, 0.0, 1.0)
         qvv = r / p
         sqvv = np.sqrt(qvv)
