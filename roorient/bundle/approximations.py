@@ -1,0 +1,183 @@
+"""Approximate values of a block, found without any: pairs, models, their connection.
+
+1. The photos are connected through the points they share: a spanning tree grown from
+   the photo with the most shared points (Prim), always adding the pair (a placed
+   photo a, a new photo b) with the most points already placed (the scale transfer),
+   then the most shared points; a pair needs ``MIN_PAIR`` shared points.
+2. Each pair of the tree is oriented by ``roorient.relative.iterate.orient_pair``
+   (coplanarity).  Before that, both images are turned about their z axes: image b
+   onto image a by the 2D similarity of their shared points, and both so that the
+   mean x-parallax lies along +x.  A model so made has its left camera at the origin
+   with M1 = R_a^T and its right one at B = (bx, by, bz) with M2 = R_b^T M(totals)
+   (R_a, R_b those turns, ``rotation.m_kappa``).
+3. The models are joined by successive model connection, as ``roorient.strip.chain``
+   joins a strip, with the tree's parent in place of the previous photo: the model
+   goes to the block as P = s R P_m + C_a with R = M_a^T M1 (so photo a keeps its
+   rotation M_a = M1 R^T), the scale s from the points the model shares with the
+   block so far (s = sum a.b / sum b.b, a = P - C_a, b = R P_m), and photo b gets
+   C_b = C_a + s R B, M_b = M2 R^T.
+4. Every point is intersected from all its photos (least squares of the rays).
+5. With control (or measured centres) the block is brought to it by the similarity of
+   ``roorient.absolute.similarity.solve_similarity``; a free network stays in the
+   system of the first model (its scale: bx = the first pair's mean x-parallax).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from roorient.absolute.similarity import camera_in_object, solve_similarity
+from roorient.bundle.block import Block
+from roorient.errors import ModelError, RoorientError
+from roorient.io.images import ImagePair
+from roorient.relative.iterate import orient_pair
+from roorient.rotation import angles_from_matrix, m_kappa, rotation_matrix
+
+#: a pair of the tree needs at least this many shared points
+MIN_PAIR = 6
+
+
+@dataclass(frozen=True)
+class Approximations:
+    angles: np.ndarray  # (K, 3)
+    centres: np.ndarray  # (K, 3)
+    xyz: np.ndarray  # (P, 3)
+    tree: tuple[tuple[int, int], ...]  # (parent, child) photo indices, in order
+
+
+def _turns(z1: np.ndarray, z2: np.ndarray) -> tuple[float, float]:
+    """kappa turns of images 1 and 2 (``m_kappa``: z' = exp(-i kappa) z) that align
+    image 2 with image 1 and put the mean parallax z1 - z2 along +x."""
+    d1, d2 = z1 - z1.mean(), z2 - z2.mean()
+    a = np.sum(d2 * np.conj(d1)) / np.sum(np.abs(d1) ** 2)  # z2 ~ a z1 + b
+    k2 = float(np.angle(a))
+    par = np.mean(z1 - z2 * np.exp(-1j * k2))
+    k1 = float(np.angle(par))
+    return k1, k1 + k2
+
+
+def _model(b: Block, rows: dict[int, dict[int, int]], ia: int, ib: int
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[int]]:
+    """M1, M2, B and the model points (n, 3) of pair (ia, ib), and their point indices."""
+    common = [k for k in rows[ia] if k in rows[ib]]
+    i1 = np.array([rows[ia][k] for k in common])
+    i2 = np.array([rows[ib][k] for k in common])
+    z1 = b.xy[i1, 0] + 1j * b.xy[i1, 1]
+    z2 = b.xy[i2, 0] + 1j * b.xy[i2, 1]
+    k1, k2 = _turns(z1, z2)
+    w1, w2 = z1 * np.exp(-1j * k1), z2 * np.exp(-1j * k2)
+    sig = np.sqrt(0.5 * (b.sigma[i1] ** 2 + b.sigma[i2] ** 2))
+    pair = ImagePair(f"{b.photos[ia]}-{b.photos[ib]}", b.source,
+                     tuple(b.points[k] for k in common), w1.real, w1.imag, w2.real, w2.imag,
+                     sigma=sig, focal=b.c, unit=b.unit)
+    try:
+        res = orient_pair(pair, focal=b.c, std=False, criterion="coplanarity")
+    except RoorientError as exc:
+        raise ModelError(f"pair {pair.name} could not be oriented for the approximations: "
+                         f"{exc.message}; give --approx") from None
+    if res.status != "ok":
+        raise ModelError(f"pair {pair.name} could not be oriented for the approximations: "
+                         f"{res.error}; give --approx")
+    t = res.totals
+    r1, r2 = m_kappa(k1), m_kappa(k2)
+    m1 = r1.T
+    m2 = r2.T @ rotation_matrix(float(t[2]), float(t[3]), float(t[4]))
+    base = np.array([res.bx, t[0], t[1]])
+    pm = np.column_stack([res.X, res.Y, res.Z])
+    return m1, m2, base, pm, common
+
+
+def intersect_all(b: Block, rot: np.ndarray, cen: np.ndarray, photo: np.ndarray,
+                  point: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Least-squares intersection of every point's rays (P, 3)."""
+    u = np.column_stack([xy, np.full(len(xy), -b.c)])
+    d = np.einsum("nji,nj->ni", rot[photo], u)  # M^T u
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    proj = np.eye(3)[None] - d[:, :, None] * d[:, None, :]
+    a = np.zeros((len(b.points), 3, 3))
+    r = np.zeros((len(b.points), 3))
+    np.add.at(a, point, proj)
+    np.add.at(r, point, np.einsum("nij,nj->ni", proj, cen[photo]))
+    return np.linalg.solve(a, r[:, :, None])[:, :, 0]
+
+
+def approximate(b: Block) -> Approximations:
+    """Approximate values of every photo and point (see the module docstring)."""
+    k = len(b.photos)
+    rows: dict[int, dict[int, int]] = {j: {} for j in range(k)}
+    for i, (j, pt) in enumerate(zip(b.photo.tolist(), b.point.tolist())):
+        rows[j][pt] = i
+    sets = [set(rows[j]) for j in range(k)]
+    shared = np.array([[len(sets[a] & sets[c]) if a != c else 0 for c in range(k)]
+                       for a in range(k)])
+    start = int(np.argmax(shared.sum(axis=1)))
+    rot = np.zeros((k, 3, 3))
+    cen = np.zeros((k, 3))
+    placed = {start: True}
+    rot[start] = np.eye(3)
+    known: dict[int, np.ndarray] = {}
+    tree: list[tuple[int, int]] = []
+    failed: set[tuple[int, int]] = set()
+    while len(placed) < k:
+        best = None
+        for a in placed:
+            for c in np.flatnonzero(shared[a] >= MIN_PAIR):
+                c = int(c)
+                if c in placed or (a, c) in failed:
+                    continue
+                n_t = sum(1 for p in sets[a] & sets[c] if p in known)
+                key = (n_t if known else 0, int(shared[a, c]))
+                if (known and n_t < 3) or (best is not None and key <= best[0]):
+                    continue
+                best = (key, a, c)
+        if best is None:
+            left = [b.photos[j] for j in range(k) if j not in placed]
+            raise ModelError("no approximations for photo(s) " + ", ".join(left[:8])
+                             + ": they share fewer than 3 placed points with an oriented "
+                             "photo; give --approx")
+        _, a, c = best
+        m1, m2, base, pm, common = _model(b, rows, a, c)
+        r = rot[a].T @ m1
+        bm = pm @ r.T
+        tp = [i for i, p in enumerate(common) if p in known]
+        if known:
+            av = np.array([known[common[i]] for i in tp]) - cen[a]
+            bv = bm[tp]
+            s = float(np.sum(av * bv) / np.sum(bv * bv))
+        else:
+            s = 1.0
+        if not (np.isfinite(s) and s > 0):
+            failed.add((a, c))
+            continue
+        for i, p in enumerate(common):
+            known.setdefault(p, s * bm[i] + cen[a])
+        cen[c] = cen[a] + s * (r @ base)
+        rot[c] = m2 @ r.T
+        placed[c] = True
+        tree.append((a, c))
+    xyz = intersect_all(b, rot, cen, b.photo, b.point, b.xy)
+    xyz, rot, cen = _to_control(b, xyz, rot, cen)
+    angles = np.array([angles_from_matrix(m) for m in rot])
+    return Approximations(angles, cen, xyz, tuple(tree))
+
+
+def _to_control(b: Block, xyz: np.ndarray, rot: np.ndarray, cen: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The block brought to its control points and measured centres by a similarity."""
+    used_p = (b.known_w > 0) | b.fixed
+    used_c = b.centres_w > 0
+    pts = np.flatnonzero(used_p.any(axis=1))
+    cps = np.flatnonzero(used_c.any(axis=1))
+    if len(pts) + len(cps) == 0:
+        return xyz, rot, cen
+    model = np.concatenate([xyz[pts], cen[cps]])
+    known = np.concatenate([b.known[pts], b.centres[cps]])
+    used = np.concatenate([used_p[pts], used_c[cps]])
+    names = tuple(b.points[i] for i in pts) + tuple(b.photos[i] for i in cps)
+    sim = solve_similarity(names, model, np.nan_to_num(known), used)
+    new = [camera_in_object(sim, cen[j], rot[j]) for j in range(len(cen))]
+    cen2 = np.array([c for c, _ in new], float)
+    rot2 = np.array([m for _, m in new], float)
+    return sim.apply(xyz), rot2, cen2
