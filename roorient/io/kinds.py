@@ -152,3 +152,43 @@ MODEL_POINTS = Kind(
     rows="model points",
     point="point",
 )
+
+#: exterior orientations (``roorient bundle --approx``): one row per photo, the centre in
+#: the object unit and the angles of M = R3(kappa) R2(phi) R1(omega) in radians
+EXTERIOR = Kind(
+    name="exterior orientations",
+    columns=(
+        PHOTO,
+        Column("X", ("x", "xc", "x0"), required=True),
+        Column("Y", ("y", "yc", "y0"), required=True),
+        Column("Z", ("z", "zc", "z0"), required=True),
+        Column("omega", ("om", "w"), required=True, length=False),
+        Column("phi", ("ph", "p"), required=True, length=False),
+        Column("kappa", ("ka", "k"), required=True, length=False),
+    ),
+    example="photo,X,Y,Z,omega,phi,kappa",
+    expected="expected photo, X, Y, Z, omega, phi, kappa (angles in radians)",
+    rows="rows of exterior orientations",
+    point="photo",
+)
+
+#: measured camera centres (``roorient bundle --centres``, GNSS): with their std
+CENTRES = Kind(
+    name="camera centres",
+    columns=(
+        PHOTO,
+        Column("X", ("x", "xc", "x0"), required=True),
+        Column("Y", ("y", "yc", "y0"), required=True),
+        Column("Z", ("z", "zc", "z0"), required=True),
+        Column("sx", ("sigma_x", "std_x", "sdx"), required=True,
+               positive="expected a positive number", convert=True),
+        Column("sy", ("sigma_y", "std_y", "sdy"), required=True,
+               positive="expected a positive number", convert=True),
+        Column("sz", ("sigma_z", "std_z", "sdz"), required=True,
+               positive="expected a positive number", convert=True),
+    ),
+    example="photo,X,Y,Z,sx,sy,sz",
+    expected="expected photo, X, Y, Z, sx, sy, sz",
+    rows="rows of camera centres",
+    point="photo",
+)
