@@ -141,7 +141,7 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
     rec: dict[str, Any] = {
         "schema": SCHEMA, "source": b.source, "status": res.status,
         "error": None if sol.converged else res.verdict()["text"],
-        "units": {"length": "m (object)", "image": b.unit, "angle": res.angle_unit},
+        "units": {"length": "m", "image": b.unit, "angle": res.angle_unit},
         "convention": CONVENTION, "datum": datum,
         "approximations": {"source": res.approx_source,
                            "tree": [[b.photos[a], b.photos[c]] for a, c in res.tree]},

@@ -28,6 +28,7 @@ from roorient.cli.settings import error
 COMMANDS: dict[str, str] = {
     "absolute": "roorient.cli.absolute:absolute",
     "adjust": "roorient.cli.adjust:adjust",
+    "bundle": "roorient.cli.bundle:bundle",
     "design": "roorient.cli.design:design",
     "simulate": "roorient.cli.simulate:simulate",
     "strip": "roorient.cli.strip_command:strip",

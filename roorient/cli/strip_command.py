@@ -102,7 +102,6 @@ def strip(ctx: click.Context, **_: Any) -> int:
     from roorient.cli.output import Output
     from roorient.cli.same_file import check_output
     from roorient.errors import ModelError
-    from roorient.io.ground import read_observations
     from roorient.io.model_input import Camera, ModelInput
     from roorient.strip.orient import orient_strip
     from roorient.strip.result import to_dict
@@ -120,27 +119,8 @@ def strip(ctx: click.Context, **_: Any) -> int:
     unit = settings.angle_unit(s)
     fmt_name = settings.text_format(s)
     warnings: list[str] = []
-    focal = s["focal"]
-    if s["camera"] is not None:  # the raw chain: interior orientation, refinement
-        from roorient.interior.raw import interior_of, refined_observations
-        from roorient.io.camera import read_camera
-        from roorient.io.marks import read_marks
-        from roorient.io.marks import read_observations as read_photos
-
-        camera = read_camera(s["camera"])
-        rows = read_photos(s["file"], warnings=warnings)
-        interiors = None
-        if s["marks"] is not None:
-            interiors = {m.photo: interior_of(camera, m, transform=s["transform"])
-                         for m in read_marks(s["marks"], warnings=warnings)}
-        obs = refined_observations(camera, rows, interiors, s["marks"])
-        focal = focal if focal is not None else camera.focal
-    elif s["marks"] is not None:
-        raise click.UsageError("--marks needs --camera: the calibrated fiducials are in it")
-    elif "transform" in s.given:
-        raise click.UsageError("--transform needs --marks and --camera")
-    else:
-        obs = read_observations(s["file"], warnings=warnings)
+    obs, camera_focal = observations(s, warnings)
+    focal = s["focal"] if s["focal"] is not None else camera_focal
     for w in warnings:
         settings.warn(w)
     control = read_control(s["control"]) if s["control"] else None
@@ -186,3 +166,29 @@ def strip(ctx: click.Context, **_: Any) -> int:
     with out_ctx as out:
         write(rec, fmt_name, out)
     return 0 if res.stopped is None and not control_failed else 1
+
+
+def observations(s: Any, warnings: list[str]) -> tuple[Any, float | None]:
+    """FILE's observations (long form) and the camera's focal length: with --camera the
+    raw chain (refinement; with --marks the interior orientation first), else as read.
+    Used by strip and bundle."""
+    from roorient.io.ground import read_observations
+
+    if s["camera"] is not None:
+        from roorient.interior.raw import interior_of, refined_observations
+        from roorient.io.camera import read_camera
+        from roorient.io.marks import read_marks
+        from roorient.io.marks import read_observations as read_photos
+
+        camera = read_camera(s["camera"])
+        rows = read_photos(s["file"], warnings=warnings)
+        interiors = None
+        if s["marks"] is not None:
+            interiors = {m.photo: interior_of(camera, m, transform=s["transform"])
+                         for m in read_marks(s["marks"], warnings=warnings)}
+        return refined_observations(camera, rows, interiors, s["marks"]), camera.focal
+    if s["marks"] is not None:
+        raise click.UsageError("--marks needs --camera: the calibrated fiducials are in it")
+    if "transform" in s.given:
+        raise click.UsageError("--transform needs --marks and --camera")
+    return read_observations(s["file"], warnings=warnings), None
