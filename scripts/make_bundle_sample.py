@@ -21,7 +21,7 @@ OUT = ROOT / "samples" / "bundle"
 
 
 def main() -> None:
-    sb = simulate_block(2, 4, spacing=300.0, noise=0.005, seed=7)
+    sb = simulate_block(2, 4, spacing=250.0, noise=0.005, seed=7)
     OUT.mkdir(parents=True, exist_ok=True)
     o = sb.obs
     with open(OUT / "obs.csv", "w", encoding="utf-8") as f:

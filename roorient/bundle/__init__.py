@@ -2,7 +2,7 @@
 
 ``run_bundle`` is the pipeline: index the block (``block``), find the approximations
 (``approximations``, or an --approx table of exterior orientations), adjust
-(``adjust``) and keep the result (``result``).  The normal equations are reduced to the
+(``estimate``) and keep the result (``result``).  The normal equations are reduced to the
 photos in ``normals``; ``simulate`` makes test blocks.
 """
 
@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from roorient.bundle.adjust import adjust_bundle
 from roorient.bundle.approximations import approximate, intersect_all
 from roorient.bundle.block import build_block
+from roorient.bundle.estimate import adjust_bundle
 from roorient.bundle.result import BundleResult
 from roorient.errors import InputError
 from roorient.io.ground import Observations, PointTable

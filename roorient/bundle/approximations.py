@@ -37,6 +37,8 @@ from roorient.rotation import angles_from_matrix, m_kappa, rotation_matrix
 
 #: a pair of the tree needs at least this many shared points
 MIN_PAIR = 6
+#: and at least this many points already placed (the scale transfer)
+MIN_TRANSFER = 2
 
 
 @dataclass(frozen=True)
@@ -123,20 +125,19 @@ def approximate(b: Block) -> Approximations:
     while len(placed) < k:
         best = None
         for a in placed:
-            for c in np.flatnonzero(shared[a] >= MIN_PAIR):
-                c = int(c)
+            for c in (int(j) for j in np.flatnonzero(shared[a] >= MIN_PAIR)):
                 if c in placed or (a, c) in failed:
                     continue
                 n_t = sum(1 for p in sets[a] & sets[c] if p in known)
                 key = (n_t if known else 0, int(shared[a, c]))
-                if (known and n_t < 3) or (best is not None and key <= best[0]):
+                if (known and n_t < MIN_TRANSFER) or (best is not None and key <= best[0]):
                     continue
                 best = (key, a, c)
         if best is None:
             left = [b.photos[j] for j in range(k) if j not in placed]
             raise ModelError("no approximations for photo(s) " + ", ".join(left[:8])
-                             + ": they share fewer than 3 placed points with an oriented "
-                             "photo; give --approx")
+                             + f": they share fewer than {MIN_TRANSFER} placed points with "
+                             "an oriented photo; give --approx")
         _, a, c = best
         m1, m2, base, pm, common = _model(b, rows, a, c)
         r = rot[a].T @ m1

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from roorient.bundle.adjust import Solution
+from roorient.bundle.estimate import Solution
 from roorient.record import clean
 from roorient.units import angle_factor
 from roorient.verdict import size_text
@@ -78,7 +78,7 @@ class BundleResult:
         if sol.sigma0 is not None and not bool(s.passed[0]):
             return {"status": "global_test_failed",
                     "text": "the global test rejects the adjustment (m0/sigma0 = "
-                            f"{sol.m0 / sol.sigma0:.3g}) and no observation stands out",
+                            f"{(sol.m0 or 0.0) / sol.sigma0:.3g}) and no observation stands out",
                     "observation": None}
         return {"status": "accepted", "text": "accepted: no observation over its critical "
                 f"value (largest |{'w' if s.test == 'baarda_w' else 'tau'}| = "
@@ -170,7 +170,7 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
         "points": [{"point": pt, "role": b.roles[k], "n_rays": int(n_rays[k]),
                     **{a: float(sol.xyz[k, i]) for i, a in enumerate(AXES)},
                     **{"s" + a: float(spt[k, i]) for i, a in enumerate(AXES)}}
-                   for k, pt in enumerate(b.points)],
+                   for k, pt in enumerate(b.points) if not sol.dropped[k]],
         "control": [], "centres": [], "rejected": [], "warnings": list(res.warnings),
     }
     if residuals:
@@ -194,7 +194,7 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
         else:
             rec["centres"].append({"photo": b.photos[i], "v": float(sol.v_centres[i, c]),
                                    **row})
-    chk = [k for k, r in enumerate(b.roles) if r == "check"]
+    chk = [k for k, r in enumerate(b.roles) if r == "check" and not sol.dropped[k]]
     if chk:
         e = sol.v_control[chk]
         rec["check"] = {

@@ -56,7 +56,7 @@ def simulate_block(strips: int = 3, photos: int = 8, *, c: float = 152.0,
     z = relief * np.sin(xy[:, 0] / 700.0) * np.cos(xy[:, 1] / 900.0)
     xyz = np.column_stack([xy, z])
     m, dm = rotations(angles)
-    ph, pt, xs, ys = [], [], [], []
+    ph, pt, xs = [], [], []
     half = 0.45 * size
     for j in range(k):
         n = len(xyz)

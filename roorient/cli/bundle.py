@@ -17,6 +17,13 @@ def _num(v: Any, digits: int = 6) -> str:
     return "—" if v is None else f"{v + 0.0:.{digits}g}"
 
 
+def _say(con: Any, text: str) -> None:
+    """A line of text wrapped at 80 columns (the console of a pipe is wider)."""
+    import textwrap
+
+    con.print(textwrap.fill(text, width=80, subsequent_indent="  "), highlight=False)
+
+
 def rows(rec: dict[str, Any], what: str) -> list[dict[str, Any]]:
     """CSV: one row per photo (or per point with --csv points)."""
     return [dict(r) for r in rec[what]]
@@ -33,7 +40,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
     ang = u["angle"]
     con.print(f"[bold]bundle of {len(rec['photos'])} photos, {len(rec['points'])} points[/]"
               f"  ({st['n_image']} image coordinates, f = {st['dof']})")
-    con.print(f"verdict: {show_id(rec['verdict']['text'])}")
+    _say(con, f"verdict: {show_id(rec['verdict']['text'])}")
     s0 = st["sigma0"]
     con.print(f"sigma0 = {_num(s0['value'], 4)} ({s0['source']}), m0 = {_num(st['m0'], 4)}"
               f" (image unit {u['image']})")
@@ -81,7 +88,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         con.print(o)
     chk = rec.get("check")
     if chk:
-        con.print("check points: rmse " + ", ".join(
+        _say(con, "check points: rmse " + ", ".join(
             f"{a} {_num(chk['rmse'][a], 3)}" for a in "XYZ") + "; predicted " + ", ".join(
             f"{a} {_num(chk['predicted'][a], 3)}" for a in "XYZ"))
     con.print()

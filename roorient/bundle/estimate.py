@@ -31,8 +31,15 @@ import numpy as np
 
 from roorient.bundle.block import Block
 from roorient.bundle.normals import (
-    Cofactors, Extra, Structure, cofactors, inner_constraints, reduce, solve_step,
-    structure)
+    Cofactors,
+    Extra,
+    Structure,
+    cofactors,
+    inner_constraints,
+    reduce,
+    solve_step,
+    structure,
+)
 from roorient.collinearity import project, rotations
 from roorient.errors import ModelError
 from roorient.stats import Levels, StackStats, stack_stats
@@ -63,6 +70,7 @@ class Solution:
     halvings: int
     active: np.ndarray  # (n,) bool: the image points in the final solution
     rejected: tuple[tuple[str, int, int], ...]  # snooped: (kind, index, coordinate)
+    dropped: np.ndarray  # (P,) bool: points left with fewer than two rays by snooping
 
     @property
     def s0(self) -> float:
@@ -80,10 +88,10 @@ class Solution:
 
 
 def _extra(b: Block, xyz: np.ndarray, centres: np.ndarray, w_known: np.ndarray,
-           free: bool) -> Extra:
+           free: bool, fixed: np.ndarray | None = None) -> Extra:
     pv = np.where(w_known > 0, xyz - np.nan_to_num(b.known), 0.0)
     cv = np.where(b.centres_w > 0, centres - np.nan_to_num(b.centres), 0.0)
-    return Extra(w_known, pv, b.centres_w, cv, b.fixed,
+    return Extra(w_known, pv, b.centres_w, cv, b.fixed if fixed is None else fixed,
                  inner_constraints(xyz) if free else None)
 
 
@@ -128,11 +136,12 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                   tol: float = 1e-12, max_iter: int = 50, snoop: bool = False) -> Solution:
     """Adjust the block from the approximations (see the module docstring)."""
     active = np.ones(len(b.photo), bool)
+    dropped = np.zeros(len(b.points), bool)  # points left without two rays by snooping
     w_known = b.known_w.copy()
     rejected: list[tuple[str, int, int]] = []
     while True:
-        sol = _adjust_once(b, angles, centres, xyz, active, w_known, sigma0, levels, tol,
-                           max_iter)
+        sol = _adjust_once(b, angles, centres, xyz, active, dropped, w_known, sigma0,
+                           levels, tol, max_iter)
         if not snoop or not sol.converged:
             return replace(sol, rejected=tuple(rejected))
         s = sol.stats
@@ -141,12 +150,19 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
             return replace(sol, rejected=tuple(rejected))
         kind, (i, c) = int(sol.kinds[k]), sol.index[k]
         if kind <= 1:
-            keep = active.copy()
-            keep[np.flatnonzero(active)[i]] = False
-            if np.bincount(b.point[keep], minlength=len(b.points)).min() < 2:
-                return replace(sol, rejected=tuple(rejected))  # it would leave a point alone
-            active = keep
-            rejected.append(("image", int(np.flatnonzero(sol.active)[i]), int(c)))
+            row = int(np.flatnonzero(active)[i])
+            active = active.copy()
+            active[row] = False
+            rejected.append(("image", row, int(c)))
+            alone = np.bincount(b.point[active], minlength=len(b.points)) < 2
+            for k_pt in np.flatnonzero(alone & ~dropped):  # a point left with one ray
+                dropped = dropped.copy()
+                dropped[k_pt] = True
+                w_known = w_known.copy()
+                w_known[k_pt] = 0.0
+                for r2 in np.flatnonzero(active & (b.point == k_pt)):
+                    active[r2] = False
+                    rejected.append(("image", int(r2), -1))
         elif kind == 2:
             w_known = w_known.copy()
             w_known[i, c] = 0.0
@@ -157,9 +173,11 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
 
 
 def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarray,
-                 active: np.ndarray, w_known: np.ndarray, sigma0: float | None,
-                 levels: Levels | None, tol: float, max_iter: int) -> Solution:
+                 active: np.ndarray, dropped: np.ndarray, w_known: np.ndarray,
+                 sigma0: float | None, levels: Levels | None, tol: float, max_iter: int
+                 ) -> Solution:
     free = _datum_check(b, w_known)
+    fixed = b.fixed | dropped[:, None]
     st = structure(b.photo[active], b.point[active], len(b.photos), len(b.points))
     p = np.repeat((1.0 / b.sigma[active] ** 2)[:, None], 2, axis=1)
     angles, centres, xyz = (np.array(a, float) for a in (angles, centres, xyz))
@@ -167,7 +185,7 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
     scale = float(np.mean(np.linalg.norm(centres[st.photo] - xyz[st.point], axis=1)))
     converged, halvings, it = False, 0, 0
     pr, v = _residuals(b, st, angles, centres, xyz, active)
-    ex = _extra(b, xyz, centres, w_known, free)
+    ex = _extra(b, xyz, centres, w_known, free, fixed)
     cost = _cost(v, p, ex)
     for it in range(1, max_iter + 1):  # noqa: B007
         red = reduce(st, pr.d_photo, pr.d_point, v, p, ex)
@@ -181,7 +199,7 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
         for _ in range(MAX_HALVINGS):
             a2, c2, x2 = angles + t * dc[:, 3:], centres + t * dc[:, :3], xyz + t * dp
             pr2, v2 = _residuals(b, st, a2, c2, x2, active)
-            ex2 = _extra(b, x2, c2, w_known, free)
+            ex2 = _extra(b, x2, c2, w_known, free, fixed)
             cost2 = _cost(v2, p, ex2)
             if np.isfinite(cost2) and cost2 <= cost * (1 + 1e-9) + 1e-300:
                 break
@@ -203,22 +221,22 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
                          "camera in the solution; check the approximations and the ids")
     red = reduce(st, pr.d_photo, pr.d_point, v, p, ex)
     try:
-        cof = cofactors(st, red, b.fixed)
+        cof = cofactors(st, red, fixed)
     except np.linalg.LinAlgError:
         raise ModelError("the normal equations are singular: the block does not determine "
                          "every photo and point (check the ties and the control)") from None
     return _statistics(b, st, angles, centres, xyz, v, p, ex, cof, free, sigma0, levels,
-                       it, converged, halvings, active, w_known)
+                       it, converged, halvings, active, w_known, dropped)
 
 
 def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray,
                 xyz: np.ndarray, v: np.ndarray, p: np.ndarray, ex: Extra, cof: Cofactors,
                 free: bool, sigma0: float | None, levels: Levels | None, it: int,
-                converged: bool, halvings: int, active: np.ndarray, w_known: np.ndarray
-                ) -> Solution:
+                converged: bool, halvings: int, active: np.ndarray, w_known: np.ndarray,
+                dropped: np.ndarray) -> Solution:
     m, dm = rotations(angles)
     pr = project(m[st.photo], dm[st.photo], centres[st.photo], xyz[st.point], b.c)
-    a_c, a_p = pr.d_photo, pr.d_point * (~b.fixed)[st.point][:, None, :]
+    a_c, a_p = pr.d_photo, pr.d_point * (~ex.fixed)[st.point][:, None, :]
     q_cc = cof.photos[st.photo, st.photo]  # (n, 6, 6)
     hat_img = (np.einsum("nij,njk,nik->ni", a_c, q_cc, a_c)
                + 2 * np.einsum("nij,njk,nik->ni", a_c, cof.obs_cp, a_p)
@@ -240,7 +258,7 @@ def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray
     index = np.concatenate([np.column_stack([np.repeat(np.arange(n_img), 2),
                                              np.tile([0, 1], n_img)]),
                             ctrl, cent]).astype(int)
-    u = 6 * k_photos + 3 * len(b.points) - int(b.fixed.sum())
+    u = 6 * k_photos + 3 * len(b.points) - int(ex.fixed.sum())
     dof = len(vall) - u + (7 if free else 0)
     vtpv = float(np.sum(pw * vall * vall))
     stats = stack_stats(np.zeros((1, len(vall), 1)), pw[None], vall[None],
@@ -248,4 +266,4 @@ def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray
                         sigma0_prior=sigma0, levels=levels, hat=hat[None])
     m0 = float(np.sqrt(vtpv / dof)) if dof > 0 else None
     return Solution(b, angles, centres, xyz, v, vc, vk, cof, stats, kinds, index, dof, vtpv,
-                    m0, sigma0, free, it, converged, halvings, active, ())
+                    m0, sigma0, free, it, converged, halvings, active, (), dropped)
