@@ -296,3 +296,26 @@ def test_sigmas_of_control_need_sigmas_of_the_image(tmp_path, capsys):
     assert code == 0, err
     # no role column: every point is control, each coordinate an observation
     assert len(json.loads(out)["control"]) == 3 * len(sb.control.points)
+
+
+def test_a_blunder_on_a_point_seen_twice_is_not_located_and_snooping_drops_the_point():
+    sb = simulate_block(2, 4, spacing=250.0, noise=SIG, seed=7)
+    rays = {}
+    for ph, pt in zip(sb.obs.photos, sb.obs.points):
+        rays.setdefault(pt, []).append(ph)
+    row = next(i for i, pt in enumerate(sb.obs.points) if len(rays[pt]) == 2
+               and pt not in sb.control.points)
+    y = sb.obs.y.copy()
+    y[row] += 20 * SIG
+    bad = sb.obs.__class__(sb.obs.source, sb.obs.photos, sb.obs.points, sb.obs.x, y, None,
+                           sb.obs.lines, sb.obs.meta)
+    res = run_bundle(bad, sb.c, control=sb.control, sigma_image=SIG, sigma0=1.0)
+    v = res.verdict()
+    pt = sb.obs.points[row]
+    assert v["status"] == "blunder_suspected" and "not located" in v["text"]
+    assert all(f"point {pt} on photo {ph}" in v["text"] for ph in rays[pt])
+    res = run_bundle(bad, sb.c, control=sb.control, sigma_image=SIG, sigma0=1.0, snoop=True)
+    rec = encode(res)
+    assert pt not in [p["point"] for p in rec["points"]]
+    assert {(r["photo"], r["point"]) for r in rec["rejected"][:2]} == \
+        {(ph, pt) for ph in rays[pt]}

@@ -42,7 +42,7 @@ from roorient.bundle.normals import (
 )
 from roorient.collinearity import project, rotations
 from roorient.errors import ModelError
-from roorient.stats import Levels, StackStats, stack_stats
+from roorient.stats import TIE_RHO, Levels, StackStats, stack_stats
 
 MAX_HALVINGS = 20
 
@@ -71,6 +71,7 @@ class Solution:
     active: np.ndarray  # (n,) bool: the image points in the final solution
     rejected: tuple[tuple[str, int, int], ...]  # snooped: (kind, index, coordinate)
     dropped: np.ndarray  # (P,) bool: points left with fewer than two rays by snooping
+    ties: tuple[int, ...] = ()  # observations indistinguishable from the largest test
 
     @property
     def s0(self) -> float:
@@ -150,10 +151,12 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
             return replace(sol, rejected=tuple(rejected))
         kind, (i, c) = int(sol.kinds[k]), sol.index[k]
         if kind <= 1:
-            row = int(np.flatnonzero(active)[i])
             active = active.copy()
-            active[row] = False
-            rejected.append(("image", row, int(c)))
+            for kk in (k, *sol.ties):  # a blunder that cannot be located: all its suspects
+                row = int(np.flatnonzero(sol.active)[sol.index[kk][0]])
+                if active[row]:
+                    active[row] = False
+                    rejected.append(("image", row, int(sol.index[kk][1])))
             alone = np.bincount(b.point[active], minlength=len(b.points)) < 2
             for k_pt in np.flatnonzero(alone & ~dropped):  # a point left with one ray
                 dropped = dropped.copy()
@@ -265,5 +268,34 @@ def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray
                         np.zeros((1, 1, 1)), np.array([vtpv]), max(dof, 0),
                         sigma0_prior=sigma0, levels=levels, hat=hat[None])
     m0 = float(np.sqrt(vtpv / dof)) if dof > 0 else None
+    ties = _ties(st, cof, a_c, a_p, stats, kinds, index)
     return Solution(b, angles, centres, xyz, v, vc, vk, cof, stats, kinds, index, dof, vtpv,
-                    m0, sigma0, free, it, converged, halvings, active, (), dropped)
+                    m0, sigma0, free, it, converged, halvings, active, (), dropped, ties)
+
+
+def _ties(st: Structure, cof: Cofactors, a_c: np.ndarray, a_p: np.ndarray,
+          stats: StackStats, kinds: np.ndarray, index: np.ndarray) -> tuple[int, ...]:
+    """The image coordinates of the largest test's point whose residuals are perfectly
+    correlated with the largest one's (|rho| > TIE_RHO: e.g. y on the two photos of a
+    point seen twice), in the statistics' order: a blunder there cannot be located."""
+    k = int(stats.largest[0])
+    if k < 0 or kinds[k] > 1:
+        return ()
+    i, c = index[k]
+    same = np.flatnonzero(st.point == st.point[i])
+    ak_c, ak_p = a_c[i, c], a_p[i, c]
+    out = []
+    for j in same:
+        q_cc = cof.photos[st.photo[i], st.photo[j]]
+        for d in (0, 1):
+            if j == i and d == c:
+                continue
+            aqa = (ak_c @ q_cc @ a_c[j, d] + ak_c @ cof.obs_cp[i] @ a_p[j, d]
+                   + ak_p @ cof.obs_cp[j].T @ a_c[j, d] + ak_p @ cof.points[st.point[i]]
+                   @ a_p[j, d])
+            kk = 2 * int(j) + d
+            qvv_kj = -aqa  # Q_vv = P^-1 - A Q A^T, P diagonal
+            rho = qvv_kj / np.sqrt(stats.qvv[0, k] * stats.qvv[0, kk])
+            if abs(rho) > TIE_RHO and not stats.uncontrolled[0, kk]:
+                out.append(kk)
+    return tuple(out)

@@ -69,6 +69,15 @@ class BundleResult:
         if k >= 0 and bool(s.outlier[0, k]):
             obs = self.describe(k)
             size = size_text(float(s.blunder[0, k]), obs["unit"])
+            if sol.ties:
+                seen = [obs] + [self.describe(j) for j in sol.ties]
+                names = list(dict.fromkeys(
+                    f"point {d['point']} on photo {d['photo']}"
+                    + (f" (line {d['line']})" if d["line"] else "") for d in seen))
+                return {"status": "blunder_suspected",
+                        "text": f"blunder suspected, about {size}, not located: the tests "
+                                "cannot tell " + " from ".join(names) +
+                                "; --snoop leaves them all out", "observation": obs}
             return {"status": "blunder_suspected",
                     "text": f"blunder suspected at {obs['name']}, about {size}; rerun with "
                             "--snoop", "observation": obs}

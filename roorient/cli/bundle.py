@@ -108,6 +108,9 @@ def render(con: Any, rec: dict[str, Any]) -> None:
               help="Measured camera centres (CSV photo,X,Y,Z,sx,sy,sz), as observations.")
 @options.sigma_image_opt
 @options.sigma0_opt
+@options.alpha_opt
+@options.alpha0_opt
+@options.beta_opt
 @options.snoop_opt
 @options.residuals_opt
 @click.option("--csv", "csv_what", type=click.Choice(["photos", "points"]), default="photos",
@@ -135,6 +138,7 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     from roorient.cli.strip_command import observations
     from roorient.errors import ModelError
     from roorient.io.exterior import read_centres, read_exterior
+    from roorient.stats import Levels
     from roorient.strip.orient import meta_number
 
     p = ctx.params
@@ -163,6 +167,8 @@ def bundle(ctx: click.Context, **_: Any) -> int:
         res = run_bundle(obs, focal, control=control, centres=centres, approx=approx,
                          sigma_image=s["sigma_image"], sigma0=s["sigma0"],
                          snoop=bool(s["snoop"]), angle_unit=settings.angle_unit(s),
+                         levels=Levels(**{k: s[k] for k in ("alpha", "alpha0", "beta")
+                                          if s[k] is not None}),
                          warnings=warnings)
     except ModelError as exc:
         settings.error(f"{obs.source}: {exc.message}")
