@@ -30,6 +30,7 @@ import numpy as np
 
 from roorient.absolute.similarity import camera_in_object, solve_similarity
 from roorient.bundle.block import Block
+from roorient.bundle.normals import group_sum
 from roorient.errors import ModelError, RoorientError
 from roorient.io.images import ImagePair
 from roorient.relative.iterate import orient_pair
@@ -98,10 +99,8 @@ def intersect_all(b: Block, rot: np.ndarray, cen: np.ndarray, photo: np.ndarray,
     d = np.einsum("nji,nj->ni", rot[photo], u)  # M^T u
     d /= np.linalg.norm(d, axis=1)[:, None]
     proj = np.eye(3)[None] - d[:, :, None] * d[:, None, :]
-    a = np.zeros((len(b.points), 3, 3))
-    r = np.zeros((len(b.points), 3))
-    np.add.at(a, point, proj)
-    np.add.at(r, point, np.einsum("nij,nj->ni", proj, cen[photo]))
+    a = group_sum(point, proj, len(b.points))
+    r = group_sum(point, np.einsum("nij,nj->ni", proj, cen[photo]), len(b.points))
     return np.linalg.solve(a, r[:, :, None])[:, :, 0]
 
 

@@ -37,6 +37,16 @@ from dataclasses import dataclass
 import numpy as np
 
 
+def group_sum(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
+    """sum of ``values`` rows by ``index`` (n groups): np.add.at, by np.bincount per
+    column (many times faster for small blocks)."""
+    flat = values.reshape(len(values), -1)
+    out = np.empty((n, flat.shape[1]))
+    for j in range(flat.shape[1]):
+        out[:, j] = np.bincount(index, weights=flat[:, j], minlength=n)
+    return out.reshape((n, *values.shape[1:]))
+
+
 @dataclass(frozen=True)
 class Structure:
     """Who sees what: the observations by photo and point, and the pairs of observations
@@ -99,37 +109,31 @@ def reduce(st: Structure, a_c: np.ndarray, a_p: np.ndarray, v0: np.ndarray,
     a_p = a_p * free[st.point][:, None, :]
     pa_c = p[:, :, None] * a_c
     pa_p = p[:, :, None] * a_p
-    u = np.zeros((k, 6, 6))
-    np.add.at(u, st.photo, np.swapaxes(a_c, 1, 2) @ pa_c)
+    u = group_sum(st.photo, np.swapaxes(a_c, 1, 2) @ pa_c, k)
     idx = np.arange(3)
     u[:, idx, idx] += ex.photo_w
-    vv = np.zeros((n_pts, 3, 3))
-    np.add.at(vv, st.point, np.swapaxes(a_p, 1, 2) @ pa_p)
+    vv = group_sum(st.point, np.swapaxes(a_p, 1, 2) @ pa_p, n_pts)
     vv[:, idx, idx] += ex.point_w * free + ex.fixed
     w_obs = np.swapaxes(a_c, 1, 2) @ pa_p  # (n, 6, 3)
-    b_c = np.zeros((k, 6))
-    np.add.at(b_c, st.photo, -np.einsum("nij,ni->nj", pa_c, v0))
+    b_c = group_sum(st.photo, -np.einsum("nij,ni->nj", pa_c, v0), k)
     b_c[:, :3] -= ex.photo_w * ex.photo_v0
-    b_p = np.zeros((n_pts, 3))
-    np.add.at(b_p, st.point, -np.einsum("nij,ni->nj", pa_p, v0))
+    b_p = group_sum(st.point, -np.einsum("nij,ni->nj", pa_p, v0), n_pts)
     b_p -= ex.point_w * ex.point_v0 * free
     v_inv = np.linalg.inv(vv)
     y = w_obs @ v_inv[st.point]  # (n, 6, 3)
-    s4 = np.zeros((k, k, 6, 6))
-    s4[np.arange(k), np.arange(k)] = u
-    np.add.at(s4, (st.photo[st.pair_i], st.photo[st.pair_j]),
-              -(y[st.pair_i] @ np.swapaxes(w_obs[st.pair_j], 1, 2)))
+    s4 = group_sum(st.photo[st.pair_i] * k + st.photo[st.pair_j],
+                   -(y[st.pair_i] @ np.swapaxes(w_obs[st.pair_j], 1, 2)), k * k
+                   ).reshape(k, k, 6, 6)
+    s4[np.arange(k), np.arange(k)] += u
     s = s4.transpose(0, 2, 1, 3).reshape(6 * k, 6 * k)
     rhs_p = np.einsum("nij,nj->ni", y, b_p[st.point])
-    r_c = b_c.copy()
-    np.add.at(r_c, st.photo, -rhs_p)
+    r_c = b_c - group_sum(st.photo, rhs_p, k)
     rhs = r_c.ravel()
     e_v = None
     if ex.datum is not None:
         e = ex.datum * free[:, :, None]
         e_v = np.swapaxes(e, 1, 2) @ v_inv  # (P, 7, 3)
-        b = np.zeros((k, 6, 7))
-        np.add.at(b, st.photo, -(y @ e[st.point]))
+        b = group_sum(st.photo, -(y @ e[st.point]), k)
         b2 = b.reshape(6 * k, 7)
         d = -(e_v @ e).sum(axis=0)
         s = np.block([[s, b2], [b2.T, d]])
@@ -142,8 +146,8 @@ def solve_step(st: Structure, red: Reduced) -> tuple[np.ndarray, np.ndarray]:
     k = st.n_photos
     x = np.linalg.solve(red.s, red.rhs)
     dc = x[:6 * k].reshape(k, 6)
-    t = red.b_p.copy()
-    np.add.at(t, st.point, -np.einsum("nji,nj->ni", red.w_obs, dc[st.photo]))
+    t = red.b_p - group_sum(st.point, np.einsum("nji,nj->ni", red.w_obs, dc[st.photo]),
+                            st.n_points)
     dp = np.einsum("kij,kj->ki", red.v_inv, t)
     if red.e_v is not None:
         dp -= np.einsum("kji,j->ki", red.e_v, x[6 * k:])
@@ -167,18 +171,16 @@ def cofactors(st: Structure, red: Reduced, fixed: np.ndarray) -> Cofactors:
     pi, pj = st.pair_i, st.pair_j
     blocks = q_cc[st.photo[pi], st.photo[pj]]  # (n_pairs, 6, 6)
     # Q_cp of observation i (its photo, its point): -sum_j S^-1[photo_i, photo_j] Y_j
-    qcp = np.zeros((len(st.photo), 6, 3))
-    np.add.at(qcp, pi, -(blocks @ red.y[pj]))
-    g_qg = np.zeros((st.n_points, 3, 3))
-    np.add.at(g_qg, st.point[pi],
-              np.swapaxes(red.y[pi], 1, 2) @ blocks @ red.y[pj])
+    qcp = -group_sum(pi, blocks @ red.y[pj], len(st.photo))
+    g_qg = group_sum(st.point[pi], np.swapaxes(red.y[pi], 1, 2) @ blocks @ red.y[pj],
+                     st.n_points)
     if red.e_v is not None:
         s_cl = s_inv[:6 * k, 6 * k:].reshape(k, 6, -1)  # (K, 6, 7)
         s_ll = s_inv[6 * k:, 6 * k:]
         ev = red.e_v[st.point]  # (n, 7, 3)
         qcp -= s_cl[st.photo] @ ev
         cross = np.swapaxes(red.y, 1, 2) @ s_cl[st.photo] @ ev  # (n, 3, 3)
-        np.add.at(g_qg, st.point, cross + np.swapaxes(cross, 1, 2))
+        g_qg += group_sum(st.point, cross + np.swapaxes(cross, 1, 2), st.n_points)
         g_qg += np.swapaxes(red.e_v, 1, 2) @ s_ll @ red.e_v
     q_pp = red.v_inv + g_qg
     free = ~fixed
