@@ -319,3 +319,30 @@ def test_a_blunder_on_a_point_seen_twice_is_not_located_and_snooping_drops_the_p
     assert pt not in [p["point"] for p in rec["points"]]
     assert {(r["photo"], r["point"]) for r in rec["rejected"][:2]} == \
         {(ph, pt) for ph in rays[pt]}
+
+
+def test_robust_estimation_resists_five_percent_gross_errors():
+    """5 % of the image points with 10 .. 40 sigma in y: least squares is pulled away,
+    IRLS (danish) comes back near the clean solution (benchmarks: the ratio)."""
+    sb = simulate_block(2, 4, spacing=250.0, noise=SIG, seed=5)
+    idx = {p: i for i, p in enumerate(sb.points)}
+
+    def rms(sol):
+        t = sb.xyz[[idx[p] for p in sol.block.points]]
+        return float(np.sqrt(np.mean((sol.xyz - t)[~sol.dropped] ** 2)))
+
+    rng = np.random.default_rng(1)
+    y = sb.obs.y.copy()
+    bad = rng.choice(len(y), int(0.05 * len(y)), replace=False)
+    y[bad] += rng.choice([-1, 1], len(bad)) * rng.uniform(0.05, 0.2, len(bad))
+    o = sb.obs.__class__(sb.obs.source, sb.obs.photos, sb.obs.points, sb.obs.x, y, None,
+                         sb.obs.lines, sb.obs.meta)
+    clean = rms(run_bundle(sb.obs, sb.c, control=sb.control, sigma_image=SIG,
+                           sigma0=1.0).solution)
+    ls = rms(run_bundle(o, sb.c, control=sb.control, sigma_image=SIG, sigma0=1.0).solution)
+    res = run_bundle(o, sb.c, control=sb.control, sigma_image=SIG, sigma0=1.0,
+                     robust="danish")
+    assert ls > 2 * clean
+    assert rms(res.solution) < 1.3 * clean
+    rejected = {i for kind, i, _ in res.solution.rejected if kind == "image"}
+    assert len(rejected & set(bad.tolist())) >= 0.8 * len(bad)

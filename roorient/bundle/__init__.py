@@ -25,11 +25,13 @@ __all__ = ["BundleResult", "run_bundle"]
 def run_bundle(obs: Observations, c: float, *, control: PointTable | None = None,
                centres: PointTable | None = None, approx: PointTable | None = None,
                sigma_image: float | None = None, sigma0: float | None = None,
-               snoop: bool = False, levels: Levels | None = None, angle_unit: str = "rad",
+               snoop: bool = False, robust: str | None = None, levels: Levels | None = None,
+               angle_unit: str = "rad",
                warnings: list[str] | None = None) -> BundleResult:
     """Adjust the block of ``obs`` (see the module docstring).  ``approx`` is a table of
     exterior orientations (``roorient.io.exterior.read_exterior``: xyz the centres,
-    sigma the angles)."""
+    sigma the angles); ``robust`` (huber, danish, igg3) replaces ``snoop`` by IRLS
+    (``roorient.bundle.robust``)."""
     warn = warnings if warnings is not None else []
     b = build_block(obs, c, control, centres, sigma_image, warn)
     if approx is None:
@@ -49,5 +51,10 @@ def run_bundle(obs: Observations, c: float, *, control: PointTable | None = None
         rot = np.array([rotation_matrix(*a) for a in angles])
         xyz = intersect_all(b, rot, cen, b.photo, b.point, b.xy)
         tree, source = (), approx.source
-    sol = adjust_bundle(b, angles, cen, xyz, sigma0=sigma0, levels=levels, snoop=snoop)
+    if robust is not None:
+        from roorient.bundle.robust import robust_bundle
+
+        sol = robust_bundle(b, angles, cen, xyz, robust, sigma0=sigma0, levels=levels)
+    else:
+        sol = adjust_bundle(b, angles, cen, xyz, sigma0=sigma0, levels=levels, snoop=snoop)
     return BundleResult(sol, source, tuple(tree), tuple(warn), angle_unit)

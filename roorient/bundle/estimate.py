@@ -134,15 +134,21 @@ def _datum_check(b: Block, w_known: np.ndarray) -> bool:
 
 def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarray, *,
                   sigma0: float | None = None, levels: Levels | None = None,
-                  tol: float = 1e-12, max_iter: int = 50, snoop: bool = False) -> Solution:
-    """Adjust the block from the approximations (see the module docstring)."""
-    active = np.ones(len(b.photo), bool)
-    dropped = np.zeros(len(b.points), bool)  # points left without two rays by snooping
-    w_known = b.known_w.copy()
-    rejected: list[tuple[str, int, int]] = []
+                  tol: float = 1e-12, max_iter: int = 50, snoop: bool = False,
+                  active: np.ndarray | None = None, factor: np.ndarray | None = None,
+                  rejected: tuple[tuple[str, int, int], ...] = ()) -> Solution:
+    """Adjust the block from the approximations (see the module docstring).  ``active``
+    (n,) leaves image points out (a point then left with one ray is left out too),
+    ``factor`` (n,) multiplies the image points' weights (robust IRLS)."""
+    active = np.ones(len(b.photo), bool) if active is None else np.array(active, bool)
+    dropped = np.bincount(b.point[active], minlength=len(b.points)) < 2
+    active &= ~dropped[b.point]
+    w_known = np.where(dropped[:, None], 0.0, b.known_w)
+    rejected_l = list(rejected)
     while True:
         sol = _adjust_once(b, angles, centres, xyz, active, dropped, w_known, sigma0,
-                           levels, tol, max_iter)
+                           levels, tol, max_iter, factor)
+        rejected = tuple(rejected_l)
         if not snoop or not sol.converged:
             return replace(sol, rejected=tuple(rejected))
         s = sol.stats
@@ -156,7 +162,7 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                 row = int(np.flatnonzero(sol.active)[sol.index[kk][0]])
                 if active[row]:
                     active[row] = False
-                    rejected.append(("image", row, int(sol.index[kk][1])))
+                    rejected_l.append(("image", row, int(sol.index[kk][1])))
             alone = np.bincount(b.point[active], minlength=len(b.points)) < 2
             for k_pt in np.flatnonzero(alone & ~dropped):  # a point left with one ray
                 dropped = dropped.copy()
@@ -165,11 +171,11 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                 w_known[k_pt] = 0.0
                 for r2 in np.flatnonzero(active & (b.point == k_pt)):
                     active[r2] = False
-                    rejected.append(("image", int(r2), -1))
+                    rejected_l.append(("image", int(r2), -1))
         elif kind == 2:
             w_known = w_known.copy()
             w_known[i, c] = 0.0
-            rejected.append(("control", int(i), int(c)))
+            rejected_l.append(("control", int(i), int(c)))
         else:
             return replace(sol, rejected=tuple(rejected))
         angles, centres, xyz = sol.angles, sol.centres, sol.xyz
@@ -177,12 +183,15 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
 
 def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarray,
                  active: np.ndarray, dropped: np.ndarray, w_known: np.ndarray,
-                 sigma0: float | None, levels: Levels | None, tol: float, max_iter: int
-                 ) -> Solution:
+                 sigma0: float | None, levels: Levels | None, tol: float, max_iter: int,
+                 factor: np.ndarray | None = None) -> Solution:
     free = _datum_check(b, w_known)
     fixed = b.fixed | dropped[:, None]
     st = structure(b.photo[active], b.point[active], len(b.photos), len(b.points))
-    p = np.repeat((1.0 / b.sigma[active] ** 2)[:, None], 2, axis=1)
+    p_own = 1.0 / b.sigma[active] ** 2
+    if factor is not None:
+        p_own = p_own * np.asarray(factor, float)[active]
+    p = np.repeat(p_own[:, None], 2, axis=1)
     angles, centres, xyz = (np.array(a, float) for a in (angles, centres, xyz))
     xyz[b.fixed] = b.known[b.fixed]  # control held fixed: its known coordinates
     scale = float(np.mean(np.linalg.norm(centres[st.photo] - xyz[st.point], axis=1)))
@@ -191,8 +200,8 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
     ex = _extra(b, xyz, centres, w_known, free, fixed)
     cost = _cost(v, p, ex)
     for it in range(1, max_iter + 1):  # noqa: B007
-        red = reduce(st, pr.d_photo, pr.d_point, v, p, ex)
         try:
+            red = reduce(st, pr.d_photo, pr.d_point, v, p, ex)
             dc, dp = solve_step(st, red)
         except np.linalg.LinAlgError:
             raise ModelError("the normal equations are singular: the block does not "
@@ -222,8 +231,8 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
     if converged and np.any(pr.depth >= 0):
         raise ModelError(f"{int(np.sum(pr.depth >= 0))} image point(s) lie behind their "
                          "camera in the solution; check the approximations and the ids")
-    red = reduce(st, pr.d_photo, pr.d_point, v, p, ex)
     try:
+        red = reduce(st, pr.d_photo, pr.d_point, v, p, ex)
         cof = cofactors(st, red, fixed)
     except np.linalg.LinAlgError:
         raise ModelError("the normal equations are singular: the block does not determine "

@@ -112,6 +112,7 @@ def render(con: Any, rec: dict[str, Any]) -> None:
 @options.alpha0_opt
 @options.beta_opt
 @options.snoop_opt
+@options.robust_opt
 @options.residuals_opt
 @click.option("--csv", "csv_what", type=click.Choice(["photos", "points"]), default="photos",
               show_default=True, help="What --format csv writes.")
@@ -163,10 +164,13 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     for w in warnings:
         settings.warn(w)
     warnings.clear()
+    robust = s["robust"] if s["robust"] not in (None, "none") else None
+    if robust is not None and s["snoop"]:
+        raise click.UsageError("--snoop and --robust: expected one of them")
     try:
         res = run_bundle(obs, focal, control=control, centres=centres, approx=approx,
                          sigma_image=s["sigma_image"], sigma0=s["sigma0"],
-                         snoop=bool(s["snoop"]), angle_unit=settings.angle_unit(s),
+                         snoop=bool(s["snoop"]), robust=robust, angle_unit=settings.angle_unit(s),
                          levels=Levels(**{k: s[k] for k in ("alpha", "alpha0", "beta")
                                           if s[k] is not None}),
                          warnings=warnings)
@@ -177,7 +181,7 @@ def bundle(ctx: click.Context, **_: Any) -> int:
         settings.warn(w)
     rec = encode(res, residuals=s["residuals"] is not False)
     for r in rec["rejected"]:
-        settings.warn(f"rejected by snooping: {r['coordinate']} of point {r['point']}"
+        settings.warn(f"rejected: {r['coordinate']} of point {r['point']}"
                       + (f" on photo {r['photo']}" if r["photo"] else ""))
     if rec["verdict"]["status"] not in ("accepted", "failed"):
         settings.warn(rec["verdict"]["text"])

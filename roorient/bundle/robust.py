@@ -1,0 +1,58 @@
+"""Robust estimation of a bundle: IRLS with the weight functions of ``adjust``
+(``roorient.adjustment.robust.weight_factor``: huber, danish, igg3), then an ordinary
+adjustment of the accepted image points.
+
+Each image point (x and y together) gets the weight factor omega(u) of its larger
+standardized residual u = v sqrt(p) / (s sqrt(r')), p its own weight, r' the redundancy
+number in the reweighted adjustment, s the a priori sigma0 when given, else the robust
+scale 1.4826 median |v sqrt(p) / sqrt(r')|.  Iterations stop when no factor changes by
+more than ``IRLS_TOL`` (or after ``IRLS_MAXIT``); a factor is never below ``FLOOR``.  An image point is rejected when its
+final |u| exceeds the critical value of the w-test at alpha0 or its factor is ``FLOOR``; the
+final statistics are those of an ordinary adjustment without the rejected points (a
+point then left with one ray is left out as well).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from roorient.adjustment.robust import IRLS_MAXIT, IRLS_TOL, weight_factor
+from roorient.bundle.block import Block
+from roorient.bundle.estimate import Solution, adjust_bundle
+from roorient.stats import UNCONTROLLED_R, Levels
+
+#: the least weight factor during the iterations: a point whose rays all weigh 0 would
+#: make its 3 x 3 block singular; a factor this small is a rejection
+FLOOR = 1e-6
+
+
+def robust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarray,
+                  method: str, *, sigma0: float | None = None,
+                  levels: Levels | None = None) -> Solution:
+    lv = levels or Levels()
+    factor = np.ones(len(b.photo))
+    u = np.zeros(len(b.photo))
+    for _ in range(IRLS_MAXIT):
+        sol = adjust_bundle(b, angles, centres, xyz, sigma0=sigma0, levels=lv,
+                            factor=factor)
+        if not sol.converged:
+            return sol
+        angles, centres, xyz = sol.angles, sol.centres, sol.xyz
+        rows = np.flatnonzero(sol.active)
+        img = sol.kinds <= 1
+        r = sol.stats.r[0][img].reshape(-1, 2)
+        p = (1.0 / b.sigma[rows] ** 2)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z = np.where(r > UNCONTROLLED_R, sol.v * np.sqrt(p) / np.sqrt(r), 0.0)
+        scale = sigma0 if sigma0 is not None else 1.4826 * float(np.median(np.abs(z)))
+        u = np.zeros(len(b.photo))
+        u[rows] = np.abs(z).max(axis=1) / max(scale, 1e-300)
+        new = np.where(sol.active, np.maximum(weight_factor(method, u), FLOOR), factor)
+        change = float(np.abs(new - factor).max())
+        factor = new
+        if change < IRLS_TOL:
+            break
+    bad = (u > lv.critical_w) | (factor <= FLOOR)
+    rejected = tuple(("image", int(i), -1) for i in np.flatnonzero(bad))
+    return adjust_bundle(b, angles, centres, xyz, sigma0=sigma0, levels=lv, active=~bad,
+                         rejected=rejected)
