@@ -6,7 +6,8 @@
 60 m; ``roorient.bundle.simulate``), 5 µm of image noise (seed 7): obs.csv (long form,
 photo, point, x, y in mm), control.csv (perimeter control with sx, sy, sz = 0.02 m and
 a few check points), blunder.csv (obs.csv with y of one image point 0.1 mm, 20 sigma,
-off: the one on line BLUNDER_LINE), truth.csv (the photos' true exterior orientations, for --approx).
+off: the one on line BLUNDER_LINE), truth.csv (the photos' true exterior orientations,
+for --approx).
 """
 
 from __future__ import annotations

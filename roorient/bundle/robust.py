@@ -6,10 +6,11 @@ Each image point (x and y together) gets the weight factor omega(u) of its large
 standardized residual u = v sqrt(p) / (s sqrt(r')), p its own weight, r' the redundancy
 number in the reweighted adjustment, s the a priori sigma0 when given, else the robust
 scale 1.4826 median |v sqrt(p) / sqrt(r')|.  Iterations stop when no factor changes by
-more than ``IRLS_TOL`` (or after ``IRLS_MAXIT``); a factor is never below ``FLOOR``.  An image point is rejected when its
-final |u| exceeds the critical value of the w-test at alpha0 or its factor is ``FLOOR``; the
-final statistics are those of an ordinary adjustment without the rejected points (a
-point then left with one ray is left out as well).
+more than ``IRLS_TOL`` (or after ``IRLS_MAXIT``); a factor is never below ``FLOOR``.
+An image point is rejected when its final |u| exceeds the critical value of the w-test
+at alpha0 or its factor is ``FLOOR``; the final statistics are those of an ordinary
+adjustment without the rejected points (a point then left with one ray is left out as
+well).
 """
 
 from __future__ import annotations
