@@ -346,3 +346,19 @@ def test_robust_estimation_resists_five_percent_gross_errors():
     assert rms(res.solution) < 1.3 * clean
     rejected = {i for kind, i, _ in res.solution.rejected if kind == "image"}
     assert len(rejected & set(bad.tolist())) >= 0.8 * len(bad)
+
+
+def test_cli_usage_and_input_errors_are_one_line(tmp_path, capsys):
+    sb = simulate_block(2, 4, spacing=250.0)
+    f, c = _write(tmp_path, sb)
+    code, _, err = run(["bundle", str(f), "--snoop", "--robust", "huber"], capsys)
+    assert code == 2 and "--snoop and --robust" in err
+    eo = tmp_path / "eo.csv"
+    eo.write_text("photo,X,Y,Z,omega,phi,kappa\n101,0,0,1520,0,0,0\n")
+    code, out, err = run(["bundle", str(f), "--approx", str(eo), "--format", "json"], capsys)
+    assert code == 2 and out == "" and "no exterior orientation of photo(s) 102" in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    nofocal = tmp_path / "nofocal.csv"
+    nofocal.write_text("\n".join(f.read_text().splitlines()[1:]) + "\n")
+    code, _, err = run(["bundle", str(nofocal)], capsys)
+    assert code == 2 and "principal distance" in err
