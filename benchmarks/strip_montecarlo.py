@@ -27,9 +27,9 @@ def main(runs: int = 150, photos: int = 6, criterion: str = "parallax") -> int:
     obs0, _ = simulate_strip(photos, seed=1)
     first = replace(obs0, sigma=np.full(len(obs0.x), NOISE))
     pred = orient_strip(first, focal=152.0, bx=BX, sigma0=1.0, criterion=criterion)
-    assert pred.cov is not None
+    assert pred.std is not None
     k = len(pred.models)
-    sd = np.sqrt(np.diag(pred.cov))
+    sd = pred.std
     rng = np.random.default_rng(20261215)
     t0 = time.perf_counter()
     out = []

@@ -65,19 +65,21 @@ def test_cli_table_grows_and_target(capsys):
     assert code == 2
 
 
-def test_fast_chain_jacobian_equals_the_full_central_differences():
-    """The chain's Jacobian (analytic columns for the points that carry no scale) against
-    the old central differences of every parameter, on a small strip."""
-    from roorient.strip.propagate import chain_jacobian, numeric_jacobian, steps_of
+def test_design_strip_propagation_equals_the_dense_reference():
+    """The model-by-model propagation of a layout's strip against the dense brute-force
+    reference (tests/_strip_reference.py: fourth-order central differences of the whole
+    chain, the full matrix): every std and the whole matrix agree to 1e-9."""
+    from _strip_reference import dense_reference
 
     lay = paper_layout(12, "M", 90.0, 80.0, 152.0)
     obs, c = strip_observations(lay, 4, 0.005)
-    r = orient_strip(obs, focal=c, bx=90.0, std=False)
-    fast = chain_jacobian(r.geometry, r.q)
-    full = numeric_jacobian(lambda v: outputs(r.geometry, v), r.q, steps_of(r.geometry, r.q))
-    assert fast.shape == full.shape
-    assert np.abs(fast - full).max() < 1e-9 * np.abs(full).max()
-    assert np.abs(full).max() > 1.0
+    r = orient_strip(obs, focal=c, bx=90.0, sigma0=1.0, full_cov=True)
+    ref, _ = dense_reference(obs, r, 1.0)
+    sd_ref = np.sqrt(np.diag(ref))
+    live = sd_ref > 1e-12 * sd_ref.max()
+    assert np.all(np.abs(r.std - sd_ref)[live] <= 1e-9 * sd_ref[live])
+    assert np.abs(r.cov - ref).max() <= 1e-9 * np.abs(ref).max()
+    assert sd_ref.max() > 0.01
 
 
 def test_case_a_stacked_readings_count_as_the_mean_of_their_readings():

@@ -17,7 +17,8 @@ from roorient.io.ground import read_observations
 from roorient.io.images import ImagePair
 from roorient.relative.iterate import orient_pair
 from roorient.strip.orient import orient_strip, pair_of
-from roorient.strip.propagate import model_jacobian, outputs
+from roorient.strip.propagate import outputs
+from roorient.strip.sensitivity import model_jacobian
 from roorient.strip.result import record_schema
 from roorient.strip.simulate import simulate_strip
 from roorient.rotation import angles_from_matrix
@@ -62,7 +63,7 @@ def test_small_monte_carlo_of_the_last_photo():
     pred = orient_strip(first, focal=FOCAL, bx=BX, sigma0=1.0)
     k = len(pred.models)
     last = slice(k + 6 * k, k + 6 * k + 6)
-    sd = np.sqrt(np.diag(pred.cov))[last]
+    sd = pred.std[last]
     runs = []
     for _ in range(30):
         o = replace(first, x=obs0.x + rng.normal(0, noise, len(obs0.x)),
@@ -79,7 +80,7 @@ def test_std_grow_as_successive_connection_predicts():
     obs, _ = simulate_strip(9, seed=2, noise=0.005)
     res = orient_strip(obs, focal=FOCAL, bx=BX, sigma0=1.0)
     k = len(res.models)
-    sd = np.sqrt(np.diag(res.cov))
+    sd = res.std
     photo = np.array([sd[k + 6 * j:k + 6 * j + 6] for j in range(2, k + 1)])
     steps = np.arange(2, k + 1, dtype=float)  # photo j is j - 1 models from the first
     omega_slope = np.polyfit(np.log(steps), np.log(photo[:, 3]), 1)[0]

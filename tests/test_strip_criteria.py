@@ -14,7 +14,8 @@ from conftest import run
 
 from roorient.relative.iterate import orient_pair
 from roorient.strip.orient import _solver, orient_strip, pair_of
-from roorient.strip.propagate import model_jacobian, outputs, pair_jacobian
+from roorient.strip.propagate import outputs
+from roorient.strip.sensitivity import model_jacobian, pair_jacobian
 from roorient.strip.result import record_schema, to_dict
 from roorient.strip.simulate import simulate_strip
 
@@ -55,7 +56,7 @@ def test_noisy_strip_with_a_blunder_matches_the_truth_within_its_std():
     assert [r["point"] for rej in res.rejected for r in rej] == [bad, bad]
     cen, _, _ = truth.in_strip_system(BX)
     k = len(res.models)
-    sd = np.sqrt(np.diag(res.cov))[k + 6 * k:k + 6 * k + 3]
+    sd = res.std[k + 6 * k:k + 6 * k + 3]
     assert np.all(np.abs(res.chained.centres[-1] - cen[-1]) < 4 * sd)
     rec = to_dict(res)
     jsonschema.validate(rec, record_schema())
@@ -84,7 +85,7 @@ def test_each_criterion_std_agree_with_a_small_monte_carlo(criterion):
     pred = orient_strip(first, focal=FOCAL, bx=BX, sigma0=1.0, criterion=criterion)
     k = len(pred.models)
     last = slice(k + 6 * k, k + 6 * k + 6)
-    sd = np.sqrt(np.diag(pred.cov))[last]
+    sd = pred.std[last]
     rng = np.random.default_rng(7)
     runs = []
     for _ in range(20):

@@ -45,7 +45,7 @@ def test_weights_hold_the_model_precision_and_control_can_be_realistic():
     precision at object scale weight the fit: m0 is then near 1 with sigma0 = 1 (the
     global test passes), where the control's sigmas alone make it fail."""
     obs, truth = simulate_strip(5, seed=1, noise=NOISE)
-    res = orient_strip(obs, focal=152.0, bx=BX, sigma0=1.0)
+    res = orient_strip(obs, focal=152.0, bx=BX, sigma0=1.0, full_cov=True)
     ctrl = _control(truth, np.random.default_rng(5))
     a = _absolute(res, ctrl)
     assert a.model_sd is not None and a.model_sd.max() > 5 * CTRL
@@ -61,7 +61,7 @@ def test_weights_hold_the_model_precision_and_control_can_be_realistic():
 def test_noise_free_strip_to_control_gives_the_true_far_end():
     obs, truth = simulate_strip(5, seed=1)
     obs = replace(obs, sigma=np.full(len(obs.x), NOISE))
-    res = orient_strip(obs, focal=152.0, bx=BX, sigma0=1.0)
+    res = orient_strip(obs, focal=152.0, bx=BX, sigma0=1.0, full_cov=True)
     a = _absolute(res, _control(truth))
     far = a.photos()[-1][1]
     assert np.abs(far - truth.centres[-1]).max() < 1e-6
@@ -82,7 +82,7 @@ def test_far_end_photo_std_agree_with_a_monte_carlo():
     precision (the same in every run: that of the noise-free strip)."""
     obs0, truth = simulate_strip(5, seed=1)
     first = replace(obs0, sigma=np.full(len(obs0.x), NOISE))
-    strip = orient_strip(first, focal=152.0, bx=BX, sigma0=1.0)
+    strip = orient_strip(first, focal=152.0, bx=BX, sigma0=1.0, full_cov=True)
     pred = _absolute(strip, _control(truth))
     sd = pred.precision.camera_std[-1]
     cov = strip.cov[len(strip.models):, len(strip.models):]  # the same weights every run

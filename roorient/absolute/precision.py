@@ -127,11 +127,11 @@ def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndar
         s0 = sim.sigma0 if sim.sigma0 is not None else (sim.m0 or float("nan"))
         var_l = (s0 * np.asarray(control_sd, float).ravel()[used]) ** 2
         c_l = (k_mat * var_l[None, :]) @ k_mat.T
-    var = np.einsum("ij,jk,ik->i", g_p, c_l, g_p)
+    var = ((g_p @ c_l) * g_p).sum(axis=1)
     p_cov = c_l.copy()
     if model_cov is not None:
         jac = g_z + g_p @ k_m
-        var = var + np.einsum("ij,jk,ik->i", jac, model_cov, jac)
+        var = var + ((jac @ model_cov) * jac).sum(axis=1)
         p_cov = p_cov + k_m @ model_cov @ k_m.T
     sd = np.sqrt(np.clip(var, 0.0, None))
     return ObjectPrecision(sd[:o].reshape(-1, 6), sd[o:].reshape(-1, 3), p_cov,

@@ -149,7 +149,8 @@ def strip(ctx: click.Context, **_: Any) -> int:
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
     robust = s["robust"] if s["robust"] not in (None, "none") else None
     res = orient_strip(obs, photos, focal=focal, bx=s["bx"], sigma0=s["sigma0"],
-                       criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust)
+                       criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust,
+                       full_cov=control is not None)
     from roorient.cli.orient import rejected_lines
 
     for g, rejected in zip(res.geometry, res.rejected):

@@ -101,10 +101,10 @@ def strip_growth(layout: Layout, k_models: int, sigma0: float) -> StripGrowth:
     """The predicted std of every projection centre and of the points, model by model."""
     obs, c = strip_observations(layout, k_models, sigma0)
     res = orient_strip(obs, focal=c, bx=float(layout.base), sigma0=1.0)
-    if res.stopped is not None or res.cov is None or res.chained is None:
+    if res.stopped is not None or res.std is None or res.chained is None:
         raise ValueError(f"the strip of {layout.name} cannot be formed: {res.stopped}")
     k = len(res.models)
-    sd = np.sqrt(np.clip(np.diag(res.cov), 0.0, None))
+    sd = res.std
     off = k + 6 * (k + 1)
     pstd = sd[off:].reshape(-1, 3)
     index = {p: i for i, p in enumerate(res.chained.points)}

@@ -15,7 +15,7 @@ models before it and ``stopped`` says why.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -27,7 +27,8 @@ from roorient.io.images import ImagePair
 from roorient.relative.iterate import orient_pair
 from roorient.relative.result import OrientResult
 from roorient.strip.chain import Chained, ModelGeometry, chain, transfer_points
-from roorient.strip.propagate import model_jacobian, pair_jacobian, propagate
+from roorient.strip.propagate import ModelSensitivity, StripCovariance, image_roots, propagate
+from roorient.strip.sensitivity import model_jacobian, pair_jacobian
 
 
 @dataclass(frozen=True)
@@ -37,7 +38,7 @@ class StripResult:
     geometry: tuple[ModelGeometry, ...]
     q: np.ndarray  # stacked parameters
     chained: Chained | None
-    cov: np.ndarray | None  # covariance of strip_cov.outputs
+    covariance: StripCovariance | None  # of propagate.outputs, in blocks (or full)
     sigma0: float | None
     sigma0_source: str
     model_std: tuple[np.ndarray, ...]  # std of each model's by, bz, omega, phi, kappa
@@ -50,6 +51,17 @@ class StripResult:
     @property
     def status(self) -> str:
         return "ok" if self.stopped is None else "partial"
+
+    @property
+    def std(self) -> np.ndarray | None:
+        """The std of every output of ``propagate.outputs`` (None: no propagation)."""
+        return None if self.covariance is None else self.covariance.std()
+
+    @property
+    def cov(self) -> np.ndarray | None:
+        """The whole covariance matrix of the outputs, when it was asked for
+        (``orient_strip(..., full_cov=True)``)."""
+        return None if self.covariance is None else self.covariance.full
 
 
 def pair_of(obs: Observations, left: str, right: str, focal: float | None) -> ImagePair:
@@ -91,13 +103,20 @@ def obs_index(obs: Observations) -> dict[tuple[str, str], int]:
 def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
                  focal: float | None = None, bx: float | None = None,
                  sigma0: float | None = None, std: bool = True, criterion: str = "parallax",
-                 snoop: bool = False, robust: str | None = None) -> StripResult:
+                 snoop: bool = False, robust: str | None = None, full_cov: bool = False,
+                 image_cov: Mapping[str, np.ndarray] | None = None) -> StripResult:
     """Orient every consecutive pair (``orient_pair`` with ``criterion``, ``snoop``,
     ``robust``), join the models and propagate their covariance.
 
     A point that a pair's snooping / robust estimation rejects is left out of that model:
     it carries no scale (it is no transfer point of that model) and does not enter the
-    strip's coordinates of the point; the record names it under the model."""
+    strip's coordinates of the point; the record names it under the model.
+
+    ``full_cov``: keep the whole covariance matrix (``StripResult.cov``; memory grows with
+    the square of the strip), not only its blocks.  ``image_cov``: an extra covariance of
+    each photo's image coordinates (photo -> (2m, 2m) over its m observation rows in the
+    order of the file, x and y of each row in turn, in the image unit squared), added to
+    sigma0^2 diag(sigma_i^2): e.g. the propagated precision of its interior orientation."""
     order = photos if photos is not None else obs.photo_order()
     known = set(obs.photos)
     for p in order:
@@ -153,10 +172,11 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     pooled = (float(np.sqrt(sum((m.n - 5) * (m.m0 or 0.0) ** 2 for m in models) / f))
               if f > 0 else None)
     s0, source = (sigma0, "a priori") if sigma0 is not None else (pooled, "pooled m0")
-    cov: np.ndarray | None = None
+    cov: StripCovariance | None = None
     model_std: tuple[np.ndarray, ...] = ()
     if std and s0 is not None:
-        cov, model_std = strip_covariance(obs, models, gt, q, s0, criterion, pairs)
+        cov, model_std = strip_covariance(obs, models, gt, q, s0, criterion, pairs,
+                                          full=full_cov, image_cov=image_cov)
     return StripResult(tuple(order[:len(models) + 1]), tuple(models), gt, q, ch, cov, s0,
                        source, model_std, stopped, tuple(order), unit, criterion,
                        tuple(m.rejected for m in models))
@@ -182,53 +202,61 @@ def accepted_part(res: OrientResult, pair: ImagePair) -> tuple[OrientResult, Ima
 
 def strip_covariance(obs: Observations, models: list[OrientResult],
                      geoms: tuple[ModelGeometry, ...], q: np.ndarray, s0: float,
-                     criterion: str = "parallax", pairs: list[ImagePair] | None = None
-                     ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-    """Stack every model's d q_k / d obs over the strip's observations and propagate.
+                     criterion: str = "parallax", pairs: list[ImagePair] | None = None,
+                     full: bool = False, image_cov: Mapping[str, np.ndarray] | None = None
+                     ) -> tuple[StripCovariance, tuple[np.ndarray, ...]]:
+    """Every model's d q_k / d obs, and the propagation along the strip (``propagate``).
 
     d q_k / d obs: for the parallax criterion ``model_jacobian`` (the implicit derivative
     of the y-parallax least squares); for coplanarity and collinearity central
     differences of ``orient_pair`` itself on the model's used points, every run started
-    from the solution (``pair_jacobian``)."""
+    from the solution (``pair_jacobian``).  The sources of photo j are the x, y of its
+    observation rows that a model uses, in the order the models first use them."""
     index = obs_index(obs)
-    used: dict[int, int] = {}  # observation row -> column block (x, y at 2j, 2j + 1)
-    blocks: list[tuple[np.ndarray, list[int]]] = []
-    for m, g in zip(models, geoms):
-        cols = []
-        for p in g.points:
-            for ph in (g.left, g.right):
-                row = index[(ph, p)]
-                if row not in used:
-                    used[row] = len(used)
-                cols.append(used[row])
-        obs_k = np.column_stack([m_x for m_x in _pair_coords(obs, index, g)])
-        sig = np.sqrt(1.0 / g.weights)
+    photos = [geoms[0].left] + [g.right for g in geoms]
+    local: list[dict[int, int]] = [{} for _ in photos]  # obs row -> place in photo j
+    sens = []
+    for k, (m, g) in enumerate(zip(models, geoms)):
+        places = []
+        for j, ph in ((k, g.left), (k + 1, g.right)):
+            rows = [index[(ph, p)] for p in g.points]
+            where = [local[j].setdefault(r, len(local[j])) for r in rows]
+            places.append((2 * np.array(where, int)[:, None] + np.arange(2)).ravel())
+        obs_k = np.column_stack(_pair_coords(obs, index, g))
         if criterion == "parallax" or pairs is None:
-            jac = model_jacobian(obs_k, m.focal, m.bx, m.totals, sig)
+            jac = model_jacobian(obs_k, m.focal, m.bx, m.totals, np.sqrt(1.0 / g.weights))
         else:
-            jac = pair_jacobian(_solver(pairs[len(blocks)], m, criterion), obs_k, m.focal)
-        blocks.append((jac, cols))
-    n_obs = 2 * len(used)
-    d = np.zeros((len(q), n_obs))
-    i = 0
-    for (jac, cols), g in zip(blocks, geoms):
-        for a, col in enumerate(cols):  # point a // 2, photo a % 2 (left, right)
-            pt, side = divmod(a, 2)
-            d[i:i + g.size, 2 * col] += jac[:, 4 * pt + 2 * side]
-            d[i:i + g.size, 2 * col + 1] += jac[:, 4 * pt + 2 * side + 1]
-        i += g.size
-    sig_rows = np.ones(n_obs)
-    if obs.sigma is not None:
-        for row, j in used.items():
-            sig_rows[2 * j] = sig_rows[2 * j + 1] = obs.sigma[row]
-    ds = d * (s0 * sig_rows)[None, :]
-    model_std = []
-    i = 0
-    for g in geoms:
-        blk = ds[i:i + 5]
-        model_std.append(np.sqrt(np.diag(blk @ blk.T)))
-        i += g.size
-    return propagate(geoms, q, d, s0 * sig_rows), tuple(model_std)
+            jac = pair_jacobian(_solver(pairs[k], m, criterion), obs_k, m.focal)
+        sens.append(ModelSensitivity(jac, places[0], places[1]))
+    sigma = {}
+    for j, rows_j in enumerate(local):
+        order = sorted(rows_j, key=rows_j.__getitem__)
+        sig = np.ones(len(order)) if obs.sigma is None else obs.sigma[order]
+        sigma[j] = np.repeat(s0 * sig, 2)
+    extra = None
+    if image_cov:
+        extra = {j: _extra_block(obs, photos[j], local[j], image_cov[photos[j]])
+                 for j in range(len(photos)) if photos[j] in image_cov}
+    cov = propagate(geoms, q, tuple(sens), image_roots(sigma, extra, len(photos)), full)
+    model_std = tuple(np.sqrt(np.clip(np.diag(t), 0.0, None)) for t in cov.theta)
+    return cov, model_std
+
+
+def _extra_block(obs: Observations, photo: str, local: dict[int, int], cov: np.ndarray
+                 ) -> np.ndarray:
+    """The rows and columns of a photo's extra covariance (over all its observation rows,
+    file order, x and y of each) that belong to its sources, in their order."""
+    rows = [i for i, ph in enumerate(obs.photos) if ph == photo]
+    cov = np.asarray(cov, float)
+    if cov.shape != (2 * len(rows), 2 * len(rows)):
+        raise InputError(f"the extra covariance of photo '{photo}' is {cov.shape}; expected "
+                         f"({2 * len(rows)}, {2 * len(rows)}) for its {len(rows)} rows",
+                         source=obs.source)
+    pos = {r: i for i, r in enumerate(rows)}
+    order = sorted(local, key=local.__getitem__)
+    idx = (2 * np.array([pos[r] for r in order], int)[:, None] + np.arange(2)).ravel()
+    out: np.ndarray = cov[np.ix_(idx, idx)]
+    return out
 
 
 def _solver(pair: ImagePair, res: OrientResult, criterion: str

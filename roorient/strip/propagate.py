@@ -1,108 +1,74 @@
-"""The precision of a strip: first-order propagation of every model's full covariance.
+"""The precision of a strip: first-order propagation, model by model, in linear time.
 
 How (docs/strips.md, "How the std are propagated"):
 
-1. Each model k has the parameters q_k = (by, bz, omega, phi, kappa, X_1, Y_1, Z_1, ...):
-   its relative orientation and its model points.  They are functions of the image
-   coordinates of photos k and k+1.  At the solution, the relative orientation is the
-   weighted least squares of the y-parallaxes p_Y (Kraus: Y_right - Y_left of the two
-   rays intersected in X and Z), so to first order
-   d theta = -(J^T W J)^-1 J^T W G d obs, J = d p_Y / d theta, G = d p_Y / d obs,
-   W = 1 / sigma_pY^2 (sigma_pY = sigma |d p_Y / d obs|, the weights of ``orient``);
-   the points follow as d X = (dX/d theta) d theta + (dX/d obs) d obs.  J, G and the
-   point derivatives are central differences of the intersection (vectorised: a point's
-   p_Y and X depend only on its own four coordinates and on theta).
-2. Stacking every model gives d q = D d obs over all the strip's image coordinates.  The
-   stacked covariance D Sigma_obs D^T holds the correlations of the models (neighbours
-   share a photo, so the same coordinates) and, within a model, those of the orientation
-   with the points.
-3. The chaining function F (``roorient.strip.chain.chain``: scales, projection
-   centres, rotations, points) is differentiated numerically (central differences):
-   Cov(F) = (dF/dq) D Sigma_obs D^T (dF/dq)^T, Sigma_obs = sigma0^2 diag(sigma_i^2).
+1. Each model k has the parameters q_k = (by, bz, omega, phi, kappa, X_1, Y_1, Z_1, ...)
+   (its relative orientation and model points), functions of the image coordinates of
+   photos k and k+1: d q_k = D_k d obs (``roorient.strip.sensitivity``).
+2. The chaining function (``roorient.strip.chain``) is a recursion: model k takes the
+   state of photo k (its centre C_k and rotation M_k), the strip coordinates of the
+   previous model's transfer points and its own q_k, and gives the scale s_k, photo
+   k+1 (C_{k+1} = C_k + s_k M_k^T B_k, M_{k+1} = M2_k M_k) and its points
+   (P = s_k M_k^T P_m + C_k; a point's strip coordinates are the mean over its models).
+   Its derivatives are analytic (``_step``), so every quantity's differential is carried
+   forward from the previous model's, not computed by re-running the chain.
+3. Every differential is held as its coefficients on independent unit sources
+   (the image coordinates of each photo, scaled by a square root of their covariance):
+   Cov(a, b) = A B^T.  Photos are independent, so once model k is done the image
+   coordinates of photo k enter nothing new; the live state's coefficients on them and
+   on everything older are folded into a square root of their covariance (a QR
+   factorisation, at most the size of the live state).  Time and memory grow linearly
+   with the number of models; the covariance is kept in its block structure (each
+   photo's 6 x 6 block and its cross block with the next photo, each point's 3 x 3,
+   each scale's variance).  ``full=True`` keeps every coefficient instead and gives the
+   whole matrix (what ``strip --control`` needs).
+
+Sigma_obs = sigma0^2 diag(sigma_i^2), plus an optional extra covariance of each photo's
+image coordinates (``image_cov``: e.g. that of its interior orientation); photos are
+taken as independent of each other.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
-from roorient.rotation import angles_from_matrix, rotation_matrix
-from roorient.strip.chain import ModelGeometry, chain, point_index, transfer_points
+from roorient.rotation import angles_from_matrix, rotation_derivatives, rotation_matrix
+from roorient.strip.chain import Chained, ModelGeometry, chain, point_index
 
 
-def intersection(obs: np.ndarray, c: float, bx: float, theta: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """p_Y (n,) and X, Y, Z (n, 3) of the rays of obs (n, 4) = x1, y1, x2, y2 (Kraus)."""
-    n = len(obs)
-    u1 = np.column_stack([obs[:, 0], obs[:, 1], np.full(n, -c)])
-    u2 = np.column_stack([obs[:, 2], obs[:, 3], np.full(n, -c)])
-    r1, r2 = u1, u2 @ rotation_matrix(float(theta[2]), float(theta[3]), float(theta[4]))
-    by, bz = theta[0], theta[1]
-    d = r1[:, 2] * r2[:, 0] - r1[:, 0] * r2[:, 2]
-    lam1 = (r2[:, 0] * bz - r2[:, 2] * bx) / d
-    lam2 = (r1[:, 0] * bz - r1[:, 2] * bx) / d
-    y_left = lam1 * r1[:, 1]
-    y_right = by + lam2 * r2[:, 1]
-    xyz = np.column_stack([lam1 * r1[:, 0], 0.5 * (y_left + y_right), lam1 * r1[:, 2]])
-    return y_right - y_left, xyz
+@dataclass(frozen=True)
+class StripCovariance:
+    """The propagated covariance of the strip's outputs (``outputs``' order: the K
+    scales, then X, Y, Z, omega, phi, kappa of every photo, then X, Y, Z of every point)."""
+
+    scale_var: np.ndarray  # (K,)
+    photo: np.ndarray  # (K+1, 6, 6)
+    photo_next: np.ndarray  # (K, 6, 6) Cov(photo j, photo j+1)
+    point: np.ndarray  # (P, 3, 3)
+    theta: np.ndarray  # (K, 5, 5) each model's own by, bz, omega, phi, kappa
+    full: np.ndarray | None = None  # the whole matrix, on request
+
+    def variances(self) -> np.ndarray:
+        return np.concatenate([self.scale_var,
+                               np.diagonal(self.photo, axis1=1, axis2=2).ravel(),
+                               np.diagonal(self.point, axis1=1, axis2=2).ravel()])
+
+    def std(self) -> np.ndarray:
+        return np.sqrt(np.clip(self.variances(), 0.0, None))
 
 
-def model_jacobian(obs: np.ndarray, c: float, bx: float, theta: np.ndarray,
-                   sigma: np.ndarray) -> np.ndarray:
-    """d q_k / d obs_k, shape (5 + 3n, 4n); obs_k ordered point by point (x1, y1, x2, y2)."""
-    n = len(obs)
-    th_step = np.array([1e-6 * bx, 1e-6 * bx, 1e-7, 1e-7, 1e-7])
-    j_py = np.empty((n, 5))
-    j_x = np.empty((n, 3, 5))
-    for j in range(5):
-        up, dn = theta.copy(), theta.copy()
-        up[j] += th_step[j]
-        dn[j] -= th_step[j]
-        pu, xu = intersection(obs, c, bx, up)
-        pd, xd = intersection(obs, c, bx, dn)
-        j_py[:, j] = (pu - pd) / (2 * th_step[j])
-        j_x[:, :, j] = (xu - xd) / (2 * th_step[j])
-    h = 1e-6 * c
-    g_py = np.empty((n, 4))
-    g_x = np.empty((n, 3, 4))
-    for j in range(4):
-        up, dn = obs.copy(), obs.copy()
-        up[:, j] += h
-        dn[:, j] -= h
-        pu, xu = intersection(up, c, bx, theta)
-        pd, xd = intersection(dn, c, bx, theta)
-        g_py[:, j] = (pu - pd) / (2 * h)
-        g_x[:, :, j] = (xu - xd) / (2 * h)
-    w = 1.0 / (sigma**2 * np.sum(g_py**2, axis=1))  # orient's weights 1 / sigma_pY^2
-    g_full = np.zeros((n, 4 * n))
-    for i in range(n):
-        g_full[i, 4 * i:4 * i + 4] = g_py[i]
-    n_mat = j_py.T @ (j_py * w[:, None])
-    dtheta = -np.linalg.solve(n_mat, j_py.T @ (w[:, None] * g_full))  # (5, 4n)
-    out = np.zeros((5 + 3 * n, 4 * n))
-    out[:5] = dtheta
-    for i in range(n):
-        rows = slice(5 + 3 * i, 8 + 3 * i)
-        out[rows] = j_x[i] @ dtheta
-        out[rows, 4 * i:4 * i + 4] += g_x[i]
-    return out
+@dataclass(frozen=True)
+class ModelSensitivity:
+    """d q_k / d obs of model k: ``jac`` (5 + 3n, 4n) (columns point by point x1, y1,
+    x2, y2) and where each column's coordinate sits in its photo's sources: the left
+    photo's (x1, y1) at ``left`` (2n,), the right photo's (x2, y2) at ``right`` (2n,)."""
 
-
-def pair_jacobian(solve: Callable[[np.ndarray], np.ndarray], obs: np.ndarray, c: float
-                  ) -> np.ndarray:
-    """d q_k / d obs_k by central differences of ``solve`` (obs_k (n, 4) -> q_k, any
-    criterion); shape (5 + 3n, 4n), columns point by point (x1, y1, x2, y2)."""
-    h = 1e-6 * c
-    n = len(obs)
-    cols = []
-    for i in range(n):
-        for j in range(4):
-            up, dn = obs.copy(), obs.copy()
-            up[i, j] += h
-            dn[i, j] -= h
-            cols.append((solve(up) - solve(dn)) / (2 * h))
-    return np.column_stack(cols).reshape(-1, 4 * n)
+    jac: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
 
 
 def outputs(models: tuple[ModelGeometry, ...], q: np.ndarray) -> np.ndarray:
@@ -113,77 +79,178 @@ def outputs(models: tuple[ModelGeometry, ...], q: np.ndarray) -> np.ndarray:
                            ch.xyz.ravel()])
 
 
-def numeric_jacobian(f: Callable[[np.ndarray], np.ndarray], q: np.ndarray,
-                     steps: np.ndarray) -> np.ndarray:
-    f0 = f(q)
-    out = np.empty((len(f0), len(q)))
-    for j in range(len(q)):
-        up, dn = q.copy(), q.copy()
-        up[j] += steps[j]
-        dn[j] -= steps[j]
-        out[:, j] = (f(up) - f(dn)) / (2 * steps[j])
-    return out
+def _angle_map(m_new: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float]]:
+    """(3, 9): d angles / d vec(M) on the tangent space at M = m_new, and its angles."""
+    a = angles_from_matrix(m_new)
+    basis = np.column_stack([d.ravel() for d in rotation_derivatives(*a)])  # (9, 3)
+    return np.linalg.pinv(basis), a
 
 
-def steps_of(models: tuple[ModelGeometry, ...], q: np.ndarray) -> np.ndarray:
-    """The central-difference steps of q: 1e-6 bx for lengths, 1e-7 rad for angles."""
-    steps = np.empty(len(q))
-    i = 0
-    for m in models:
-        steps[i:i + 2] = 1e-6 * m.bx
-        steps[i + 2:i + 5] = 1e-7
-        steps[i + 5:i + m.size] = 1e-6 * m.bx
-        i += m.size
-    return steps
+def _fold(rows: np.ndarray, keep: int, full: bool) -> np.ndarray:
+    """Fold the first ``keep`` columns (retired sources) into a square root of their
+    covariance (QR), unless ``full``."""
+    if full or keep <= rows.shape[0]:
+        return rows
+    r: np.ndarray = np.linalg.qr(rows[:, :keep].T, mode="r")  # type: ignore[assignment]
+    return np.hstack([r.T, rows[:, keep:]])
 
 
-def chain_jacobian(models: tuple[ModelGeometry, ...], q: np.ndarray) -> np.ndarray:
-    """dF/dq of ``outputs``.
+def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
+              sens: tuple[ModelSensitivity, ...], roots: tuple[np.ndarray, ...],
+              full: bool = False) -> StripCovariance:
+    """The covariance of ``outputs`` (see the module docstring).
 
-    A model point that is not a transfer point (not shared with the previous or the next
-    model) moves nothing but its own strip coordinates, linearly: P = s_k M_k^T P_m + C_k,
-    averaged over the models that hold it, so its columns are s_k M_k^T / (number of
-    models) -- exactly what a central difference of that linear map gives.  Every other
-    parameter (each model's five elements and the transfer points, which move the scales
-    and so the rest of the strip) is differentiated numerically (central differences).
-    The cost is then about (5 + 3 transfer points) chain evaluations per model instead of
-    5 + 3 n.
-    """
+    ``roots[j]``: a square root L_j (n_j, n_j) of the covariance of photo j's sources
+    (L L^T = Sigma_j); ``sens[k]`` indexes photo k's (left) and k+1's (right)."""
     ch = chain(models, q)
     k_models = len(models)
-    f0 = outputs(models, q)
-    out = np.zeros((len(f0), len(q)))
-    _, index, counts = point_index(models)
-    off = k_models + 6 * (k_models + 1)
-    numeric: list[int] = []
-    i = 0
-    for k, m in enumerate(models):
-        shared = set(transfer_points(models[k - 1], m)) if k > 0 else set()
-        if k + 1 < k_models:
-            shared |= set(transfer_points(m, models[k + 1]))
-        numeric.extend(range(i, i + 5))
-        lin = ch.scales[k] * ch.rotations[k]  # row c: d P / d P_m[c] = s_k (M_k^T)[:, c]
-        for a, p in enumerate(m.points):
-            cols = i + 5 + 3 * a
-            if p in shared:
-                numeric.extend(range(cols, cols + 3))
-                continue
-            r = off + 3 * int(index[k][a])
-            out[r:r + 3, cols:cols + 3] = lin.T / counts[index[k][a]]
-        i += m.size
-    steps = steps_of(models, q)
-    for j in numeric:
-        up, dn = q.copy(), q.copy()
-        up[j] += steps[j]
-        dn[j] -= steps[j]
-        out[:, j] = (outputs(models, up) - outputs(models, dn)) / (2 * steps[j])
-    return out
+    pts, index, counts = point_index(models)
+    last = np.zeros(len(pts), int)
+    for k, idx in enumerate(index):
+        last[idx] = k
+    n_src = [len(r) for r in roots]
+    offsets = np.concatenate([[0], np.cumsum(n_src)]).astype(int)
+    scale_var = np.zeros(k_models)
+    photo = np.zeros((k_models + 1, 6, 6))
+    photo_next = np.zeros((k_models, 6, 6))
+    point = np.zeros((len(pts), 3, 3))
+    theta_cov = np.zeros((k_models, 5, 5))
+    rows_f: dict[int, np.ndarray] = {}  # full: output row -> coefficients on all sources
+    # live state, columns [older (folded) | photo k's sources]
+    cols = n_src[0]
+    z_c, z_a = np.zeros((3, cols)), np.zeros((3, cols))
+    z_t: dict[str, np.ndarray] = {}  # transfer points of the previous model (strip coords)
+    z_acc: dict[int, np.ndarray] = {}  # open points: the sum of their models' coordinates
+    for k, (m, sk) in enumerate(zip(models, sens)):
+        n_next = n_src[k + 1]
+        old = cols - n_src[k]  # the folded columns in front of photo k's
+        width = cols + n_next
+        pad = ((0, 0), (0, n_next))
+        z_c, z_a = np.pad(z_c, pad), np.pad(z_a, pad)
+        z_t = {p: np.pad(v, pad) for p, v in z_t.items()}
+        z_acc = {p: np.pad(v, pad) for p, v in z_acc.items()}
+        dq = np.zeros((len(sk.jac), width))
+        dq[:, old + sk.left] = sk.jac[:, _side(0, len(m.points))]
+        dq[:, cols + sk.right] = sk.jac[:, _side(1, len(m.points))]
+        dq[:, old:cols] = dq[:, old:cols] @ roots[k]
+        dq[:, cols:] = dq[:, cols:] @ roots[k + 1]
+        d_theta, d_pm = dq[:5], dq[5:].reshape(-1, 3, width)
+        theta, pm = q_of(models, q, k)
+        mk, s = ch.rotations[k], float(ch.scales[k])
+        a_k = angles_from_matrix(mk)
+        dmk = rotation_derivatives(*a_k)
+        rt, drt = mk.T, [d.T for d in dmk]
+        b = pm @ mk  # rows R P_m
+        ds = np.zeros(width)
+        if k > 0:
+            ds = _scale_row(models[k - 1], m, ch, k, pm, rt, drt, s, z_t, z_c, z_a, d_pm)
+        base = np.array([m.bx, theta[0], theta[1]])
+        z_c_new = (z_c + np.outer(rt @ base, ds) + s * sum(np.outer(drt[j] @ base, z_a[j])
+                                                          for j in range(3))
+                   + s * rt[:, 1:3] @ d_theta[0:2])
+        m2 = rotation_matrix(float(theta[2]), float(theta[3]), float(theta[4]))
+        dm2 = rotation_derivatives(float(theta[2]), float(theta[3]), float(theta[4]))
+        amap, _ = _angle_map(m2 @ mk)
+        z_a_new = np.zeros((3, width))
+        for j in range(3):
+            z_a_new += np.outer(amap @ (m2 @ dmk[j]).ravel(), z_a[j])
+            z_a_new += np.outer(amap @ (dm2[j] @ mk).ravel(), d_theta[2 + j])
+        # the model's points in the strip: P = s R P_m + C
+        z_p = (b[:, :, None] * ds[None, None, :] + z_c[None]
+               + s * np.einsum("ab,nbw->naw", rt, d_pm)
+               + s * sum((pm @ drt[j].T)[:, :, None] * z_a[j][None, None, :]
+                         for j in range(3)))
+        scale_var[k] = ds @ ds
+        theta_cov[k] = d_theta @ d_theta.T
+        prev6, new6 = np.vstack([z_c, z_a]), np.vstack([z_c_new, z_a_new])
+        photo[k + 1] = new6 @ new6.T
+        photo_next[k] = prev6 @ new6.T
+        if full and k == 0:
+            rows_f[k_models] = prev6
+        z_t = {}
+        following = set(models[k + 1].points) if k + 1 < k_models else set()
+        for i, p in enumerate(m.points):
+            gi = int(index[k][i])
+            acc = z_acc.pop(gi, 0.0) + z_p[i]
+            if p in following:
+                z_t[p] = z_p[i]
+            if last[gi] == k:
+                mean = acc / counts[gi]
+                point[gi] = mean @ mean.T
+                if full:
+                    rows_f[k_models + 6 * (k_models + 1) + 3 * gi] = mean
+            else:
+                z_acc[gi] = acc
+        if full:
+            rows_f[k] = ds[None]
+            rows_f[k_models + 6 * (k + 1)] = new6
+        # fold photo k's sources (no later model sees them) into the older ones
+        names_t, names_acc = list(z_t), list(z_acc)
+        live = np.vstack([z_c_new, z_a_new] + [z_t[p] for p in names_t]
+                         + [z_acc[g] for g in names_acc])
+        live = _fold(live, cols, full)
+        cols = live.shape[1]
+        z_c, z_a = live[0:3], live[3:6]
+        z_t = {p: live[6 + 3 * i:9 + 3 * i] for i, p in enumerate(names_t)}
+        o = 6 + 3 * len(names_t)
+        z_acc = {g: live[o + 3 * i:o + 3 * i + 3] for i, g in enumerate(names_acc)}
+    return StripCovariance(scale_var, photo, photo_next, point, theta_cov,
+                           _full_matrix(rows_f, int(offsets[-1])) if full else None)
 
 
-def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray, d_q_obs: np.ndarray,
-              sigma_obs: np.ndarray) -> np.ndarray:
-    """Cov(F) = (dF/dq) D Sigma_obs D^T (dF/dq)^T; sigma_obs (n_obs,) the coordinates' std."""
-    t = chain_jacobian(models, q) @ d_q_obs
-    ts = t * sigma_obs[None, :]
-    cov: np.ndarray = ts @ ts.T
+def _side(which: int, n: int) -> np.ndarray:
+    """The jacobian columns of the left (0: x1, y1) or right (1: x2, y2) photo."""
+    return (4 * np.arange(n)[:, None] + 2 * which + np.arange(2)[None, :]).ravel()
+
+
+def q_of(models: tuple[ModelGeometry, ...], q: np.ndarray, k: int
+         ) -> tuple[np.ndarray, np.ndarray]:
+    """theta_k (5,) and the model points (n, 3) of model k in the stacked vector q."""
+    i = sum(m.size for m in models[:k])
+    return q[i:i + 5], q[i + 5:i + models[k].size].reshape(-1, 3)
+
+
+def _scale_row(prev_model: ModelGeometry, m: ModelGeometry, ch: Chained, k: int,
+               pm: np.ndarray, rt: np.ndarray, drt: list[np.ndarray], s: float,
+               z_t: dict[str, np.ndarray], z_c: np.ndarray, z_a: np.ndarray,
+               d_pm: np.ndarray) -> np.ndarray:
+    """d s_k: s_k = sum w_i (P_i - C_k).b_i / sum w_i b_i.b_i over the transfer points
+    (P_i their strip coordinates in model k-1, b_i = M_k^T P_m,i)."""
+    tp = ch.transfer[k]
+    here = {p: i for i, p in enumerate(m.points)}
+    sel = np.array([here[p] for p in tp], int)
+    w = m.weights[sel]
+    pm_t = pm[sel]
+    b = pm_t @ rt.T
+    prev = dict(zip(prev_model.points, ch.per_model[k - 1]))
+    a_vec = np.array([prev[p] for p in tp]) - ch.centres[k]
+    den = float(np.sum(w * np.sum(b * b, axis=1)))
+    ds = -(w @ b) @ z_c / den
+    for j in range(3):
+        ds = ds + float(np.sum(w * np.sum(a_vec * (pm_t @ drt[j].T), axis=1))) / den * z_a[j]
+    for i, p in enumerate(tp):
+        ds = ds + (w[i] / den) * (b[i] @ z_t[p])
+        g = rt.T @ a_vec[i] - 2.0 * s * pm_t[i]
+        ds = ds + (w[i] / den) * (g @ d_pm[sel[i]])
+    return ds
+
+
+def _full_matrix(rows: dict[int, np.ndarray], n_src: int) -> np.ndarray:
+    order = sorted(rows)
+    t = np.vstack([np.pad(rows[i], ((0, 0), (0, n_src - rows[i].shape[1]))) for i in order])
+    cov: np.ndarray = t @ t.T
     return cov
+
+
+def image_roots(sigma: Mapping[int, np.ndarray], extra: Mapping[int, np.ndarray] | None,
+                n_photos: int) -> tuple[np.ndarray, ...]:
+    """L_j of every photo's sources: sigma[j] (n_j,) the std of each coordinate, plus an
+    extra covariance (n_j, n_j) where ``extra`` has one (Cholesky of the sum)."""
+    out = []
+    for j in range(n_photos):
+        s = np.asarray(sigma[j], float)
+        if extra is not None and j in extra:
+            out.append(np.linalg.cholesky(np.diag(s**2) + np.asarray(extra[j], float)))
+        else:
+            out.append(np.diag(s))
+    return tuple(out)

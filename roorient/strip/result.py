@@ -41,9 +41,10 @@ CONVENTION = {
     "discrepancies": "P(model k) - P(model k-1) of the transfer points",
 }
 PROPAGATION = ("first order: d q_k/d obs of every model (the relative orientation and the "
-               "model points; {how}), stacked over the strip's image coordinates "
-               "(neighbouring models share a photo), then the Jacobian of the chaining "
-               "function; Cov = T Sigma_obs T^T with Sigma_obs = sigma0^2 diag(sigma_i^2)")
+               "model points; {how}) over the strip's image coordinates (neighbouring "
+               "models share a photo), carried model by model through the analytic "
+               "derivatives of the chaining function; Cov = T Sigma_obs T^T with "
+               "Sigma_obs = sigma0^2 diag(sigma_i^2)")
 HOW = {"parallax": "the implicit derivative of the weighted least squares of the "
                    "y-parallaxes",
        "coplanarity": "central differences of the coplanarity solution itself",
@@ -64,7 +65,7 @@ def record_schema() -> dict[str, Any]:
 def encode(res: StripResult, angle_unit: str = "rad") -> dict[str, Any]:
     f = angle_factor(angle_unit)
     k_models = len(res.models)
-    sd = None if res.cov is None else np.sqrt(np.clip(np.diag(res.cov), 0.0, None))
+    sd = res.std
     rec: dict[str, Any] = {
         "schema": SCHEMA, "source": None, "status": res.status if res.models else "failed",
         "stopped": res.stopped, "photos_requested": list(res.requested),

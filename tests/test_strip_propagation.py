@@ -1,0 +1,95 @@
+"""The strip's propagation model by model (roorient.strip.propagate) against a dense
+brute-force reference computed here (tests/_strip_reference.py: the whole chain
+differentiated by fourth-order central differences, every model's Jacobian stacked into
+one matrix, Cov = T Sigma T^T): the std, the blocks and the whole matrix agree to 1e-9
+relative, with rejected points, with the coplanarity criterion and with an extra
+covariance of the image coordinates."""
+
+from __future__ import annotations
+
+import numpy as np
+from _strip_reference import dense_reference
+
+from roorient.io.ground import read_observations
+from roorient.strip.orient import _pair_coords, _solver, obs_index, orient_strip, pair_of
+from roorient.strip.sensitivity import pair_jacobian
+from roorient.strip.simulate import simulate_strip
+
+RTOL = 1e-9
+
+
+def _agree(res, ref):
+    sd_ref = np.sqrt(np.clip(np.diag(ref), 0.0, None))
+    live = sd_ref > 1e-12 * sd_ref.max()
+    rel = np.abs(res.std - sd_ref)[live] / sd_ref[live]
+    assert rel.max() <= RTOL, rel.max()
+    assert np.all(res.std[~live] <= 1e-12 * sd_ref.max())
+
+
+def _blocks(res, ref):
+    k = len(res.models)
+    cov = res.covariance
+    scale = np.abs(ref).max()
+    for j in range(k + 1):
+        r = slice(k + 6 * j, k + 6 * j + 6)
+        assert np.abs(cov.photo[j] - ref[r, r]).max() <= RTOL * scale
+        if j < k:
+            n = slice(k + 6 * j + 6, k + 6 * j + 12)
+            assert np.abs(cov.photo_next[j] - ref[r, n]).max() <= RTOL * scale
+    off = k + 6 * (k + 1)
+    for i in range(len(res.chained.points)):
+        r = slice(off + 3 * i, off + 3 * i + 3)
+        assert np.abs(cov.point[i] - ref[r, r]).max() <= RTOL * scale
+
+
+def test_simulated_strip_equals_the_dense_reference():
+    obs, _ = simulate_strip(6, seed=3, noise=0.005)
+    res = orient_strip(obs, bx=90.0, full_cov=True)
+    ref, _ = dense_reference(obs, res, res.sigma0)
+    _agree(res, ref)
+    _blocks(res, ref)
+    assert np.abs(res.cov - ref).max() <= RTOL * np.abs(ref).max()
+    blocks_only = orient_strip(obs, bx=90.0)
+    assert blocks_only.cov is None
+    assert np.allclose(blocks_only.std, res.std, rtol=1e-12, atol=0)
+
+
+def test_sample_with_rejected_points_equals_the_dense_reference():
+    """strip6-blunder with --snoop: a point rejected in two models (a gap in the points'
+    models, fewer transfer points)."""
+    obs = read_observations("samples/strips/strip6-blunder.csv")
+    res = orient_strip(obs, bx=90.0, snoop=True, sigma0=1.0, full_cov=True)
+    assert any(res.rejected)
+    ref, _ = dense_reference(obs, res, 1.0)
+    _agree(res, ref)
+    _blocks(res, ref)
+
+
+def test_coplanarity_strip_equals_the_dense_reference():
+    obs, _ = simulate_strip(5, seed=2, noise=0.005)
+    res = orient_strip(obs, bx=90.0, sigma0=1.0, criterion="coplanarity", full_cov=True)
+    index = obs_index(obs)
+    jacs = []
+    for m, g in zip(res.models, res.geometry):
+        o = np.column_stack(_pair_coords(obs, index, g))
+        pair = pair_of(obs, g.left, g.right, m.focal)
+        jacs.append(pair_jacobian(_solver(pair, m, "coplanarity"), o, m.focal))
+    ref, _ = dense_reference(obs, res, 1.0, jacobians=jacs)
+    _agree(res, ref)
+
+
+def test_extra_image_covariance_per_photo_enters_like_the_dense_reference():
+    """The hook for an interior orientation's precision: an extra (full) covariance of
+    each photo's image coordinates, correlated within the photo."""
+    obs, _ = simulate_strip(5, seed=4, noise=0.005)
+    rng = np.random.default_rng(11)
+    extra = {}
+    for ph in ("2", "4"):
+        n = 2 * sum(p == ph for p in obs.photos)
+        a = rng.normal(0, 0.002, (n, 3))
+        extra[ph] = a @ a.T + np.diag(np.full(n, 1e-6))
+    res = orient_strip(obs, bx=90.0, sigma0=1.0, full_cov=True, image_cov=extra)
+    plain = orient_strip(obs, bx=90.0, sigma0=1.0)
+    ref, _ = dense_reference(obs, res, 1.0, extra=extra)
+    _agree(res, ref)
+    assert np.all(res.std >= plain.std) and res.std.sum() > 1.01 * plain.std.sum()
