@@ -15,15 +15,20 @@ in the README.
 
 __version__ = "0.1.0"
 
-from roorient.adjustment.stream import adjust, adjust_many  # noqa: E402
+from typing import TYPE_CHECKING
+
 from roorient.errors import (  # noqa: E402
     GeometryError,
     InputError,
     ModelError,
     RoorientError,
 )
-from roorient.io.parallax import ParsedModel, read_models  # noqa: E402
-from roorient.result import AdjustmentResult, Element, FailedModel  # noqa: E402
+
+if TYPE_CHECKING:
+    from roorient.adjustment.stream import adjust, adjust_many
+    from roorient.design.weights import sweep, weight_numbers
+    from roorient.io.parallax import ParsedModel, read_models
+    from roorient.result import AdjustmentResult, Element, FailedModel
 
 __all__ = [
     "__version__",
@@ -42,8 +47,16 @@ __all__ = [
     "sweep",
 ]
 
-#: exported lazily, so that `roorient adjust` does not pay for them at start-up
+#: exported lazily (PEP 562), so that importing roorient (every command, ``--help``)
+#: does not pay for the adjust pipeline, and ``roorient adjust`` not for planning
 _LAZY = {
+    "adjust": "roorient.adjustment.stream",
+    "adjust_many": "roorient.adjustment.stream",
+    "read_models": "roorient.io.parallax",
+    "ParsedModel": "roorient.io.parallax",
+    "AdjustmentResult": "roorient.result",
+    "Element": "roorient.result",
+    "FailedModel": "roorient.result",
     "weight_numbers": "roorient.design.weights",
     "sweep": "roorient.design.weights",
 }
@@ -53,5 +66,11 @@ def __getattr__(name: str) -> object:
     if name in _LAZY:
         import importlib
 
-        return getattr(importlib.import_module(_LAZY[name]), name)
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value  # once
+        return value
     raise AttributeError(f"module 'roorient' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -6,7 +6,6 @@ record of ``roorient.record`` as plain Python; rendering as tables or CSV lives 
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -238,6 +237,8 @@ class AdjustmentResult:
     def to_dict(self, angle_unit: str = "rad", residuals: bool = True,
                 effects: bool = False) -> dict[str, Any]:
         """The JSON record (see docs/records.md) as plain Python."""
+        import json
+
         out: dict[str, Any] = json.loads(self.to_json(angle_unit, residuals, effects))
         return out
 

@@ -80,3 +80,20 @@ def dense_reference(obs, res, s0, extra=None, jacobians=None):
                             cov[2 * a:2 * a + 2, 2 * b:2 * b + 2]
     t = chain_jacobian_dense(res.geometry, res.q) @ d
     return t @ sigma_obs @ t.T, rows
+
+
+def resolve_jacobian(solve, obs, c):
+    """d q_k / d obs_k by the five-point stencil (h = 1e-4 c) of ``solve`` (obs (n, 4) ->
+    q_k, the criterion re-solved from its solution): an independent reference of the
+    implicit derivatives."""
+    h = 1e-4 * c
+    n = len(obs)
+    cols = []
+    for i in range(n):
+        for j in range(4):
+            def f(t, i=i, j=j):
+                o = obs.copy()
+                o[i, j] += t
+                return solve(o)
+            cols.append((-f(2 * h) + 8 * f(h) - 8 * f(-h) + f(-2 * h)) / (12 * h))
+    return np.column_stack(cols)

@@ -2,17 +2,18 @@
 brute-force reference computed here (tests/_strip_reference.py: the whole chain
 differentiated by fourth-order central differences, every model's Jacobian stacked into
 one matrix, Cov = T Sigma T^T): the std, the blocks and the whole matrix agree to 1e-9
-relative, with rejected points, with the coplanarity criterion and with an extra
-covariance of the image coordinates."""
+relative, with rejected points and with an extra covariance of the image coordinates;
+the implicit derivatives of the coplanarity and collinearity criteria against re-solving."""
 
 from __future__ import annotations
 
 import numpy as np
-from _strip_reference import dense_reference
+import pytest
+from _strip_reference import dense_reference, resolve_jacobian
 
 from roorient.io.ground import read_observations
 from roorient.strip.orient import _pair_coords, _solver, obs_index, orient_strip, pair_of
-from roorient.strip.sensitivity import pair_jacobian
+from roorient.strip.sensitivity import collinearity_jacobian, coplanarity_jacobian
 from roorient.strip.simulate import simulate_strip
 
 RTOL = 1e-9
@@ -65,17 +66,28 @@ def test_sample_with_rejected_points_equals_the_dense_reference():
     _blocks(res, ref)
 
 
-def test_coplanarity_strip_equals_the_dense_reference():
-    obs, _ = simulate_strip(5, seed=2, noise=0.005)
-    res = orient_strip(obs, bx=90.0, sigma0=1.0, criterion="coplanarity", full_cov=True)
-    index = obs_index(obs)
-    jacs = []
-    for m, g in zip(res.models, res.geometry):
-        o = np.column_stack(_pair_coords(obs, index, g))
-        pair = pair_of(obs, g.left, g.right, m.focal)
-        jacs.append(pair_jacobian(_solver(pair, m, "coplanarity"), o, m.focal))
-    ref, _ = dense_reference(obs, res, 1.0, jacobians=jacs)
-    _agree(res, ref)
+@pytest.mark.parametrize("criterion", ["coplanarity", "collinearity"])
+def test_implicit_derivative_of_a_criterion_equals_re_solving(criterion):
+    """d q_k / d obs from the criterion's own condition (no re-solve) against the
+    five-point central differences of the criterion re-solved from its solution.  Within
+    1e-8 of the largest entry: the re-solves converge to a step of 1e-13 (``_solver``), and
+    that bounds the reference's own accuracy at about 3e-9 (it is 2.8e-9 and 1.6e-9 with
+    the three- and the five-point stencil alike)."""
+    obs, _ = simulate_strip(3, seed=2, noise=0.005)
+    res = orient_strip(obs, bx=90.0, sigma0=1.0, criterion=criterion, std=False)
+    m, g = res.models[0], res.geometry[0]
+    o = np.column_stack(_pair_coords(obs, obs_index(obs), g))
+    sig = np.sqrt(1.0 / g.weights)
+    if criterion == "coplanarity":
+        new = coplanarity_jacobian(o, m.focal, m.bx, m.totals, sig)
+    else:
+        new = collinearity_jacobian(o, m.focal, m.bx, m.totals,
+                                    np.column_stack([m.X, m.Y, m.Z]), sig)
+    ref = resolve_jacobian(_solver(pair_of(obs, g.left, g.right, m.focal), m, criterion), o,
+                           m.focal)
+    assert new.shape == ref.shape == (5 + 3 * len(g.points), 4 * len(g.points))
+    assert np.abs(new - ref).max() <= 1e-8 * np.abs(ref).max()
+    assert np.abs(ref[:5]).max() > 1e-4  # the orientation moves with the coordinates
 
 
 def test_extra_image_covariance_per_photo_enters_like_the_dense_reference():

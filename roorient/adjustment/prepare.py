@@ -340,7 +340,7 @@ def check_chunk(chunk: ParsedBlock | Sequence[ParsedModel], options: AdjustOptio
 
     groups: list[tuple[PreparedStack, np.ndarray]] = []
     good = np.flatnonzero(~failed)
-    for n in np.unique(counts[good]).tolist():
+    for n in sorted(set(counts[good].tolist())):  # not np.unique: it imports numpy.ma
         sel = good[counts[good] == n]
         take = rows.offsets[sel][:, None] + np.arange(n)
         pick = sel.tolist()

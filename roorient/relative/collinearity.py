@@ -136,3 +136,18 @@ def fit_collinearity(p: CheckedPair, *, sigma0: float | None = None, tol: float 
                         k, tol, max_iter, (), error, p.points, p.lines, pts[:, 0], pts[:, 1],
                         pts[:, 2], -inter.pY, None, criterion="collinearity", fit=fit,
                         point_std=point_std, warnings=warnings)
+
+
+def normal_gradient(p: CheckedPair, t: np.ndarray, pts: np.ndarray, w: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """A^T W v of the bundle at (t, pts): the gradient of (1/2) v^T W v with respect to
+    the unknowns (totals, then X, Y, Z of every point; zero at the solution), and the
+    design matrix A (4N, 5 + 3N) = d v / d unknowns (rows point by point x1, y1, x2, y2)."""
+    v, a_p, a_t = _normal(p, t, pts, w)
+    n = len(pts)
+    a = np.zeros((n, 4, 5 + 3 * n))
+    a[:, :, :5] = a_t
+    for i in range(n):
+        a[i, :, 5 + 3 * i:8 + 3 * i] = a_p[i]
+    design = a.reshape(4 * n, -1)
+    return design.T @ (np.repeat(w, 4) * v.ravel()), design

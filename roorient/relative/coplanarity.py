@@ -63,7 +63,7 @@ class CoplanaritySolution:
         return np.sqrt(np.diag(self.Q)) * self.m0
 
 
-def _terms(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c: float,
+def condition_terms(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c: float,
            bx: float, t: np.ndarray, sigma: np.ndarray | None, raw: bool = False
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     u1 = np.column_stack([x1, y1, np.full_like(x1, -c)])
@@ -108,14 +108,14 @@ def solve_coplanarity(
     converged = False
     k = 0
     for k in range(1, max_iter + 1):  # noqa: B007
-        f, jac, norm = _terms(a[0], a[1], a[2], a[3], focal, bx, t, sig, raw)
+        f, jac, norm = condition_terms(a[0], a[1], a[2], a[3], focal, bx, t, sig, raw)
         step = np.linalg.lstsq(jac / norm[:, None], -f / norm, rcond=None)[0]
         t = t + step
         scaled = max(abs(step[0]) / bx, abs(step[1]) / bx, *np.abs(step[2:]))
         if scaled < tol:
             converged = True
             break
-    f, jac, norm = _terms(a[0], a[1], a[2], a[3], focal, bx, t, sig, raw)
+    f, jac, norm = condition_terms(a[0], a[1], a[2], a[3], focal, bx, t, sig, raw)
     jn = jac / norm[:, None]
     q = np.linalg.inv(jn.T @ jn)
     r = f / norm

@@ -28,7 +28,11 @@ from roorient.relative.iterate import orient_pair
 from roorient.relative.result import OrientResult
 from roorient.strip.chain import Chained, ModelGeometry, chain, transfer_points
 from roorient.strip.propagate import ModelSensitivity, StripCovariance, image_roots, propagate
-from roorient.strip.sensitivity import model_jacobian, pair_jacobian
+from roorient.strip.sensitivity import (
+    collinearity_jacobian,
+    coplanarity_jacobian,
+    model_jacobian,
+)
 
 
 @dataclass(frozen=True)
@@ -207,11 +211,11 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
                      ) -> tuple[StripCovariance, tuple[np.ndarray, ...]]:
     """Every model's d q_k / d obs, and the propagation along the strip (``propagate``).
 
-    d q_k / d obs: for the parallax criterion ``model_jacobian`` (the implicit derivative
-    of the y-parallax least squares); for coplanarity and collinearity central
-    differences of ``orient_pair`` itself on the model's used points, every run started
-    from the solution (``pair_jacobian``).  The sources of photo j are the x, y of its
-    observation rows that a model uses, in the order the models first use them."""
+    d q_k / d obs: the implicit derivative of each criterion's solution
+    (``roorient.strip.sensitivity``: ``model_jacobian`` for the parallax criterion,
+    ``coplanarity_jacobian``, ``collinearity_jacobian``).  The sources of photo j are the
+    x, y of its observation rows that a model uses, in the order the models first use
+    them."""
     index = obs_index(obs)
     photos = [geoms[0].left] + [g.right for g in geoms]
     local: list[dict[int, int]] = [{} for _ in photos]  # obs row -> place in photo j
@@ -223,10 +227,14 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
             where = [local[j].setdefault(r, len(local[j])) for r in rows]
             places.append((2 * np.array(where, int)[:, None] + np.arange(2)).ravel())
         obs_k = np.column_stack(_pair_coords(obs, index, g))
-        if criterion == "parallax" or pairs is None:
-            jac = model_jacobian(obs_k, m.focal, m.bx, m.totals, np.sqrt(1.0 / g.weights))
+        sig = np.sqrt(1.0 / g.weights)  # the pair's sigmas (the criteria's own weights)
+        if criterion == "coplanarity":
+            jac = coplanarity_jacobian(obs_k, m.focal, m.bx, m.totals, sig)
+        elif criterion == "collinearity":
+            jac = collinearity_jacobian(obs_k, m.focal, m.bx, m.totals,
+                                        np.column_stack([m.X, m.Y, m.Z]), sig)
         else:
-            jac = pair_jacobian(_solver(pairs[k], m, criterion), obs_k, m.focal)
+            jac = model_jacobian(obs_k, m.focal, m.bx, m.totals, sig)
         sens.append(ModelSensitivity(jac, places[0], places[1]))
     sigma = {}
     for j, rows_j in enumerate(local):

@@ -47,8 +47,10 @@ PROPAGATION = ("first order: d q_k/d obs of every model (the relative orientatio
                "Sigma_obs = sigma0^2 diag(sigma_i^2)")
 HOW = {"parallax": "the implicit derivative of the weighted least squares of the "
                    "y-parallaxes",
-       "coplanarity": "central differences of the coplanarity solution itself",
-       "collinearity": "central differences of the bundle (collinearity) solution itself"}
+       "coplanarity": "the implicit derivative of the coplanarity solution, from its "
+                      "condition sum J_i f_i / n_i^2 = 0",
+       "collinearity": "the implicit derivative of the bundle (collinearity) solution, "
+                       "from its normal equations A^T W v = 0"}
 TOTALS = ("by", "bz", "omega", "phi", "kappa")
 
 
