@@ -9,8 +9,12 @@ parameter, and Cov = T Sigma T^T with T = (dF/dq) D.  O(K^2) memory: small strip
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
+from roorient.errors import RoorientError
+from roorient.relative.iterate import orient_pair
 from roorient.strip.orient import obs_index
 from roorient.strip.propagate import outputs
 from roorient.strip.sensitivity import model_jacobian
@@ -97,3 +101,30 @@ def resolve_jacobian(solve, obs, c):
                 return solve(o)
             cols.append((-f(2 * h) + 8 * f(h) - 8 * f(-h) + f(-2 * h)) / (12 * h))
     return np.column_stack(cols)
+
+
+def solver(pair, res, criterion):
+    """q_k (totals, then X, Y, Z of each point) of ``pair`` with the coordinates obs_k."""
+    def solve(obs_k):
+        p = replace(pair, x1=obs_k[:, 0], y1=obs_k[:, 1], x2=obs_k[:, 2], y2=obs_k[:, 3])
+        r = orient_pair(p, focal=res.focal, bx=res.bx, sigma0=1.0, std=False,
+                        criterion=criterion, start=res.totals, tol=1e-13)
+        if r.status != "ok":
+            raise RoorientError(f"model {pair.name}: the numerical Jacobian failed: {r.error}")
+        return np.concatenate([r.totals, np.column_stack([r.X, r.Y, r.Z]).ravel()])
+    return solve
+
+
+def pair_jacobian(solve, obs, c):
+    """d q_k / d obs_k by central differences of ``solve`` (obs_k (n, 4) -> q_k, any
+    criterion); shape (5 + 3n, 4n), columns point by point (x1, y1, x2, y2)."""
+    h = 1e-6 * c
+    n = len(obs)
+    cols = []
+    for i in range(n):
+        for j in range(4):
+            up, dn = obs.copy(), obs.copy()
+            up[i, j] += h
+            dn[i, j] -= h
+            cols.append((solve(up) - solve(dn)) / (2 * h))
+    return np.column_stack(cols).reshape(-1, 4 * n)

@@ -16,12 +16,12 @@ from conftest import run
 from roorient.io.ground import read_observations
 from roorient.io.images import ImagePair
 from roorient.relative.iterate import orient_pair
+from roorient.rotation import angles_from_matrix
 from roorient.strip.orient import orient_strip, pair_of
 from roorient.strip.propagate import outputs
-from roorient.strip.sensitivity import model_jacobian
 from roorient.strip.result import record_schema
+from roorient.strip.sensitivity import model_jacobian
 from roorient.strip.simulate import simulate_strip
-from roorient.rotation import angles_from_matrix
 
 BX = 92.0
 FOCAL = 152.0

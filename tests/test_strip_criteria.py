@@ -10,13 +10,14 @@ from dataclasses import replace
 import jsonschema
 import numpy as np
 import pytest
+from _strip_reference import pair_jacobian, solver
 from conftest import run
 
 from roorient.relative.iterate import orient_pair
-from roorient.strip.orient import _solver, orient_strip, pair_of
+from roorient.strip.orient import orient_strip, pair_of
 from roorient.strip.propagate import outputs
-from roorient.strip.sensitivity import model_jacobian, pair_jacobian
 from roorient.strip.result import record_schema, to_dict
+from roorient.strip.sensitivity import model_jacobian
 from roorient.strip.simulate import simulate_strip
 
 BX = 92.0
@@ -71,7 +72,7 @@ def test_pair_jacobian_of_the_parallax_criterion_gives_model_jacobian_std():
     r = orient_pair(pair, bx=BX, sigma0=1.0, std=False)
     o = np.column_stack([pair.x1, pair.y1, pair.x2, pair.y2])
     a = model_jacobian(o, FOCAL, BX, r.totals, np.asarray(pair.sigma))[:5]
-    b = pair_jacobian(_solver(pair, r, "parallax"), o, FOCAL)[:5]
+    b = pair_jacobian(solver(pair, r, "parallax"), o, FOCAL)[:5]
     assert np.allclose(np.sqrt(np.sum(a**2, 1)), np.sqrt(np.sum(b**2, 1)), rtol=1e-3)
 
 

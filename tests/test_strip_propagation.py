@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _strip_reference import dense_reference, resolve_jacobian
+from _strip_reference import dense_reference, resolve_jacobian, solver
 
 from roorient.io.ground import read_observations
-from roorient.strip.orient import _pair_coords, _solver, obs_index, orient_strip, pair_of
+from roorient.strip.orient import _pair_coords, obs_index, orient_strip, pair_of
 from roorient.strip.sensitivity import collinearity_jacobian, coplanarity_jacobian
 from roorient.strip.simulate import simulate_strip
 
@@ -70,7 +70,7 @@ def test_sample_with_rejected_points_equals_the_dense_reference():
 def test_implicit_derivative_of_a_criterion_equals_re_solving(criterion):
     """d q_k / d obs from the criterion's own condition (no re-solve) against the
     five-point central differences of the criterion re-solved from its solution.  Within
-    1e-8 of the largest entry: the re-solves converge to a step of 1e-13 (``_solver``), and
+    1e-8 of the largest entry: the re-solves converge to a step of 1e-13 (``solver``), and
     that bounds the reference's own accuracy at about 3e-9 (it is 2.8e-9 and 1.6e-9 with
     the three- and the five-point stencil alike)."""
     obs, _ = simulate_strip(3, seed=2, noise=0.005)
@@ -83,7 +83,7 @@ def test_implicit_derivative_of_a_criterion_equals_re_solving(criterion):
     else:
         new = collinearity_jacobian(o, m.focal, m.bx, m.totals,
                                     np.column_stack([m.X, m.Y, m.Z]), sig)
-    ref = resolve_jacobian(_solver(pair_of(obs, g.left, g.right, m.focal), m, criterion), o,
+    ref = resolve_jacobian(solver(pair_of(obs, g.left, g.right, m.focal), m, criterion), o,
                            m.focal)
     assert new.shape == ref.shape == (5 + 3 * len(g.points), 4 * len(g.points))
     assert np.abs(new - ref).max() <= 1e-8 * np.abs(ref).max()

@@ -15,7 +15,7 @@ models before it and ``stopped`` says why.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -68,13 +68,20 @@ class StripResult:
         return None if self.covariance is None else self.covariance.full
 
 
-def pair_of(obs: Observations, left: str, right: str, focal: float | None) -> ImagePair:
-    """The points seen on both photos, in the order of the left photo's rows."""
-    rows: dict[str, dict[str, int]] = {left: {}, right: {}}
+def photo_rows(obs: Observations) -> dict[str, dict[str, int]]:
+    """Every photo's observation row of each of its points."""
+    rows: dict[str, dict[str, int]] = {}
     for i, (ph, pt) in enumerate(zip(obs.photos, obs.points)):
-        if ph in rows:
-            rows[ph][pt] = i
-    common = [p for p in rows[left] if p in rows[right]]
+        rows.setdefault(ph, {})[pt] = i
+    return rows
+
+
+def pair_of(obs: Observations, left: str, right: str, focal: float | None,
+            by_photo: dict[str, dict[str, int]] | None = None) -> ImagePair:
+    """The points seen on both photos, in the order of the left photo's rows
+    (``by_photo``: ``photo_rows(obs)``, once for a whole strip)."""
+    rows = by_photo if by_photo is not None else photo_rows(obs)
+    common = [p for p in rows.get(left, {}) if p in rows.get(right, {})]
     i1 = np.array([rows[left][p] for p in common], int)
     i2 = np.array([rows[right][p] for p in common], int)
     sig = None
@@ -138,9 +145,10 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     geoms: list[ModelGeometry] = []
     pairs: list[ImagePair] = []
     stopped = None
+    by_photo = photo_rows(obs)
     for k in range(len(order) - 1):
         left, right = order[k], order[k + 1]
-        pair = pair_of(obs, left, right, focal)
+        pair = pair_of(obs, left, right, focal, by_photo)
         try:
             res = orient_pair(pair, focal=focal, bx=bx if k == 0 else None, sigma0=sigma0,
                               std=False, criterion=criterion, snoop=snoop, robust=robust)
@@ -265,19 +273,6 @@ def _extra_block(obs: Observations, photo: str, local: dict[int, int], cov: np.n
     idx = (2 * np.array([pos[r] for r in order], int)[:, None] + np.arange(2)).ravel()
     out: np.ndarray = cov[np.ix_(idx, idx)]
     return out
-
-
-def _solver(pair: ImagePair, res: OrientResult, criterion: str
-            ) -> Callable[[np.ndarray], np.ndarray]:
-    """q_k (totals, then X, Y, Z of each point) of ``pair`` with the coordinates obs_k."""
-    def solve(obs_k: np.ndarray) -> np.ndarray:
-        p = replace(pair, x1=obs_k[:, 0], y1=obs_k[:, 1], x2=obs_k[:, 2], y2=obs_k[:, 3])
-        r = orient_pair(p, focal=res.focal, bx=res.bx, sigma0=1.0, std=False,
-                        criterion=criterion, start=res.totals, tol=1e-13)
-        if r.status != "ok":
-            raise RoorientError(f"model {pair.name}: the numerical Jacobian failed: {r.error}")
-        return np.concatenate([r.totals, np.column_stack([r.X, r.Y, r.Z]).ravel()])
-    return solve
 
 
 def _pair_coords(obs: Observations, index: dict[tuple[str, str], int], g: ModelGeometry

@@ -121,6 +121,7 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
     z_c, z_a = np.zeros((3, cols)), np.zeros((3, cols))
     z_t: dict[str, np.ndarray] = {}  # transfer points of the previous model (strip coords)
     z_acc: dict[int, np.ndarray] = {}  # open points: the sum of their models' coordinates
+    start = 0  # model k's slice of q
     for k, (m, sk) in enumerate(zip(models, sens)):
         n_next = n_src[k + 1]
         old = cols - n_src[k]  # the folded columns in front of photo k's
@@ -135,7 +136,8 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         dq[:, old:cols] = dq[:, old:cols] @ roots[k]
         dq[:, cols:] = dq[:, cols:] @ roots[k + 1]
         d_theta, d_pm = dq[:5], dq[5:].reshape(-1, 3, width)
-        theta, pm = q_of(models, q, k)
+        theta, pm = q[start:start + 5], q[start + 5:start + m.size].reshape(-1, 3)
+        start += m.size
         mk, s = ch.rotations[k], float(ch.scales[k])
         a_k = angles_from_matrix(mk)
         dmk = rotation_derivatives(*a_k)
@@ -201,13 +203,6 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
 def _side(which: int, n: int) -> np.ndarray:
     """The jacobian columns of the left (0: x1, y1) or right (1: x2, y2) photo."""
     return (4 * np.arange(n)[:, None] + 2 * which + np.arange(2)[None, :]).ravel()
-
-
-def q_of(models: tuple[ModelGeometry, ...], q: np.ndarray, k: int
-         ) -> tuple[np.ndarray, np.ndarray]:
-    """theta_k (5,) and the model points (n, 3) of model k in the stacked vector q."""
-    i = sum(m.size for m in models[:k])
-    return q[i:i + 5], q[i + 5:i + models[k].size].reshape(-1, 3)
 
 
 def _scale_row(prev_model: ModelGeometry, m: ModelGeometry, ch: Chained, k: int,

@@ -19,13 +19,9 @@ Jacobian here are point by point (x1, y1, x2, y2); its rows are q_k.
   difference of g (it holds the residuals' second-order terms, so the derivative is that
   of the solution itself); d g / d obs is a central difference of each point's own term
   (coplanarity) or exactly -A^T W (collinearity).
-* ``pair_jacobian`` (any criterion; tests): central differences of the criterion's whole
-  solution, re-solved from the solution for every coordinate.
 """
 
 from __future__ import annotations
-
-from collections.abc import Callable
 
 import numpy as np
 
@@ -167,19 +163,3 @@ def collinearity_jacobian(obs: np.ndarray, c: float, bx: float, theta: np.ndarra
     a = normal_gradient(pair, theta, x0[5:].reshape(-1, 3), w)[1]
     out: np.ndarray = np.linalg.solve(hess, a.T * np.repeat(w, 4)[None, :])
     return out
-
-
-def pair_jacobian(solve: Callable[[np.ndarray], np.ndarray], obs: np.ndarray, c: float
-                  ) -> np.ndarray:
-    """d q_k / d obs_k by central differences of ``solve`` (obs_k (n, 4) -> q_k, any
-    criterion); shape (5 + 3n, 4n), columns point by point (x1, y1, x2, y2)."""
-    h = 1e-6 * c
-    n = len(obs)
-    cols = []
-    for i in range(n):
-        for j in range(4):
-            up, dn = obs.copy(), obs.copy()
-            up[i, j] += h
-            dn[i, j] -= h
-            cols.append((solve(up) - solve(dn)) / (2 * h))
-    return np.column_stack(cols).reshape(-1, 4 * n)
