@@ -2,12 +2,13 @@
 column of numbers that differs between the models of a stack, and the JSON of
 model and point ids.  ``repr`` of a Python float is what ``json.dumps`` writes.
 
-``spell(column)`` writes every float of a column as ``float.__repr__`` does (the
-shortest text that reads back to the same float), non-finite values as null.
-Long columns are formatted in bulk by orjson when it is installed (a dependency
-of the package; the library works without it, with the same text), with repr's
-spelling restored where the two spell a number differently (a string rewrite of
-orjson's digits, not a second formatting).
+``spell(column)`` writes every float of a column as the shortest text that reads
+back to the same float, non-finite values as null.  Short columns are written by
+``float.__repr__``; long ones are formatted in bulk by orjson when it is installed (a
+dependency of the package; without it, repr).  The two spell the same digits, except
+that for 1e-11 <= |x| < 1e-4 repr writes 2.5e-05 and 3e-07 where orjson writes
+0.000025 and 3e-7: the same value for every JSON reader, and that text is kept
+(docs/records.md, "Numbers").
 """
 
 from __future__ import annotations
@@ -128,22 +129,14 @@ def point_json(points: np.ndarray) -> np.ndarray:
     return np.array([_dumps(str(p)) for p in flat.tolist()], dtype=object).reshape(g, n)
 
 
-#: columns at least this long are spelled by orjson (with repr's spelling restored)
+#: columns at least this long are spelled by orjson
 BULK = 64
-#: orjson and repr spell these magnitudes differently (repr: 2.5e-05, orjson: 0.000025)
-_RESPELL = (1e-11, 1e-4)
 
 
 def spell(arr: np.ndarray) -> list[str]:
-    """Each float of a column as ``json.dumps`` (``float.__repr__``) writes it, non-finite
-    values as null.
-
-    Long columns are formatted in bulk by orjson (the shortest round-trip digits, as
-    repr), and the few magnitudes it spells otherwise (1e-11 <= |x| < 1e-4, where repr
-    writes an exponent) are rewritten to repr's spelling (``_repr_spelling``), so the
-    text is repr's whatever the length of the column (property tests compare the two
-    on random floats).
-    """
+    """Each float of a column as its shortest round-trip text (``float.__repr__``, or
+    orjson's for a long column: the same value; module docstring), non-finite values as
+    null."""
     values = np.asarray(arr, dtype=float).ravel()
     if values.size < BULK:
         return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
@@ -151,32 +144,6 @@ def spell(arr: np.ndarray) -> list[str]:
         import orjson
     except ImportError:  # pragma: no cover - orjson is a dependency; repr is the reference
         return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
-    out = orjson.dumps(values, option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].decode().split(",")
-    with np.errstate(invalid="ignore"):
-        size = np.abs(values)
-        odd = np.flatnonzero((size >= _RESPELL[0]) & (size < _RESPELL[1]))
-    if odd.size:
-        for i, text in zip(odd.tolist(), _repr_spelling([out[i] for i in odd.tolist()])):
-            out[i] = text
-    return out
-
-
-_EXPONENT = [f"e-{k:02d}" for k in range(13)]
-
-
-def _repr_spelling(texts: list[str]) -> list[str]:
-    """repr's text of floats with 1e-11 <= |x| < 1e-4 from orjson's text of them: the
-    same shortest digits, written 0.000025 or 3e-7 by orjson and 2.5e-05 or 3e-07 by repr.
-    A string rewrite (a third of the time of repr, which formats the float again)."""
-    out = []
-    for s in texts:
-        if "e" in s:  # 3e-7 -> 3e-07; 1e-11 stays
-            head, _, e = s.partition("e-")
-            out.append(s if len(e) > 1 else head + "e-0" + e)
-        else:  # [-]0.000ddd -> [-]d.dde-0k, k = the zeros after the point + 1
-            digits = s.lstrip("-0.")
-            neg = s[0] == "-"
-            k = len(s) - len(digits) - 1 - neg
-            mantissa = digits[0] + "." + digits[1:] if len(digits) > 1 else digits
-            out.append(("-" + mantissa if neg else mantissa) + _EXPONENT[k])
+    out: list[str] = orjson.dumps(values, option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].decode(
+        ).split(",")
     return out

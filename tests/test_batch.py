@@ -188,7 +188,9 @@ def test_stacked_records_equal_each_model_alone(tmp_path, small_chunks, residual
     assert len(texts) == len(models) == 24
     for text, m in zip(texts, models):
         alone = api.adjust(m, options=opts).to_json(angle_unit=unit, residuals=residuals)
-        assert text == alone
+        # the same values bit for bit (a stack's long columns may spell 1e-11 <= |x| <
+        # 1e-4 as orjson does, 0.000025 for 2.5e-05: docs/records.md, "Numbers")
+        assert json.loads(text) == json.loads(alone)
         ref = api.adjust(m, options=opts).to_dict(angle_unit=unit, residuals=residuals)
         _close(json.loads(text), ref)
 
