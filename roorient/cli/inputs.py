@@ -27,7 +27,7 @@ from typing import Any
 import click
 import numpy as np
 
-from roorient.io.fast import ParsedBlock
+from roorient.io.fast import ChunkEnd, ParsedBlock
 from roorient.io.manifest import ManifestEntry, is_manifest, read_manifest
 from roorient.io.parallax import ParsedModel, read_models
 
@@ -144,9 +144,19 @@ def _unique(files: list[str]) -> list[str]:
 
 
 def items(sources: list[Source], warnings: list[str]) -> Iterator[Any]:
-    """Blocks and models of every source, in order (see ``roorient.adjustment.stream``)."""
+    """Blocks and models of every source, in order (see ``roorient.adjustment.stream``).
+
+    With several files (a folder, a glob, a manifest) the reader's marks of the end of a
+    carefully read piece are left out: they let standard input's records out without
+    waiting for more input, and between files they would make every small file a chunk
+    of its own (a stack of one model, its record template built for it alone).  The
+    models of a folder of one-model files are then stacked as those of one file are."""
+    merge = len(sources) > 1
     for src in sources:
-        yield from _one(src, warnings)
+        for item in _one(src, warnings):
+            if merge and src.path != "-" and isinstance(item, ChunkEnd):
+                continue
+            yield item
 
 
 def _one(src: Source, warnings: list[str]) -> Iterator[Any]:
