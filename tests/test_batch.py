@@ -237,6 +237,31 @@ def test_folder_of_one_model_files_equals_the_strip(tmp_path, capsys):
             assert json.dumps(a) == json.dumps(b)
 
 
+def test_folder_of_one_model_files_is_stacked_as_one_chunk(tmp_path):
+    """The models of several small files go through the pipeline together (one chunk,
+    one stack of the models of equal N), not each file alone: that was a chunk, a stack
+    and a record template per file (a folder of 400 one-model files took 3.9 times one
+    file of them).  Standard input still ends its chunks at the reader's marks."""
+    from roorient.cli import inputs
+
+    strip = tmp_path / "strip.csv"
+    strip.write_text(strip_text(n_models=5, sigma=True))
+    folder = tmp_path / "models"
+    folder.mkdir()
+    for m in careful(strip)[0]:
+        rows = [f"{p},{x!r},{y!r},{z!r},{py!r},{s!r},{b!r}" for p, x, y, z, py, s, b in zip(
+            m.points, m.x.tolist(), m.y.tolist(), m.z.tolist(), m.py.tolist(),
+            m.sigma.tolist(), [m.base] * m.n)]
+        (folder / f"{m.name}.csv").write_text(
+            "point,x,y,z,py,sigma,base\n" + "\n".join(rows) + "\n")
+    sources = inputs.expand((str(folder),))
+    assert len(sources) == 5
+    chunks = list(adjust_chunks(inputs.items(sources, []), api.AdjustOptions()))
+    assert len(chunks) == 1 and len(chunks[0].entries) == 5
+    one = list(adjust_chunks(inputs.items(sources[:1], []), api.AdjustOptions()))
+    assert len(one) == 1 and len(one[0].entries) == 1
+
+
 def run(args, capsys):
     with pytest.raises(SystemExit) as exc:
         main(args)
