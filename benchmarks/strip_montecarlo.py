@@ -46,7 +46,8 @@ def main(runs: int = 150, photos: int = 6, criterion: str = "parallax") -> int:
     ok = True
     for j in range(1, k + 1):
         s = slice(k + 6 * j, k + 6 * j + 6)
-        ratio = spread[s] / sd[s]
+        with np.errstate(invalid="ignore"):  # photo 2's X is the datum: 0 / 0
+            ratio = spread[s] / sd[s]
         print(f"{j + 1:5d}  " + " ".join(f"{v:.3g}" for v in sd[s]) + "  |  "
               + " ".join(f"{v:.3f}" for v in ratio))
         if j == k:
