@@ -188,7 +188,9 @@ def test_stacked_records_equal_each_model_alone(tmp_path, small_chunks, residual
     assert len(texts) == len(models) == 24
     for text, m in zip(texts, models):
         alone = api.adjust(m, options=opts).to_json(angle_unit=unit, residuals=residuals)
-        assert text == alone
+        # the same values bit for bit (a stack's long columns may spell 1e-11 <= |x| <
+        # 1e-4 as orjson does, 0.000025 for 2.5e-05: docs/records.md, "Numbers")
+        assert json.loads(text) == json.loads(alone)
         ref = api.adjust(m, options=opts).to_dict(angle_unit=unit, residuals=residuals)
         _close(json.loads(text), ref)
 
@@ -233,6 +235,31 @@ def test_folder_of_one_model_files_equals_the_strip(tmp_path, capsys):
         for a, b in zip(parts, whole):
             a.pop("source"), b.pop("source")
             assert json.dumps(a) == json.dumps(b)
+
+
+def test_folder_of_one_model_files_is_stacked_as_one_chunk(tmp_path):
+    """The models of several small files go through the pipeline together (one chunk,
+    one stack of the models of equal N), not each file alone: that was a chunk, a stack
+    and a record template per file (a folder of 400 one-model files took 3.9 times one
+    file of them).  Standard input still ends its chunks at the reader's marks."""
+    from roorient.cli import inputs
+
+    strip = tmp_path / "strip.csv"
+    strip.write_text(strip_text(n_models=5, sigma=True))
+    folder = tmp_path / "models"
+    folder.mkdir()
+    for m in careful(strip)[0]:
+        rows = [f"{p},{x!r},{y!r},{z!r},{py!r},{s!r},{b!r}" for p, x, y, z, py, s, b in zip(
+            m.points, m.x.tolist(), m.y.tolist(), m.z.tolist(), m.py.tolist(),
+            m.sigma.tolist(), [m.base] * m.n)]
+        (folder / f"{m.name}.csv").write_text(
+            "point,x,y,z,py,sigma,base\n" + "\n".join(rows) + "\n")
+    sources = inputs.expand((str(folder),))
+    assert len(sources) == 5
+    chunks = list(adjust_chunks(inputs.items(sources, []), api.AdjustOptions()))
+    assert len(chunks) == 1 and len(chunks[0].entries) == 5
+    one = list(adjust_chunks(inputs.items(sources[:1], []), api.AdjustOptions()))
+    assert len(one) == 1 and len(one[0].entries) == 1
 
 
 def run(args, capsys):

@@ -130,12 +130,12 @@ def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndar
         s0 = sim.sigma0 if sim.sigma0 is not None else (sim.m0 or float("nan"))
         var_l = (s0 * np.asarray(control_sd, float).ravel()[used]) ** 2
         c_l = (k_mat * var_l[None, :]) @ k_mat.T
-    var_l = np.einsum("ij,jk,ik->i", g_p, c_l, g_p)
+    var_l = ((g_p @ c_l) * g_p).sum(axis=1)
     var_m = np.zeros_like(var_l)
     p_cov = c_l.copy()
     if model_cov is not None:
         jac = g_z + g_p @ k_m
-        var_m = np.einsum("ij,jk,ik->i", jac, model_cov, jac)
+        var_m = ((jac @ model_cov) * jac).sum(axis=1)
         p_cov = p_cov + k_m @ model_cov @ k_m.T
     sd = np.sqrt(np.clip(var_l + var_m, 0.0, None))
     parts = np.sqrt(np.clip(np.stack([var_l, var_m]), 0.0, None))  # (2, n_y)
