@@ -212,9 +212,9 @@ def test_a_refinement_that_is_not_finite_is_refused_naming_the_point():
     """The one finite-or-refuse guard of the raw chain: a camera made in code (no
     reader's ranges) whose decentering overflows."""
     from roorient.interior.raw import refine_photos
-    from roorient.io.marks import read_observations
+    from roorient.io.observations import read_observations
 
-    photos = read_observations(RAW / "obs.csv")
+    photos = list(read_observations(RAW / "obs.csv").photos)
     with np.errstate(all="ignore"), pytest.raises(InputError) as e:
         refine_photos(Camera(focal=150.0, decentering=(1e307, 0.0)), photos)
     assert "photo 'L': the decentering correction of point 'P01'" in str(e.value)
