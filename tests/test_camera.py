@@ -150,6 +150,30 @@ def test_decentering_by_hand():
     assert out.corrections["decentering"][1] == pytest.approx(-(-11400e-6 + 2400e-6), rel=1e-12)
 
 
+def test_decentering_p3_by_hand(tmp_path):
+    # Wolf & Dewitt: delta = (1 + p3 r²) (Brown's terms).  x̄ = 30, ȳ = 40 (the point at
+    # (31, 38) with the principal point at (1, -2)), r² = 2500, p3 = 1e-5: factor 1.025;
+    # Brown's δx = 1e-6 (2500 + 1800) + 2 (-2e-6) 1200 = -500e-6, δy = -2e-6 (2500 + 3200)
+    # + 2 1e-6 1200 = -9000e-6; the corrections are minus the distortions.
+    cam = read_camera(write(tmp_path, "focal: 150\nprincipal_point: [1, -2]\n"
+                            "decentering: {p1: 1.0e-6, p2: -2.0e-6, p3: 1.0e-5}\n"))
+    assert cam.decentering == (1e-6, -2e-6, 1e-5)
+    out = refine(cam, 31.0, 38.0)
+    assert out.corrections["decentering"][0] == pytest.approx(512.5e-6, rel=1e-12)
+    assert out.corrections["decentering"][1] == pytest.approx(9225e-6, rel=1e-12)
+    # p3 = 0 is Brown's model, the same as no p3
+    zero = refine(Camera(focal=150.0, principal_point=(1.0, -2.0),
+                         decentering=(1e-6, -2e-6, 0.0)), 31.0, 38.0)
+    assert zero.corrections["decentering"][0] == pytest.approx(500e-6, rel=1e-12)
+    assert zero.corrections["decentering"][1] == pytest.approx(9000e-6, rel=1e-12)
+
+
+def test_decentering_with_an_unknown_key_names_p3(tmp_path):
+    with pytest.raises(InputError) as exc:
+        read_camera(write(tmp_path, "focal: 150\ndecentering: {p1: 0, p2: 0, p4: 1}\n"))
+    assert exc.value.line == 2 and "optionally p3" in str(exc.value)
+
+
 def test_refraction_by_hand():
     # H = 3 km, h = 0.5 km: K = (7230/241 - 1205/247.25 / 6) 1e-6 = (30 - 0.812268) 1e-6
     k = (2410 * 3 / (9 - 18 + 250) - 2410 * 0.5 / (0.25 - 3 + 250) * 0.5 / 3) * 1e-6

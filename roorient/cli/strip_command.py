@@ -121,6 +121,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
     fmt_name = settings.text_format(s)
     warnings: list[str] = []
     focal = s["focal"]
+    interior = None  # the factor of the interior orientation's part (with --marks)
     if s["camera"] is not None:  # the raw chain: interior orientation, refinement
         from roorient.interior.raw import interior_of, refined_observations
         from roorient.io.camera import read_camera
@@ -133,7 +134,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
         if s["marks"] is not None:
             interiors = {m.photo: interior_of(camera, m, transform=s["transform"])
                          for m in read_marks(s["marks"], warnings=warnings)}
-        obs = refined_observations(camera, rows, interiors, s["marks"])
+        obs, interior = refined_observations(camera, rows, interiors, s["marks"])
         focal = focal if focal is not None else camera.focal
     elif s["marks"] is not None:
         raise click.UsageError("--marks needs --camera: the calibrated fiducials are in it")
@@ -149,7 +150,8 @@ def strip(ctx: click.Context, **_: Any) -> int:
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
     robust = s["robust"] if s["robust"] not in (None, "none") else None
     res = orient_strip(obs, photos, focal=focal, bx=s["bx"], sigma0=s["sigma0"],
-                       criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust)
+                       criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust,
+                       interior=interior)
     from roorient.cli.orient import rejected_lines
 
     for g, rejected in zip(res.geometry, res.rejected):

@@ -4,7 +4,11 @@
 marks file) and the camera's calibrated fiducials; ``refine_photos`` takes the photos of
 an observations file through their interior orientation (when there are marks) and the
 refinement of ``roorient.interior.refine``; ``image_pair`` makes the ``ImagePair`` of two
-refined photos for ``roorient.relative.iterate``.  Errors name the file and the line:
+refined photos for ``roorient.relative.iterate``.  Each refined photo carries the factor
+of its interior orientation's covariance (``roorient.interior.precision``): the refined
+coordinates of one photo are correlated through its transform, and the pair (or the
+strip's observations) takes those factors along, so that the orientation's std hold the
+interior orientation's part.  Errors name the file and the line:
 ``ModelError`` (exit 1) for a photo that cannot be oriented, ``InputError`` (exit 2) for
 observations that cannot be refined.
 """
@@ -17,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import InputError, ModelError
+from roorient.interior.precision import factor_std, interior_factor
 from roorient.interior.refine import CORRECTIONS, Refined, refine
 from roorient.interior.transform import (
     DEFAULT_TRANSFORM,
@@ -64,10 +69,14 @@ class RefinedPhoto:
     lines: tuple[int, ...]
     refined: Refined
     interior: InteriorResult | None
+    #: (n, 2, k): the factor of the interior part of the covariance of the refined x, y
+    #: (``roorient.interior.precision``); None without marks or without a covariance
+    factor: np.ndarray | None = None
 
     def rows(self) -> list[dict[str, Any]]:
         """One row per point: the columns of the ``roorient/refine/1`` record."""
         r = self.refined
+        std = None if self.factor is None else factor_std(self.factor)
         out = []
         for i, pt in enumerate(self.points):
             row: dict[str, Any] = {"photo": self.photo, "point": pt,
@@ -77,6 +86,9 @@ class RefinedPhoto:
                 row[f"dx_{name}"] = float(r.corrections[name][0][i])
                 row[f"dy_{name}"] = float(r.corrections[name][1][i])
             row["x"], row["y"] = float(r.x[i]), float(r.y[i])
+            if std is not None and self.factor is not None:
+                row["sx_interior"], row["sy_interior"] = float(std[i, 0]), float(std[i, 1])
+                row["interior_factor"] = self.factor[i].tolist()
             out.append(row)
         return out
 
@@ -93,6 +105,7 @@ def refine_photos(camera: Camera, photos: list[PhotoRows],
             raise InputError(f"photo '{ph.photo}': {ph.error}", source=ph.source,
                              line=ph.error_line)
         io = None
+        factor = None
         x, y = ph.x, ph.y
         if interiors is not None:
             io = interiors.get(ph.photo)
@@ -101,9 +114,30 @@ def refine_photos(camera: Camera, photos: list[PhotoRows],
                                  f"expected its fiducials there as rows "
                                  f"'{ph.photo},FIDUCIAL,x,y'",
                                  source=ph.source, line=ph.first_line)
+            factor = interior_factor(camera, io, x, y)
             x, y = io.to_fiducial(x, y)
         out.append(RefinedPhoto(ph.photo, ph.source, ph.points, ph.lines,
-                                refine(camera, x, y), io))
+                                refine(camera, x, y), io, factor))
+    return out
+
+
+def pair_factor(left: RefinedPhoto, right: RefinedPhoto, i: Any, j: Any
+                ) -> np.ndarray | None:
+    """(n, 4, k_left + k_right): the factor of the points i of the left photo and j of the
+    right one, x1, y1 from the left's columns, x2, y2 from the right's (independent
+    fits); a photo without one contributes nothing, None when neither has one."""
+    parts = [f for f in (left.factor, right.factor) if f is not None]
+    if not parts:
+        return None
+    n = len(i)
+    out = np.zeros((n, 4, sum(f.shape[2] for f in parts)))
+    col = 0
+    for f, rows, side in ((left.factor, i, 0), (right.factor, j, 2)):
+        if f is None:
+            continue
+        k = f.shape[2]
+        out[:, side:side + 2, col:col + k] = f[np.asarray(rows, int)]
+        col += k
     return out
 
 
@@ -118,7 +152,8 @@ def image_pair(left: RefinedPhoto, right: RefinedPhoto, *, focal: float,
     return ImagePair(name=name or f"{left.photo}-{right.photo}", source=left.source,
                      points=tuple(left.points[i] for i in common),
                      x1=lx[common], y1=ly[common], x2=rx[j], y2=ry[j], focal=focal,
-                     unit="mm", lines=tuple(left.lines[i] for i in common))
+                     unit="mm", lines=tuple(left.lines[i] for i in common),
+                     cov_factor=pair_factor(left, right, common, j))
 
 
 def single_points(left: RefinedPhoto, right: RefinedPhoto) -> list[tuple[str, str, int]]:
@@ -131,11 +166,13 @@ def single_points(left: RefinedPhoto, right: RefinedPhoto) -> list[tuple[str, st
 
 def refined_observations(camera: Camera, photos: list[PhotoRows],
                          interiors: dict[str, InteriorResult] | None = None,
-                         marks_source: str | None = None) -> Any:
+                         marks_source: str | None = None) -> tuple[Any, np.ndarray | None]:
     """A strip's observations (``roorient.io.ground.Observations``) after the raw chain:
-    every photo through its interior orientation (with marks) and the refinement.  A
-    sigma column in measured units is scaled to mm by each photo's transform (the square
-    root of the area scale of its linear part, at the centre of its marks)."""
+    every photo through its interior orientation (with marks) and the refinement, and the
+    factor (2 N, m) of the interior part of their covariance: rows x, y of every
+    observation row, a block of columns per photo (None without one).  A sigma column in
+    measured units is scaled to mm by each photo's transform (the square root of the area
+    scale of its linear part, at the centre of its marks)."""
     from roorient.interior.transform import linear_part
     from roorient.io.ground import Observations
 
@@ -152,9 +189,21 @@ def refined_observations(camera: Camera, photos: list[PhotoRows],
                 k = float(np.sqrt(abs(np.linalg.det(j))))
             parts.append(np.asarray(ph.sigma, float) * k)
         sigma = np.concatenate(parts)
+    factor = None
+    ks = [0 if rp.factor is None else rp.factor.shape[2] for rp in refined]
+    if any(ks):
+        factor = np.zeros((2 * sum(len(rp.points) for rp in refined), sum(ks)))
+        row = col = 0
+        for rp, k in zip(refined, ks):
+            n = len(rp.points)
+            if rp.factor is not None:
+                factor[row:row + 2 * n, col:col + k] = rp.factor.reshape(2 * n, k)
+            row += 2 * n
+            col += k
     return Observations(
         photos[0].source, tuple(rp.photo for rp in refined for _ in rp.points),
         tuple(p for rp in refined for p in rp.points),
         np.concatenate([rp.refined.x for rp in refined]),
         np.concatenate([rp.refined.y for rp in refined]),
-        sigma, tuple(line for rp in refined for line in rp.lines), dict(photos[0].meta))
+        sigma, tuple(line for rp in refined for line in rp.lines), dict(photos[0].meta)
+    ), factor

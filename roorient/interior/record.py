@@ -51,6 +51,7 @@ def to_dict(res: InteriorResult, angle_unit: str = "rad",
                        "sigma_measured": res.sigma_measured} if res.weighted else None),
         "sigma0": {"value": res.sigma0, "source": "a priori" if res.sigma0 is not None
                    else ("s0" if res.s0 is not None else None)},
+        "std_from": res.std_from,
         "iterations": res.iterations,
         "statistics": {
             **st.critical_values(),

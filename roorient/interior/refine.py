@@ -9,7 +9,8 @@ lens or the atmosphere did to the image, so a correction is minus the distortion
 * radial: δr is the lens DISTORTION, outward positive; Δx = −x̄ δr/r, Δy = −ȳ δr/r.
   From coefficients δr = r (k0 + k1 r² + k2 r⁴ + k3 r⁶); from a table (r, δr) piecewise
   linear in r through (0, 0), the last segment extended beyond the table.
-* decentering (Brown): δx = p1 (r² + 2x̄²) + 2 p2 x̄ȳ, δy = p2 (r² + 2ȳ²) + 2 p1 x̄ȳ;
+* decentering (Brown; the factor (1 + p3 r²) of Wolf & Dewitt, p3 = 0 without it):
+  δx = (1 + p3 r²) (p1 (r² + 2x̄²) + 2 p2 x̄ȳ), δy = (1 + p3 r²) (p2 (r² + 2ȳ²) + 2 p1 x̄ȳ);
   Δx = −δx, Δy = −δy.
 * refraction (Bertram; H, h in km above the datum):
   K = (2410 H/(H² − 6H + 250) − 2410 h/(h² − 6h + 250) · h/H) · 10⁻⁶,
@@ -94,9 +95,11 @@ def refine(camera: Camera, x: Any, y: Any) -> Refined:
     k = _radial_over_r(camera, np.sqrt(r2))
     corr["radial"] = (-xb * k, -yb * k)
     if camera.decentering is not None:
-        p1, p2 = camera.decentering
-        corr["decentering"] = (-(p1 * (r2 + 2 * xb * xb) + 2 * p2 * xb * yb),
-                               -(p2 * (r2 + 2 * yb * yb) + 2 * p1 * xb * yb))
+        p1, p2 = camera.decentering[:2]
+        p3 = camera.decentering[2] if len(camera.decentering) > 2 else 0.0
+        fac = 1.0 + p3 * r2
+        corr["decentering"] = (-fac * (p1 * (r2 + 2 * xb * xb) + 2 * p2 * xb * yb),
+                               -fac * (p2 * (r2 + 2 * yb * yb) + 2 * p1 * xb * yb))
     else:
         corr["decentering"] = (zero, zero)
     c2 = camera.focal ** 2
@@ -124,7 +127,7 @@ def camera_summary(camera: Camera) -> dict[str, Any]:
         "radial": ({"k": list(camera.radial_k)} if camera.radial_k is not None else
                    {"table": [list(t) for t in camera.radial_table]}
                    if camera.radial_table is not None else None),
-        "decentering": (dict(zip(("p1", "p2"), camera.decentering))
+        "decentering": (dict(zip(("p1", "p2", "p3"), camera.decentering))
                         if camera.decentering is not None else None),
         "refraction": (dict(zip(("flying_height", "terrain_height"), camera.refraction),
                             K=bertram_k(*camera.refraction))

@@ -14,8 +14,10 @@ each calibrated coordinate (mm) and/or ``sigma_measured`` of each measured one (
 units); then each fiducial's (x, y) has the covariance
 C = sigma_fiducial² I + sigma_measured² J Jᵀ (J = ∂(x, y)/∂(u, v), iterated with the
 solution), the observations are decorrelated with the Cholesky factor of C, and s0 is a
-ratio to those sigmas.  The covariance of the parameters is s0² (Aᵀ P A)⁻¹.  The
-statistics (global test, redundancy numbers, Baarda's w / Pope's tau, MDB, outliers) are
+ratio to those sigmas.  The covariance of the parameters is σ0² (Aᵀ P A)⁻¹ with the a
+priori σ0 (``sigma0``: a ratio to the sigmas when weighted, mm when not) when one is
+given, s0 tested against it by the global test; without one it is s0² (Aᵀ P A)⁻¹
+(``std_from`` says which).  The statistics (global test, redundancy numbers, Baarda's w / Pope's tau, MDB, outliers) are
 ``roorient.stats.stack_stats`` on that design matrix, as ``adjust`` has them.
 
 Derived from the linear part J (for ``projective``, J at the centroid of the measured
@@ -83,6 +85,12 @@ def _design(transform: str, p: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.n
     return a
 
 
+def design_matrix(transform: str, p: Any, u: Any, v: Any) -> np.ndarray:
+    """∂(x1, y1, x2, y2, ...)/∂params at ``p`` for the marks or points (u, v): (2n, k)."""
+    return _design(transform, np.asarray(p, float), np.asarray(u, float).ravel(),
+                   np.asarray(v, float).ravel())
+
+
 def linear_part(transform: str, p: np.ndarray, u: float, v: float) -> np.ndarray:
     """J = ∂(x, y)/∂(u, v) at (u, v)."""
     if transform == "similarity":
@@ -107,7 +115,7 @@ class InteriorResult:
     x: np.ndarray
     y: np.ndarray
     params: np.ndarray
-    cov: np.ndarray | None  # s0² (Aᵀ P A)⁻¹ (None when f = 0)
+    cov: np.ndarray | None  # σ0² (Aᵀ P A)⁻¹ a priori, else s0² (Aᵀ P A)⁻¹ (None: f = 0)
     vx: np.ndarray  # residuals, mm (fitted − calibrated)
     vy: np.ndarray
     s0: float | None  # mm unweighted; a ratio to the sigmas when weighted
@@ -124,6 +132,13 @@ class InteriorResult:
     iterations: int = 1
     rejected: tuple[dict[str, Any], ...] = ()  # fiducials removed by snooping, in order
     meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def std_from(self) -> str | None:
+        """Where the std come from: ``"sigma0"`` (a priori), ``"s0"`` or None (none)."""
+        if self.cov is None:
+            return None
+        return "sigma0" if self.sigma0 is not None else "s0"
 
     @property
     def std(self) -> np.ndarray:
@@ -211,7 +226,10 @@ def fit_interior(
     q = qs / np.outer(scale, scale)
     vtpv = float(vw @ vw)
     s0 = math.sqrt(vtpv / f) if f > 0 else None
-    cov = q * vtpv / f if f > 0 else None
+    if sigma0 is not None:  # a priori: the std from it, s0 tested by the global test
+        cov: np.ndarray | None = q * float(sigma0) ** 2
+    else:
+        cov = q * vtpv / f if f > 0 else None
     st = stack_stats(a[None], np.ones((1, 2 * n)), vw[None], q[None], np.array([vtpv]), f,
                      sigma0_prior=sigma0, levels=lv)
     ostats, gt = split(st, 0, lv, f)

@@ -12,7 +12,8 @@ Format::
     radial:                         # optional: the lens DISTORTION dr, outward positive
       k: [k0, k1, k2, k3]           #   dr = r (k0 + k1 r^2 + k2 r^4 + k3 r^6), r in mm
       # or table: [[r, dr], ...]    #   mm -> mm, piecewise linear in r through (0, 0)
-    decentering: {p1: ..., p2: ...} # optional: Brown's decentering distortion
+    decentering: {p1: ..., p2: ...} # optional: Brown's decentering distortion; with
+                                    #   p3 (mm^-2) Wolf & Dewitt's factor (1 + p3 r^2)
     refraction:                     # optional: Bertram's K, heights above the datum in m
       flying_height: 3000
       terrain_height: 500
@@ -48,7 +49,7 @@ class Camera:
     fiducial_sigma: float | None = None
     radial_k: tuple[float, float, float, float] | None = None
     radial_table: tuple[tuple[float, float], ...] | None = None
-    decentering: tuple[float, float] | None = None  # (p1, p2)
+    decentering: tuple[float, ...] | None = None  # (p1, p2) or (p1, p2, p3)
     refraction: tuple[float, float] | None = None  # (flying_height, terrain_height) in m
     earth_curvature: tuple[float, float] | None = None  # (flying_height, terrain_height) in m
     name: str = "camera"
@@ -178,10 +179,11 @@ def read_camera(path: str | Path) -> Camera:
     dec = None
     if "decentering" in top:
         m = r.mapping(top["decentering"], "decentering", "{p1: P1, p2: P2}")
-        if set(m) != {"p1", "p2"}:
-            raise r.fail("'decentering' needs exactly p1 and p2; expected {p1: P1, p2: P2}",
+        if set(m) not in ({"p1", "p2"}, {"p1", "p2", "p3"}):
+            raise r.fail("'decentering' needs exactly p1 and p2 (and optionally p3); "
+                         "expected {p1: P1, p2: P2} or {p1: P1, p2: P2, p3: P3}",
                          top["decentering"])
-        dec = (r.number(m["p1"], "p1"), r.number(m["p2"], "p2"))
+        dec = tuple(r.number(m[k], k) for k in ("p1", "p2", "p3") if k in m)
     refr = r.heights(top["refraction"], "refraction") if "refraction" in top else None
     curv = None
     if "earth_curvature" in top:

@@ -54,6 +54,9 @@ class ImagePair:
     meta: dict[str, str] = field(default_factory=dict)
     error: str | None = None
     error_line: int | None = None
+    #: (n, 4, m) or None: a factor F of an extra covariance F Fᵀ of every point's x1, y1,
+    #: x2, y2 (the interior orientation's part, ``roorient.interior.precision``)
+    cov_factor: np.ndarray | None = None
 
     @property
     def n(self) -> int:

@@ -65,6 +65,7 @@ from roorient.model import ELEMENTS
 from roorient.relative.collinearity import fit_collinearity
 from roorient.relative.coplanarity import fit_coplanarity, image_gradient
 from roorient.relative.degenerate import base_warnings, check_lines, image_warnings
+from roorient.relative.interior_part import Solver, with_interior
 from roorient.relative.precision import image_sigma, with_precision
 from roorient.relative.ransac import ROUNDS, SEED, lmeds_step
 from roorient.relative.rays import (
@@ -74,6 +75,7 @@ from roorient.relative.rays import (
     check_pair,
     intersect,
     parallax_gradient,
+    parallax_sigma,
     project_pair,
     rays,
 )
@@ -88,13 +90,6 @@ __all__ = ["CheckedPair", "Intersection", "check_pair", "differential", "interse
 TOTALS: tuple[str, ...] = ("by", "bz", "omega", "phi", "kappa")
 TOL = 1e-10
 MAX_ITER = 50
-
-
-def _sigma_py(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
-    """Std of p_Y from the image sigma: sigma * |d p_Y / d(x1, y1, x2, y2)|."""
-    assert pair.sigma is not None
-    g = parallax_gradient(pair, theta)
-    return pair.sigma * np.sqrt((g * g).sum(axis=1))
 
 
 def differential(pair: CheckedPair, theta: np.ndarray, options: AdjustOptions,
@@ -115,7 +110,7 @@ def differential(pair: CheckedPair, theta: np.ndarray, options: AdjustOptions,
             return differential(pair.subset(front), theta, options, sub)
     check_front(pair, inter, theta)
     if pair.sigma is not None and sigma_py is None:
-        sigma_py = _sigma_py(pair, theta)
+        sigma_py = parallax_sigma(pair, theta)
     model = ParsedModel(
         name=pair.name, source=pair.source, points=pair.points,
         x=inter.X, y=-inter.Y, z=-inter.Z, py=-inter.pY,  # the paper's system (z to nadir)
@@ -148,6 +143,16 @@ def apply_correction(theta: np.ndarray, bx: float, x_base: np.ndarray) -> np.nda
     m_new = rotation_matrix(theta[2], theta[3], theta[4]) @ r_dep
     omega, phi, kappa = angles_from_matrix(m_new)
     return np.array([true_centre[1] * scale, true_centre[2] * scale, omega, phi, kappa])
+
+
+def parallax_solver(p: CheckedPair, res: OrientResult, sigma0: float | None) -> Solver | None:
+    """theta(obs') = theta - K x_base(theta, obs'), weights fixed as in K (None without K):
+    the implicit derivative of the fixed point x_base = 0 (``relative.interior_part``)."""
+    theta, k_mat = res.totals, res.jacobian
+    opt = AdjustOptions(base=p.bx, centre="diagonal", sigma0=sigma0)
+    sig = parallax_sigma(p, theta) if p.sigma is not None else None
+    return None if k_mat is None else (
+        lambda q: np.asarray(theta - k_mat @ differential(q, theta, opt, sig)[0].base_x))
 
 
 def _max_correction(x_base: np.ndarray, bx: float) -> float:
@@ -250,6 +255,8 @@ def orient_pair(
     else:
         out = orient_parallax(p, sigma0=sigma0, tol=tol, max_iter=max_iter, start=start,
                               std=std)
+    if std and p.cov_factor is not None:  # the interior orientation's part of the std
+        out = with_interior(out, p, sigma0, parallax_solver)
     if out.converged:
         warnings += base_warnings(p, out.totals, out.Z)
     if out.converged and out.adjustment is not None and out.fit is None:

@@ -70,6 +70,7 @@ class CheckedPair:
     c: float
     bx: float
     unit: str
+    cov_factor: np.ndarray | None = None  # (N, 4, m): the interior part F Fᵀ (ImagePair)
 
     def subset(self, keep: np.ndarray) -> CheckedPair:
         """The pair with the points ``keep`` (bool mask or indices) only."""
@@ -78,7 +79,8 @@ class CheckedPair:
             self, points=tuple(self.points[i] for i in idx),
             lines=tuple(self.lines[i] for i in idx) if self.lines else (),
             x1=self.x1[idx], y1=self.y1[idx], x2=self.x2[idx], y2=self.y2[idx],
-            sigma=None if self.sigma is None else self.sigma[idx])
+            sigma=None if self.sigma is None else self.sigma[idx],
+            cov_factor=None if self.cov_factor is None else self.cov_factor[idx])
 
     def where(self, i: int) -> str:
         src = self.source or self.name
@@ -131,6 +133,13 @@ def parallax_gradient(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
     return np.column_stack([g1[:, :2], g2[:, :2]])
 
 
+def parallax_sigma(pair: CheckedPair, theta: np.ndarray) -> np.ndarray:
+    """Std of p_Y from the image sigma: sigma * |d p_Y / d(x1, y1, x2, y2)|."""
+    assert pair.sigma is not None
+    g = parallax_gradient(pair, theta)
+    return np.asarray(pair.sigma * np.sqrt((g * g).sum(axis=1)))
+
+
 def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = None) -> CheckedPair:
     """Validate an ``ImagePair`` and fix c and bx; raises InputError/ModelError."""
     if pair.error is not None:
@@ -161,7 +170,9 @@ def check_pair(pair: ImagePair, focal: float | None = None, bx: float | None = N
                           np.asarray(pair.x1, float), np.asarray(pair.y1, float),
                           np.asarray(pair.x2, float), np.asarray(pair.y2, float),
                           None if pair.sigma is None else np.asarray(pair.sigma, float),
-                          float(c), float(base), pair.unit)
+                          float(c), float(base), pair.unit,
+                          None if pair.cov_factor is None else np.asarray(pair.cov_factor,
+                                                                          float))
     _check_parallax(checked)
     return checked
 

@@ -4,7 +4,9 @@ Record layout (schema ``roorient/orient/1``)::
 
     {"schema", "model", "source", "status", "error", "n", "redundancy",
      "units", "convention",
-     "elements": {"by"|"bz"|"omega"|"phi"|"kappa": {"value", "std"}},
+     "elements": {"by"|"bz"|"omega"|"phi"|"kappa": {"value", "std", "std_image",
+                                                    "std_interior"}},
+     "precision": {"std", "std_image", "std_interior", "interior"},  # what the std hold
      "bx", "focal", "iterations", "converged", "tolerance", "max_iter",
      "m0", "sigma0": {"value", "source"}, "weighting", "correlation",
      "history": [...],  # per iteration: the corrections solved from the parallaxes
@@ -110,6 +112,10 @@ class OrientResult:
     rejected: tuple[dict[str, Any], ...] = ()  # rejected points with their test values
     robust: dict[str, Any] | None = None  # how points were rejected (snooping / IRLS logs)
     warnings: tuple[str, ...] = ()  # the geometry in words (roorient.relative.degenerate)
+    #: (5, 5) the interior orientation's part of the covariance of the totals, propagated
+    #: (roorient.relative.interior_part); None when the input has no interior orientation
+    cov_interior: np.ndarray | None = None
+    point_std_interior: np.ndarray | None = None  # (N, 3) its part of point_std
 
     @classmethod
     def build(cls, pair: CheckedPair, theta: np.ndarray, res: AdjustmentResult,
@@ -139,10 +145,57 @@ class OrientResult:
         return None if self.adjustment is None else self.adjustment.sigma0
 
     @property
-    def std(self) -> np.ndarray | None:
+    def cov_image(self) -> np.ndarray | None:
+        """sigma0² Q of the totals: the part of the image measurements."""
+        if self.cov_cofactor is None or self.sigma0 is None:
+            return None
+        return np.asarray(self.cov_cofactor * self.sigma0 ** 2)
+
+    @property
+    def cov(self) -> np.ndarray | None:
+        """The covariance of the totals: the image part plus the interior part."""
+        c = self.cov_image
+        if c is None or self.cov_interior is None:
+            return c
+        return np.asarray(c + self.cov_interior)
+
+    @property
+    def std_image(self) -> np.ndarray | None:
         if self.cov_cofactor is None or self.sigma0 is None:
             return None
         return np.sqrt(np.diag(self.cov_cofactor)) * self.sigma0
+
+    @property
+    def std_interior(self) -> np.ndarray | None:
+        if self.cov_interior is None:
+            return None
+        return np.sqrt(np.clip(np.diag(self.cov_interior), 0.0, None))
+
+    @property
+    def std(self) -> np.ndarray | None:
+        """The std of the totals: sqrt(std_image² + std_interior²)."""
+        img, inner = self.std_image, self.std_interior
+        if img is None or inner is None:
+            return img
+        return np.asarray(np.sqrt(img ** 2 + inner ** 2))
+
+    def precision(self) -> dict[str, Any]:
+        """What the std of the record hold, in words (the record's ``precision``)."""
+        has = self.cov_interior is not None
+        return {
+            "std": ("total: sqrt(std_image^2 + std_interior^2)" if has
+                    else "the image measurements only (std_image)"),
+            "std_image": "the image coordinates: sigma0^2 Q of the criterion's own least "
+                         "squares",
+            "std_interior": ("the interior orientation of both photos: each photo's "
+                             "transform covariance propagated to first order by the "
+                             "sensitivity of the solution to the refined coordinates "
+                             "(their correlation within a photo kept)" if has
+                             else None),
+            "interior": has,
+            "points": ("sX, sY, sZ hold both parts" if has
+                       else "sX, sY, sZ: the image measurements only"),
+        }
 
     @property
     def elements(self) -> dict[str, tuple[float, float | None]]:
@@ -172,6 +225,9 @@ class OrientResult:
             if self.point_std is not None:
                 row.update({"sX": self.point_std[i, 0], "sY": self.point_std[i, 1],
                             "sZ": self.point_std[i, 2]})
+            if self.point_std_interior is not None:  # its part of sX, sY, sZ
+                row.update({f"s{a}_interior": self.point_std_interior[i, j]
+                            for j, a in enumerate("XYZ")})
             if self.accepted is not None:
                 row["accepted"] = bool(self.accepted[i])
             extra = by_id.get(p) if by_id else (per_point[i] if i < len(per_point) else None)
@@ -185,12 +241,15 @@ class OrientResult:
     def to_dict(self, angle_unit: str = "rad", residuals: bool = True) -> dict[str, Any]:
         f = angle_factor(angle_unit)
         adj = self.adjustment
-        std = self.std
+        std, std_image, std_interior = self.std, self.std_image, self.std_interior
         elements = {}
         for i, name in enumerate(TOTALS):
             k = f if name in ANGLE_TOTALS else 1.0
             elements[name] = {"value": self.totals[i] * k,
-                              "std": None if std is None else std[i] * k}
+                              "std": None if std is None else std[i] * k,
+                              "std_image": None if std_image is None else std_image[i] * k,
+                              "std_interior": (None if std_interior is None
+                                               else std_interior[i] * k)}
         history = []
         for h in self.history:
             corr = {n: (v * f if n in ANGLES else v) for n, v in h["corrections"].items()}
@@ -229,8 +288,9 @@ class OrientResult:
                        else {"value": adj.sigma0 if adj else None,
                              "source": adj.sigma0_source if adj else None}),
             "weighting": fit.weighting if fit is not None else (adj.weighting if adj else None),
-            "correlation": (None if self.cov_cofactor is None
-                            else correlation_of(self.cov_cofactor)),
+            "correlation": (None if self.cov_cofactor is None else correlation_of(
+                self.cov if self.cov is not None else self.cov_cofactor)),
+            "precision": self.precision(),
             "history": history,
         }
         if fit is not None:

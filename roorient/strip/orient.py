@@ -11,6 +11,12 @@ sqrt(sum f_k m0_k^2 / sum f_k).
 A model that fails (too few points, no convergence, rays that do not meet) or a transfer
 with fewer than 2 common points stops the strip at that model: the result holds the
 models before it and ``stopped`` says why.
+
+The raw chain (``roorient.interior.raw.refined_observations``) gives, besides the
+observations, the factor F of the interior orientation's part of their covariance (F Fᵀ,
+a block of columns per photo).  It enters as an extra input covariance: with D the
+stacked d q / d obs, the chained outputs get (dF/dq) (D F) (D F)ᵀ (dF/dq)ᵀ on top of the
+image part, and the models' own std sqrt(diag(D_k Sigma D_kᵀ + (D_k F)(D_k F)ᵀ)).
 """
 
 from __future__ import annotations
@@ -46,6 +52,9 @@ class StripResult:
     unit: str
     criterion: str = "parallax"
     rejected: tuple[tuple[dict[str, Any], ...], ...] = ()  # per model: snooped/rejected points
+    #: the interior orientation's part of ``cov`` (None: no interior orientation given)
+    cov_interior: np.ndarray | None = None
+    model_std_interior: tuple[np.ndarray, ...] = ()  # its part of model_std
 
     @property
     def status(self) -> str:
@@ -91,9 +100,12 @@ def obs_index(obs: Observations) -> dict[tuple[str, str], int]:
 def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
                  focal: float | None = None, bx: float | None = None,
                  sigma0: float | None = None, std: bool = True, criterion: str = "parallax",
-                 snoop: bool = False, robust: str | None = None) -> StripResult:
+                 snoop: bool = False, robust: str | None = None,
+                 interior: np.ndarray | None = None) -> StripResult:
     """Orient every consecutive pair (``orient_pair`` with ``criterion``, ``snoop``,
-    ``robust``), join the models and propagate their covariance.
+    ``robust``), join the models and propagate their covariance.  ``interior`` (2 N, m):
+    the factor of the interior orientation's part of the covariance of the observations
+    (rows x, y of every observation row; ``refined_observations``), or None.
 
     A point that a pair's snooping / robust estimation rejects is left out of that model:
     it carries no scale (it is no transfer point of that model) and does not enter the
@@ -155,11 +167,13 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     s0, source = (sigma0, "a priori") if sigma0 is not None else (pooled, "pooled m0")
     cov: np.ndarray | None = None
     model_std: tuple[np.ndarray, ...] = ()
+    part: tuple[np.ndarray | None, tuple[np.ndarray, ...]] = (None, ())
     if std and s0 is not None:
-        cov, model_std = strip_covariance(obs, models, gt, q, s0, criterion, pairs)
+        cov, model_std, part = strip_covariance(obs, models, gt, q, s0, criterion, pairs,
+                                                interior)
     return StripResult(tuple(order[:len(models) + 1]), tuple(models), gt, q, ch, cov, s0,
                        source, model_std, stopped, tuple(order), unit, criterion,
-                       tuple(m.rejected for m in models))
+                       tuple(m.rejected for m in models), part[0], part[1])
 
 
 def accepted_part(res: OrientResult, pair: ImagePair) -> tuple[OrientResult, ImagePair]:
@@ -182,9 +196,14 @@ def accepted_part(res: OrientResult, pair: ImagePair) -> tuple[OrientResult, Ima
 
 def strip_covariance(obs: Observations, models: list[OrientResult],
                      geoms: tuple[ModelGeometry, ...], q: np.ndarray, s0: float,
-                     criterion: str = "parallax", pairs: list[ImagePair] | None = None
-                     ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-    """Stack every model's d q_k / d obs over the strip's observations and propagate.
+                     criterion: str = "parallax", pairs: list[ImagePair] | None = None,
+                     interior: np.ndarray | None = None
+                     ) -> tuple[np.ndarray, tuple[np.ndarray, ...],
+                                tuple[np.ndarray | None, tuple[np.ndarray, ...]]]:
+    """Stack every model's d q_k / d obs over the strip's observations and propagate:
+    (Cov, the models' std, (the interior part of Cov, of the models' std)).  With
+    ``interior`` (the factor F, rows x, y of every observation row) the interior part
+    (dF/dq) (D F)(D F)ᵀ (dF/dq)ᵀ is added to Cov and the models' std.
 
     d q_k / d obs: for the parallax criterion ``model_jacobian`` (the implicit derivative
     of the y-parallax least squares); for coplanarity and collinearity central
@@ -222,13 +241,29 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
         for row, j in used.items():
             sig_rows[2 * j] = sig_rows[2 * j + 1] = obs.sigma[row]
     ds = d * (s0 * sig_rows)[None, :]
-    model_std = []
+    d_int = None
+    if interior is not None:  # the factor's rows in the columns of d
+        f_used = np.zeros((n_obs, interior.shape[1]))
+        for row, j in used.items():
+            f_used[2 * j:2 * j + 2] = interior[2 * row:2 * row + 2]
+        d_int = d @ f_used
+    model_std, model_int = [], []
     i = 0
     for g in geoms:
         blk = ds[i:i + 5]
-        model_std.append(np.sqrt(np.diag(blk @ blk.T)))
+        var = np.diag(blk @ blk.T)
+        if d_int is not None:
+            var_int = np.sum(d_int[i:i + 5] ** 2, axis=1)
+            model_int.append(np.sqrt(var_int))
+            var = var + var_int
+        model_std.append(np.sqrt(var))
         i += g.size
-    return propagate(geoms, q, d, s0 * sig_rows), tuple(model_std)
+    cov = propagate(geoms, q, d, s0 * sig_rows)
+    cov_int = None
+    if d_int is not None:  # the interior part: an extra input covariance (D F)(D F)ᵀ
+        cov_int = propagate(geoms, q, d_int, np.ones(d_int.shape[1]))
+        cov = cov + cov_int
+    return cov, tuple(model_std), (cov_int, tuple(model_int))
 
 
 def _solver(pair: ImagePair, res: OrientResult, criterion: str

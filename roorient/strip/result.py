@@ -72,6 +72,12 @@ def encode(res: StripResult, angle_unit: str = "rad") -> dict[str, Any]:
         "convention": CONVENTION,
         "propagation": PROPAGATION.format(how=HOW.get(res.criterion, HOW["parallax"])),
         "sigma0": {"value": res.sigma0, "source": res.sigma0_source},
+        "precision": {"interior": res.cov_interior is not None,
+                      "std": ("the image measurements and the interior orientation of every "
+                              "photo (its transform covariance, an extra input covariance "
+                              "F F^T of the refined coordinates, propagated with the image "
+                              "part)" if res.cov_interior is not None
+                              else "the image measurements only")},
         "criterion": res.criterion,
         "photos": [], "models": [], "points": [],
     }
@@ -95,6 +101,8 @@ def encode(res: StripResult, angle_unit: str = "rad") -> dict[str, Any]:
             fac = f if i >= 2 else 1.0
             els[name] = {"value": m.totals[i] * fac,
                          "std": None if stdk is None else stdk[i] * fac}
+            if res.model_std_interior:  # its part from the interior orientation
+                els[name]["std_interior"] = res.model_std_interior[k][i] * fac
         here = dict(zip(g.points, ch.per_model[k]))
         disc = []
         if k > 0:
