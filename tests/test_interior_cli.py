@@ -127,8 +127,9 @@ def test_refine_rows_and_a_photo_missing_from_the_marks(files, capsys):
     lines = out.splitlines()
     assert lines[0] == ("photo,point,x_fiducial,y_fiducial,dx_radial,dy_radial,dx_decentering,"
                         "dy_decentering,dx_refraction,dy_refraction,dx_curvature,dy_curvature,"
-                        "x,y")
+                        "x,y,sx_interior,sy_interior")
     assert len(lines) == 3
+    assert all(float(v) > 0 for line in lines[1:] for v in line.split(",")[-2:])
     (files / "obs2.csv").write_text("photo,point,x,y\nnb,a,1000,1000\nzz,c,1,1\n")
     code, out, err = run(["refine", str(files / "obs2.csv"), "--camera",
                           str(files / "cam.yaml"), "--marks", str(files / "marks.csv")], capsys)

@@ -166,3 +166,30 @@ def test_the_orient_record_splits_every_std(tmp_path, capsys):
     assert rec["precision"]["interior"] is False
     for e in rec["elements"].values():
         assert e["std_interior"] is None and e["std"] == e["std_image"]
+
+
+def test_the_strip_takes_the_interior_part_as_orient_does(capsys):
+    """A two-photo strip from the raw samples: its model's interior part is orient's (the
+    strip weights each y-parallax by 1/sigma_pY², orient by 1: close, not equal; by, bz
+    and kappa, where the interior part matters, within 2 %)."""
+    args = ["samples/raw/obs.csv", "--camera", "samples/raw/camera.yaml", "--marks",
+            "samples/raw/marks.csv", "--bx", "92", "--format", "json"]
+    code, out, err = run(["strip", *args], capsys)
+    assert code == 0, err
+    import json
+
+    strip = json.loads(out)
+    assert strip["precision"]["interior"] is True
+    code, out, err = run(["orient", *args], capsys)
+    assert code == 0, err
+    pair = json.loads(out)["elements"]
+    model = strip["models"][0]["elements"]
+    for name, rel in (("by", 0.02), ("bz", 0.02), ("kappa", 0.02), ("omega", 0.1),
+                      ("phi", 0.1)):
+        assert model[name]["std_interior"] == pytest.approx(pair[name]["std_interior"],
+                                                            rel=rel), name
+    # without marks there is no interior part
+    code, out, err = run(["strip", "samples/strips/strip6.csv", "--format", "json"], capsys)
+    rec = json.loads(out)
+    assert rec["precision"]["interior"] is False
+    assert all("std_interior" not in e for e in rec["models"][0]["elements"].values())

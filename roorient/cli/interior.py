@@ -22,6 +22,7 @@ def flatten(rec: dict[str, Any]) -> dict[str, Any]:
     for key, value in (rec.get("derived") or {}).items():
         row[key] = value
     row["s0"] = rec.get("s0")
+    row["std_from"] = rec.get("std_from")
     rmse = rec.get("rmse") or {}
     row["rmse_x"], row["rmse_y"] = rmse.get("x"), rmse.get("y")
     st = rec.get("statistics") or {}
@@ -52,6 +53,10 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         con.print(f"  global test: T = {_num(gt['statistic'], 4)}, chi2({gt['dof']}) interval "
                   f"[{_num(gt['chi2_interval'][0], 4)}, {_num(gt['chi2_interval'][1], 4)}]: "
                   f"{'passed' if gt['passed'] else 'REJECTED'}")
+    std_from = rec.get("std_from")
+    if std_from is not None:
+        con.print("  std from " + (f"the a priori sigma0 = {_num(rec['sigma0']['value'], 4)}"
+                                   if std_from == "sigma0" else "s0 (no a priori sigma0)"))
     t = Table(show_edge=False, pad_edge=False)
     for col in ("parameter", "value", "std"):
         t.add_column(col, justify="left" if col == "parameter" else "right")

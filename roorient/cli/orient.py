@@ -27,6 +27,9 @@ def flatten(rec: dict[str, Any]) -> dict[str, Any]:
         e = els.get(name) or {}
         row[name] = e.get("value")
         row[name + "_std"] = e.get("std")
+        if e.get("std_interior") is not None:  # the raw chain: the two parts of the std
+            row[name + "_std_image"] = e.get("std_image")
+            row[name + "_std_interior"] = e.get("std_interior")
     for key in ("m0", "iterations", "converged", "tolerance"):
         row[key] = rec.get(key)
     row["angle_unit"] = (rec.get("units") or {}).get("angle")
@@ -102,13 +105,17 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
               "fixed;")
     con.print("  model X along bx, Z up")
     t = Table(show_edge=False, pad_edge=False)
+    inner = (rec.get("precision") or {}).get("interior")  # std = image (+) interior part
     for col, justify in (("element", "left"), ("unit", "left"), ("value", "right"),
-                         ("std", "right")):
-        t.add_column(col, justify=justify)  # type: ignore[arg-type]
+                         ("std", "right"), *((("image", "right"), ("interior", "right"))
+                                            if inner else ())):
+        t.add_column(col, justify=justify)
     for name, label in PRETTY.items():
         e = rec["elements"][name]
         unit = units["angle"] if name in ("omega", "phi", "kappa") else units["image"]
-        t.add_row(label, unit, _num(e["value"], 8), _num(e["std"], 3))
+        t.add_row(label, unit, _num(e["value"], 8), _num(e["std"], 3),
+                  *((_num(e.get("std_image"), 3), _num(e.get("std_interior"), 3))
+                    if inner else ()))
     con.print(t)
     if rec.get("history"):
         h = Table(title="iterations", show_edge=False, pad_edge=False)

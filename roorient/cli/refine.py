@@ -11,6 +11,9 @@ from roorient.cli import options
 COLUMNS = ("photo", "point", "x_fiducial", "y_fiducial", "dx_radial", "dy_radial",
            "dx_decentering", "dy_decentering", "dx_refraction", "dy_refraction",
            "dx_curvature", "dy_curvature", "x", "y")
+#: with --marks: the interior orientation's part of the std of x, y (the JSON rows also
+#: have ``interior_factor``, which keeps the correlation of the points of one photo)
+INTERIOR = ("sx_interior", "sy_interior")
 
 
 def render(con: Any, rows: list[dict[str, Any]], camera: Any) -> None:
@@ -52,7 +55,9 @@ def refine(ctx: click.Context, **_: Any) -> int:
     orientation (--transform, default affine); without, x, y are in the fiducial
     system, mm.  Then the corrections of the camera file: radial and decentering
     distortion, refraction, earth curvature; the result is reduced to the principal
-    point.  One row per point (schema roorient/refine/1).
+    point.  One row per point (schema roorient/refine/1); with --marks each has the
+    std of x, y from the interior orientation (sx_interior, sy_interior) and, in JSON,
+    the factor that keeps their correlation within a photo.
     """
     import sys
 
@@ -104,7 +109,8 @@ def refine(ctx: click.Context, **_: Any) -> int:
         elif fmt_name == "jsonl":
             writer = JsonLinesWriter(out)
         else:
-            writer = CsvWriter(out, lambda r: {c: r[c] for c in COLUMNS})
+            writer = CsvWriter(out, lambda r: {c: r[c] for c in (*COLUMNS, *INTERIOR)
+                                               if c in r})
         for row in rows:
             writer.write(row)
         writer.close()

@@ -17,8 +17,9 @@ solution), the observations are decorrelated with the Cholesky factor of C, and 
 ratio to those sigmas.  The covariance of the parameters is σ0² (Aᵀ P A)⁻¹ with the a
 priori σ0 (``sigma0``: a ratio to the sigmas when weighted, mm when not) when one is
 given, s0 tested against it by the global test; without one it is s0² (Aᵀ P A)⁻¹
-(``std_from`` says which).  The statistics (global test, redundancy numbers, Baarda's w / Pope's tau, MDB, outliers) are
-``roorient.stats.stack_stats`` on that design matrix, as ``adjust`` has them.
+(``std_from`` says which).  The statistics (global test, redundancy numbers, Baarda's
+w / Pope's tau, MDB, outliers) are ``roorient.stats.stack_stats`` on that design matrix,
+as ``adjust`` has them.
 
 Derived from the linear part J (for ``projective``, J at the centroid of the measured
 marks): the scale of the u axis sqrt(a² + c²) (``scale_x``) and of the v axis
