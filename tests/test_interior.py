@@ -153,3 +153,47 @@ def test_weights_from_the_measurement_sigma_alone():
     np.testing.assert_allclose(res.params, _noobeed().params, rtol=1e-12)
     # s0 is a ratio: the residuals (about 0.014 mm) over 0.3 px * 0.06 mm/px = 0.018 mm
     assert 0.5 < res.s0 < 2.5 and res.weighted
+
+
+def _by_hand_q_and_s0():
+    """(AᵀA)⁻¹ and s0 of the unweighted affine fit of the Noobeed marks, built here."""
+    x, y, u, v = NOOBEED.T
+    a = np.zeros((8, 6))
+    a[0::2, 0], a[0::2, 1], a[0::2, 4] = u, v, 1.0
+    a[1::2, 2], a[1::2, 3], a[1::2, 5] = u, v, 1.0
+    obs = np.empty(8)
+    obs[0::2], obs[1::2] = x, y
+    p, *_ = np.linalg.lstsq(a, obs, rcond=None)
+    r = a @ p - obs
+    return np.linalg.inv(a.T @ a), float(np.sqrt(r @ r / 2))
+
+
+def test_an_a_priori_sigma0_gives_the_std_and_s0_is_tested_against_it():
+    q, s0 = _by_hand_q_and_s0()
+    res = _noobeed(sigma0=0.005)  # mm: unweighted, so sigma0 is in mm
+    assert res.std_from == "sigma0"
+    np.testing.assert_allclose(res.std, 0.005 * np.sqrt(np.diag(q)), rtol=1e-9)
+    assert res.s0 == pytest.approx(s0, rel=1e-9)
+    # the global test is of s0 against sigma0: T = f s0² / sigma0²
+    assert res.global_test.statistic == pytest.approx(2 * s0 ** 2 / 0.005 ** 2, rel=1e-9)
+    ten = _noobeed(sigma0=0.05)
+    np.testing.assert_allclose(ten.std, 10 * res.std, rtol=1e-12)
+    # without one the std come from s0, as before
+    plain = _noobeed()
+    assert plain.std_from == "s0"
+    np.testing.assert_allclose(plain.std, s0 * np.sqrt(np.diag(q)), rtol=1e-9)
+    rec = to_dict(res)
+    assert rec["std_from"] == "sigma0" and rec["sigma0"]["source"] == "a priori"
+    assert to_dict(plain)["std_from"] == "s0"
+    jsonschema.validate(rec, record_schema())
+
+
+def test_two_photos_of_one_geometry_get_the_same_std_from_sigma0():
+    """Their own s0 differ; with an a priori sigma0 their std do not."""
+    u, v, x, y = _marks("affine", noise=0.002, seed=7)
+    u2, v2, x2, y2 = _marks("affine", noise=0.002, seed=8)
+    np.testing.assert_allclose(u, u2)  # the same geometry (only the noise differs)
+    a = fit_interior(u, v, x, y, sigma_fiducial=0.002, sigma0=1.0)
+    b = fit_interior(u2, v2, x2, y2, sigma_fiducial=0.002, sigma0=1.0)
+    assert abs(a.s0 / b.s0 - 1) > 0.05
+    np.testing.assert_allclose(a.std, b.std, rtol=1e-6)

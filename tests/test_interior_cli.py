@@ -162,3 +162,24 @@ def test_refine_stops_on_a_photo_whose_interior_orientation_fails(files, capsys)
     assert code == 1 and out == ""
     assert err.strip() == (f"roorient: error: {files / 'm2.csv'}:2: photo 'nb' has 2 fiducials; "
                            "the affine transform (6 parameters) needs at least 3")
+
+
+def test_interior_sigma0_gives_the_std(files, capsys):
+    """The issue's case: --mark-sigma 0.3 --sigma0 10 gave the same std as --sigma0 1."""
+    std = {}
+    for s0 in ("1", "10"):
+        code, out, err = run(["interior", str(files / "marks.csv"), "--camera",
+                              str(files / "cam.yaml"), "--mark-sigma", "0.3", "--sigma0", s0,
+                              "--format", "jsonl"], capsys)
+        assert code == 0, err
+        rec = parse_jsonl(out)[0]
+        assert rec["std_from"] == "sigma0"
+        std[s0] = {k: p["std"] for k, p in rec["parameters"].items()}
+    for k in std["1"]:
+        assert std["10"][k] == pytest.approx(10 * std["1"][k], rel=1e-9)
+    code, out, err = run(["interior", str(files / "marks.csv"), "--camera",
+                          str(files / "cam.yaml"), "--mark-sigma", "0.3", "--format", "jsonl"],
+                         capsys)
+    rec = parse_jsonl(out)[0]
+    assert rec["std_from"] == "s0"
+    assert rec["parameters"]["a"]["std"] == pytest.approx(rec["s0"] * std["1"]["a"], rel=1e-9)

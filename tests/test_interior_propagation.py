@@ -193,3 +193,22 @@ def test_the_strip_takes_the_interior_part_as_orient_does(capsys):
     rec = json.loads(out)
     assert rec["precision"]["interior"] is False
     assert all("std_interior" not in e for e in rec["models"][0]["elements"].values())
+
+
+def test_snooping_takes_the_interior_part_of_the_accepted_points():
+    raw = raw_pair(seed=5, n=14, noise_px=0.3)
+    u, v = raw.pixels["R"]
+    v = v.copy()
+    v[3] += 40.0  # a mismatch of 40 px in y (0.8 mm of y-parallax)
+    at = [list(FIDUCIALS).index(f) for f in CORNERS]
+    marks = {p: (raw.marks[p][0][at], raw.marks[p][1][at]) for p in "LR"}
+    pair = _pair(raw, marks, {"L": raw.pixels["L"], "R": (u, v)})
+    res = orient_pair(pair, bx=raw.bx, snoop=True)
+    assert res.accepted is not None and not res.accepted[3] and res.accepted.sum() == 13
+    keep = np.flatnonzero(res.accepted)
+    alone = orient_pair(replace(pair, points=tuple(pair.points[i] for i in keep),
+                                x1=pair.x1[keep], y1=pair.y1[keep], x2=pair.x2[keep],
+                                y2=pair.y2[keep], lines=(), cov_factor=pair.cov_factor[keep]),
+                        bx=raw.bx)
+    np.testing.assert_allclose(res.std_interior, alone.std_interior, rtol=1e-6)
+    assert res.point_std_interior is not None and res.point_std_interior.shape == (14, 3)
