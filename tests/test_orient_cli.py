@@ -37,7 +37,8 @@ def test_json_contract(tmp_path, capsys):
     assert set(rec["elements"]) == {"by", "bz", "omega", "phi", "kappa"}
     for name, value in zip(("by", "bz", "omega", "phi", "kappa"), TRUTH):
         e = rec["elements"][name]
-        assert set(e) == {"value", "std"}
+        assert set(e) == {"value", "std", "std_image", "std_interior"}
+        assert e["std_interior"] is None and e["std"] == e["std_image"]  # a pair file
         assert abs(e["value"] - value) < 1e-8 * (BX if name in ("by", "bz") else 1)
     assert rec["bx"] == BX and rec["focal"] == FOCAL and rec["converged"] is True
     assert rec["iterations"] == len(rec["history"]) and rec["tolerance"] == 1e-10
