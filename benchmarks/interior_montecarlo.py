@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from roorient.interior.raw import image_pair, interior_of, refine_photos
+from roorient.interior.raw import interior_of, refined_observations
 from roorient.interior.synthetic import FIDUCIALS, raw_pair
 from roorient.io.marks import PhotoRows
 from roorient.relative.iterate import orient_pair
@@ -49,9 +49,9 @@ def main(runs: int = 1000, points: int = 30, fiducials: int = 4,
                                                                raw.marks[p][1][at])))
                for p in "LR"}
         photos = [_rows(p, raw.points, noisy(*raw.pixels[p])) for p in "LR"]
-        left, right = refine_photos(raw.camera, photos, ios, marks_source="m")
-        res = orient_pair(image_pair(left, right, focal=raw.camera.focal), bx=raw.bx,
-                          criterion=criterion)
+        pair = refined_observations(raw.camera, photos, ios, "m").pair(
+            "L", "R", focal=raw.camera.focal)
+        res = orient_pair(pair, bx=raw.bx, criterion=criterion)
         assert res.converged and res.std is not None and res.std_image is not None
         est.append(res.totals)
         var.append(res.std ** 2)

@@ -14,7 +14,7 @@ import pytest
 from conftest import parse_jsonl, run
 
 from roorient.interior.precision import cov_root, interior_factor, refine_jacobian
-from roorient.interior.raw import image_pair, interior_of, refine_photos
+from roorient.interior.raw import interior_of, refined_observations
 from roorient.interior.refine import refine
 from roorient.interior.synthetic import FIDUCIALS, raw_pair
 from roorient.interior.transform import apply
@@ -37,8 +37,8 @@ def _pair(raw, marks, pixels, apriori=False):
     kw = {"sigma_measured": NOISE, "sigma0": 1.0} if apriori else {}
     ios = {p: interior_of(raw.camera, _rows(p, CORNERS, marks[p]), **kw) for p in "LR"}
     photos = [_rows(p, raw.points, pixels[p]) for p in "LR"]
-    left, right = refine_photos(raw.camera, photos, ios, marks_source="m")
-    pair = image_pair(left, right, focal=raw.camera.focal)
+    pair = refined_observations(raw.camera, photos, ios, "m").pair("L", "R",
+                                                                  focal=raw.camera.focal)
     if apriori:  # the points' own sigma in mm: the scan's pixel is a scaled rotation
         pair = replace(pair, sigma=np.full(pair.n, NOISE * PIXEL))
     return pair

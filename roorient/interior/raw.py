@@ -3,12 +3,13 @@
 ``interior_of`` fits one photo's interior orientation from its marks (``PhotoRows`` of a
 marks file) and the camera's calibrated fiducials; ``refine_photos`` takes the photos of
 an observations file through their interior orientation (when there are marks) and the
-refinement of ``roorient.interior.refine``; ``image_pair`` makes the ``ImagePair`` of two
-refined photos for ``roorient.relative.iterate``.  Each refined photo carries the factor
-of its interior orientation's covariance (``roorient.interior.precision``): the refined
-coordinates of one photo are correlated through its transform, and the pair (or the
-strip's observations) takes those factors along, so that the orientation's std hold the
-interior orientation's part.  Errors name the file and the line:
+refinement of ``roorient.interior.refine``; ``refined_observations`` makes them the
+long form again (``roorient.io.observations.Observations``, whose ``pair`` is the
+``ImagePair`` of two photos for ``roorient.relative.iterate``).  Each refined photo carries
+the factor of its interior orientation's covariance (``roorient.interior.precision``): the
+refined coordinates of one photo are correlated through its transform; the observations
+(``cov_factor``) and their pairs take the factors along, so that the orientation's std
+hold the interior orientation's part.  Errors name the file and the line:
 ``ModelError`` (exit 1) for a photo that cannot be oriented, ``InputError`` (exit 2) for
 observations that cannot be refined.
 """
@@ -21,16 +22,17 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import InputError, ModelError
+from roorient.interior.geometry import name_points, spread_problem
 from roorient.interior.precision import factor_std, interior_factor
 from roorient.interior.refine import CORRECTIONS, Refined, refine
 from roorient.interior.transform import (
     DEFAULT_TRANSFORM,
     InteriorResult,
     fit_interior,
+    needed,
     snoop_interior,
 )
 from roorient.io.camera import Camera
-from roorient.io.images import ImagePair
 from roorient.io.marks import PhotoRows
 from roorient.stats import Levels
 
@@ -52,6 +54,12 @@ def interior_of(camera: Camera, photo: PhotoRows, *, transform: str = DEFAULT_TR
                              f"file {camera.source}; expected one of {known}",
                              model=photo.photo, source=photo.source, line=line)
     xy = np.array([camera.fiducials[f] for f in photo.points], float).reshape(-1, 2)
+    why = spread_problem(xy[:, 0], xy[:, 1], transform)
+    if why is not None and len(photo.points) >= needed(transform):
+        fids = name_points(photo.points, [camera.fiducial_lines.get(f) for f in photo.points])
+        raise ModelError(f"photo '{photo.photo}': the calibrated {fids} of the camera file "
+                         f"{camera.source} {why}", model=photo.photo, source=photo.source,
+                         line=photo.first_line)
     fit = snoop_interior if snoop else fit_interior
     return fit(photo.x, photo.y, xy[:, 0], xy[:, 1], transform=transform,
                fiducials=photo.points, photo=photo.photo, sigma_fiducial=camera.fiducial_sigma,
@@ -116,65 +124,40 @@ def refine_photos(camera: Camera, photos: list[PhotoRows],
                                  source=ph.source, line=ph.first_line)
             factor = interior_factor(camera, io, x, y)
             x, y = io.to_fiducial(x, y)
-        out.append(RefinedPhoto(ph.photo, ph.source, ph.points, ph.lines,
-                                refine(camera, x, y), io, factor))
+        refined = refine(camera, x, y)
+        _finite_or_refuse(ph, refined)
+        out.append(RefinedPhoto(ph.photo, ph.source, ph.points, ph.lines, refined, io, factor))
     return out
 
 
-def pair_factor(left: RefinedPhoto, right: RefinedPhoto, i: Any, j: Any
-                ) -> np.ndarray | None:
-    """(n, 4, k_left + k_right): the factor of the points i of the left photo and j of the
-    right one, x1, y1 from the left's columns, x2, y2 from the right's (independent
-    fits); a photo without one contributes nothing, None when neither has one."""
-    parts = [f for f in (left.factor, right.factor) if f is not None]
-    if not parts:
-        return None
-    n = len(i)
-    out = np.zeros((n, 4, sum(f.shape[2] for f in parts)))
-    col = 0
-    for f, rows, side in ((left.factor, i, 0), (right.factor, j, 2)):
-        if f is None:
-            continue
-        k = f.shape[2]
-        out[:, side:side + 2, col:col + k] = f[np.asarray(rows, int)]
-        col += k
-    return out
-
-
-def image_pair(left: RefinedPhoto, right: RefinedPhoto, *, focal: float,
-               name: str | None = None) -> ImagePair:
-    """The points measured in both photos, in the left photo's order, as an ``ImagePair``
-    of refined coordinates (mm, reduced to the principal point)."""
-    where = {p: i for i, p in enumerate(right.points)}
-    common = [i for i, p in enumerate(left.points) if p in where]
-    j = [where[left.points[i]] for i in common]
-    lx, ly, rx, ry = left.refined.x, left.refined.y, right.refined.x, right.refined.y
-    return ImagePair(name=name or f"{left.photo}-{right.photo}", source=left.source,
-                     points=tuple(left.points[i] for i in common),
-                     x1=lx[common], y1=ly[common], x2=rx[j], y2=ry[j], focal=focal,
-                     unit="mm", lines=tuple(left.lines[i] for i in common),
-                     cov_factor=pair_factor(left, right, common, j))
-
-
-def single_points(left: RefinedPhoto, right: RefinedPhoto) -> list[tuple[str, str, int]]:
-    """(point, photo, line) of every point measured in only one of the two photos."""
-    lp, rp = set(left.points), set(right.points)
-    out = [(p, left.photo, ln) for p, ln in zip(left.points, left.lines) if p not in rp]
-    out += [(p, right.photo, ln) for p, ln in zip(right.points, right.lines) if p not in lp]
-    return out
+def _finite_or_refuse(ph: PhotoRows, r: Refined) -> None:
+    """An ``InputError`` naming the first point whose refinement is not a finite number (a
+    point on a projective transform's vanishing line, a camera made in code without the
+    reader's ranges): no command writes inf or NaN."""
+    parts = {"the fiducial-system coordinates": (r.x_fiducial, r.y_fiducial),
+             **{f"the {name} correction": r.corrections[name] for name in CORRECTIONS},
+             "the refined coordinates": (r.x, r.y)}
+    for what, (x, y) in parts.items():
+        bad = np.flatnonzero(~(np.isfinite(x) & np.isfinite(y)))
+        if bad.size:
+            i = int(bad[0])
+            raise InputError(f"photo '{ph.photo}': {what} of point '{ph.points[i]}' come "
+                             f"out as ({x[i]:g}, {y[i]:g}), not finite; expected a point "
+                             "inside the format and a camera within its plausible ranges "
+                             "(docs/interior.md)", source=ph.source, line=ph.lines[i])
 
 
 def refined_observations(camera: Camera, photos: list[PhotoRows],
                          interiors: dict[str, InteriorResult] | None = None,
-                         marks_source: str | None = None) -> tuple[Any, np.ndarray | None]:
-    """A strip's observations (``roorient.io.ground.Observations``) after the raw chain:
-    every photo through its interior orientation (with marks) and the refinement, and the
-    factor (2 N, m) of the interior part of their covariance: rows x, y of every
-    observation row, a block of columns per photo (None without one).  A sigma column in
-    measured units is scaled to mm by each photo's transform (the square root of the area
-    scale of its linear part, at the centre of its marks)."""
+                         marks_source: str | None = None) -> Any:
+    """A strip's observations (``roorient.io.observations.Observations``) after the raw chain:
+    every photo through its interior orientation (with marks) and the refinement, with the
+    factor (2 N, m) of the interior part of their covariance as ``cov_factor`` (rows x, y
+    of every row, a block of columns per photo; None without one).  A
+    sigma column in measured units is scaled to mm by each photo's transform (the square
+    root of the area scale of its linear part, at the centre of its marks)."""
     from roorient.interior.transform import linear_part
-    from roorient.io.ground import Observations
+    from roorient.io.observations import Observations
 
     refined = refine_photos(camera, photos, interiors, marks_source)
     sigma = None
@@ -205,5 +188,5 @@ def refined_observations(camera: Camera, photos: list[PhotoRows],
         tuple(p for rp in refined for p in rp.points),
         np.concatenate([rp.refined.x for rp in refined]),
         np.concatenate([rp.refined.y for rp in refined]),
-        sigma, tuple(line for rp in refined for line in rp.lines), dict(photos[0].meta)
-    ), factor
+        sigma, tuple(line for rp in refined for line in rp.lines), dict(photos[0].meta),
+        cov_factor=factor)
