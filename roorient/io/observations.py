@@ -84,6 +84,9 @@ class Observations:
     sigma: np.ndarray | None  # per row: the std of x and of y; None: weight 1
     lines: tuple[int, ...]
     meta: dict[str, str] = field(default_factory=dict)
+    #: (2 N, m) or None: a factor F of an extra covariance F Fᵀ of the rows' x, y (rows
+    #: 2i, 2i + 1): the interior orientation's part (``roorient.interior.raw``)
+    cov_factor: np.ndarray | None = None
 
     def photo_order(self) -> tuple[str, ...]:
         """The photos in the order of their first row."""
@@ -125,11 +128,15 @@ class Observations:
         sig = None
         if self.sigma is not None:
             sig = np.sqrt(0.5 * (self.sigma[i1] ** 2 + self.sigma[i2] ** 2))
+        factor = None
+        if self.cov_factor is not None:  # x1, y1, x2, y2 of every point: (n, 4, m)
+            f = self.cov_factor.reshape(len(self.x), 2, -1)
+            factor = np.concatenate([f[i1], f[i2]], axis=1)
         return ImagePair(name=f"{left}-{right}", source=self.source, points=tuple(common),
                          x1=self.x[i1], y1=self.y[i1], x2=self.x[i2], y2=self.y[i2],
                          sigma=sig, focal=focal, unit=self.unit,
                          lines=tuple(self.lines[i] for i in i1) if self.lines else (),
-                         meta=dict(self.meta))
+                         meta=dict(self.meta), cov_factor=factor)
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,12 @@ sqrt(sum f_k m0_k^2 / sum f_k).
 A model that fails (too few points, no convergence, rays that do not meet) or a transfer
 with fewer than 2 common points stops the strip at that model: the result holds the
 models before it and ``stopped`` says why.
+
+The raw chain (``roorient.interior.raw.refined_observations``) gives, besides the
+observations, the factor F of the interior orientation's part of their covariance (F Fᵀ,
+a block of columns per photo).  It enters as an extra input covariance: with D the
+stacked d q / d obs, the chained outputs get (dF/dq) (D F) (D F)ᵀ (dF/dq)ᵀ on top of the
+image part, and the models' own std sqrt(diag(D_k Sigma D_kᵀ + (D_k F)(D_k F)ᵀ)).
 """
 
 from __future__ import annotations
@@ -51,6 +57,9 @@ class StripResult:
     unit: str
     criterion: str = "parallax"
     rejected: tuple[tuple[dict[str, Any], ...], ...] = ()  # per model: snooped/rejected points
+    #: the interior orientation's part of ``covariance`` (None: no interior orientation)
+    cov_interior: StripCovariance | None = None
+    model_std_interior: tuple[np.ndarray, ...] = ()  # its part of model_std
 
     @property
     def status(self) -> str:
@@ -83,9 +92,12 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
                  focal: float | None = None, bx: float | None = None,
                  sigma0: float | None = None, std: bool = True, criterion: str = "parallax",
                  snoop: bool = False, robust: str | None = None, full_cov: bool = False,
-                 image_cov: Mapping[str, np.ndarray] | None = None) -> StripResult:
+                 image_cov: Mapping[str, np.ndarray] | None = None,
+                 interior: np.ndarray | None = None) -> StripResult:
     """Orient every consecutive pair (``orient_pair`` with ``criterion``, ``snoop``,
-    ``robust``), join the models and propagate their covariance.
+    ``robust``), join the models and propagate their covariance.  ``interior`` (2 N, m):
+    the factor of the interior orientation's part of the covariance of the observations
+    (rows x, y of every observation row; ``refined_observations``), or None.
 
     A point that a pair's snooping / robust estimation rejects is left out of that model:
     it carries no scale (it is no transfer point of that model) and does not enter the
@@ -153,12 +165,14 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     s0, source = (sigma0, "a priori") if sigma0 is not None else (pooled, "pooled m0")
     cov: StripCovariance | None = None
     model_std: tuple[np.ndarray, ...] = ()
+    part: tuple[StripCovariance | None, tuple[np.ndarray, ...]] = (None, ())
     if std and s0 is not None:
-        cov, model_std = strip_covariance(obs, models, gt, q, s0, criterion, pairs,
-                                          full=full_cov, image_cov=image_cov)
+        cov, model_std, part = strip_covariance(obs, models, gt, q, s0, criterion, pairs,
+                                                full=full_cov, image_cov=image_cov,
+                                                interior=interior)
     return StripResult(tuple(order[:len(models) + 1]), tuple(models), gt, q, ch, cov, s0,
                        source, model_std, stopped, tuple(order), unit, criterion,
-                       tuple(m.rejected for m in models))
+                       tuple(m.rejected for m in models), part[0], part[1])
 
 
 def accepted_part(res: OrientResult, pair: ImagePair) -> tuple[OrientResult, ImagePair]:
@@ -182,9 +196,20 @@ def accepted_part(res: OrientResult, pair: ImagePair) -> tuple[OrientResult, Ima
 def strip_covariance(obs: Observations, models: list[OrientResult],
                      geoms: tuple[ModelGeometry, ...], q: np.ndarray, s0: float,
                      criterion: str = "parallax", pairs: list[ImagePair] | None = None,
-                     full: bool = False, image_cov: Mapping[str, np.ndarray] | None = None
-                     ) -> tuple[StripCovariance, tuple[np.ndarray, ...]]:
-    """Every model's d q_k / d obs, and the propagation along the strip (``propagate``).
+                     full: bool = False, image_cov: Mapping[str, np.ndarray] | None = None,
+                     interior: np.ndarray | None = None
+                     ) -> tuple[StripCovariance, tuple[np.ndarray, ...],
+                                tuple[StripCovariance | None, tuple[np.ndarray, ...]]]:
+    """Every model's d q_k / d obs, and the propagation along the strip (``propagate``):
+    (the covariance, the models' std, (the interior part of the covariance, of the
+    models' std)).
+
+    ``interior`` (2 N, m): the factor F of the interior orientation's covariance of the
+    observations (rows x, y of every observation row; ``refined_observations``).  Each
+    photo's block F_j F_jᵀ enters as an extra covariance of its image coordinates (the
+    photos' transforms are independent, so F has no cross terms between photos), beside
+    ``image_cov``.  Its part of every variance is the difference between the propagation
+    with it and without it (the sources are independent, so the variances add).
 
     d q_k / d obs: the implicit derivative of each criterion's solution
     (``roorient.strip.sensitivity``: ``model_jacobian`` for the parallax criterion,
@@ -216,13 +241,33 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
         order = sorted(rows_j, key=rows_j.__getitem__)
         sig = np.ones(len(order)) if obs.sigma is None else obs.sigma[order]
         sigma[j] = np.repeat(s0 * sig, 2)
-    extra = None
+    extra: dict[int, np.ndarray] = {}
     if image_cov:
         extra = {j: _extra_block(obs, photos[j], local[j], image_cov[photos[j]])
                  for j in range(len(photos)) if photos[j] in image_cov}
+    if interior is None:
+        cov = propagate(geoms, q, tuple(sens), image_roots(sigma, extra or None, len(photos)),
+                        full)
+        return cov, _theta_std(cov), (None, ())
+    without = propagate(geoms, q, tuple(sens),
+                        image_roots(sigma, extra or None, len(photos)), full)
+    for j, ph in enumerate(photos):
+        rows = [i for i, p in enumerate(obs.photos) if p == ph]
+        f_j = interior[(2 * np.array(rows, int)[:, None] + np.arange(2)).ravel()]
+        block = _extra_block(obs, ph, local[j], f_j @ f_j.T)
+        extra[j] = extra[j] + block if j in extra else block
     cov = propagate(geoms, q, tuple(sens), image_roots(sigma, extra, len(photos)), full)
-    model_std = tuple(np.sqrt(np.clip(np.diag(t), 0.0, None)) for t in cov.theta)
-    return cov, model_std
+    part = StripCovariance(
+        cov.scale_var - without.scale_var, cov.photo - without.photo,
+        cov.photo_next - without.photo_next, cov.point - without.point,
+        cov.theta - without.theta,
+        None if cov.full is None or without.full is None else cov.full - without.full)
+    return cov, _theta_std(cov), (part, _theta_std(part))
+
+
+def _theta_std(cov: StripCovariance) -> tuple[np.ndarray, ...]:
+    """Each model's std of by, bz, omega, phi, kappa."""
+    return tuple(np.sqrt(np.clip(np.diag(t), 0.0, None)) for t in cov.theta)
 
 
 def _extra_block(obs: Observations, photo: str, local: dict[int, int], cov: np.ndarray
