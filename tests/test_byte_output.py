@@ -27,7 +27,7 @@ def test_byte_path_write_error_keeps_the_old_target(tmp_path, capsys, monkeypatc
         raw = io.BufferedWriter(_FullDisk(), buffer_size=16)
         return raw if binary else io.TextIOWrapper(raw, encoding="utf-8", newline="\n")
 
-    monkeypatch.setattr(writer, "_fdopen", fdopen)
+    monkeypatch.setattr(writer, "fdopen", fdopen)
     target = tmp_path / "out.jsonl"
     target.write_bytes(b"precious\n")
     code, out, err = run(["adjust", str(SAMPLES / "strip.csv"), "--format", "jsonl", "-o",

@@ -449,8 +449,8 @@ class _Failing:
 @pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_a_full_disk_keeps_the_old_target_and_leaves_no_temporary(name, at, tmp_path, capsys,
                                                                   monkeypatch):
-    real = writer._fdopen
-    monkeypatch.setattr(writer, "_fdopen", lambda fd, binary: _Failing(real(fd, binary), at))
+    real = writer.fdopen
+    monkeypatch.setattr(writer, "fdopen", lambda fd, binary: _Failing(real(fd, binary), at))
     target = tmp_path / f"out{COMMANDS[name][1]}"
     target.write_bytes(b"precious\n")
     code, out, err = run([*COMMANDS[name][0], "-o", str(target)], capsys)

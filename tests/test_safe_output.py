@@ -46,13 +46,18 @@ def test_new_target_written_with_normal_permissions(tmp_path, capsys):
     assert target.stat().st_mode & 0o044  # readable by others, unlike mkstemp's 0600
 
 
-def test_some_models_failed_target_replaced_with_complete_records(tmp_path, capsys):
+def test_some_models_failed_target_kept_and_records_in_partial(tmp_path, capsys):
+    # the -o rule (docs/output.md): -o FILE is replaced only on exit 0; on exit 1 with
+    # something done, the whole output goes to FILE.partial
     target = tmp_path / "out.jsonl"
     target.write_text("old\n")
-    rc, _, _ = run(["adjust", str(SAMPLES / "gruber6.csv"), str(CORPUS / "too_few_points.csv"),
-                    "-o", str(target)], capsys)
-    recs = [json.loads(ln) for ln in target.read_text().splitlines()]
-    assert rc == 1 and [r["status"] for r in recs] == ["ok", "failed"]
+    rc, _, err = run(["adjust", str(SAMPLES / "gruber6.csv"), str(CORPUS / "too_few_points.csv"),
+                      "-o", str(target)], capsys)
+    assert rc == 1 and target.read_text() == "old\n"
+    assert f"{target} left unchanged; the output is in {target}.partial" in err
+    recs = [json.loads(ln) for ln in (tmp_path / "out.jsonl.partial").read_text().splitlines()]
+    assert [r["status"] for r in recs] == ["ok", "failed"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.jsonl", "out.jsonl.partial"]
 
 
 def test_every_model_failed_target_untouched(tmp_path, capsys):
@@ -128,3 +133,28 @@ def test_json_on_stdout_stays_valid_when_a_later_input_is_unreadable(tmp_path, c
     assert rc == 2 and "abc.csv:1" in err
     doc = json.loads(out)  # the models before the unreadable file, as a complete document
     assert [m["model"] for m in doc["models"]] == ["M01", "M02", "M03", "M04", "M05"]
+
+
+def test_partial_strip_keeps_the_target_and_goes_to_partial(tmp_path, capsys):
+    # issue 24: `strip gap.csv -o out.json` exited 1 and replaced out.json
+    target = tmp_path / "out.json"
+    target.write_text("precious\n")
+    rc, out, err = run(["strip", str(SAMPLES / "strips" / "strip6.csv"), "--photos", "1,2,3,5",
+                        "-o", str(target)], capsys)
+    assert rc == 1 and out == "" and target.read_text() == "precious\n"
+    assert "the strip stopped" in err and f"{target}.partial" in err
+    rec = json.loads((tmp_path / "out.json.partial").read_text())
+    assert rec["status"] == "partial" and len(rec["models"]) == 2
+
+
+def test_partial_interior_keeps_the_target(tmp_path, capsys):
+    lines = (SAMPLES / "raw" / "marks.csv").read_text().splitlines(keepends=True)
+    right = [ln for ln in lines if ln.startswith("R,")]
+    marks = tmp_path / "marks.csv"  # photo R keeps 2 marks: it fails, L is oriented
+    marks.write_text("".join(ln for ln in lines if not ln.startswith("R,")) + "".join(right[:2]))
+    target = tmp_path / "io.json"
+    rc, _, err = run(["interior", str(marks), "--camera", str(SAMPLES / "raw" / "camera.yaml"),
+                      "-o", str(target)], capsys)
+    assert rc == 1 and not target.exists() and "not written" in err
+    recs = json.loads((tmp_path / "io.json.partial").read_text())["photos"]
+    assert sorted(r["status"] for r in recs) == ["failed", "ok"]

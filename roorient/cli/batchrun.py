@@ -143,8 +143,10 @@ def run_batch(
             writer.close()
         else:
             out.flush()
-        if failed == total:  # nothing succeeded: -o keeps its old target
+        if failed == total:  # exit 1: -o keeps its old target (docs/output.md)
             out_ctx.keep("no model was adjusted")
+        elif failed:
+            out_ctx.partial(f"{failed} of {total} models failed")
     return 1 if failed else 0
 
 

@@ -155,8 +155,10 @@ def interior(ctx: click.Context, **_: Any) -> int:
     ok = any(r["status"] == "ok" for r in records)
     fmt_name = settings.text_format(s)
     out_ctx = Output(s["output"], inputs=(file,))
-    if not ok:
+    if not ok:  # exit 1: -o keeps its old target (docs/output.md)
         out_ctx.keep("no photo was oriented")
+    elif not all(r["status"] == "ok" for r in records):
+        out_ctx.partial("a photo was not oriented")
     with out_ctx as out:
         if fmt_name == "json":
             writer: Any = JsonWriter(out, SCHEMA, key="photos")

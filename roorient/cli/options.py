@@ -204,7 +204,7 @@ picture_format_opt = _option(
     show_default=True, help="Picture format of --per-model (with -o the extension decides).")
 output_opt = _option(
     "-o", "--output", type=click.Path(dir_okay=False), default=None,
-    help="Write to FILE (atomically: an existing file is replaced only on success); "
+    help="Write to FILE (atomically, and only on exit 0; on exit 1 to FILE.partial); "
     "default and '-': stdout. A picture's extension (.png, .svg) decides its format.")
 config_opt = _option(
     "--config", "config_path", type=click.Path(dir_okay=False), default=None,

@@ -42,13 +42,15 @@ def safe_name(model: str) -> str:
     return name[:120] or "model"
 
 
-def save_figure(fig: Any, path: Path, fmt: str, inputs: tuple[str | None, ...] = ()) -> None:
+def save_figure(fig: Any, path: Path, fmt: str, inputs: tuple[str | None, ...] = (),
+                partial: str | None = None) -> None:
     """Write a picture through the one writer (``roorient.cli.writer.Output``).
 
     Atomic for a regular file or a symlink's target (an existing file is left
     untouched on any failure), a stream for a FIFO or device; never onto one of
     ``inputs``.  The picture is drawn into memory first, so that a drawing
-    error never opens the target.
+    error never opens the target.  ``partial``: the run exits 1 (some model
+    failed), so the picture goes to PATH.partial (docs/output.md).
     """
     import io
 
@@ -62,8 +64,11 @@ def save_figure(fig: Any, path: Path, fmt: str, inputs: tuple[str | None, ...] =
     except OSError as exc:
         raise RoorientError(f"cannot write the picture: {exc.strerror or exc}; "
                             "an existing file is left as it was", source=str(path)) from None
-    with Output(path, inputs=inputs, binary=True,
-                what="a picture file name (.png or .svg)") as fh:
+    out = Output(path, inputs=inputs, binary=True,
+                what="a picture file name (.png or .svg)")
+    if partial is not None:
+        out.partial(partial)
+    with out as fh:
         fh.write(buffer.getbuffer())
 
 
@@ -270,7 +275,8 @@ def plot(ctx: click.Context, **_: Any) -> int:
         return plotting.residual_figure(job.view, scale=s, dpi=resolution)
 
     if output is not None:
-        save_figure(draw(jobs[0]), Path(output), out_fmt, inputs)
+        save_figure(draw(jobs[0]), Path(output), out_fmt, inputs,
+                    partial="some models could not be drawn" if failures else None)
         return 1 if failures else 0
     assert per_model is not None
     folder = Path(per_model)

@@ -181,8 +181,11 @@ def strip(ctx: click.Context, **_: Any) -> int:
     if res.stopped:
         settings.error(f"the strip stopped: {res.stopped}")
     out_ctx = Output(s["output"], inputs=(s["file"],))
-    if not res.models:
+    if not res.models:  # exit 1: -o keeps its old target (docs/output.md)
         out_ctx.keep("no model was oriented")
+    elif res.stopped is not None or control_failed:
+        out_ctx.partial("the strip stopped" if res.stopped is not None
+                        else "the strip was not oriented to the control")
     with out_ctx as out:
         write(rec, fmt_name, out)
     return 0 if res.stopped is None and not control_failed else 1

@@ -21,12 +21,12 @@ An error while writing (a full disk, a closed pipe, EIO) is one line naming the
 target and exit code 2 (``WriteError``); a reader of stdout that goes away
 (``| head``) raises ``StdoutClosed``, which the CLI ends quietly.
 
-The failure rule, the same for every command: a replaceable target is replaced
-only when the command produced at least one successful result.  When nothing
-succeeded the command calls ``keep(reason)`` (or sets ``discard``), the old
-target stays, and stderr says "FILE left unchanged" (or "not written").
-An exception, Ctrl-C, SIGTERM or SIGHUP also keeps the old target and removes
-the temporary file.
+The failure rule, the same for every command (docs/output.md): a replaceable
+target is replaced only when the command exits 0.  A command that will exit 1
+calls ``partial(reason)`` when part of it succeeded (the output then goes to
+``TARGET.partial`` beside the file) or ``keep(reason)`` when nothing did
+(nothing is written); the old target stays and stderr says so.  An exception,
+Ctrl-C, SIGTERM or SIGHUP also keeps it and removes the temporary file.
 
 ``roorient.cli.same_file.check_output`` refuses an output that is one of the
 inputs before anything is read.
@@ -37,7 +37,6 @@ from __future__ import annotations
 import errno
 import io
 import os
-import re
 import stat
 import sys
 from collections.abc import Iterable
@@ -45,15 +44,12 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Any, cast
 
+from roorient.cli.descriptors import connect, fdopen, self_fd, write_all
 from roorient.cli.same_file import check_output
 from roorient.errors import RoorientError
 
 #: errno values that mean "this folder does not let us create a file"
 _NOT_WRITABLE = {errno.EACCES, errno.EPERM, errno.EROFS}
-
-#: /proc/self/fd/N, /proc/<pid>/fd/N, /proc/thread-self/fd/N, /dev/fd/N
-_SELF_FD = re.compile(r"^/(?:proc/(?:self|thread-self|\d+)(?:/task/\d+)?|dev)/fd/(\d+)$")
-
 
 class WriteError(RoorientError):
     """An output cannot be written (exit code 2)."""
@@ -70,26 +66,6 @@ class StdoutClosed(Exception):
 
 def _message(exc: OSError) -> str:
     return exc.strerror or str(exc)
-
-
-def _self_fd(path: str) -> tuple[int | None, bool]:
-    """(N when the path is, or links to, one of our own descriptors; whether it is in /proc)."""
-    p = os.path.abspath(path)
-    in_proc = False
-    for _ in range(40):
-        m = _SELF_FD.match(p)
-        if m is not None:
-            own = not p.startswith("/proc/") or p.split("/")[2] in (
-                "self", "thread-self", str(os.getpid()))
-            return (int(m.group(1)) if own else None), True
-        if p.startswith("/proc/") or os.path.realpath(os.path.dirname(p)).startswith("/proc/"):
-            in_proc = True
-        try:
-            link = os.readlink(p)
-        except OSError:
-            break
-        p = os.path.normpath(os.path.join(os.path.dirname(p), link))
-    return None, in_proc
 
 
 class _Guarded:
@@ -162,6 +138,7 @@ class Output:
         self._existing: os.stat_result | None = None
         self._reason: str | None = None
         self._atomic = False
+        self._partial = False
         #: set when nothing succeeded (every model failed): the old target is kept
         self.discard = False
         check_output(self.path, inputs)
@@ -176,8 +153,13 @@ class Output:
         return self._atomic
 
     def keep(self, reason: str) -> None:
-        """Nothing succeeded: keep the old target (the failure rule), saying why."""
+        """Nothing succeeded (exit 1): keep the old target, write nothing, say why."""
         self.discard = True
+        self._reason = reason
+
+    def partial(self, reason: str) -> None:
+        """Part failed (exit 1): keep the old target, the output goes to TARGET.partial."""
+        self._partial = True
         self._reason = reason
 
     # ------------------------------------------------------------------ open
@@ -190,7 +172,7 @@ class Output:
             self.stream = cast(IO[Any], _Guarded(raw, "stdout", stdout=True))
             return self.stream
         name = str(self.path)
-        fd, in_proc = _self_fd(name)
+        fd, in_proc = self_fd(name)
         if fd is not None:
             try:
                 self._open_stream(os.dup(fd))
@@ -211,7 +193,7 @@ class Output:
                 flags |= os.O_APPEND  # never truncate what a stream target holds
             try:
                 if stat.S_ISSOCK(st.st_mode):
-                    self._open_stream(_connect(name))
+                    self._open_stream(connect(name))
                 else:
                     self._open_stream(os.open(name, flags))
             except OSError as exc:
@@ -223,7 +205,7 @@ class Output:
         return self.stream
 
     def _open_stream(self, fd: int) -> None:
-        self._raw = _fdopen(fd, self.binary)
+        self._raw = fdopen(fd, self.binary)
         self.stream = cast(IO[Any], _Guarded(self._raw, str(self.path)))
 
     def _open_temporary(self) -> None:
@@ -243,7 +225,7 @@ class Output:
             raise WriteError(f"cannot write: {_message(exc)}{hint}",
                              source=str(self.path)) from None
         try:
-            self._raw = _fdopen(fd, self.binary)
+            self._raw = fdopen(fd, self.binary)
         except BaseException:
             os.close(fd)
             self._remove_temporary()
@@ -278,10 +260,17 @@ class Output:
             closed = self._close(ok)
             if not (ok and closed):
                 return
-            if self.discard:
+            if self.discard or self._partial:
                 old = "left unchanged" if self._existing is not None else "not written"
-                reason = self._reason or "nothing succeeded"
-                click_error(f"{reason}; {self.path} {old}")
+                where = ""
+                if self._partial and not self.discard:
+                    assert self._final is not None
+                    self._final += ".partial"
+                    self._existing = _stat(self._final)
+                    self._commit()
+                    link = os.path.islink(str(self.path))  # else named as the user did
+                    where = f"; the output is in {self._final if link else f'{self.path}.partial'}"
+                click_error(f"{self._reason or 'nothing succeeded'}; {self.path} {old}{where}")
                 return
             self._commit()
         finally:
@@ -340,7 +329,7 @@ class Output:
                     if not block:
                         break
                     written = True
-                    _write_all(fd, block)
+                    write_all(fd, block)
             os.ftruncate(fd, os.lseek(fd, 0, os.SEEK_CUR))
         except OSError as exc:
             state = "it may be incomplete" if written else "it is left as it was"
@@ -358,17 +347,13 @@ class Output:
             self._tmp = None
 
 
-def _connect(path: str) -> int:
-    """A descriptor connected to the Unix stream socket at ``path`` (open() cannot)."""
-    import socket
-
-    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+def _stat(path: str) -> os.stat_result | None:
+    """The stat of an existing regular file, else None (a new file)."""
     try:
-        sock.connect(path)
-    except BaseException:
-        sock.close()
-        raise
-    return sock.detach()
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st if stat.S_ISREG(st.st_mode) else None
 
 
 def write_text(stream: IO[Any], text: str) -> None:
@@ -377,20 +362,6 @@ def write_text(stream: IO[Any], text: str) -> None:
         stream.write_text_bytes(text)
     else:
         stream.write(text)
-
-
-def _fdopen(fd: int, binary: bool) -> IO[Any]:
-    """The stream over a descriptor: UTF-8 text with "\\n" line ends, or bytes."""
-    if binary:
-        return os.fdopen(fd, "wb")
-    return os.fdopen(fd, "w", encoding="utf-8", newline="\n")
-
-
-def _write_all(fd: int, data: bytes) -> None:
-    view = memoryview(data)
-    while view:
-        n = os.write(fd, view)
-        view = view[n:]
 
 
 def click_error(message: str) -> None:
