@@ -221,7 +221,7 @@ def test_strip_from_raw_scans_equals_the_strip_of_refined_coordinates(tmp_path, 
 def test_too_little_control_still_writes_the_strip(tmp_path, capsys):
     """Two control points (6 coordinates) cannot orient the strip: one line naming the
     control file, exit 1, and the strip record is still written (without 'absolute'),
-    as a failed model leaves the part before it."""
+    as a failed model leaves the part before it: to s.json.partial (docs/output.md)."""
     from conftest import SAMPLES, run
 
     lines = (SAMPLES / "strips" / "strip6-control.csv").read_text().splitlines()
@@ -231,9 +231,9 @@ def test_too_little_control_still_writes_the_strip(tmp_path, capsys):
     out = tmp_path / "s.json"
     code, _, err = run(["strip", str(SAMPLES / "strips" / "strip6.csv"), "--control",
                         str(control), "--format", "json", "-o", str(out)], capsys)
-    assert code == 1 and err.count("\n") == 1 and str(control) in err
-    assert "expected at least 7" in err
-    rec = json.loads(out.read_text())
+    assert code == 1 and err.count("\n") == 2 and str(control) in err
+    assert "expected at least 7" in err and not out.exists()
+    rec = json.loads((tmp_path / "s.json.partial").read_text())
     assert len(rec["photos"]) == 6 and "absolute" not in rec
 
 
