@@ -32,19 +32,22 @@ def flatten(rec: dict[str, Any]) -> dict[str, Any]:
 
 def render(con: Any, rec: dict[str, Any]) -> None:
     """The human-readable report."""
-    from rich.markup import escape
     from rich.table import Table
 
     from roorient.cli.report_format import show_id
 
     u = rec["units"]
     con.print(f"[bold]absolute orientation of {show_id(rec['model'])}[/]  "
-              f"({show_id(rec['source'])} to {show_id(rec['control_source'])})")
+              f"({show_id(rec['source'])})")
+    con.print(f"  to the control {show_id(rec['control_source'])}")
     st = rec["statistics"]
     gt = st["global_test"]
     con.print(f"  {rec['n_control']} control points, {rec['n_observations']} coordinates, "
-              f"redundancy {rec['dof']}, m0 = {_num(rec['m0'], 4)}, "
-              f"{rec['iterations']} iterations from the {rec['start']['method']}")
+              f"redundancy {rec['dof']}, m0 = {_num(rec['m0'], 4)}")
+    start, _, how = str(rec["start"]["method"]).partition(": ")
+    con.print(f"  {rec['iterations']} iterations from the {start}" + (":" if how else ""))
+    if how:
+        con.print(f"    {how}")
     if gt is not None:
         from roorient.cli.report_format import p_text
 
@@ -100,19 +103,32 @@ def render(con: Any, rec: dict[str, Any]) -> None:
                               f"estimated blunder {o['blunder']:.4g})" for o in st["outliers"]))
     else:
         con.print(f"  no outlier (|{st['test']}| <= {_num(st['critical_value'], 3)})")
-    for p in rec["photos"]:
-        con.print(f"  photo {show_id(p['photo'])}: X {_num(p['X'], 9)}  Y {_num(p['Y'], 9)}  "
-                  f"Z {_num(p['Z'], 9)}  ω {_num(p['omega'], 6)}  φ {_num(p['phi'], 6)}  "
-                  f"κ {_num(p['kappa'], 6)} {escape('[' + u['angle'] + ']')}")
-        if p.get("sX") is not None:
-            con.print(f"     std: X {_num(p['sX'], 3)}  Y {_num(p['sY'], 3)}  "
-                      f"Z {_num(p['sZ'], 3)}  ω {_num(p['somega'], 3)}  "
-                      f"φ {_num(p['sphi'], 3)}  κ {_num(p['skappa'], 3)}")
+    photos(con, rec["photos"], u)
     if rec.get("object_std"):
         con.print("  object-space std: " + (
-            "the control's and the model's covariance carried through the fit"
+            "the control's and the model's covariance through the fit"
             if rec.get("with_model") else "the control fit's alone (model error-free)"))
     con.print()
+
+
+def photos(con: Any, rows: list[dict[str, Any]], units: dict[str, str]) -> None:
+    """The photos' projection centres and rotations (with their std when the record has
+    them) in two tables that fit 80 columns."""
+    if not rows:
+        return
+    from roorient.cli.columns import print_table
+    from roorient.cli.report_format import show_id
+
+    for what, keys, digits, unit in (("projection centres", ("X", "Y", "Z"), 9, "length"),
+                                     ("rotations", ("omega", "phi", "kappa"), 6, "angle")):
+        names = [{"omega": "ω", "phi": "φ", "kappa": "κ"}.get(k, k) for k in keys]
+        std = any(p.get("s" + keys[0]) is not None for p in rows)
+        cols = [("photo", "left"), *((c, "right") for c in names),
+                *(((f"s{c}", "right") for c in names) if std else ())]
+        print_table(con, cols, [
+            [show_id(p["photo"]), *(_num(p.get(k), digits) for k in keys),
+             *((_num(p.get("s" + k), 3) for k in keys) if std else ())] for p in rows],
+            title=f"  photos: {what} ({units.get(unit, '')})")
 
 
 def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:

@@ -46,25 +46,23 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
 
     if write_data(out, doc, fmt_name, lambda: doc["photos"]):
         return
-    from rich.table import Table
+    from roorient.cli.columns import print_table
 
     con = console(out)
     u = doc["units"]
     con.print(f"[bold]strip of {doc['models']} models of {doc['layout']}[/] (N = {doc['n']}), "
               f"image std sigma0 = {_num(doc['sigma0'])} {u['length']}")
-    t = Table(show_edge=False, pad_edge=False,
-              title=f"predicted std (lengths in {u['length']} at model scale, angles in "
-                    f"{u['angle']}; pts max: the largest std of the points of the model that "
-                    "ends at the photo)")
-    for col in ("photo", "models", "sX", "sY", "sZ", "sω", "sφ", "sκ", "s(scale)",
-                "pts max sX", "pts max sY", "pts max sZ"):
-        t.add_column(col, justify="right")
-    for r in doc["photos"]:
-        t.add_row(str(r["photo"]), str(r["models"]),
-                  *(_num(r[k]) for k in ("sX", "sY", "sZ", "somega", "sphi", "skappa",
-                                         "scale_std", "points_sX", "points_sY",
-                                         "points_sZ")))
-    con.print(t)
+    con.print(f"  predicted std: lengths in {u['length']} at model scale, angles in "
+              f"{u['angle']};")
+    con.print("  pts max: the largest std of the points of the model that ends at the photo")
+    names = ("photo", "models", "sX", "sY", "sZ", "s(scale)", "sω", "sφ", "sκ",
+             "pts max sX", "pts max sY", "pts max sZ")
+    rows = [[str(r["photo"]), str(r["models"]),
+             *(_num(r[k]) for k in ("sX", "sY", "sZ", "scale_std", "somega", "sphi", "skappa",
+                                    "points_sX", "points_sY", "points_sZ"))]
+            for r in doc["photos"]]
+    print_table(con, [(c, "right") for c in names], rows, keys=2,
+                groups=[[2, 3, 4, 5], [6, 7, 8], [9, 10, 11]])
     tg = doc.get("target")
     if tg is not None:
         tried = ", ".join(f"N = {x['n']}: {_num(x['end_error'])}" for x in tg["tried"])

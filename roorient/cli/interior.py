@@ -42,12 +42,13 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         con.print(f"[bold red]{title}: FAILED[/]  {show_id(rec.get('error'))}")
         return
     units = rec["units"]
-    con.print(f"[bold]{title}[/]  {rec['transform']}: measured (u, v) -> fiducial (x, y) mm")
+    con.print(f"[bold]{title}[/]")
+    con.print(f"  {rec['transform']}: measured (u, v) -> fiducial (x, y) mm")
     st = rec["statistics"]
     gt = st.get("global_test")
     con.print(f"  N = {rec['n']} fiducials   redundancy = {rec['redundancy']}   s0 = "
-              f"{_num(rec['s0'], 4)} ({units['s0']})   rmse x = {_num(rec['rmse']['x'], 4)}"
-              f"  y = {_num(rec['rmse']['y'], 4)} mm")
+              f"{_num(rec['s0'], 4)} ({units['s0']})")
+    con.print(f"  rmse x = {_num(rec['rmse']['x'], 4)}  y = {_num(rec['rmse']['y'], 4)} mm")
     if gt is not None:
         con.print(f"  global test: T = {_num(gt['statistic'], 4)}, chi2({gt['dof']}) interval "
                   f"[{_num(gt['chi2_interval'][0], 4)}, {_num(gt['chi2_interval'][1], 4)}]: "
@@ -59,22 +60,24 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         t.add_row(name, _num(p["value"], 10), _num(p["std"], 3))
     con.print(t)
     d = rec["derived"]
-    con.print(f"  scale x = {_num(d['scale_x'], 8)}  y = {_num(d['scale_y'], 8)} mm per unit"
-              f"   rotation = {_num(d['rotation'], 6)}   non-orthogonality = "
-              f"{_num(d['non_orthogonality'], 4)} {units['angle']}"
-              f"{'   mirrored (left-handed marks)' if d['mirrored'] else ''}")
+    con.print(f"  scale x = {_num(d['scale_x'], 8)}  y = {_num(d['scale_y'], 8)} mm per unit")
+    if d["mirrored"]:
+        con.print("  mirrored (left-handed marks)")
+    con.print(f"  rotation = {_num(d['rotation'], 6)}   non-orthogonality = "
+              f"{_num(d['non_orthogonality'], 4)} {units['angle']}")
     if rec.get("residuals"):
         test = "w" if st["test"] == "baarda_w" else "tau"
-        r = Table(title=f"residuals (fitted - calibrated, mm); |{test}| critical "
-                  f"{_num(st['critical_value'], 4)}", show_edge=False, pad_edge=False)
-        r.add_column("fiducial")
-        for col in ("vx", "vy", "r_x", "r_y", f"{test}_x", f"{test}_y", ""):
-            r.add_column(col, justify="right")
-        for row in rec["residuals"]:
-            r.add_row(show_id(row["fiducial"]), f"{row['vx']:.4f}", f"{row['vy']:.4f}",
-                      f"{row['r_x']:.3f}", f"{row['r_y']:.3f}", _num(row["w_x"], 3),
-                      _num(row["w_y"], 3), "outlier" if row["outlier"] else "")
-        con.print(r)
+        from roorient.cli.columns import print_table
+
+        cols = [("fiducial", "left"), *((c, "right") for c in (
+            "vx", "vy", "r_x", "r_y", f"{test}_x", f"{test}_y")), ("", "left")]
+        print_table(con, cols, [
+            [show_id(row["fiducial"]), f"{row['vx']:.4f}", f"{row['vy']:.4f}",
+             f"{row['r_x']:.3f}", f"{row['r_y']:.3f}", _num(row["w_x"], 3),
+             _num(row["w_y"], 3), "outlier" if row["outlier"] else ""]
+            for row in rec["residuals"]],
+            title=f"  residuals (fitted - calibrated, mm); |{test}| critical "
+                  f"{_num(st['critical_value'], 4)}")
     for rej in st.get("rejected") or []:
         con.print(f"  rejected by snooping: fiducial {show_id(rej['fiducial'])} "
                   f"(line {rej['line']}), "

@@ -70,8 +70,9 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
     units = rec["units"]
     state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
     criterion = rec.get("criterion", "parallax")
-    shown = "" if criterion == "parallax" else f"   criterion: {criterion}"
-    con.print(f"[bold]{title}[/]  {state}{shown}")
+    con.print(f"[bold]{title}[/]  {state}")
+    if criterion != "parallax":
+        con.print(f"  criterion: {criterion}")
     adj = result.adjustment if result is not None else None
     if adj is not None:
         verdict = dict(adj.verdict)
@@ -121,13 +122,15 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
     corr = rec.get("correlation")
     if corr and rec.get("criterion", "parallax") != "parallax":
         names = [PRETTY[n] for n in PRETTY]
-        con.print("  correlation (lower triangle): " + "   ".join(
+        con.print(f"  correlation (lower triangle of {', '.join(names)}):")
+        con.print("    " + "  ".join(
             f"{names[i]}: " + " ".join(f"{corr[i][j]:.2f}" for j in range(i))
             for i in range(1, 5)))
     if rec.get("image_rms"):
         rms = rec["image_rms"]
-        con.print(f"  image residual rms: x1 {_num(rms['x1'], 4)}  y1 {_num(rms['y1'], 4)}  "
-                  f"x2 {_num(rms['x2'], 4)}  y2 {_num(rms['y2'], 4)}  all {_num(rms['all'], 4)}")
+        con.print(f"  image residual rms: all {_num(rms['all'], 4)}")
+        con.print(f"    left x1 {_num(rms['x1'], 4)}  y1 {_num(rms['y1'], 4)}   "
+                  f"right x2 {_num(rms['x2'], 4)}  y2 {_num(rms['y2'], 4)}")
     for line in rejected_lines(rec):
         con.print(f"  {line}")
     if rec.get("points"):

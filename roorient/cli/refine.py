@@ -13,25 +13,39 @@ COLUMNS = ("photo", "point", "x_fiducial", "y_fiducial", "dx_radial", "dy_radial
            "dx_curvature", "dy_curvature", "x", "y")
 
 
-def render(con: Any, rows: list[dict[str, Any]], camera: Any) -> None:
-    from rich.table import Table
+#: the corrections, each added to the fiducial coordinate (the -v table)
+CORRECTIONS = COLUMNS[4:12]
 
+
+def render(con: Any, rows: list[dict[str, Any]], camera: Any, verbose: bool = False) -> None:
+    """The refined coordinates with the sum of the corrections (dx, dy); ``verbose``: each
+    correction in a table of its own."""
+    from roorient.cli.columns import print_table
     from roorient.cli.report_format import show_id
 
-    con.print(f"[bold]refined image coordinates[/] (mm; camera {show_id(camera.source)}, c = "
-              f"{camera.focal:g}, principal point {camera.principal_point[0]:g}, "
-              f"{camera.principal_point[1]:g}); corrections are added: x = x_fiducial - xp + dx")
-    con.print("  rad radial, dec decentering, ref refraction, curv earth curvature")
-    t = Table(show_edge=False, pad_edge=False)
-    for col in COLUMNS:
-        label = col.replace("_fiducial", "_fid").replace("decentering", "dec").replace(
-            "refraction", "ref").replace("curvature", "curv").replace("radial", "rad")
-        t.add_column(label, justify="left" if col in ("photo", "point") else "right")
-    for row in rows:
-        t.add_row(show_id(row["photo"]), show_id(row["point"]), *(
-            f"{row[c]:.4f}" if c in ("x_fiducial", "y_fiducial", "x", "y") else f"{row[c]:.5f}"
-            for c in COLUMNS[2:]))
-    con.print(t)
+    con.print(f"[bold]refined image coordinates[/] (mm; camera {show_id(camera.source)})")
+    con.print(f"  c = {camera.focal:g}, principal point {camera.principal_point[0]:g}, "
+              f"{camera.principal_point[1]:g}; x = x_fiducial - xp + dx")
+    ids = [[show_id(row["photo"]), show_id(row["point"])] for row in rows]
+    cols = [("photo", "left"), ("point", "left"),
+            *((c, "right") for c in ("x_fid", "y_fid", "dx [µm]", "dy [µm]", "x", "y"))]
+    print_table(con, cols, [
+        [*k, f"{row['x_fiducial']:.4f}", f"{row['y_fiducial']:.4f}",
+         f"{1000 * sum(row[c] for c in CORRECTIONS[0::2]):.2f}",
+         f"{1000 * sum(row[c] for c in CORRECTIONS[1::2]):.2f}", f"{row['x']:.4f}",
+         f"{row['y']:.4f}"]
+        for k, row in zip(ids, rows)], keys=2)
+    if not verbose:
+        con.print("  dx, dy: the sum of the corrections, µm (-v: each of them, mm)")
+        return
+    con.print("  the corrections (mm): rad radial, dec decentering, ref refraction, curv earth "
+              "curvature")
+    cols = [("photo", "left"), ("point", "left"), *(
+        (c.replace("decentering", "dec").replace("refraction", "ref").replace(
+            "curvature", "curv").replace("radial", "rad"), "right") for c in CORRECTIONS)]
+    print_table(con, cols, [[*k, *(f"{row[c]:.5f}" for c in CORRECTIONS)]
+                            for k, row in zip(ids, rows)], keys=2,
+                groups=[[2, 3, 4, 5], [6, 7, 8, 9]])
 
 
 @click.command()
@@ -40,6 +54,7 @@ def render(con: Any, rows: list[dict[str, Any]], camera: Any) -> None:
 @options.marks_opt
 @options.transform_opt
 @options.mark_sigma_opt
+@options.verbose_opt
 @options.format_opt
 @options.output_opt
 @options.config_opt
@@ -71,7 +86,7 @@ def refine(ctx: click.Context, **_: Any) -> int:
         raise click.UsageError("--camera is required")
     settings.check_mode(s, "no marks" if s["marks"] is None else "--marks",
                         {"--marks": ("marks", "transform", "mark_sigma"), "no marks": ()},
-                        common=("file", "camera", "fmt", "output", "config_path"),
+                        common=("file", "camera", "fmt", "output", "config_path", "verbose"),
                         label="coordinates already in the fiducial system (no --marks)")
     camera = read_camera(s["camera"])
     warnings: list[str] = []
@@ -97,7 +112,7 @@ def refine(ctx: click.Context, **_: Any) -> int:
     fmt_name = settings.text_format(s)
     with Output(s["output"], inputs=(file,)) as out:
         if fmt_name == "table":
-            render(console(out), rows, camera)
+            render(console(out), rows, camera, verbose=bool(s["verbose"]))
             return 0
         if fmt_name == "json":
             writer: Any = JsonWriter(out, "roorient/refine/1", key="points")

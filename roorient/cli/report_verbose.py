@@ -35,7 +35,8 @@ def render(con: Any, res: Any, units: dict[str, str], angle_unit: str,
 
     x_d, y_d, z_d = res.centre
     con.print(f"  rotation centre ({res.centre_mode}): x_d = {num(x_d)}, y_d = {num(y_d)}, "
-              f"z_d = {num(z_d)}   base b = {num(res.base)} {units['length']}")
+              f"z_d = {num(z_d)}")
+    con.print(f"  base b = {num(res.base)} {units['length']}")
     con.print(f"  largest correlation (centred) = "
               f"{clean_num(value_of(res.max_correlation), NOISE, 3)}   "
               f"condition = {num(value_of(res.condition), 4)}")
@@ -72,7 +73,8 @@ def _settings(con: Any, res: Any) -> None:
     gt = res.global_test
     if gt:
         con.print(f"  global test (two-sided, alpha = {num(gt.alpha, 3)}): T = vᵀPv/σ0² = "
-                  f"{num(gt.statistic, 5)}, χ²({gt.dof}) in [{num(gt.chi2_lower, 5)}, "
+                  f"{num(gt.statistic, 5)}")
+        con.print(f"    χ²({gt.dof}) in [{num(gt.chi2_lower, 5)}, "
                   f"{num(gt.chi2_upper, 5)}], p {p_text(gt.p_value)}")
     st = obs.critical_values()
     name = "Baarda w" if obs.test == "baarda_w" else "Pope τ"
@@ -89,35 +91,35 @@ def _settings(con: Any, res: Any) -> None:
 
 
 def _residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None:
-    from rich.table import Table
+    from roorient.cli.columns import print_table
 
     lu = units["length"]
     obs = res.obs_stats
     test = "w" if obs.test == "baarda_w" else "τ"
-    r = Table(show_edge=False, pad_edge=False)
-    for col in ("point", f"v [{lu}]", "weight", "r [%]", test, "t", f"blunder [{lu}]",
-                f"MDB [{lu}]", "markers"):
-        r.add_column(show_id(col), justify="left" if col in ("point", "markers") else "right")
+    names = ("point", f"v [{lu}]", "weight", "r [%]", test, "t", f"blunder [{lu}]",
+             f"MDB [{lu}]", "markers")
     cols = {key: scaled(getattr(obs, key), 1.0) for key in ("r", "w", "t", "blunder", "mdb")}
     v, weights = scaled(res.v, 1.0), scaled(res.weights, 1.0)
+    rows = []
     for i, point in enumerate(labels([show_id(p) for p in res.points])):
         marks = " ".join(obs.markers(i))
         ri = cols["r"][i]
-        r.add_row(point, num(v[i], 4), num(weights[i], 4),
-                  num(None if ri is None else 100 * ri, 3), num(cols["w"][i], 3),
-                  num(cols["t"][i], 3), num(cols["blunder"][i], 3), num(cols["mdb"][i], 3),
-                  f"[bold red]{marks}[/]" if obs.outlier[i] else marks)
-    con.print(r)
-    e = Table(title=None, show_edge=False, pad_edge=False)
-    e.add_column("MDB effect")
+        rows.append([point, num(v[i], 4), num(weights[i], 4),
+                     num(None if ri is None else 100 * ri, 3), num(cols["w"][i], 3),
+                     num(cols["t"][i], 3), num(cols["blunder"][i], 3), num(cols["mdb"][i], 3),
+                     f"[bold red]{marks}[/]" if obs.outlier[i] else marks])
+    print_table(con, [(show_id(c), "left" if c in ("point", "markers") else "right")
+                      for c in names], rows, groups=[[1, 2, 3, 4, 5, 8], [6, 7]])
+    heads = [("MDB effect", "left")]
     for name in ELEMENTS:
         unit = units["angle"] if name in ANGLES else lu
-        e.add_column(show_id(f"{PRETTY[name]} [{unit}]"), justify="right")
-    e.add_column("base db_y, db_z", justify="right")
+        heads.append((show_id(f"{PRETTY[name]} [{unit}]"), "right"))
+    heads += [(show_id(f"base db_y [{lu}]"), "right"), (show_id(f"base db_z [{lu}]"), "right")]
+    rows = []
     for i, point in enumerate(labels([show_id(p) for p in res.points])):
         eff = scaled(obs.effect[i], k)
         beff = scaled(obs.base_effect[i], k)
         ref = NOISE * max((abs(x) for x in eff + beff if x is not None), default=0.0)
-        e.add_row(point, *[clean_num(x, ref, 3) for x in eff],
-                  f"{clean_num(beff[0], ref, 3)}, {clean_num(beff[1], ref, 3)}")
-    con.print(e)
+        rows.append([point, *[clean_num(x, ref, 3) for x in eff],
+                     clean_num(beff[0], ref, 3), clean_num(beff[1], ref, 3)])
+    print_table(con, heads, rows, groups=[[1, 2, 3, 4, 5], [6, 7]])

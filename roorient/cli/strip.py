@@ -71,22 +71,23 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
     # the units go into the titles, so that the headers stay short
     what = (f"m0 and lengths in {ru}, angles in {unit}" if m0_length else
             f"lengths in {ru}, angles in {unit}" if ru else f"angles in {unit}")
+    from roorient.cli.columns import print_table
+
     heads = ["model", "N", "m0", *(PRETTY[e] for e in ELEMENTS), "worst test"]
-    t = Table(title=show_id(f"models: base-centred elements ({what})"), show_edge=False,
-              pad_edge=False)
-    for col in heads:
-        t.add_column(col, justify="left" if col == "model" else "right",
-                     overflow="fold", no_wrap=col != "model")
+    rows = []
     for r in doc["models"]:
         worst = _num(r["worst_test"], 3)
         if r.get("worst_point") is not None:
             worst += f" {show_id(str(r['worst_point']))}"
-        flags = f" [{', '.join(r['flags'])}]" if r["flags"] else ""
-        t.add_row(show_id(str(r["model"]) + flags), str(r["n"]),
-                  _num(None if r["m0"] is None else r["m0"] * mk, 3),
-                  *(_num(None if r[e] is None else r[e] * (ak if e in ANGLES else k), 3)
-                    for e in ELEMENTS), worst)
-    con.print(t)
+        rows.append([show_id(str(r["model"])) + (" *" if r["flags"] else ""), str(r["n"]),
+                     _num(None if r["m0"] is None else r["m0"] * mk, 3),
+                     *(_num(None if r[e] is None else r[e] * (ak if e in ANGLES else k), 3)
+                       for e in ELEMENTS), worst])
+    print_table(con, [(c, "left" if c == "model" else "right") for c in heads], rows,
+                title=show_id(f"models: base-centred elements ({what})"))
+    for r in doc["models"]:  # the flags under the table: the model column stays narrow
+        if r["flags"]:
+            con.print(f"  * {show_id(str(r['model']))}: {show_id(', '.join(r['flags']))}")
     s = Table(title=f"strip: {strip['adjusted']} adjusted, {strip['failed']} failed "
               "(the units above)", show_edge=False, pad_edge=False)
     quantities = [("m0", strip["m0"], mk)] + [
@@ -102,6 +103,7 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
         s.add_row(stat, *cells)
     con.print(s)
     out = strip["m0_outliers"]
-    con.print(f"models whose m0 stands out ({strip['outlier_rule']}): "
-              + (", ".join(f"{show_id(str(o['model']))} (m0 = {_num(o['m0'] * mk, 3)}, "
-                           f"z = {o['robust_z']:.1f})" for o in out) if out else "none"))
+    listed = ", ".join(f"{show_id(str(o['model']))} (m0 = {_num(o['m0'] * mk, 3)}, "
+                       f"z = {o['robust_z']:.1f})" for o in out)
+    con.print(f"models whose m0 stands out ({strip['outlier_rule']}):"
+              + (f"\n  {listed}" if out else " none"))

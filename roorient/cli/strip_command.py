@@ -19,34 +19,33 @@ def flatten(rec: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def render(con: Any, rec: dict[str, Any]) -> None:
-    from rich.table import Table
-
+    from roorient.cli.columns import print_table
     from roorient.cli.report_format import show_id
 
     u = rec["units"]
     s0 = rec["sigma0"]
     con.print(f"[bold]strip of {len(rec['photos'])} photos, {len(rec['models'])} models[/]  "
-              f"(sigma0 = {_num(s0['value'], 4)}, {s0['source']}; lengths in {u['length']}, "
-              f"angles in {u['angle']})")
-    t = Table(title="models", show_edge=False, pad_edge=False)
-    for col in ("model", "N", "m0", "scale", "s(scale)", "transfer", "max |discrepancy|"):
-        t.add_column(col, justify="left" if col == "model" else "right")
+              f"(sigma0 = {_num(s0['value'], 4)}, {s0['source']})")
+    con.print(f"  lengths in {u['length']}, angles in {u['angle']}")
+    cols = [(c, "left" if c == "model" else "right") for c in
+            ("model", "N", "m0", "scale", "s(scale)", "transfer", "max |discrepancy|")]
+    rows = []
     for m in rec["models"]:
         disc = [max(abs(d["dX"]), abs(d["dY"]), abs(d["dZ"])) for d in m["discrepancies"]]
-        t.add_row(show_id(f"{m['left']}-{m['right']}"), str(m["n"]), _num(m["m0"], 4),
-                  _num(m["scale"]["value"], 8), _num(m["scale"]["std"], 3),
-                  str(len(m["transfer_points"])), _num(max(disc), 3) if disc else "—")
-    con.print(t)
-    p = Table(title="photos (projection centres and rotations, with their std)",
-              show_edge=False, pad_edge=False)
-    for col in ("photo", "X", "Y", "Z", "ω", "φ", "κ", "sX", "sY", "sZ", "sω", "sφ", "sκ"):
-        p.add_column(col, justify="left" if col == "photo" else "right")
-    for ph in rec["photos"]:
-        p.add_row(show_id(ph["photo"]), *(_num(ph[k], 7) for k in ("X", "Y", "Z")),
-                  *(_num(ph[k], 5) for k in ("omega", "phi", "kappa")),
-                  *(_num(ph.get(k), 3) for k in ("sX", "sY", "sZ", "somega", "sphi",
-                                                 "skappa")))
-    con.print(p)
+        rows.append([show_id(f"{m['left']}-{m['right']}"), str(m["n"]), _num(m["m0"], 4),
+                     _num(m["scale"]["value"], 8), _num(m["scale"]["std"], 3),
+                     str(len(m["transfer_points"])), _num(max(disc), 3) if disc else "—"])
+    print_table(con, cols, rows, title="models")
+    photos = [show_id(ph["photo"]) for ph in rec["photos"]]  # position and angles apart
+    for what, keys, digits in (("projection centres", ("X", "Y", "Z"), 7),
+                               ("rotations", ("omega", "phi", "kappa"), 5)):
+        names = [{"omega": "ω", "phi": "φ", "kappa": "κ"}.get(k, k) for k in keys]
+        cols = [("photo", "left"), *((c, "right") for c in names),
+                *((f"s{c}", "right") for c in names)]
+        rows = [[name, *(_num(ph[k], digits) for k in keys),
+                 *(_num(ph.get("s" + k), 3) for k in keys)]
+                for name, ph in zip(photos, rec["photos"])]
+        print_table(con, cols, rows, title=f"photos: {what} and their std")
     if rec.get("absolute"):
         from roorient.cli.absolute import render as render_absolute
 
