@@ -16,11 +16,11 @@ CASES = [
 ]
 
 
-def run80(args, columns="80"):
+def run80(args, columns="80", cwd=None):
     env = dict(os.environ, COLUMNS=columns)
     env.pop("ROORIENT_CONFIG", None)
     proc = subprocess.run([sys.executable, "-m", "roorient", *args], capture_output=True,
-                          text=True, env=env)
+                          text=True, env=env, cwd=cwd)
     return proc
 
 
@@ -186,3 +186,143 @@ def test_readme_shows_the_quick_start_output_as_printed():
     while printed and not printed[-1]:  # the blank line that ends a report
         printed.pop()
     assert [q.rstrip() for q in quoted] == printed
+
+
+#: issue 24: every default table of the newer commands, with -v and with warnings
+NEWER = [
+    ["adjust", "samples/model20.csv", "-v", "--format", "table"],
+    ["adjust", "samples/blunder20.csv", "-v", "--snoop", "--sigma0", "1", "--format", "table"],
+    ["adjust", "samples/strip-manifest.yaml", "--summary", "--format", "table"],
+    ["orient", "samples/orient_pair_mismatch.csv", "--format", "table"],
+    ["orient", "samples/orient_pair_calgary.csv", "--criterion", "collinearity", "--format",
+     "table"],
+    ["orient", "samples/raw/obs.csv", "--camera", "samples/raw/camera.yaml", "--marks",
+     "samples/raw/marks.csv", "--format", "table"],
+    ["interior", "samples/raw/marks.csv", "--camera", "samples/raw/camera.yaml", "--format",
+     "table"],
+    ["refine", "samples/raw/obs.csv", "--camera", "samples/raw/camera.yaml", "--marks",
+     "samples/raw/marks.csv", "--format", "table"],
+    ["refine", "samples/raw/obs.csv", "--camera", "samples/raw/camera.yaml", "--marks",
+     "samples/raw/marks.csv", "-v", "--format", "table"],
+    ["strip", "samples/strips/strip6.csv", "--format", "table"],
+    ["strip", "samples/strips/strip6-blunder.csv", "--snoop", "--format", "table"],
+    ["strip", "samples/strips/strip6.csv", "--control", "samples/strips/strip6-control.csv",
+     "--sigma0", "1", "--format", "table"],
+    ["design", "--strip", "6", "--layout", "20", "--sigma0", "0.005", "--format", "table"],
+    ["design", "--strip", "6", "--format", "table"],
+    ["simulate", "--layout", "20", "--seed", "1"],
+]
+
+
+def _natural(args, tmp_path=None):
+    """The output at 300 columns (nothing wrapped or squeezed) and at 80."""
+    return run80(args, "300"), run80(args, "80")
+
+
+@pytest.mark.parametrize("args", NEWER, ids=[" ".join(a[:3]) + f" {i}"
+                                             for i, a in enumerate(NEWER)])
+def test_newer_tables_fit_80_columns_unwrapped(args):
+    """No line over 80 columns, no cut number, and the same text at 300 columns as at 80:
+    nothing fits only because rich wrapped or squeezed it."""
+    wide, narrow = _natural(args)
+    assert wide.returncode == 0, wide.stderr
+    lines = wide.stdout.splitlines()
+    assert lines
+    for line in lines:
+        assert len(line) <= 80 and "…" not in line, line
+    assert narrow.stdout == wide.stdout
+
+
+def test_absolute_table_fits_80_columns(tmp_path):
+    import shutil
+
+    pair = tmp_path / "pair.json"
+    assert run80(["orient", "samples/orient_pair.csv", "--bx", "92", "--format", "json", "-o",
+                  str(pair)]).returncode == 0
+    shutil.copy("samples/strips/orient_pair-control.csv", tmp_path / "control.csv")
+    for extra in ([], ["--sigma0", "1"]):
+        args = ["absolute", "pair.json", "--control", "control.csv", *extra, "--format", "table"]
+        wide, narrow = run80(args, "300", tmp_path), run80(args, "80", tmp_path)
+        assert wide.returncode == 0, wide.stderr
+        for line in wide.stdout.splitlines():
+            assert len(line) <= 80 and "…" not in line, line
+        assert narrow.stdout == wide.stdout
+
+
+def test_strip_photo_table_is_two_blocks_position_then_angles():
+    out = run80(["strip", "samples/strips/strip6.csv", "--format", "table"]).stdout
+    heads = [[c.strip() for c in ln.split("┃")] for ln in out.splitlines() if "┃" in ln]
+    assert ["photo", "X", "Y", "Z", "sX", "sY", "sZ"] in heads
+    assert ["photo", "ω", "φ", "κ", "sω", "sφ", "sκ"] in heads
+
+
+def test_print_table_splits_into_blocks_and_keeps_every_cell():
+    """The blocks of a table too wide: the key column repeated, every cell printed whole."""
+    import io
+
+    from rich.console import Console
+
+    from roorient.cli.columns import print_table
+
+    buf = io.StringIO()
+    con = Console(file=buf, width=80, no_color=True, color_system=None)
+    cols = [("id", "left"), *((f"c{i}", "right") for i in range(12))]
+    rows = [[f"r{j}", *(f"{(i + 1) * 1.234567e-3 * (j + 1):.6e}" for i in range(12))]
+            for j in range(3)]
+    print_table(con, cols, rows, groups=[[1, 2, 3], [4, 5, 6], [7, 8, 9], [10, 11, 12]])
+    text = buf.getvalue()
+    assert all(len(ln) <= 80 for ln in text.splitlines())
+    for row in rows:
+        for cell in row[1:]:
+            assert cell in text
+    heads = [[c.strip() for c in ln.split("┃")] for ln in text.splitlines() if "┃" in ln]
+    assert len(heads) > 1 and all(h[0] == "id" for h in heads)
+    assert heads[0][1:4] == ["c0", "c1", "c2"]  # whole groups, in order
+
+
+def _through_pty(args, cols=80, rows=50):
+    """The output of roorient on a pseudo-terminal of cols x rows (as a user sees it)."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
+    env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES",
+                                                            "ROORIENT_CONFIG")}
+    env["TERM"] = "dumb"
+    proc = subprocess.Popen([sys.executable, "-m", "roorient", *args], stdout=slave,
+                            stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 65536)
+        except OSError:
+            break
+        if not data:
+            break
+        chunks.append(data)
+    proc.wait()
+    os.close(master)
+    import re
+
+    text = b"".join(chunks).decode("utf-8", "replace").replace("\r\n", "\n")
+    return proc.returncode, re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", text)
+
+
+@pytest.mark.parametrize("args", [
+    ["strip", "samples/strips/strip6.csv"],
+    ["design", "--strip", "6", "--layout", "20", "--sigma0", "0.005"],
+    ["refine", "samples/raw/obs.csv", "--camera", "samples/raw/camera.yaml", "--marks",
+     "samples/raw/marks.csv"],
+    ["adjust", "samples/blunder20.csv", "-v"],
+], ids=["strip", "design strip", "refine", "adjust -v"])
+def test_through_a_pseudo_terminal_of_80_by_50(args):
+    code, text = _through_pty(args)
+    assert code == 0
+    lines = text.splitlines()
+    assert len(lines) > 10
+    for line in lines:
+        assert len(line) <= 80 and "…" not in line, line

@@ -38,8 +38,8 @@ def render(con: Any, rows: list[dict[str, Any]], camera: Any, verbose: bool = Fa
     if not verbose:
         con.print("  dx, dy: the sum of the corrections, µm (-v: each of them, mm)")
         return
-    con.print("  the corrections (mm): rad radial, dec decentering, ref refraction, curv earth "
-              "curvature")
+    con.print("  the corrections (mm): rad radial, dec decentering, ref refraction,")
+    con.print("  curv earth curvature")
     cols = [("photo", "left"), ("point", "left"), *(
         (c.replace("decentering", "dec").replace("refraction", "ref").replace(
             "curvature", "curv").replace("radial", "rad"), "right") for c in CORRECTIONS)]
