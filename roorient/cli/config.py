@@ -143,6 +143,7 @@ KEYS: dict[str, tuple[Callable[[Any], Any], str]] = {
     "height": (length, "a positive length up to 1e12"),
     "centre": (_centre, "'diagonal', 'base' or 'X,Y,Z' with |X|, |Y|, |Z| <= 1e12"),
     "sigma0": (_positive, "a positive number"),
+    "sigma_image": (_positive, "a positive number (the std of an image coordinate)"),
     "angle_unit": (_angle_unit, "rad, mrad, urad, gon, mgon, cc, deg or arcsec (or an alias: "
                    "degrees, grad, radians, ...)"),
     "format": (_choice("auto", "table", "json", "jsonl", "csv"), "auto, table, json, jsonl or csv"),

@@ -147,6 +147,12 @@ sigma0_opt = _option(
     "--sigma0", type=Setting("sigma0"), default=None, config_key="sigma0",
     help="A priori standard deviation of unit weight: the std of the elements then use "
     "it, not m0 (design needs it to give the std).")
+sigma_image_opt = _option(
+    "--sigma-image", "sigma_image", type=Setting("sigma_image"), default=None,
+    config_key="sigma_image",
+    help="Std of every image coordinate (image unit, e.g. 0.005 mm), as a sigma column: "
+    "each criterion derives its observations' std from it (the y-parallax's is about "
+    "sqrt(2) S); --sigma0 then defaults to 1 (docs/orient.md#weights).")
 method_opt = _option(
     "--method", type=click.Choice(["auto", "qr", "cholesky"]), default=None,
     config_key="method",

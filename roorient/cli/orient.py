@@ -227,6 +227,7 @@ def _coplanarity_residuals(con: Any, rec: dict[str, Any], ru: str, kv: float) ->
 @options.marks_opt
 @options.transform_opt
 @options.sigma0_opt
+@options.sigma_image_opt
 @options.criterion_opt
 @options.snoop_opt
 @options.robust_opt
@@ -288,12 +289,21 @@ def orient(ctx: click.Context, **_: Any) -> int:
     try:
         robust = s["robust"] if s["robust"] not in (None, "none") else None
         result = orient_pair(pair, focal=focal, bx=bx, sigma0=s["sigma0"],
+                             sigma_image=s["sigma_image"],
                              tol=tol if tol is not None else TOL,
                              max_iter=max_iter if max_iter is not None else MAX_ITER,
                              criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust)
         for w in result.warnings:
             settings.warn(w)
         rec = result.to_dict(angle_unit=unit, residuals=not no_residuals)
+        from roorient.relative.weighting import sigma0_hint
+
+        gt = result.adjustment.global_test if result.adjustment is not None else None
+        hint = sigma0_hint(s["sigma0"], s["sigma_image"], pair.sigma is not None,
+                           s["criterion"], None if not gt else bool(gt.passed))
+        if hint:
+            settings.warn(hint)
+            warnings.append(hint)
         noted = [*s.notes, *warnings, *rec.get("warnings", [])]  # in the record, as on stderr
         if noted:
             rec["warnings"] = noted

@@ -179,15 +179,22 @@ def m0_text(m0: float | None, unit: str, weighting: str, digits: int = 3) -> str
 
 def wrapped(con: Any, text: str, indent: int = 2) -> None:
     """One paragraph, wrapped at 80 columns with a hanging indent (words are never cut;
-    ``text`` holds markup tags without spaces)."""
+    ``text`` holds markup tags without spaces).  The plain text is wrapped, then each
+    line gets its styles back: a tag takes no column on any line."""
     import textwrap
 
     from rich.text import Text
 
     pad = " " * indent
-    tags = len(text) - len(Text.from_markup(text).plain)  # the tags take no column
-    con.print(textwrap.fill(text, width=80 + tags, initial_indent=pad, subsequent_indent=pad,
-                            break_long_words=False, break_on_hyphens=False), soft_wrap=True)
+    styled = Text.from_markup(text)
+    lines = textwrap.wrap(styled.plain, width=80, initial_indent=pad, subsequent_indent=pad,
+                          break_long_words=False, break_on_hyphens=False)
+    at = 0
+    for line in lines:
+        body = line[indent:]
+        start = styled.plain.index(body, at)
+        at = start + len(body)
+        con.print(Text(pad) + styled[start:at], soft_wrap=True)
 
 
 def global_line(res: Any) -> str:

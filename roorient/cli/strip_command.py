@@ -73,6 +73,7 @@ def write(rec: dict[str, Any], fmt_name: str, out: Any) -> None:
 @options.transform_opt
 @options.control_opt
 @options.sigma0_opt
+@options.sigma_image_opt
 @options.criterion_opt
 @options.snoop_opt
 @options.robust_opt
@@ -148,6 +149,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
             raise click.BadParameter(f"{value}; expected a positive number", param_hint=name)
     robust = s["robust"] if s["robust"] not in (None, "none") else None
     res = orient_strip(obs, photos, focal=focal, bx=s["bx"], sigma0=s["sigma0"],
+                       sigma_image=s["sigma_image"],
                        criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust)
     from roorient.cli.orient import rejected_lines
 

@@ -78,6 +78,7 @@ from roorient.relative.rays import (
     rays,
 )
 from roorient.relative.result import CRITERIA, OrientResult
+from roorient.relative.weighting import sigma0_for, with_sigma_image
 from roorient.result import AdjustmentResult
 from roorient.rotation import angles_from_matrix, rotation_matrix, small_rotation
 
@@ -224,11 +225,16 @@ def orient_pair(
     criterion: str = "parallax",
     snoop: bool = False,
     robust: str | None = None,
+    sigma_image: float | None = None,
 ) -> OrientResult:
     """Orient one pair by ``criterion`` (parallax, coplanarity, collinearity; see
     ``roorient.relative.result.CRITERIA``).  Raises InputError/ModelError for unusable
     input; a run that does not converge returns a result with ``converged=False``,
     ``status='failed'`` and the iteration history.
+
+    ``sigma_image``: the std of every image coordinate (as a sigma column); each
+    criterion derives its observations' std from it and sigma0 defaults to 1
+    (``roorient.relative.weighting``).
 
     ``snoop``/``robust`` reject blunders through the adjust code
     (``roorient.adjustment.robust``) on every iteration of eq. (1); see
@@ -237,6 +243,8 @@ def orient_pair(
     """
     if criterion not in CRITERIA:
         raise InputError(f"criterion {criterion!r}; expected one of {', '.join(CRITERIA)}")
+    pair = with_sigma_image(pair, sigma_image)
+    sigma0 = sigma0_for(sigma0, sigma_image)
     p = check_pair(pair, focal, bx)
     check_lines(p)
     warnings = image_warnings(p)

@@ -91,13 +91,21 @@ def obs_index(obs: Observations) -> dict[tuple[str, str], int]:
 def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
                  focal: float | None = None, bx: float | None = None,
                  sigma0: float | None = None, std: bool = True, criterion: str = "parallax",
-                 snoop: bool = False, robust: str | None = None) -> StripResult:
+                 snoop: bool = False, robust: str | None = None,
+                 sigma_image: float | None = None) -> StripResult:
     """Orient every consecutive pair (``orient_pair`` with ``criterion``, ``snoop``,
     ``robust``), join the models and propagate their covariance.
 
     A point that a pair's snooping / robust estimation rejects is left out of that model:
     it carries no scale (it is no transfer point of that model) and does not enter the
-    strip's coordinates of the point; the record names it under the model."""
+    strip's coordinates of the point; the record names it under the model.
+
+    ``sigma_image``: the std of every image coordinate (``roorient.relative.weighting``);
+    sigma0 then defaults to 1."""
+    from roorient.relative.weighting import sigma0_for, with_sigma_image
+
+    obs = with_sigma_image(obs, sigma_image)
+    sigma0 = sigma0_for(sigma0, sigma_image)
     order = photos if photos is not None else obs.photo_order()
     known = set(obs.photos)
     for p in order:
