@@ -133,7 +133,9 @@ def interior(ctx: click.Context, **_: Any) -> int:
     if s["camera"] is None:
         raise click.UsageError("--camera is required: the calibrated fiducials are in it")
     camera = read_camera(s["camera"])
-    warnings: list[str] = []
+    from roorient.plausible import camera_warnings
+
+    warnings: list[str] = camera_warnings(camera)
     file = s["file"]
     photos = read_marks(sys.stdin.buffer if file == "-" else file,
                         name="<stdin>" if file == "-" else None, warnings=warnings)

@@ -316,6 +316,19 @@ def orient(ctx: click.Context, **_: Any) -> int:
                "status": "failed", "error": str(exc), "line": exc.line,
                "criterion": s["criterion"], "n": pair.n,
                "redundancy": max(pair.n - 5, 0), "units": {"angle": unit}}
+    from roorient import plausible
+
+    if s["criterion"] == "parallax" and plausible.suspect(
+            rec["status"] != "ok", rec.get("m0"), pair.sigma is not None, pair.unit):
+        def swapped_m0(p: Any) -> float | None:
+            r = orient_pair(p, focal=focal, bx=bx, std=False)
+            return r.m0 if r.converged else None
+
+        swap = plausible.swapped_warning(pair, rec.get("m0") if rec["status"] == "ok"
+                                         else None, swapped_m0)
+        if swap:
+            settings.warn(swap)
+            rec.setdefault("warnings", []).append(swap)
     if rec["status"] != "ok":
         settings.error(f"pair '{rec['model']}' failed: {rec['error']}")
     out_ctx = Output(s["output"], inputs=(file,))

@@ -92,7 +92,10 @@ def _long_pair(s: Any, warnings: list[str]) -> ImagePair:
         raise InputError("--marks needs --camera: the calibrated fiducials are in it",
                          source=s["marks"])
     if s["camera"] is not None:
+        from roorient.plausible import camera_warnings
+
         camera = read_camera(s["camera"])
+        warnings += camera_warnings(camera)
     else:  # already refined: an identity camera (no corrections, principal point 0, 0)
         camera = Camera(focal=s["focal"] or 1.0)
     chosen = [by_id[str(left_id)], by_id[str(right_id)]]

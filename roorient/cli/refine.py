@@ -102,8 +102,20 @@ def refine(ctx: click.Context, **_: Any) -> int:
                 interiors[ph.photo] = interior_of(camera, marks[ph.photo],
                                                   transform=s["transform"],
                                                   sigma_measured=s["mark_sigma"])
+    from roorient import plausible
+
+    warnings += plausible.camera_warnings(camera)
+    if interiors is None:  # the coordinates should be mm in the fiducial system
+        import numpy as np
+
+        where = str(s["file"]) if file != "-" else "<stdin>"
+        warnings.append(plausible.format_warning(
+            np.concatenate([ph.x for ph in photos]) if photos else [],
+            np.concatenate([ph.y for ph in photos]) if photos else [], camera, where,
+            "give --marks (the measured fiducial marks) to transform them") or "")
     for w in warnings:
-        settings.warn(w)
+        if w:
+            settings.warn(w)
     refined = refine_photos(camera, photos, interiors, marks_source=s["marks"])
     rows = []
     for rp in refined:

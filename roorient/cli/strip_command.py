@@ -126,8 +126,10 @@ def strip(ctx: click.Context, **_: Any) -> int:
         from roorient.io.camera import read_camera
         from roorient.io.marks import read_marks
         from roorient.io.marks import read_observations as read_photos
+        from roorient.plausible import camera_warnings
 
         camera = read_camera(s["camera"])
+        warnings += camera_warnings(camera)
         rows = read_photos(s["file"], warnings=warnings)
         interiors = None
         if s["marks"] is not None:
