@@ -19,10 +19,18 @@ The convention (also stated in docs/development.md):
   copies of ``samples/``, ``scripts/`` and ``docs/`` (so ``-o`` never touches
   the checkout), with this interpreter's ``bin`` first on PATH, no
   ``ROORIENT_*`` variables and an empty user config.
-* A quoted line matches an output line when the two are equal after
-  collapsing runs of spaces and of table rules (``━``, ``─``), with every
-  number compared as a value: the words, ids, signs and exit codes exactly,
-  the numbers within a relative 1e-9 (``RTOL``).  The last digits of a
+* A quoted line matches an output line when the two are equal, whitespace and
+  table rules (``━``, ``─``) included (trailing spaces aside: an editor strips them),
+  with every number compared as a value: the words, ids, signs and exit codes
+  exactly, the numbers within a relative 1e-9 (``RTOL``).  Whitespace is exact
+  wherever the two numbers around it are spelled alike.  Where a quoted and a
+  printed number agree as values but are spelled with other widths (0.1 and
+  0.10000000000000001), the runs of spaces between that number and its neighbours
+  may differ, by no more than the difference of the widths, and only in length:
+  a table column padded for the wider spelling still matches, a misaligned one
+  (``a │ 1.5`` quoted for ``a     │ 1.5``) does not.  The tables round their
+  numbers to a few digits, so their widths do not change across machines; the
+  long spellings are in CSV and JSON, which have no padding.  The last digits of a
   17-digit number depend on the processor's floating-point kernels (an AMD
   EPYC prints 26.562759988305668 where the Xeon that made the page printed
   26.562759988305697), so no page's spelling of a float is compared across
@@ -146,8 +154,11 @@ def commands(block: Block) -> list[Command]:
 
 
 def normalise(line: str) -> str:
-    line = re.sub(r"[━─]+", "─", line)
-    return " ".join(line.split())
+    """A line as compared: as printed, without its trailing whitespace."""
+    return line.rstrip()
+
+
+_SPACES = re.compile(r" +")
 
 
 def _value(text: str) -> float:
@@ -165,8 +176,16 @@ def same_line(want: str, got: str, rtol: float = RTOL) -> bool:
     if want == got:
         return True
     wnum, gnum = NUMBER.findall(want), NUMBER.findall(got)
-    if len(wnum) != len(gnum) or NUMBER.split(want) != NUMBER.split(got):
+    if len(wnum) != len(gnum):
         return False
+    for i, (a, b) in enumerate(zip(NUMBER.split(want), NUMBER.split(got))):
+        if a == b:
+            continue  # the text between two numbers: exact, but for a number's width
+        slack = sum(abs(len(wnum[j]) - len(gnum[j])) for j in (i - 1, i)
+                    if 0 <= j < len(wnum))
+        if not slack or _SPACES.sub(" ", a) != _SPACES.sub(" ", b) \
+                or abs(len(a) - len(b)) > slack:
+            return False
     for w, g in zip(wnum, gnum):
         if w == g:
             continue
@@ -341,7 +360,9 @@ def test_ci_runs_the_readme_test_command():
 def test_the_matcher_is_strict():
     out = ["a = 1.5", "b = 2", "c = 3"]
     assert match(["a = 1.5", "b = 2", "c = 3"], out) is None
-    assert match(["a  =  1.5", "...", "c = 3"], out) is None
+    assert match(["a  =  1.5", "...", "c = 3"], out) is not None   # whitespace exactly
+    assert match(["a = 1.5   ", "...", "c = 3"], out) is None   # but for trailing spaces
+    assert match(["a = 1.5", "...", "c = 3"], ["a = 1.5", "x", "c = 3"]) is None
     assert match(["...", "b = 2", "..."], out) is None
     assert match(["a = 1.50", "..."], out) is None            # a number is compared as a value
     assert match(["a = 1.5000000000001", "..."], out) is None   # within RTOL
@@ -356,6 +377,12 @@ def test_the_matcher_is_strict():
     assert match(["...", "b = 2"], out) is not None           # and at the end
     assert match(["...", "c = 3", "...", "a = 1.5"], out) is not None   # in order
     assert "quoted 7, printed 2" in (match(["...", "b = 7", "..."], out) or "")
+    table = ["x     │ 0.1 │ 3", "━━━━━━╇━━━━━╇━━"]
+    assert match(["x │ 0.1 │ 3", "..."], table) is not None   # a misaligned table (interior.md)
+    assert match(["...", "━━━╇━━━━━╇━━"], table) is not None   # the rules exactly
+    # a number spelled wider (same value): the spaces beside it absorb the difference only
+    assert match(["x     │ 0.10 │ 3", "..."], table) is None
+    assert match(["x     │   0.10 │ 3", "..."], table) is not None
 
 
 LINK = re.compile(r"\]\(([^)\s]+)\)")
@@ -399,3 +426,17 @@ def test_no_pipe_into_head():
     bad = [f"{b.where}: $ {c.text}" for b in all_blocks(("console",)) for c in commands(b)
            if re.search(r"\|\s*head\b", c.text)]
     assert not bad, "\n".join(bad)
+
+
+def test_readme_tour_counts_its_commands():
+    """The tour says how many commands it shows (it said "Seven" and showed nine)."""
+    from roorient.cli.main import COMMANDS
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    tour = text.split("## A five-minute tour", 1)[1].split("\n## ", 1)[0]
+    words = {"Six": 6, "Seven": 7, "Eight": 8, "Nine": 9, "Ten": 10, "Eleven": 11,
+             "Twelve": 12}
+    said = re.search(r"\b(" + "|".join(words) + r") commands\b", tour)
+    assert said, "the tour does not say how many commands it shows"
+    shown = {m for m in re.findall(r"\*\*([a-z]+)\*\*", tour) if m in COMMANDS}
+    assert words[said.group(1)] == len(shown), sorted(shown)

@@ -97,6 +97,32 @@ def _has_py(path: str, data: bytes) -> bool:
     return any(PARALLAX.canonical(h) == "py" for h in pre.header or [])
 
 
+#: CSVs that are no parallax file nor layout: (the columns that tell them, what they are,
+#: what to make of them); ``plot`` says so instead of reading them as parallaxes
+OTHER_CSV = (
+    ({"photo", "fiducial", "x", "y"}, "a marks file (the measured fiducial marks of photos)",
+     "orient it with roorient interior FILE --camera CAMERA"),
+    ({"photo", "point", "x", "y"}, "an observation file (image coordinates of photos: "
+     "photo, point, x, y)", "orient it with roorient strip FILE (a strip), roorient orient "
+     "FILE --left L --right R (a pair) or roorient refine; plot draws adjust records, "
+     "parallax files and layouts"),
+    ({"x1", "y1", "x2", "y2"}, "an image pair file (x1, y1, x2, y2)", "orient it with "
+     "roorient orient FILE; plot draws adjust records, parallax files and layouts"),
+)
+
+
+def other_csv(path: str, data: bytes) -> str | None:
+    """What a CSV is when it is an observation, marks or image pair file (None: not one)."""
+    from roorient.io import table
+
+    pre = table.read_preamble(iter(table.Lines(enumerate(table.split_lines(data), 1), path)))
+    cols = {h.strip().lower() for h in pre.header or []}
+    for need, what, hint in OTHER_CSV:
+        if need <= cols:
+            return f"is {what}, not a parallax file or a layout; {hint}"
+    return None
+
+
 def _check_layout_header(path: str, data: bytes) -> None:
     """A layout's header checked as a layout's (``kinds.LAYOUT``), before the py column
     of ``_with_zero_py`` is added: its message quotes the header as written, not with
@@ -280,6 +306,9 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
         raise InputError("expected a design --sweep JSON document", source=path)
     if kind == "growth":
         raise InputError("expected a design --strip JSON record", source=path)
+    other = other_csv(path, data)
+    if other is not None:
+        raise InputError(other, source=path)
     measured = _has_py(path, data)
     chosen = kind if kind != "auto" else ("residuals" if measured else "layout")
     if chosen == "residuals" and not measured:
