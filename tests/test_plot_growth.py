@@ -83,14 +83,30 @@ def test_cli_draws_the_target(tmp_path, capsys):
     assert code == 0 and 'id="growth:target"' in svg.read_text()
 
 
-def test_a_strip_record_is_named_by_its_schema(tmp_path, capsys):
-    """A strip record also holds a 'models' list; plot names its real schema in the
-    refusal (it said "schema is empty (null)": review of issue 14)."""
-    from conftest import SAMPLES, run
+def test_a_strip_record_draws_its_growth_beside_the_prediction(tmp_path, capsys):
+    """issue 24: a roorient strip record draws the std of its photos along the strip
+    (photos 2..K+1 at k = 1..K), beside design --strip's prediction when both are in the
+    file; the view holds the record's numbers."""
+    from conftest import SAMPLES
 
-    rec = tmp_path / "s.json"
-    code, _, _ = run(["strip", str(SAMPLES / "strips" / "strip6.csv"), "--format", "json",
-                      "-o", str(rec)], capsys)
+    from roorient.plot.growth import strip_growth_view
+
+    code, out, _ = run(["strip", str(SAMPLES / "strips" / "strip6.csv"), "--format", "json"],
+                       capsys)
     assert code == 0
-    code, _, err = run(["plot", str(rec), "-o", str(tmp_path / "x.png")], capsys)
-    assert code == 2 and "schema is 'roorient/strip/1'" in err and err.count("\n") == 1
+    rec = json.loads(out)
+    v = strip_growth_view(rec)
+    assert list(v.k) == [1, 2, 3, 4, 5] and v.label == "strip (oriented)"
+    assert np.array_equal(v.centre["sZ"], [p["sZ"] for p in rec["photos"][1:]])
+    assert np.array_equal(v.rotation["sphi"], [p["sphi"] for p in rec["photos"][1:]])
+    pytest.importorskip("matplotlib")
+    both = tmp_path / "both.jsonl"
+    both.write_text(json.dumps(rec) + "\n" + json.dumps(_doc(capsys, "20")) + "\n")
+    svg = tmp_path / "g.svg"
+    code, _, err = run(["plot", str(both), "-o", str(svg)], capsys)
+    assert code == 0, err
+    text = svg.read_text()
+    for gid in ("growth:0:sZ", "growth:0:sX", "growth:0:somega", "growth:20:sZ"):
+        assert f'id="{gid}"' in text, gid
+    assert "strip (oriented): sZ" in text and "N = 20: sZ" in text
+    assert "as oriented" in text

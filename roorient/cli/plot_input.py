@@ -271,7 +271,7 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
                                  f"design --sweep --format json): {bad_sweep}", source=path,
                                  line=numbered[0][0])
             return "sweep", [Job("figure2", sweep=records[0])]
-        if first_schema == "roorient/design-strip/1":
+        if first_schema in ("roorient/design-strip/1", "roorient/strip/1"):
             return "growth", [_growth_job(path, numbered, kind)]
         if kind in ("sweep", "growth"):
             want = ("'roorient/sweep/1' (roorient design --sweep --format json)"
@@ -322,13 +322,14 @@ def _growth_job(path: str, numbered: list[tuple[int | None, dict[str, Any]]],
                 kind: str) -> Job:
     """One picture of every design --strip record of FILE (a JSON document or JSON Lines:
     several layouts are drawn side by side)."""
-    from roorient.plot.growth import growth_view
+    from roorient.plot.growth import STRIP_SCHEMA, growth_view, strip_growth_view
 
     if kind not in ("auto", "growth"):
-        raise click.UsageError(f"{path} holds design --strip records; they draw only "
-                               "--kind growth (the growth of the std along the strip)")
-    return Job("growth", growth=[growth_view(rec, source=path, line=number)
-                                 for number, rec in numbered])
+        raise click.UsageError(f"{path} holds strip or design --strip records; they draw "
+                               "only --kind growth (the growth of the std along the strip)")
+    return Job("growth", growth=[
+        (strip_growth_view if rec.get("schema") == STRIP_SCHEMA else growth_view)(
+            rec, source=path, line=number) for number, rec in numbered])
 
 
 def paper_job(n_points: int, case: str, opts: Any) -> Job:

@@ -346,6 +346,10 @@ def growth_figure(views: Any, *, figsize: tuple[float, float] = (9.0, 3.8),
     for ax in (ax1, ax2):
         ax.grid(True, color="0.9", lw=0.6)
         ax.legend(fontsize=7)
-    fig.suptitle(f"predicted std along a strip of {int(first.k.max())} models (image std "
-                 f"{fmt(first.sigma0)} {unit}, model scale)", fontsize=10)
+    if any(v.name for v in views):  # a strip as oriented (beside a prediction)
+        fig.suptitle(f"std along a strip of {int(first.k.max())} models: as oriented "
+                     "(roorient strip) and as predicted (design --strip)", fontsize=10)
+    else:
+        fig.suptitle(f"predicted std along a strip of {int(first.k.max())} models (image "
+                     f"std {fmt(first.sigma0)} {unit}, model scale)", fontsize=10)
     return fig

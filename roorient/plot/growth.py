@@ -37,10 +37,11 @@ class GrowthView:
     centre: dict[str, np.ndarray]  # sX, sY, sZ: (K,)
     rotation: dict[str, np.ndarray]  # somega, sphi, skappa: (K,)
     target: float | None = None
+    name: str | None = None  # a measured strip's label (a strip record), else "N = n"
 
     @property
     def label(self) -> str:
-        return f"N = {self.n}"
+        return self.name or f"N = {self.n}"
 
 
 def _number(value: Any, where: str, source: str | None, line: int | None) -> float:
@@ -77,6 +78,34 @@ def growth_view(doc: Mapping[str, Any], *, source: str | None = None,
                       _number(doc.get("sigma0"), "sigma0", source, line),
                       str(units.get("length", "")), str(units.get("angle", "")), k,
                       {c: cols[c] for c in CENTRE}, {c: cols[c] for c in ROTATION}, target)
+
+
+STRIP_SCHEMA = "roorient/strip/1"
+
+
+def strip_growth_view(doc: Mapping[str, Any], *, source: str | None = None,
+                      line: int | None = None) -> GrowthView:
+    """The std along a strip as oriented (a ``roorient strip`` record, roorient/strip/1):
+    photos 2..K+1 at k = 1..K models from the first photo, drawn beside design --strip's
+    prediction when both are given."""
+    rows = doc.get("photos")
+    if not isinstance(rows, list) or len(rows) < 2 or not all(isinstance(r, dict)
+                                                              for r in rows):
+        raise InputError("photos holds fewer than 2 rows; expected the output of roorient "
+                         "strip --format json", source=source, line=line)
+    rows = rows[1:]  # the first photo defines the strip's frame: std 0
+    cols = {}
+    for name in (*CENTRE, *ROTATION):
+        cols[name] = np.array([_number(r.get(name), f"photos[{i + 1}].{name}", source, line)
+                               for i, r in enumerate(rows)])
+    raw_units = doc.get("units")
+    units: Mapping[str, Any] = raw_units if isinstance(raw_units, dict) else {}
+    s0 = doc.get("sigma0")
+    sigma0 = _number(s0.get("value") if isinstance(s0, dict) else s0, "sigma0", source, line)
+    return GrowthView(f"strip {source or ''}".strip(), 0, sigma0, str(units.get("length", "")),
+                      str(units.get("angle", "")), np.arange(1.0, len(rows) + 1),
+                      {c: cols[c] for c in CENTRE}, {c: cols[c] for c in ROTATION},
+                      name="strip (oriented)")
 
 
 def power_law(k: np.ndarray, y: np.ndarray, exponent: float) -> np.ndarray:
