@@ -23,18 +23,62 @@ import click
 from click.core import ParameterSource
 
 
+class _Run:
+    """What this run has reported so far: ``failures`` counts the models, photos, pairs and
+    points said to have failed (``error``, ``failed``)."""
+
+    failures = 0
+
+
+def reset() -> None:
+    """A new run (``roorient.cli.main.main``; tests run many in one process)."""
+    _Run.failures = 0
+
+
+def failed() -> None:
+    """Note that something of this run failed (its exit code is 1): a run whose stdout
+    closes early (``| head``) still exits 1 then (``roorient.cli.main``)."""
+    _Run.failures += 1
+
+
+def failures() -> int:
+    """How many failures this run has noted so far (``failed``, ``error``)."""
+    return _Run.failures
+
+
+#: a quoted value this long in a message is cut (``readable``)
+LONG_QUOTED = 100
+
+
+def readable(message: str) -> str:
+    """A message with every quoted value over ``LONG_QUOTED`` characters without a space
+    in it (a number, an id; never the prose between two quotes) cut to a few dozen,
+    saying how long it was (``roorient.errors.shown``): a 5000-character point id
+    or number stays one readable line."""
+    if len(message) <= LONG_QUOTED:
+        return message
+    import re
+
+    from roorient.errors import shown
+
+    pattern = "'([^'\\s]{" + str(LONG_QUOTED) + ",})'"  # no space: a value, not prose
+    return re.sub(pattern, lambda m: shown(m.group(1)), message)
+
+
 def error(message: str) -> None:
-    """One line on stderr, control characters shown escaped (``output.printable``)."""
+    """One line on stderr, control characters shown escaped (``output.printable``), long
+    quoted values cut (``readable``); a failure of the run (``failed``)."""
     from roorient.cli.output import printable
 
-    click.echo(f"roorient: error: {printable(message)}", err=True)
+    failed()
+    click.echo(f"roorient: error: {printable(readable(message))}", err=True)
 
 
 def warn(message: str) -> None:
-    """One warning line on stderr, control characters shown escaped."""
+    """One warning line on stderr, control characters shown escaped, long values cut."""
     from roorient.cli.output import printable
 
-    click.echo(f"roorient: warning: {printable(message)}", err=True)
+    click.echo(f"roorient: warning: {printable(readable(message))}", err=True)
 
 
 @dataclass(frozen=True)
@@ -153,12 +197,15 @@ def adjust_options(s: Settings) -> Any:
 
     kwargs: dict[str, Any] = {}
     for name in ("base", "height", "sigma0", "method", "alpha", "alpha0", "beta", "snoop",
-                 "robust"):
+                 "robust", "elements"):
         value = s.values.get(name)
         if value is not None and not (name == "robust" and value == "none"):
             kwargs[name] = value
     centre = s.values.get("centre")
     if centre is not None:
+        if kwargs.get("elements") == "independent" and "centre" in s.given:
+            raise click.UsageError("--centre is for the dependent elements: the independent "
+                                   "ones turn about the projection centres")
         kwargs["centre"] = parse_centre(centre)
     return AdjustOptions(notes=s.notes, **kwargs)
 

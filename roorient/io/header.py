@@ -13,7 +13,7 @@ from functools import cached_property
 
 import numpy as np
 
-from roorient.errors import InputError
+from roorient.errors import InputError, shown
 from roorient.io.fields import (
     DELIMITERS,
     MAX_MAGNITUDE,
@@ -45,6 +45,9 @@ class Column:
     #: a measured quantity (py, a std) whose header may name another length unit than the
     #: file's (``py [µm]`` in a file in mm): converted; the coordinates must match
     convert: bool = False
+    #: an empty cell reads as NaN, for the kind's reader to judge (a horizontal control
+    #: point's Z)
+    blank: bool = False
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,10 @@ class Kind:
     #: here are repeated readings of one point (kept as separate observations); empty:
     #: point ids must be unique
     repeatable: tuple[str, ...] = ()
+    #: the rows of a group may come in any order (the long form: rows by point, ``L,G00``
+    #: ``R,G00`` ``L,G01`` ...): the rows of one group id are gathered wherever they are,
+    #: in file order (``roorient.io.table.gather``); else they must be contiguous
+    any_order: bool = False
 
     @cached_property
     def aliases(self) -> dict[str, str]:
@@ -132,10 +139,11 @@ def meta_float(pre: Preamble, key: str, source: str) -> float | None:
         value = float(text)
     except ValueError:
         raise InputError(
-            f"metadata '{key}' is {pre.meta[key]!r}; expected a number", source=source, line=line
+            f"metadata '{key}' is {shown(pre.meta[key])}; expected a number", source=source,
+            line=line
         ) from None
     if not math.isfinite(value):
-        raise InputError(f"metadata '{key}' is {pre.meta[key]!r}; expected a finite number",
+        raise InputError(f"metadata '{key}' is {shown(pre.meta[key])}; expected a finite number",
                          source=source, line=line)
     return value
 
@@ -170,6 +178,12 @@ class Header:
     @cached_property
     def numeric_columns(self) -> list[int]:
         return [col for _, col in self.numeric]
+
+    @cached_property
+    def blank_columns(self) -> frozenset[int]:
+        """The columns whose empty cells read as NaN (``Column.blank``)."""
+        return frozenset(self.index[c.name] for c in self.kind.columns
+                         if c.blank and c.name in self.index)
 
     @cached_property
     def decimal_comma(self) -> bool:
@@ -216,15 +230,19 @@ class Header:
         out: list[float] = []
         decimal_comma = self.decimal_comma
         number, in_range = parse_number, within_magnitude
+        blank = self.blank_columns
         for col in self.numeric_columns:
             cell = fields[col]
+            if blank and col in blank and not cell.strip():
+                out.append(float("nan"))
+                continue
             try:
                 value = number(cell, decimal_comma)
             except ValueError:
-                return (f"column {col + 1} ('{self.names[col]}'): found {cell[:40]!r}; "
+                return (f"column {col + 1} ('{self.names[col]}'): found {shown(cell)}; "
                         "expected a number", col + 1)
             if not in_range(value):
-                return (f"column {col + 1} ('{self.names[col]}'): found {cell[:40]!r}; "
+                return (f"column {col + 1} ('{self.names[col]}'): found {shown(cell)}; "
                         f"expected a finite number of magnitude below {MAX_MAGNITUDE:g}",
                         col + 1)
             out.append(value)

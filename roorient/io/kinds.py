@@ -94,6 +94,7 @@ MARKS = Kind(
     rows="rows of measured fiducial marks",
     group="photo",
     point="fiducial",
+    any_order=True,  # row order is no information: a photo's rows are gathered
 )
 
 #: image observations in long form (``roorient refine``, ``orient``, ``strip``): one row per
@@ -109,10 +110,11 @@ OBSERVATIONS = Kind(
     ),
     example="photo,point,x,y",
     expected="expected photo, point, x, y and optionally sigma (one row per measured image "
-             "point, the rows of a photo together)",
+             "point, in any order)",
     rows="rows of image observations",
     group="photo",
     point="point",
+    any_order=True,  # rows by photo or by point alike: a photo's rows are gathered
 )
 
 #: object-space points: ground control (``roorient absolute --control``, ``strip --control``)
@@ -121,9 +123,9 @@ CONTROL = Kind(
     name="control points",
     columns=(
         POINT,
-        Column("X", ("x", "e", "east", "easting"), required=True),
-        Column("Y", ("y", "n", "north", "northing"), required=True),
-        Column("Z", ("z", "h", "height", "elevation"), required=True),
+        Column("X", ("x", "e", "east", "easting"), required=True, blank=True),
+        Column("Y", ("y", "n", "north", "northing"), required=True, blank=True),
+        Column("Z", ("z", "h", "height", "elevation"), required=True, blank=True),
         Column("sx", ("sigma_x", "std_x", "sdx"), positive="expected a positive number",
                convert=True),
         Column("sy", ("sigma_y", "std_y", "sdy"), positive="expected a positive number",
