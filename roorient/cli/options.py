@@ -164,6 +164,12 @@ sigma0_opt = _option(
     "--sigma0", type=Setting("sigma0"), default=None, config_key="sigma0",
     help="A priori standard deviation of unit weight: the std of the elements then use "
     "it, not m0 (design needs it to give the std).")
+sigma_image_opt = _option(
+    "--sigma-image", "sigma_image", type=Setting("sigma_image"), default=None,
+    config_key="sigma_image",
+    help="Std of every image coordinate (image unit, e.g. 0.005 mm), as a sigma column: "
+    "each criterion derives its observations' std from it (the y-parallax's is about "
+    "sqrt(2) S); --sigma0 then defaults to 1 (docs/orient.md#weights).")
 method_opt = _option(
     "--method", type=click.Choice(["auto", "qr", "cholesky"]), default=None,
     config_key="method",
@@ -221,7 +227,7 @@ picture_format_opt = _option(
     show_default=True, help="Picture format of --per-model (with -o the extension decides).")
 output_opt = _option(
     "-o", "--output", type=click.Path(dir_okay=False), default=None,
-    help="Write to FILE (atomically: an existing file is replaced only on success); "
+    help="Write to FILE (atomically, and only on exit 0; on exit 1 to FILE.partial); "
     "default and '-': stdout. A picture's extension (.png, .svg) decides its format.")
 config_opt = _option(
     "--config", "config_path", type=click.Path(dir_okay=False), default=None,

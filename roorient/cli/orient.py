@@ -73,8 +73,9 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
     units = rec["units"]
     state = "converged" if rec["converged"] else "[bold red]NOT CONVERGED[/]"
     criterion = rec.get("criterion", "parallax")
-    shown = "" if criterion == "parallax" else f"   criterion: {criterion}"
-    con.print(f"[bold]{title}[/]  {state}{shown}")
+    con.print(f"[bold]{title}[/]  {state}")
+    if criterion != "parallax":
+        con.print(f"  criterion: {criterion}")
     adj = result.adjustment if result is not None else None
     if adj is not None:
         verdict = dict(adj.verdict)
@@ -129,13 +130,15 @@ def render(con: Any, rec: dict[str, Any], result: Any = None) -> None:
     corr = rec.get("correlation")
     if corr and rec.get("criterion", "parallax") != "parallax":
         names = [PRETTY[n] for n in PRETTY]
-        con.print("  correlation (lower triangle): " + "   ".join(
+        con.print(f"  correlation (lower triangle of {', '.join(names)}):")
+        con.print("    " + "  ".join(
             f"{names[i]}: " + " ".join(f"{corr[i][j]:.2f}" for j in range(i))
             for i in range(1, 5)))
     if rec.get("image_rms"):
         rms = rec["image_rms"]
-        con.print(f"  image residual rms: x1 {_num(rms['x1'], 4)}  y1 {_num(rms['y1'], 4)}  "
-                  f"x2 {_num(rms['x2'], 4)}  y2 {_num(rms['y2'], 4)}  all {_num(rms['all'], 4)}")
+        con.print(f"  image residual rms: all {_num(rms['all'], 4)}")
+        con.print(f"    left x1 {_num(rms['x1'], 4)}  y1 {_num(rms['y1'], 4)}   "
+                  f"right x2 {_num(rms['x2'], 4)}  y2 {_num(rms['y2'], 4)}")
     if rec.get("independent"):
         _render_independent(con, rec["independent"], units)
     for line in rejected_lines(rec):
@@ -265,6 +268,7 @@ def _coplanarity_residuals(con: Any, rec: dict[str, Any], ru: str, kv: float) ->
 @options.marks_opt
 @options.transform_opt
 @options.sigma0_opt
+@options.sigma_image_opt
 @options.criterion_opt
 @options.elements_opt
 @options.snoop_opt
@@ -327,12 +331,21 @@ def orient(ctx: click.Context, **_: Any) -> int:
     try:
         robust = s["robust"] if s["robust"] not in (None, "none") else None
         result = orient_pair(pair, focal=focal, bx=bx, sigma0=s["sigma0"],
+                             sigma_image=s["sigma_image"],
                              tol=tol if tol is not None else TOL,
                              max_iter=max_iter if max_iter is not None else MAX_ITER,
                              criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust)
         for w in result.warnings:
             settings.warn(w)
         rec = result.to_dict(angle_unit=unit, residuals=not no_residuals)
+        from roorient.relative.weighting import sigma0_hint
+
+        gt = result.adjustment.global_test if result.adjustment is not None else None
+        hint = sigma0_hint(s["sigma0"], s["sigma_image"], pair.sigma is not None,
+                           s["criterion"], None if not gt else bool(gt.passed))
+        if hint:
+            settings.warn(hint)
+            warnings.append(hint)
         noted = [*s.notes, *warnings, *rec.get("warnings", [])]  # in the record, as on stderr
         if noted:
             rec["warnings"] = noted
@@ -347,6 +360,19 @@ def orient(ctx: click.Context, **_: Any) -> int:
                "status": "failed", "error": str(exc), "line": exc.line,
                "criterion": s["criterion"], "n": pair.n,
                "redundancy": max(pair.n - 5, 0), "units": {"angle": unit}}
+    from roorient import plausible
+
+    if s["criterion"] == "parallax" and plausible.suspect(
+            rec["status"] != "ok", rec.get("m0"), pair.sigma is not None, pair.unit):
+        def swapped_m0(p: Any) -> float | None:
+            r = orient_pair(p, focal=focal, bx=bx, std=False)
+            return r.m0 if r.converged else None
+
+        swap = plausible.swapped_warning(pair, rec.get("m0") if rec["status"] == "ok"
+                                         else None, swapped_m0)
+        if swap:
+            settings.warn(swap)
+            rec.setdefault("warnings", []).append(swap)
     if rec["status"] != "ok":
         settings.error(f"pair '{rec['model']}' failed: {rec['error']}")
     out_ctx = Output(s["output"], inputs=(file,))

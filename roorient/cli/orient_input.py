@@ -94,7 +94,10 @@ def _long_pair(s: Any, warnings: list[str], stdin: IO[bytes] | None = None) -> I
                          source=s["marks"])
     chosen = [ph for ph in read.photos if ph.photo in (left, right)]
     if s["camera"] is not None:  # refined here: c is the camera's, the unit mm
+        from roorient.plausible import camera_warnings
+
         camera = read_camera(s["camera"])
+        warnings += camera_warnings(camera)
         interiors = None
         if s["marks"] is not None:
             msrc, mname = source(s["marks"])

@@ -35,11 +35,10 @@ def render(con: Any, res: Any, units: dict[str, str], angle_unit: str,
     x_d, y_d, z_d = res.centre
     if es.centred:
         con.print(f"  rotation centre ({res.centre_mode}): x_d = {num(x_d)}, "
-                  f"y_d = {num(y_d)}, z_d = {num(z_d)}   base b = {num(res.base)} "
-                  f"{units['length']}")
+                  f"y_d = {num(y_d)}, z_d = {num(z_d)}")
     else:
-        con.print(f"  rotation centres: O′ = (0, 0, 0) and O″ = (b, 0, 0)   base b = "
-                  f"{num(res.base)} {units['length']}")
+        con.print("  rotation centres: O′ = (0, 0, 0) and O″ = (b, 0, 0)")
+    con.print(f"  base b = {num(res.base)} {units['length']}")
     con.print(f"  largest correlation (centred) = "
               f"{clean_num(value_of(res.max_correlation), NOISE, 3)}   "
               f"condition = {num(value_of(res.condition), 4)}")
@@ -78,7 +77,8 @@ def _settings(con: Any, res: Any) -> None:
     gt = res.global_test
     if gt:
         con.print(f"  global test (two-sided, alpha = {num(gt.alpha, 3)}): T = vᵀPv/σ0² = "
-                  f"{num(gt.statistic, 5)}, χ²({gt.dof}) in [{num(gt.chi2_lower, 5)}, "
+                  f"{num(gt.statistic, 5)}")
+        con.print(f"    χ²({gt.dof}) in [{num(gt.chi2_lower, 5)}, "
                   f"{num(gt.chi2_upper, 5)}], p {p_text(gt.p_value)}")
     st = obs.critical_values()
     name = "Baarda w" if obs.test == "baarda_w" else "Pope τ"
@@ -95,38 +95,40 @@ def _settings(con: Any, res: Any) -> None:
 
 
 def _residuals(con: Any, res: Any, units: dict[str, str], k: np.ndarray) -> None:
-    from rich.table import Table
+    from roorient.cli.columns import print_table
 
     lu = units["length"]
     obs = res.obs_stats
     test = "w" if obs.test == "baarda_w" else "τ"
-    r = Table(show_edge=False, pad_edge=False)
-    for col in ("point", f"v [{lu}]", "weight", "r [%]", test, "t", f"blunder [{lu}]",
-                f"MDB [{lu}]", "markers"):
-        r.add_column(show_id(col), justify="left" if col in ("point", "markers") else "right")
+    names = ("point", f"v [{lu}]", "weight", "r [%]", test, "t", f"blunder [{lu}]",
+             f"MDB [{lu}]", "markers")
     cols = {key: scaled(getattr(obs, key), 1.0) for key in ("r", "w", "t", "blunder", "mdb")}
     v, weights = scaled(res.v, 1.0), scaled(res.weights, 1.0)
+    rows = []
     for i, point in enumerate(labels([show_id(p) for p in res.points])):
         marks = " ".join(obs.markers(i))
         ri = cols["r"][i]
-        r.add_row(point, num(v[i], 4), num(weights[i], 4),
-                  num(None if ri is None else 100 * ri, 3), num(cols["w"][i], 3),
-                  num(cols["t"][i], 3), num(cols["blunder"][i], 3), num(cols["mdb"][i], 3),
-                  f"[bold red]{marks}[/]" if obs.outlier[i] else marks)
-    con.print(r)
+        rows.append([point, num(v[i], 4), num(weights[i], 4),
+                     num(None if ri is None else 100 * ri, 3), num(cols["w"][i], 3),
+                     num(cols["t"][i], 3), num(cols["blunder"][i], 3), num(cols["mdb"][i], 3),
+                     f"[bold red]{marks}[/]" if obs.outlier[i] else marks])
+    print_table(con, [(show_id(c), "left" if c in ("point", "markers") else "right")
+                      for c in names], rows, groups=[[1, 2, 3, 4, 5, 8], [6, 7]])
     es = res.element_set
-    e = Table(title=None, show_edge=False, pad_edge=False)
-    e.add_column("MDB effect")
+    heads = [("MDB effect", "left")]
     for name in es.names:
         unit = units["angle"] if name in es.angles else lu
-        e.add_column(show_id(f"{es.pretty[name]} [{unit}]"), justify="right")
+        heads.append((show_id(f"{es.pretty[name]} [{unit}]"), "right"))
     if es.centred:
-        e.add_column("base db_y, db_z", justify="right")
+        heads += [(show_id(f"base db_y [{lu}]"), "right"),
+                  (show_id(f"base db_z [{lu}]"), "right")]
+    rows = []
     for i, point in enumerate(labels([show_id(p) for p in res.points])):
         eff = scaled(obs.effect[i], k)
         beff = scaled(obs.base_effect[i], k)
         ref = NOISE * max((abs(x) for x in eff + beff if x is not None), default=0.0)
-        base = [f"{clean_num(beff[0], ref, 3)}, {clean_num(beff[1], ref, 3)}"] \
-            if es.centred else []
-        e.add_row(point, *[clean_num(x, ref, 3) for x in eff], *base)
-    con.print(e)
+        base = [clean_num(beff[0], ref, 3), clean_num(beff[1], ref, 3)] if es.centred else []
+        rows.append([point, *[clean_num(x, ref, 3) for x in eff], *base])
+    n = len(es.names)
+    print_table(con, heads, rows, groups=[list(range(1, n + 1)),
+                                          *([[n + 1, n + 2]] if es.centred else [])])

@@ -93,7 +93,8 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
                  sigma0: float | None = None, std: bool = True, criterion: str = "parallax",
                  snoop: bool = False, robust: str | None = None, full_cov: bool = False,
                  image_cov: Mapping[str, np.ndarray] | None = None,
-                 interior: np.ndarray | None = None) -> StripResult:
+                 interior: np.ndarray | None = None,
+                 sigma_image: float | None = None) -> StripResult:
     """Orient every consecutive pair (``orient_pair`` with ``criterion``, ``snoop``,
     ``robust``), join the models and propagate their covariance.  ``interior`` (2 N, m):
     the factor of the interior orientation's part of the covariance of the observations
@@ -107,7 +108,13 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     the square of the strip), not only its blocks.  ``image_cov``: an extra covariance of
     each photo's image coordinates (photo -> (2m, 2m) over its m observation rows in the
     order of the file, x and y of each row in turn, in the image unit squared), added to
-    sigma0^2 diag(sigma_i^2): e.g. the propagated precision of its interior orientation."""
+    sigma0^2 diag(sigma_i^2): e.g. the propagated precision of its interior orientation.
+    ``sigma_image``: the std of every image coordinate (``roorient.relative.weighting``);
+    sigma0 then defaults to 1."""
+    from roorient.relative.weighting import sigma0_for, with_sigma_image
+
+    obs = with_sigma_image(obs, sigma_image)
+    sigma0 = sigma0_for(sigma0, sigma_image)
     order = photos if photos is not None else obs.photo_order()
     known = set(obs.photos)
     for p in order:
