@@ -303,9 +303,11 @@ def check_ranges(camera: Camera, r: _Reader, top: dict[str, Any]) -> None:
             too_big(abs(slope), "table", rows[-1],
                     f" (its last segment extended, slope {slope:.3g})")
     if camera.decentering is not None:
-        p1, p2 = camera.decentering
+        p1, p2 = camera.decentering[:2]
+        p3 = camera.decentering[2] if len(camera.decentering) > 2 else 0.0  # (1 + p3 r^2)
         dec = top["decentering"]
-        too_big(max(3 * abs(p1) + abs(p2), abs(p1) + 3 * abs(p2)) * big,
+        too_big(max(3 * abs(p1) + abs(p2), abs(p1) + 3 * abs(p2)) * big
+                * (1.0 + abs(p3) * big ** 2),
                 "p1" if abs(p1) >= abs(p2) else "p2",
                 _sub(dec, "p1" if abs(p1) >= abs(p2) else "p2"), " (up to (3|p1| + |p2|) r^2)")
     for key, heights in (("refraction", camera.refraction),
