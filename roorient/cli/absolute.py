@@ -105,7 +105,9 @@ def render(con: Any, rec: dict[str, Any]) -> None:
                   f"z {_num(r['z'], 4)}")
     if st["outliers"]:
         crit = _num(st["critical_value"], 3)
-        con.print(f"  [bold red]outliers[/] (|{st['test']}| > {crit}): "
+        from roorient.cli.report import wrapped
+
+        wrapped(con, f"[bold red]outliers[/] (|{st['test']}| > {crit}): "
                   + ", ".join(f"{show_id(o['point'])} {o['coordinate']} (w = {o['w']:.2f}, "
                               f"estimated blunder {o['blunder']:.4g})" for o in st["outliers"]))
     else:
