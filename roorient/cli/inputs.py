@@ -27,7 +27,7 @@ from typing import Any
 import click
 import numpy as np
 
-from roorient.io.fast import ChunkEnd, ParsedBlock
+from roorient.io.fast import CHUNK_END, ChunkEnd, ParsedBlock
 from roorient.io.manifest import ManifestEntry, is_manifest, read_manifest
 from roorient.io.parallax import ParsedModel, read_models
 
@@ -150,13 +150,22 @@ def items(sources: list[Source], warnings: list[str]) -> Iterator[Any]:
     carefully read piece are left out: they let standard input's records out without
     waiting for more input, and between files they would make every small file a chunk
     of its own (a stack of one model, its record template built for it alone).  The
-    models of a folder of one-model files are then stacked as those of one file are."""
+    models of a folder of one-model files are then stacked as those of one file are.
+    When a later file cannot be read, the mark is given first, so that the models
+    before it are written (as a complete document) before the error stops the run."""
     merge = len(sources) > 1
+    held = False  # a mark left out since the last one given
     for src in sources:
-        for item in _one(src, warnings):
-            if merge and src.path != "-" and isinstance(item, ChunkEnd):
-                continue
-            yield item
+        try:
+            for item in _one(src, warnings):
+                if merge and src.path != "-" and isinstance(item, ChunkEnd):
+                    held = True
+                    continue
+                yield item
+        except Exception:
+            if held:
+                yield CHUNK_END
+            raise
 
 
 def _one(src: Source, warnings: list[str]) -> Iterator[Any]:
