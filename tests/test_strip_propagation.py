@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from _strip_reference import dense_reference, resolve_jacobian, solver
 
-from roorient.io.ground import read_observations
+from roorient.io.observations import read_observations
 from roorient.strip.orient import _pair_coords, obs_index, orient_strip, pair_of
 from roorient.strip.sensitivity import collinearity_jacobian, coplanarity_jacobian
 from roorient.strip.simulate import simulate_strip
@@ -58,7 +58,7 @@ def test_simulated_strip_equals_the_dense_reference():
 def test_sample_with_rejected_points_equals_the_dense_reference():
     """strip6-blunder with --snoop: a point rejected in two models (a gap in the points'
     models, fewer transfer points)."""
-    obs = read_observations("samples/strips/strip6-blunder.csv")
+    obs = read_observations("samples/strips/strip6-blunder.csv").observations()
     res = orient_strip(obs, bx=90.0, snoop=True, sigma0=1.0, full_cov=True)
     assert any(res.rejected)
     ref, _ = dense_reference(obs, res, 1.0)

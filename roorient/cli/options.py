@@ -47,7 +47,19 @@ class Checked(click.ParamType):
         try:
             return self.coercer(value)
         except (ValueError, TypeError):
-            self.fail(f"{value!r}; expected {self.expected}", param, ctx)
+            from roorient.errors import shown
+
+            self.fail(f"{shown(value)}; expected {self.expected}", param, ctx)
+
+
+class Length(Checked):
+    """A positive length up to the readers' limit for coordinates (``config.length``): a
+    --focal or --bx of 1e308 is refused here, not met as parallel rays (issue 21, M3)."""
+
+    def __init__(self) -> None:
+        from roorient.cli.config import length, max_length
+
+        super().__init__(length, f"a positive length up to {max_length():g}")
 
 
 class Setting(Checked):
@@ -134,6 +146,11 @@ def _grid_callback(ctx: click.Context, param: click.Parameter, value: Any) -> An
 base_opt = _option(
     "--base", type=Setting("base"), default=None, config_key="base",
     help="Base b (overrides the file's '# base:').")
+elements_opt = _option(
+    "--elements", type=click.Choice(("dependent", "independent")), default=None,
+    help="The elements solved for: dependent (default; db_y, db_z, dκ, dφ, dω of the right "
+    "projector) or independent (κ′, φ′ of the left, κ″, φ″, ω″ of the right; the base "
+    "fixed; docs/conventions.md).")
 height_opt = _option(
     "--height", type=Setting("height"), default=None, config_key="height",
     help="Model height z for points without a z column (flat terrain).")
@@ -292,16 +309,32 @@ def _positive_float(value: Any) -> float:
 control_opt = _option(
     "--control", "control", type=click.Path(dir_okay=False), default=None,
     help="CSV of ground control: point, X, Y, Z and optionally sx, sy, sz (std) and role "
-    "(control, check, horizontal, vertical).")
+    "(control, check, horizontal, vertical); '-' reads stdin.")
+control_axes_opt = _option(
+    "--control-axes", "control_axes", type=click.Choice(("ENU", "NEU"), case_sensitive=False),
+    default=None, help="Axes of the control file: ENU (X east, Y north, Z up; the default) "
+    "or NEU (a survey system with X north, Y east); overrides its '# axes:' line.")
+absolute_angles_opt = _option(
+    "--angles", "angles", type=click.Choice(("object-to-model", "model-to-object")),
+    default="object-to-model", show_default=True,
+    help="Convention of the absolute orientation's angles: object-to-model (Wolf & Dewitt, "
+    "Kraus, 3DCONF: M = R3(κ)R2(φ)R1(ω), r_m ~ M (r_o - t), R = Mᵀ) or model-to-object "
+    "(Lichti: r_o = λ R r_m + t with R = R3(κ)R2(φ)R1(ω)).")
 
 
 # ------------------------------------------------------------- image pairs and strips
 
+sigma_image_opt = _option(
+    "--sigma-image", "sigma_image", type=Checked(lambda v: _positive_float(v), "a positive number"),
+    default=None,
+    help="Std of every image coordinate, in the image unit (instead of a sigma column; "
+    "default 1: unit weights).")
+
 focal_opt = _option(
-    "--focal", "-c", "focal", type=float, default=None,
+    "--focal", "-c", "focal", type=Length(), default=None,
     help="Principal distance c, in the unit of the image coordinates "
     "(overrides the file's '# focal:').")
 bx_opt = _option(
-    "--bx", "bx", type=float, default=None,
+    "--bx", "bx", type=Length(), default=None,
     help="Base component bx, the model's scale (default: the mean x-parallax "
     "mean(x1 - x2) of the (first) pair; overrides the file's '# bx:').")

@@ -94,6 +94,7 @@ MARKS = Kind(
     rows="rows of measured fiducial marks",
     group="photo",
     point="fiducial",
+    any_order=True,  # row order is no information: a photo's rows are gathered
 )
 
 #: image observations in long form (``roorient refine``, ``orient``, ``strip``): one row per
@@ -109,10 +110,11 @@ OBSERVATIONS = Kind(
     ),
     example="photo,point,x,y",
     expected="expected photo, point, x, y and optionally sigma (one row per measured image "
-             "point, the rows of a photo together)",
+             "point, in any order)",
     rows="rows of image observations",
     group="photo",
     point="point",
+    any_order=True,  # rows by photo or by point alike: a photo's rows are gathered
 )
 
 #: object-space points: ground control (``roorient absolute --control``, ``strip --control``)
@@ -121,9 +123,9 @@ CONTROL = Kind(
     name="control points",
     columns=(
         POINT,
-        Column("X", ("x", "e", "east", "easting"), required=True),
-        Column("Y", ("y", "n", "north", "northing"), required=True),
-        Column("Z", ("z", "h", "height", "elevation"), required=True),
+        Column("X", ("x", "e", "east", "easting"), required=True, blank=True),
+        Column("Y", ("y", "n", "north", "northing"), required=True, blank=True),
+        Column("Z", ("z", "h", "height", "elevation"), required=True, blank=True),
         Column("sx", ("sigma_x", "std_x", "sdx"), positive="expected a positive number",
                convert=True),
         Column("sy", ("sigma_y", "std_y", "sdy"), positive="expected a positive number",
@@ -151,4 +153,44 @@ MODEL_POINTS = Kind(
     expected="expected point, X, Y, Z",
     rows="model points",
     point="point",
+)
+
+#: exterior orientations (``roorient bundle --approx``): one row per photo, the centre in
+#: the object unit and the angles of M = R3(kappa) R2(phi) R1(omega) in radians
+EXTERIOR = Kind(
+    name="exterior orientations",
+    columns=(
+        PHOTO,
+        Column("X", ("x", "xc", "x0"), required=True),
+        Column("Y", ("y", "yc", "y0"), required=True),
+        Column("Z", ("z", "zc", "z0"), required=True),
+        Column("omega", ("om", "w"), required=True, length=False),
+        Column("phi", ("ph", "p"), required=True, length=False),
+        Column("kappa", ("ka", "k"), required=True, length=False),
+    ),
+    example="photo,X,Y,Z,omega,phi,kappa",
+    expected="expected photo, X, Y, Z, omega, phi, kappa (angles in radians)",
+    rows="rows of exterior orientations",
+    point="photo",
+)
+
+#: measured camera centres (``roorient bundle --centres``, GNSS): with their std
+CENTRES = Kind(
+    name="camera centres",
+    columns=(
+        PHOTO,
+        Column("X", ("x", "xc", "x0"), required=True),
+        Column("Y", ("y", "yc", "y0"), required=True),
+        Column("Z", ("z", "zc", "z0"), required=True),
+        Column("sx", ("sigma_x", "std_x", "sdx"), required=True,
+               positive="expected a positive number", convert=True),
+        Column("sy", ("sigma_y", "std_y", "sdy"), required=True,
+               positive="expected a positive number", convert=True),
+        Column("sz", ("sigma_z", "std_z", "sdz"), required=True,
+               positive="expected a positive number", convert=True),
+    ),
+    example="photo,X,Y,Z,sx,sy,sz",
+    expected="expected photo, X, Y, Z, sx, sy, sz",
+    rows="rows of camera centres",
+    point="photo",
 )
