@@ -182,6 +182,7 @@ def items(sources: list[Source], warnings: list[str]) -> Iterator[Any]:
     merge = len(sources) > 1
     held = False  # a mark left out since the last one given
     for src in sources:
+        mark = len(warnings)
         try:
             for item in _one(src, warnings):
                 if merge and src.path != "-" and isinstance(item, ChunkEnd):
@@ -189,8 +190,11 @@ def items(sources: list[Source], warnings: list[str]) -> Iterator[Any]:
                     continue
                 yield item
         except Exception:
-            if held:
+            if held:  # the models before this file, with their warnings, not this file's
+                late = warnings[mark:]
+                del warnings[mark:]
                 yield CHUNK_END
+                warnings.extend(late)
             raise
 
 
