@@ -108,7 +108,9 @@ def test_same_numbers_whatever_the_dialect(capsys):
 def test_reappearing_model_is_not_merged(tmp_path, capsys):
     target = tmp_path / "out.jsonl"
     rc, _, err = run(["adjust", str(CORPUS / "model_reappears.csv"), "-o", str(target)], capsys)
-    recs = [json.loads(ln) for ln in target.read_text().splitlines()]
+    # a run with a failed model leaves -o alone and writes FILE.partial (docs/output.md)
+    assert not target.exists()
+    recs = [json.loads(ln) for ln in (tmp_path / "out.jsonl.partial").read_text().splitlines()]
     assert rc == 1
     assert [(r["model"], r["status"], r["n"]) for r in recs] == [
         ("A", "ok", 6), ("B", "ok", 6), ("A", "failed", 1)]
