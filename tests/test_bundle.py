@@ -362,3 +362,27 @@ def test_cli_usage_and_input_errors_are_one_line(tmp_path, capsys):
     nofocal.write_text("\n".join(f.read_text().splitlines()[1:]) + "\n")
     code, _, err = run(["bundle", str(nofocal)], capsys)
     assert code == 2 and "principal distance" in err
+
+
+def test_control_that_does_not_match_is_said_aloud(tmp_path, capsys):
+    """Control of another job (no id in the block) is an error, not a free network;
+    control of which some points are not in the block names them in a warning."""
+    sb = simulate_block(2, 4, spacing=250.0, noise=SIG, seed=3)
+    f, c = _write(tmp_path, sb, sigma=True)
+    lines = c.read_text().splitlines()
+    head = [ln for ln in lines if ln.startswith("#") or ln.startswith("point")]
+    rows = [ln for ln in lines if ln not in head]
+    other = tmp_path / "other.csv"
+    other.write_text("\n".join(head + ["X" + r for r in rows]) + "\n")
+    code, out, err = run(["bundle", str(f), "--control", str(other), "--format", "json"],
+                         capsys)
+    assert code == 1 and "no control point is a point of the block" in err
+    assert "other.csv" in err and "Traceback" not in err
+    part = tmp_path / "part.csv"
+    part.write_text("\n".join(head + ["X" + rows[0]] + rows[1:]) + "\n")
+    code, out, err = run(["bundle", str(f), "--control", str(part), "--format", "json"],
+                         capsys)
+    rec = json.loads(out)
+    name = "X" + rows[0].split(",")[0]
+    assert code == 0 and any(name in w and "not in the block" in w for w in rec["warnings"])
+    assert name in err

@@ -142,6 +142,17 @@ def build_block(obs: Observations, c: float, control: PointTable | None = None,
     known_w = np.zeros((n_pts, 3))
     fixed = np.zeros((n_pts, 3), bool)
     if control is not None:
+        unmatched = [name for name in control.points if name not in ki]
+        if len(unmatched) == len(control.points):
+            raise ModelError(f"{control.source}: no control point is a point of the block "
+                             f"({len(unmatched)} in the file, e.g. '{unmatched[0]}'); "
+                             "expected the ids of the observation file")
+        if unmatched:
+            shown = ", ".join(unmatched[:8]) + (f" and {len(unmatched) - 8} more"
+                                                if len(unmatched) > 8 else "")
+            warn.append(f"{control.source}: {len(unmatched)} control point"
+                        f"{'s are' if len(unmatched) > 1 else ' is'} not in the block "
+                        f"and not used: {shown}")
         for j, name in enumerate(control.points):
             if name not in ki:
                 continue
