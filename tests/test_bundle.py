@@ -53,6 +53,7 @@ def test_free_network_recovers_the_shape(block3x8):
     res = run_bundle(sb.obs, sb.c)
     sol = res.solution
     assert sol.free and encode(res)["datum"]["kind"] == "free network"
+    assert encode(res)["units"]["length"] == "model"  # not metres: no control scales it
     truth = _truth(sb, sol.block)
     sim = solve_similarity(sol.block.points, sol.xyz, truth, np.ones((len(truth), 3), bool))
     assert np.abs(sim.apply(sol.xyz) - truth).max() < 1e-6

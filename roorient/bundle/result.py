@@ -19,7 +19,8 @@
                "rmse": {"X", "Y", "Z"}, "predicted": {"X", "Y", "Z"}},
      "rejected": [{"kind", "photo", "point", "coordinate", "line"}], "warnings": [...]}
 
-Object lengths in the control's unit (m), image residuals and MDBs in the image unit
+Object lengths in the control's unit (m; a free network: the scale of its approximations,
+``units.length`` = "model"), image residuals and MDBs in the image unit
 (mm), angles in ``units.angle``; w is Baarda's w with --sigma0, else Pope's tau.
 """
 
@@ -150,7 +151,10 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
     rec: dict[str, Any] = {
         "schema": SCHEMA, "source": b.source, "status": res.status,
         "error": None if sol.converged else res.verdict()["text"],
-        "units": {"length": "m", "image": b.unit, "angle": res.angle_unit},
+        # a free network's scale is that of its approximations (the first model's base
+        # in the image unit), not metres: no control or centre gives it one
+        "units": {"length": "model" if sol.free else "m", "image": b.unit,
+                  "angle": res.angle_unit},
         "convention": CONVENTION, "datum": datum,
         "approximations": {"source": res.approx_source,
                            "tree": [[b.photos[a], b.photos[c]] for a, c in res.tree]},
