@@ -41,11 +41,13 @@ def test_refine_on_pixels_without_marks_warns(capsys):
     assert "far outside the camera's format" in err and "give --marks" in err
 
 
-def test_focal_in_metres_warns(tmp_path, capsys):
+def test_focal_in_metres_in_a_camera_file_is_refused_with_the_hint(tmp_path, capsys):
+    """A camera file's focal of 0.1521 is outside the camera's plausible range (1-2000 mm,
+    io/camera.check_ranges): refused, exit 2, with the likely slip named."""
     cam = _camera(tmp_path, "focal: 152.1 ", "focal: 0.1521 ")
     code, _, err = run(["interior", str(RAW / "marks.csv"), "--camera", str(cam), "--format",
                         "json"], capsys)
-    assert "a focal length in metres?" in err and "152.1" in err
+    assert code == 2 and "in metres? 0.1521 m is 152.1 mm" in err
 
 
 def test_flying_height_in_km_warns(tmp_path, capsys):

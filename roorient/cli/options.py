@@ -330,12 +330,6 @@ absolute_angles_opt = _option(
 
 # ------------------------------------------------------------- image pairs and strips
 
-sigma_image_opt = _option(
-    "--sigma-image", "sigma_image", type=Checked(lambda v: _positive_float(v), "a positive number"),
-    default=None,
-    help="Std of every image coordinate, in the image unit (instead of a sigma column; "
-    "default 1: unit weights).")
-
 focal_opt = _option(
     "--focal", "-c", "focal", type=Length(), default=None,
     help="Principal distance c, in the unit of the image coordinates "
