@@ -245,7 +245,7 @@ def test_parallax_gradient_matches_finite_differences():
 
 
 def test_each_iteration_solves_eq1_with_the_adjust_code(monkeypatch):
-    import roorient.relative.iterate as mod
+    import roorient.relative.parallax_step as mod  # steps 1-2 of every iteration
 
     calls = []
     real = mod.adjust
