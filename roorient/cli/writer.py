@@ -217,22 +217,42 @@ class Output:
         if not folder.is_dir():
             raise WriteError(f"cannot write: the folder {str(folder)!r} does not exist; "
                              "expected an existing folder", source=str(self.path))
+        # Ctrl-C, SIGTERM and SIGHUP raise where the program is (main._terminate): one
+        # arriving between the temporary's creation and the end of __enter__ would leave
+        # it behind (``with`` calls no __exit__ then).  So they wait while it is made and
+        # named, and anything raised after that removes it.
+        import signal
+
+        mask = {getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP")
+                if hasattr(signal, n)}
+        block = getattr(signal, "pthread_sigmask", None)
+        fd: int | None = None
         try:
-            fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=f".{final.name[:200]}.",
-                                             suffix=".tmp")
-        except OSError as exc:
-            hint = "; expected a writable folder" if exc.errno in _NOT_WRITABLE else ""
-            raise WriteError(f"cannot write: {_message(exc)}{hint}",
-                             source=str(self.path)) from None
-        try:
+            old = block(signal.SIG_BLOCK, mask) if block else None
+            try:
+                fd, self._tmp = tempfile.mkstemp(dir=folder, prefix=f".{final.name[:200]}.",
+                                                 suffix=".tmp")
+            finally:
+                if block and old is not None:
+                    block(signal.SIG_SETMASK, old)
             self._raw = fdopen(fd, self.binary)
-        except BaseException:
-            os.close(fd)
+            fd = None  # the stream owns it now
+            self._atomic = True
+            note = "; the old file is left as it was" if self._existing is not None else ""
+            self.stream = cast(IO[Any], _Guarded(self._raw, str(self.path), note))
+        except BaseException as exc:
+            made = self._tmp is not None
+            if fd is not None:
+                os.close(fd)
+            elif self._raw is not None:
+                self._raw.close()
+                self._raw = None
             self._remove_temporary()
+            if isinstance(exc, OSError) and not made:
+                hint = "; expected a writable folder" if exc.errno in _NOT_WRITABLE else ""
+                raise WriteError(f"cannot write: {_message(exc)}{hint}",
+                                 source=str(self.path)) from None
             raise
-        self._atomic = True
-        note = "; the old file is left as it was" if self._existing is not None else ""
-        self.stream = cast(IO[Any], _Guarded(self._raw, str(self.path), note))
 
     # ----------------------------------------------------------------- close
 
