@@ -79,8 +79,7 @@ class Solution:
         return float("nan") if s is None else float(s)
 
     def photo_std(self) -> np.ndarray:
-        k = len(self.block.photos)
-        d = np.diagonal(self.cof.photos[np.arange(k), np.arange(k)], axis1=1, axis2=2)
+        d = np.diagonal(self.cof.photo_diag, axis1=1, axis2=2)
         return self.s0 * np.sqrt(np.clip(d, 0.0, None))
 
     def point_std(self) -> np.ndarray:
@@ -249,7 +248,7 @@ def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray
     m, dm = rotations(angles)
     pr = project(m[st.photo], dm[st.photo], centres[st.photo], xyz[st.point], b.c)
     a_c, a_p = pr.d_photo, pr.d_point * (~ex.fixed)[st.point][:, None, :]
-    q_cc = cof.photos[st.photo, st.photo]  # (n, 6, 6)
+    q_cc = cof.photo_diag[st.photo]  # (n, 6, 6)
     hat_img = (np.einsum("nij,njk,nik->ni", a_c, q_cc, a_c)
                + 2 * np.einsum("nij,njk,nik->ni", a_c, cof.obs_cp, a_p)
                + np.einsum("nij,njk,nik->ni", a_p, cof.points[st.point], a_p))
@@ -257,7 +256,7 @@ def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray
     ctrl = np.argwhere(w_known > 0)
     cent = np.argwhere(b.centres_w > 0)
     k_photos = len(b.photos)
-    q_cen = cof.photos[np.arange(k_photos), np.arange(k_photos)]
+    q_cen = cof.photo_diag
     hat = np.concatenate([hat_img.ravel(), cof.points[ctrl[:, 0], ctrl[:, 1], ctrl[:, 1]],
                           q_cen[cent[:, 0], cent[:, 1], cent[:, 1]]])
     pw = np.concatenate([p.ravel(), w_known[ctrl[:, 0], ctrl[:, 1]],
@@ -295,7 +294,7 @@ def _ties(st: Structure, cof: Cofactors, a_c: np.ndarray, a_p: np.ndarray,
     ak_c, ak_p = a_c[i, c], a_p[i, c]
     out = []
     for j in same:
-        q_cc = cof.photos[st.photo[i], st.photo[j]]
+        q_cc = cof.photo_pair(st.photo[i], st.photo[j])
         for d in (0, 1):
             if j == i and d == c:
                 continue

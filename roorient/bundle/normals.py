@@ -162,6 +162,17 @@ class Cofactors:
     points: np.ndarray  # (P, 3, 3) Q_pp,k
     obs_cp: np.ndarray  # (n, 6, 3) Q_cp of each observation's photo and point
 
+    @property
+    def photo_diag(self) -> np.ndarray:
+        """(K, 6, 6): the cofactor block of every photo with itself."""
+        k = self.photos.shape[0]
+        return self.photos[np.arange(k), np.arange(k)]
+
+    def photo_pair(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """(m, 6, 6): the cofactor blocks Q_cc[i, j] of photos that see a common point
+        (the only pairs the statistics need)."""
+        return self.photos[i, j]
+
 
 def cofactors(st: Structure, red: Reduced, fixed: np.ndarray) -> Cofactors:
     """The covariance blocks (see the module docstring); fixed coordinates get 0."""
