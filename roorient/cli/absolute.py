@@ -217,10 +217,15 @@ def absolute(ctx: click.Context, **_: Any) -> int:
     try:
         result = orient_absolute(model, control, sigma0=s["sigma0"], levels=lv,
                                  angles=s["angles"])
-    except ModelError as exc:  # the files it concerns
+    except ModelError as exc:  # the files it concerns; exit 1, -o keeps its old target
         if exc.source is None:
             exc.source = f"{model.source} to {control.source}"
-        raise
+        settings.error(str(exc))
+        nothing = Output(s["output"], inputs=(s["model"], s["control"]))
+        nothing.keep("the model was not oriented")
+        with nothing:
+            pass
+        return 1
     for w in result.warnings:
         settings.warn(w)
     rec = result.to_dict(angle_unit=unit)

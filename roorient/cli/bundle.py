@@ -174,8 +174,12 @@ def bundle(ctx: click.Context, **_: Any) -> int:
                          levels=Levels(**{k: s[k] for k in ("alpha", "alpha0", "beta")
                                           if s[k] is not None}),
                          warnings=warnings)
-    except ModelError as exc:
+    except ModelError as exc:  # exit 1: -o keeps its old target (docs/output.md)
         settings.error(f"{obs.source}: {exc.message}")
+        nothing = Output(s["output"], inputs=(s["file"],))
+        nothing.keep("the block was not adjusted")
+        with nothing:
+            pass
         return 1
     for w in warnings:
         settings.warn(w)
@@ -188,7 +192,10 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     if rec["status"] != "ok":
         settings.error(rec["error"])
     fmt_name = settings.text_format(s)
-    with Output(s["output"], inputs=(s["file"],)) as out:
+    out_ctx = Output(s["output"], inputs=(s["file"],))
+    if rec["status"] != "ok":  # nothing succeeded: -o keeps its old target
+        out_ctx.keep("the block was not adjusted")
+    with out_ctx as out:
         if not write_data(out, rec, fmt_name, lambda: rows(rec, s["csv_what"])):
             render(console(out), rec)
     return 0 if rec["status"] == "ok" else 1

@@ -149,7 +149,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
         if verdict is not None and verdict["status"] != "accepted":
             settings.warn(f"model {g.left}-{g.right}: {verdict['text']}")
     absolute = None
-    control_failed = False
+    control_failed: str | None = None
     if control is not None and res.chained is not None:
         ch = res.chained
         cams = tuple(Camera(p, ch.centres[j], ch.rotations[j]) for j, p in enumerate(res.photos))
@@ -162,11 +162,14 @@ def strip(ctx: click.Context, **_: Any) -> int:
             for w in absolute.warnings:
                 settings.warn(w)
         except ModelError as exc:  # the strip itself is still written (exit 1)
-            settings.error(f"{s['control']}: the strip could not be oriented to this "
-                           f"control: {exc}")
-            control_failed = True
+            control_failed = (f"{s['control']}: the strip could not be oriented to this "
+                              f"control: {exc}")
+            settings.error(control_failed)
     rec = to_dict(res, unit, absolute)
     rec["source"] = obs.source
+    if control_failed is not None:  # the partial record says what failed
+        rec["status"] = "partial"
+        rec["error"] = control_failed
     if res.stopped:
         settings.error(f"the strip stopped: {res.stopped}")
     out_ctx = Output(s["output"], inputs=(s["file"],))

@@ -1,7 +1,8 @@
 """The record of a strip (schema ``roorient/strip/1``; JSON Schema in
 ``roorient/schemas/strip-record.json``)::
 
-    {"schema", "source", "status" ("ok" | "partial" | "failed"), "stopped", "photos_requested",
+    {"schema", "source", "status" ("ok" | "partial" | "failed"), "stopped", "error" (only
+     when --control failed: what failed), "photos_requested",
      "units", "convention", "sigma0": {"value", "source"}, "criterion", "propagation",
      "photos": [{"photo", "X", "Y", "Z", "omega", "phi", "kappa", "sX", "sY", "sZ",
                  "somega", "sphi", "skappa"}],
