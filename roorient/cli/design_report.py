@@ -155,15 +155,43 @@ def flatten_table1(doc: dict[str, Any]) -> list[dict[str, Any]]:
     return rows
 
 
+def _wrapped(con: Any, text: str) -> None:
+    """A footnote line wrapped at 78 columns, continued with a deeper indent."""
+    import textwrap
+
+    from rich.markup import escape
+
+    for line in textwrap.wrap(text, 76, initial_indent="  ", subsequent_indent="    ",
+                              break_on_hyphens=False):
+        con.print(escape(line), soft_wrap=True)
+
+
+#: how close the closed forms must come to the computed entries to be printed as agreeing
+#: (the finite rows: roundoff; the limit: the extrapolation of rows = cols = 8..128)
+FINITE_TOL = 1e-10
+LIMIT_TOL = 1e-6
+
+
+def _closed_form_gap(doc: dict[str, Any]) -> tuple[float, float]:
+    """The largest |computed - closed form| of the finite rows and of the limit's
+    coefficients (the table prints computed and printed; the JSON has all three)."""
+    finite = max((abs(r["computed"][n] - r["closed_form"][n]) for r in doc["rows"]
+                  for n in COEFS), default=0.0)
+    limit = max((abs(b["computed"][n]["coefficient"] - b["closed_form"][n]["coefficient"])
+                 for b in doc["asymptotic"].values() for n in COEFS), default=0.0)
+    return finite, limit
+
+
 def emit_table1(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
+    """Table 1 in 80 columns: the finite rows (computed and printed), the limit N -> inf
+    one coefficient a row, the closed forms' agreement in one line, the flags wrapped."""
     if write_data(out, doc, fmt, lambda: flatten_table1(doc)):
         return
+    from rich.markup import escape
     from rich.table import Table
 
     con = console(out)
-    from rich.markup import escape
-
-    t = Table(title=escape("Table 1: computed (printed) [closed form]"), show_edge=False)
+    t = Table(title=escape("Table 1: computed (printed)"), show_edge=False)
     t.add_column("N")
     t.add_column("case")
     for name in COEFS:
@@ -172,25 +200,35 @@ def emit_table1(out: IO[str], doc: dict[str, Any], fmt: str) -> None:
         cells = [str(r["n"]), r["case"]]
         for name in COEFS:
             flagged = any(f.startswith(name + ":") for f in r["flags"])
-            mark = " *" if flagged else ""
-            cells.append(f"{r['computed'][name]:.3f} ({r['printed'][name]:.2f}) "
-                         f"[{r['closed_form'][name]:.3f}]{mark}")
-        t.add_row(*cells)
-    for case, blk in doc["asymptotic"].items():
-        cells = ["∞", case]
-        for name in COEFS:
-            c, p = blk["computed"][name], blk["printed"][name]
-            cells.append(f"{c['coefficient']:.3f}/{c['denominator']} "
-                         f"({p['coefficient']:.2f}/{p['denominator']})")
+            mark = " *" if flagged else "  "
+            cells.append(f"{r['computed'][name]:.3f} ({r['printed'][name]:.2f}){mark}")
         t.add_row(*cells)
     con.print(t)
+    lim = Table(title=escape("N → ∞: coefficient / denominator"), show_edge=False)
+    for head in ("", "case", "computed", "printed"):
+        lim.add_column(head)
+    for name in COEFS:
+        for case, blk in doc["asymptotic"].items():
+            c, p = blk["computed"][name], blk["printed"][name]
+            flagged = any(f.startswith(name + " ") or f.startswith(name + ":")
+                          for f in blk["flags"])
+            lim.add_row(name, case, f"{c['coefficient']:.3f}/{c['denominator']}",
+                        f"{p['coefficient']:.2f}/{p['denominator']}" + (" *" if flagged
+                                                                        else ""))
+    con.print(lim)
+    finite, limit = _closed_form_gap(doc)
+    say = [f"within {tol:.0e} {where}" if gap <= tol else f"DIFFER by {gap:.1e} {where}"
+           for gap, tol, where in ((finite, FINITE_TOL, "in every finite row"),
+                                   (limit, LIMIT_TOL, "in the limit"))]
+    _wrapped(con, f"closed forms (14)-(18) and computed: {say[0]}, {say[1]} (all three in "
+             "--format json)")
     con.print("* printed value differs from the computed one by more than rounding")
     for r in doc["rows"]:
         for f in r["flags"]:
-            con.print(f"  N={r['n']} {r['case']}: {f}")
+            _wrapped(con, f"N={r['n']} {r['case']}: {f}")
     for case, blk in doc["asymptotic"].items():
         for f in blk["flags"]:
-            con.print(f"  N→∞ {case}: {f}")
+            _wrapped(con, f"N→∞ {case}: {f}")
 
 
 def flatten_table1i(doc: dict[str, Any]) -> list[dict[str, Any]]:
