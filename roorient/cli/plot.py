@@ -92,6 +92,7 @@ RECORDS = "adjust records"
 RECORDS_LAYOUT = "adjust records drawn as a layout"
 SWEEP = "a design --sweep document"
 GROWTH = "design --strip records"
+RECORD = "an orient, interior, absolute or bundle record"
 _ADJUST = ("base", "height", "centre", "sigma0", "method", "alpha", "alpha0", "beta", "snoop",
            "robust")
 MODES: dict[str, tuple[str, ...]] = {
@@ -103,6 +104,7 @@ MODES: dict[str, tuple[str, ...]] = {
     RECORDS_LAYOUT: ("file", "coords_path", "height", "alpha0", "beta", "show", "model_id"),
     SWEEP: ("file",),
     GROWTH: ("file",),
+    RECORD: ("file", "model_id"),
 }
 COMMON = ("output", "per_model", "picture_format", "kind", "dpi", "config_path")
 
@@ -123,7 +125,7 @@ def _check_before_reading(s: Any, path: str, kind: str) -> None:
     from roorient.cli import settings
 
     is_json = _is_json(path)
-    candidates = ({RECORDS, RECORDS_LAYOUT, SWEEP, GROWTH} if is_json
+    candidates = ({RECORDS, RECORDS_LAYOUT, SWEEP, GROWTH, RECORD} if is_json
                   else {CSV, CSV_LAYOUT, PLANNED})
     candidates &= {"residuals": {RECORDS, CSV}, "layout": {RECORDS_LAYOUT, CSV_LAYOUT, PLANNED},
                    "sweep": {SWEEP}, "growth": {GROWTH}}.get(kind, candidates)
@@ -144,6 +146,8 @@ def _input_mode(path: str, chosen: str, jobs: list[Any]) -> str:
         return SWEEP
     if chosen == "growth":
         return GROWTH
+    if chosen == "record":
+        return RECORD
     if _is_json(path):
         return RECORDS if chosen == "residuals" else RECORDS_LAYOUT
     if chosen == "residuals":
@@ -265,6 +269,10 @@ def plot(ctx: click.Context, **_: Any) -> int:
             return plotting.sweep_figure(job.sweep or {}, dpi=resolution)
         if chosen == "growth":
             return plotting.growth_figure(job.growth, dpi=resolution)
+        if chosen == "record":
+            from roorient.plot.vectors import record_figure
+
+            return record_figure(job.record, dpi=resolution)
         if chosen == "layout":
             return plotting.layout_figure(job.view, show, alpha0=a0, beta=b0, dpi=resolution)
         from roorient.plot.canvas import residual_unit

@@ -165,15 +165,21 @@ def _with_zero_py(path: str, data: bytes) -> bytes:
     return b"".join(out)
 
 
+#: the records drawn by roorient.plot.records (orient, interior, absolute, bundle)
+RECORD_SCHEMAS = ("roorient/orient/1", "roorient/interior/1", "roorient/absolute/1",
+                  "roorient/bundle/1")
+
+
 class Job:
     """One picture to draw: a model view or a sweep document."""
 
     def __init__(self, name: str, view: Any = None, sweep: dict[str, Any] | None = None,
-                 growth: list[Any] | None = None):
+                 growth: list[Any] | None = None, record: Any = None):
         self.name = name
         self.view = view
         self.sweep = sweep
         self.growth = growth  # design --strip records (roorient.plot.growth.GrowthView)
+        self.record = record  # an orient/interior/absolute/bundle view (plot.records)
 
 
 def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[str],
@@ -273,6 +279,8 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
             return "sweep", [Job("figure2", sweep=records[0])]
         if first_schema in ("roorient/design-strip/1", "roorient/strip/1"):
             return "growth", [_growth_job(path, numbered, kind)]
+        if first_schema in RECORD_SCHEMAS:
+            return "record", _record_jobs(path, numbered, kind)
         if kind in ("sweep", "growth"):
             want = ("'roorient/sweep/1' (roorient design --sweep --format json)"
                     if kind == "sweep" else
@@ -316,6 +324,19 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
                          "CSV for residuals (a layout draws with --kind layout)", source=path)
     views = _csv_views(path, data, not measured, opts, warnings, failures, model)
     return chosen, [Job(v.model, view=v) for v in views]
+
+
+def _record_jobs(path: str, numbered: list[tuple[int | None, dict[str, Any]]],
+                 kind: str) -> list[Job]:
+    """One picture per orient, absolute or bundle record, one per photo of an interior
+    record (roorient.plot.records)."""
+    from roorient.plot.records import views_of
+
+    if kind != "auto":
+        raise click.UsageError(f"{path} holds {numbered[0][1].get('schema')} records; they "
+                               "draw only with --kind auto (their residual vectors)")
+    return [Job(v.name, record=v) for number, rec in numbered
+            for v in views_of(rec, source=path, line=number)]
 
 
 def _growth_job(path: str, numbered: list[tuple[int | None, dict[str, Any]]],
