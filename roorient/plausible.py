@@ -11,6 +11,12 @@ that cannot be right at all (a focal length of 5 km) are the readers' errors, no
 * coordinates far outside the camera's format (pixels or comparator units where mm are
   expected: ``refine`` without ``--marks``): more than ``FORMAT_SLACK`` times the largest
   calibrated fiducial coordinate;
+* image coordinates and the focal length in different units (``focal_ratio_warning``: a
+  focal length in metres, ``# focal: 0.152``, or pixel coordinates, or 1e11, where mm
+  are expected): the largest coordinate over c beyond ``MAX_RATIO`` (or below
+  ``MIN_RATIO``) while a frame camera has about 0.2 (c = 610 mm) to 1.3 (c = 88 mm,
+  super-wide angle) for a 23 cm format; used by orient, strip and bundle
+  (``observation_warnings``);
 * x and y swapped in an image pair: the model's m0 is more than ``SWAP_FACTOR`` times the
   m0 of the pair with x and y exchanged (``swapped_warning``).
 """
@@ -79,6 +85,49 @@ def format_warning(x: Any, y: Any, camera: Any, where: str, hint: str) -> str | 
     return (f"{where}: image coordinates reach {reach:.6g}, far outside the camera's format "
             f"(fiducials within {half:g} mm): pixels or comparator units where mm are "
             f"expected? {hint}")
+
+
+#: the largest image coordinate over c outside these: c and the coordinates differ in unit
+MAX_RATIO = 5.0
+MIN_RATIO = 0.01
+
+
+def focal_ratio_warning(c: float | None, coords: Sequence[Any], where: str,
+                        unit: str = "unspecified") -> str | None:
+    """A one-line warning when the focal length c and the image coordinates look like
+    different units: a focal length in metres (c below ``MIN_FOCAL_MM`` with mm, or
+    far below the coordinates), or coordinates far outside any format (pixels where mm
+    are expected)."""
+    if c is None or not np.isfinite(c) or c <= 0:
+        return None
+    arrays = [np.asarray(a, float) for a in coords]
+    if not arrays or not all(a.size for a in arrays):
+        return None
+    with np.errstate(invalid="ignore"):
+        largest = float(max(np.nanmax(np.abs(a)) for a in arrays))
+    if not np.isfinite(largest) or largest == 0:
+        return None
+    ratio = largest / c
+    if MIN_RATIO <= ratio <= MAX_RATIO:
+        return None
+    if ratio > MAX_RATIO and (c < MIN_FOCAL_MM or (unit == "mm" and largest <= 400.0)):
+        slip = (f"a focal length in metres? expected c in the unit of the coordinates "
+                f"(e.g. {c * 1000:g})")
+    elif ratio > MAX_RATIO:
+        slip = ("pixel or comparator coordinates where the unit of c is expected? (reduce "
+                "them with --camera and --marks, or give c in the same unit)")
+    else:
+        slip = "are c and the coordinates in the same unit (mm vs m)?"
+    return (f"{where}: image coordinates reach {largest:.4g} with a focal length c = {c:g} "
+            f"(ratio {ratio:.3g}; a camera has about 0.2 to 1.3): {slip}")
+
+
+def observation_warnings(obs: Any, focal: float | None) -> list[str]:
+    """The unit slips of long-form observations (``roorient.io.observations``) and
+    their focal length: strip and bundle."""
+    w = focal_ratio_warning(focal, (obs.x, obs.y), str(obs.source),
+                            str(getattr(obs, "unit", "unspecified")))
+    return [w] if w else []
 
 
 #: m0 that makes a pair suspect: a ratio to its sigmas, or mm with unit weights

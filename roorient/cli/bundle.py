@@ -158,6 +158,9 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     if focal is None:
         raise click.UsageError("no principal distance; expected --focal C, --camera or a "
                                "'# focal: C' line in FILE")
+    from roorient.plausible import observation_warnings
+
+    warnings += observation_warnings(obs, focal)
     control = read_control(s["control"], s["control_axes"]) if s["control"] else None
     centres = read_centres(s["centres"], warnings=warnings) if s["centres"] else None
     approx = read_exterior(s["approx"], warnings=warnings) if s["approx"] else None

@@ -125,6 +125,9 @@ def strip(ctx: click.Context, **_: Any) -> int:
     once(FILE=s["file"], **{"--marks": s["marks"], "--control": s["control"]})
     obs, camera_focal = observations(s, warnings)
     focal = s["focal"] if s["focal"] is not None else camera_focal
+    from roorient.plausible import observation_warnings
+
+    warnings += observation_warnings(obs, focal if focal is not None else obs.focal)
     for w in warnings:
         settings.warn(w)
     control = read_control(s["control"], s["control_axes"]) if s["control"] else None
@@ -167,6 +170,10 @@ def strip(ctx: click.Context, **_: Any) -> int:
             settings.error(control_failed)
     rec = to_dict(res, unit, absolute)
     rec["source"] = obs.source
+    swap = swapped_columns(obs, res, rec, focal, s)
+    if swap:
+        settings.warn(swap)
+        rec.setdefault("warnings", []).append(swap)
     if control_failed is not None:  # the partial record says what failed
         rec["status"] = "partial"
         rec["error"] = control_failed
@@ -181,6 +188,32 @@ def strip(ctx: click.Context, **_: Any) -> int:
     with out_ctx as out:
         write(rec, fmt_name, out)
     return 0 if res.stopped is None and not control_failed else 1
+
+
+def swapped_columns(obs: Any, res: Any, rec: dict[str, Any], focal: float | None,
+                    s: Any) -> str | None:
+    """x and y swapped in FILE (``roorient.plausible.swapped_warning``): the strip's first
+    pair, when it failed or its m0 is implausible, oriented again with x and y exchanged
+    (the parallax criterion, as orient does)."""
+    from roorient import plausible
+    from roorient.relative.iterate import orient_pair
+
+    order = res.requested or obs.photo_order()
+    if s["criterion"] != "parallax" or len(order) < 2:
+        return None
+    first = rec["models"][0] if rec["models"] else None
+    m0 = first.get("m0") if first is not None else None
+    weighted = obs.sigma is not None or s["sigma_image"] is not None
+    if not plausible.suspect(first is None, m0, weighted, obs.unit):
+        return None
+    c = focal if focal is not None else obs.focal
+    pair = obs.pair(order[0], order[1], focal=c)
+
+    def swapped_m0(p: Any) -> float | None:
+        r = orient_pair(p, focal=c, bx=s["bx"], std=False)
+        return r.m0 if r.converged else None
+
+    return plausible.swapped_warning(pair, m0, swapped_m0)
 
 
 def observations(s: Any, warnings: list[str]) -> tuple[Any, float | None]:

@@ -15,27 +15,15 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
-MAX_RATIO = 5.0
-MIN_RATIO = 0.01
-
 
 def focal_warning(pair: Any, focal: float | None) -> str | None:
-    """A one-line warning when c and the image coordinates look like different units."""
+    """A one-line warning when c and the image coordinates look like different units
+    (``roorient.plausible.focal_ratio_warning``, the one implementation)."""
+    from roorient.plausible import focal_ratio_warning
+
     c = focal if focal is not None else getattr(pair, "focal", None)
-    if c is None or not np.isfinite(c) or c <= 0 or getattr(pair, "error", None) is not None:
+    if getattr(pair, "error", None) is not None:
         return None
-    coords = [np.asarray(getattr(pair, k), float) for k in ("x1", "y1", "x2", "y2")]
-    if not all(a.size for a in coords):
-        return None
-    with np.errstate(invalid="ignore"):
-        largest = float(max(np.nanmax(np.abs(a)) for a in coords))
-    if not np.isfinite(largest) or largest == 0:
-        return None
-    ratio = largest / c
-    if MIN_RATIO <= ratio <= MAX_RATIO:
-        return None
-    return (f"{pair.source or pair.name}: image coordinates reach {largest:.4g} with a focal "
-            f"length c = {c:g} (ratio {ratio:.3g}; a camera has about 0.2 to 1.3): are c and "
-            "the coordinates in the same unit (mm vs m)?")
+    coords = [getattr(pair, k) for k in ("x1", "y1", "x2", "y2")]
+    return focal_ratio_warning(c, coords, str(pair.source or pair.name),
+                               str(getattr(pair, "unit", "unspecified")))
