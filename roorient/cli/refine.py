@@ -57,6 +57,7 @@ def render(con: Any, rows: list[dict[str, Any]], camera: Any, verbose: bool = Fa
 @options.marks_opt
 @options.transform_opt
 @options.mark_sigma_opt
+@options.sigma0_opt
 @options.verbose_opt
 @options.format_opt
 @options.output_opt
@@ -72,7 +73,8 @@ def refine(ctx: click.Context, **_: Any) -> int:
     distortion, refraction, earth curvature; the result is reduced to the principal
     point.  One row per point (schema roorient/refine/1); with --marks each has the
     std of x, y from the interior orientation (sx_interior, sy_interior) and, in JSON,
-    the factor that keeps their correlation within a photo.
+    the factor that keeps their correlation within a photo; --sigma0 is the a priori
+    std of unit weight of that adjustment, as in `roorient interior`.
     """
     from roorient.cli import settings
     from roorient.cli.output import CsvWriter, JsonLinesWriter, JsonWriter, Output, console
@@ -90,7 +92,7 @@ def refine(ctx: click.Context, **_: Any) -> int:
     if s["camera"] is None:
         raise click.UsageError("--camera is required")
     settings.check_mode(s, "no marks" if s["marks"] is None else "--marks",
-                        {"--marks": ("marks", "transform", "mark_sigma"), "no marks": ()},
+                        {"--marks": ("marks", "transform", "mark_sigma", "sigma0"), "no marks": ()},
                         common=("file", "camera", "fmt", "output", "config_path", "verbose"),
                         label="coordinates already in the fiducial system (no --marks)")
     camera = read_camera(s["camera"])
@@ -108,7 +110,8 @@ def refine(ctx: click.Context, **_: Any) -> int:
             if ph.photo in marks and ph.photo not in interiors:
                 interiors[ph.photo] = interior_of(camera, marks[ph.photo],
                                                   transform=s["transform"],
-                                                  sigma_measured=s["mark_sigma"])
+                                                  sigma_measured=s["mark_sigma"],
+                                                  sigma0=s["sigma0"])
     from roorient import plausible
 
     warnings += plausible.camera_warnings(camera)
