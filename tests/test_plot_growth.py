@@ -110,3 +110,41 @@ def test_a_strip_record_draws_its_growth_beside_the_prediction(tmp_path, capsys)
         assert f'id="{gid}"' in text, gid
     assert "strip (oriented): sZ" in text and "N = 20: sZ" in text
     assert "as oriented" in text
+
+
+def test_a_strip_record_draws_its_centres_with_error_ellipses(tmp_path, capsys):
+    """Issue 24: the photos' centres along the strip with their error ellipses."""
+    from conftest import SAMPLES
+
+    from roorient.plot.growth import strip_growth_view
+
+    code, out, err = run(["strip", str(SAMPLES / "strips" / "strip6.csv"), "--format",
+                          "json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    view = strip_growth_view(doc)
+    assert view.photos == tuple(p["photo"] for p in doc["photos"])
+    assert np.array_equal(view.centres[:, 0], [p["X"] for p in doc["photos"]])
+    assert np.array_equal(view.centre_std[1:, 1], [p["sY"] for p in doc["photos"][1:]])
+    assert np.all(view.centre_std[0] == 0)  # the first photo defines the frame
+    pytest.importorskip("matplotlib")
+    from roorient.plot.draw import growth_figure
+
+    fig = growth_figure([view])
+    ax = fig.axes[2]
+    lines = {ln.get_gid(): ln for ln in ax.lines}
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    factor = float(next(t for t in legend if "error ellipses" in t).split("×")[1])
+    last = doc["photos"][-1]
+    ell = lines[f"ellipse:{last['photo']}"]
+    xs, ys = ell.get_xdata(), ell.get_ydata()
+    assert np.ptp(xs) / 2 == pytest.approx(factor * last["sX"], rel=1e-6)
+    assert np.ptp(ys) / 2 == pytest.approx(factor * last["sY"], rel=1e-6)
+    assert {t.get_gid() for t in ax.texts} == {f"label:{p}" for p in view.photos}
+    assert "[mm]" in ax.get_xlabel() and ax.get_title() == "projection centres, plan"
+    g = tmp_path / "s.json"
+    g.write_text(out)
+    svg = tmp_path / "s.svg"
+    code, _, err = run(["plot", str(g), "-o", str(svg)], capsys)
+    assert code == 0, err
+    assert 'id="strip:centres"' in svg.read_text()

@@ -314,8 +314,15 @@ def growth_figure(views: Any, *, figsize: tuple[float, float] = (9.0, 3.8),
     from roorient.plot.growth import power_law
 
     matplotlib_module()
+    strips = [v for v in views if v.centres is not None]
+    if strips:  # a strip as oriented: its centres with their error ellipses beside
+        figsize = (figsize[0] * 1.5, figsize[1] + 0.6)
     fig = new_figure(figsize, dpi)
-    ax1, ax2 = fig.subplots(1, 2)
+    ax1, ax2, *ax3 = fig.subplots(1, 3 if strips else 2)
+    if strips:
+        from roorient.plot.vectors import strip_centres
+
+        strip_centres(ax3[0], strips[0])
     first = views[0]
     rad = first.angle_unit == "rad"
     af, au = (1e3, "mrad") if rad else (1.0, first.angle_unit)

@@ -38,6 +38,11 @@ class GrowthView:
     rotation: dict[str, np.ndarray]  # somega, sphi, skappa: (K,)
     target: float | None = None
     name: str | None = None  # a measured strip's label (a strip record), else "N = n"
+    #: a strip record's photos 1..K+1: ids, centres (X, Y, Z) and their std (sX, sY, sZ;
+    #: 0 for the first photo, which defines the frame); None for a prediction
+    photos: tuple[str, ...] = ()
+    centres: np.ndarray | None = None
+    centre_std: np.ndarray | None = None
 
     @property
     def label(self) -> str:
@@ -102,10 +107,15 @@ def strip_growth_view(doc: Mapping[str, Any], *, source: str | None = None,
     units: Mapping[str, Any] = raw_units if isinstance(raw_units, dict) else {}
     s0 = doc.get("sigma0")
     sigma0 = _number(s0.get("value") if isinstance(s0, dict) else s0, "sigma0", source, line)
+    every = doc["photos"]
+    xyz = np.array([[_number(r.get(c), f"photos[{i}].{c}", source, line) for c in "XYZ"]
+                    for i, r in enumerate(every)])
+    std = np.vstack([np.zeros((1, 3)), np.column_stack([cols[c] for c in CENTRE])])
     return GrowthView(f"strip {source or ''}".strip(), 0, sigma0, str(units.get("length", "")),
                       str(units.get("angle", "")), np.arange(1.0, len(rows) + 1),
                       {c: cols[c] for c in CENTRE}, {c: cols[c] for c in ROTATION},
-                      name="strip (oriented)")
+                      name="strip (oriented)", photos=tuple(str(r.get("photo")) for r in every),
+                      centres=xyz, centre_std=std)
 
 
 def power_law(k: np.ndarray, y: np.ndarray, exponent: float) -> np.ndarray:

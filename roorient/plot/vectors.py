@@ -196,3 +196,34 @@ def record_figure(view: RecordView, *, dpi: float = DPI) -> Any:
             ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12),
                       ncols=1, frameon=False)
     return fig
+
+
+def strip_centres(ax: Any, view: Any) -> None:
+    """A strip's projection centres in plan (the strip system of ``roorient strip``: X
+    along the first base, Z up, so Y, to the left of the flight, is drawn up) with their
+    1σ error ellipses (semi-axes sX, sY; the record has no correlations), enlarged by a
+    stated 1-2-5 factor so that the largest is about a third of the photo spacing.  gids
+    ``strip:centres``, ``ellipse:<photo>``, ``label:<photo>``."""
+    xyz, std = view.centres, view.centre_std
+    spacing = float(np.median(np.abs(np.diff(xyz[:, 0])))) if len(xyz) > 1 else 1.0
+    big = float(np.max(std[:, :2])) if std.size else 0.0
+    factor = nice_step(0.33 * spacing / big) if big > 0 else 1.0
+    t = np.linspace(0.0, 2.0 * np.pi, 73)
+    for (x, y, _), (sx, sy, _), photo in zip(xyz, std, view.photos):
+        ax.plot(x + factor * sx * np.cos(t), y + factor * sy * np.sin(t), color="tab:blue",
+                lw=1.0, gid=f"ellipse:{photo}")
+    ax.plot(xyz[:, 0], xyz[:, 1], ls="-", lw=0.6, color="0.6", marker="P", ms=7, mfc="black",
+            mec="black", gid="strip:centres", label="projection centres")
+    ax.plot([], [], color="tab:blue", lw=1.0,
+            label=f"error ellipses sX, sY (1σ) × {factor:g}")
+    for (x, y, _), (_, sy, _), photo in zip(xyz, std, view.photos):  # above its ellipse
+        ax.annotate(photo, (x, y + factor * sy), xytext=(0, 4), textcoords="offset points",
+                    fontsize=8, ha="center", va="bottom", gid=f"label:{photo}")
+    unit = view.length_unit.split(" ")[0] if view.length_unit else ""
+    reach = max(float(np.max(np.abs(xyz[:, 1]))) + factor * big, 0.25 * spacing)
+    ax.set_ylim(-reach * 1.6, reach * 1.6)  # Z up, so +Y (left of the flight) is up
+    ax.set(xlabel=f"X [{unit}] along the strip" if unit else "X along the strip",
+           ylabel=f"Y [{unit}] (left of the flight)" if unit else "Y (left of the flight)",
+           title="projection centres, plan")
+    ax.grid(True, color="0.9", lw=0.6)
+    ax.legend(fontsize=7, loc="upper left")
