@@ -188,3 +188,23 @@ def test_labels_do_not_overlap(capsys):
     ax = fig.axes[0]
     assert "[m]" in ax.get_xlabel() and "[m]" in ax.get_ylabel()
     assert ax.get_legend() is not None
+
+
+def test_orient_view_does_not_depend_on_the_angle_unit(capsys):
+    rad = orient_view(_json(capsys, ["orient", PAIR]))
+    deg = orient_view(_json(capsys, ["orient", PAIR, "--angle-unit", "gon"]))
+    for a, b in zip(rad.panels, deg.panels):
+        assert np.allclose(a.points[0].x, b.points[0].x, rtol=1e-9)
+        assert np.allclose(a.points[0].y, b.points[0].y, rtol=1e-9)
+
+
+def test_a_failed_photo_of_an_interior_record_is_skipped_with_exit_1(capsys, tmp_path):
+    pytest.importorskip("matplotlib")
+    rec = _json(capsys, ["interior", str(SAMPLES / "raw" / "marks.csv"), *RAW])
+    rec["photos"][1] = {"schema": "roorient/interior/1", "photo": "R", "status": "failed",
+                        "error": "too few marks"}
+    src = tmp_path / "i.json"
+    src.write_text(json.dumps(rec))
+    code, out, err = run(["plot", str(src), "--per-model", str(tmp_path / "pics")], capsys)
+    assert code == 1 and "photo 'R' failed in interior: too few marks" in err
+    assert out.split() == [str(tmp_path / "pics" / "L.png")]

@@ -13,7 +13,9 @@ The input decides the picture (``--kind auto``):
 * a ``roorient design --sweep`` JSON (schema roorient/sweep/1) is Figure 2;
 * ``roorient design --strip K`` records (schema roorient/design-strip/1; JSON, or
   JSON Lines for several layouts in one picture) draw the growth of the std along
-  the strip.
+  the strip;
+* orient, interior, absolute and bundle records draw their residual vectors
+  (``roorient.plot.records``, ``roorient.plot.vectors``).
 
 ``--kind layout`` draws a measured model as a layout too.  matplotlib is
 imported only here, through ``roorient.plot.draw``, and only when drawing.
@@ -192,8 +194,9 @@ def plot(ctx: click.Context, **_: Any) -> int:
 
     FILE is a parallax CSV (adjusted as by `roorient adjust`), a JSON/JSONL
     result of `roorient adjust`, a layout CSV (point, x, y, z and a base), or a
-    `roorient design --sweep` JSON, or `roorient design --strip K` records
-    (the growth of the std along the strip); or --layout N draws the paper's layout
+    `roorient design --sweep` JSON, or `roorient design --strip K` or `roorient
+    strip` records (the growth of the std along the strip), or an orient, interior,
+    absolute or bundle record (its residual vectors); or --layout N draws the paper's layout
     (--base and --height set its b and z).
     The model is drawn in plan view from above: x along the base to the
     right, +y (right of the flight) downwards.

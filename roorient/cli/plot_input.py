@@ -280,7 +280,7 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
         if first_schema in ("roorient/design-strip/1", "roorient/strip/1"):
             return "growth", [_growth_job(path, numbered, kind)]
         if first_schema in RECORD_SCHEMAS:
-            return "record", _record_jobs(path, numbered, kind)
+            return "record", _record_jobs(path, numbered, kind, failures)
         if kind in ("sweep", "growth"):
             want = ("'roorient/sweep/1' (roorient design --sweep --format json)"
                     if kind == "sweep" else
@@ -327,14 +327,21 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
 
 
 def _record_jobs(path: str, numbered: list[tuple[int | None, dict[str, Any]]],
-                 kind: str) -> list[Job]:
+                 kind: str, failures: list[str]) -> list[Job]:
     """One picture per orient, absolute or bundle record, one per photo of an interior
-    record (roorient.plot.records)."""
-    from roorient.plot.records import views_of
+    record (roorient.plot.records); a photo whose interior orientation failed is reported
+    in ``failures`` and skipped (exit 1)."""
+    from roorient.plot.records import INTERIOR, views_of
 
     if kind != "auto":
         raise click.UsageError(f"{path} holds {numbered[0][1].get('schema')} records; they "
                                "draw only with --kind auto (their residual vectors)")
+    for _, rec in numbered:
+        raw = rec.get("photos")
+        photos: list[Any] = raw if isinstance(raw, list) else [rec]
+        if rec.get("schema") == INTERIOR:
+            failures += [f"photo '{p.get('photo')}' failed in interior: {p.get('error')}"
+                         for p in photos if isinstance(p, dict) and p.get("status") != "ok"]
     return [Job(v.name, record=v) for number, rec in numbered
             for v in views_of(rec, source=path, line=number)]
 
