@@ -371,7 +371,67 @@ def test_simulate_independent_monte_carlo_std_ratio():
     assert np.all(np.abs(mean) < 3 / np.sqrt(k_models)), mean
 
 
-def test_summary_is_for_the_dependent_elements(capsys):
-    code, out, err = run(["adjust", str(SAMPLES / "strip.csv"), "--elements", "independent",
-                          "--summary"], capsys)
-    assert code == 2 and out == "" and "--summary" in err and "Traceback" not in err
+def test_summary_tabulates_the_independent_elements(capsys):
+    """adjust --summary --elements independent: one row per model with dkappa1 .. domega2
+    (the records' elements, already about the projection centres) and the same m0 as
+    the dependent summary (it was refused with exit 2)."""
+    import csv
+    import io
+    import json
+
+    strip = str(SAMPLES / "strip.csv")
+    code, out, err = run(["adjust", strip, "--elements", "independent", "--summary",
+                          "--format", "json"], capsys)
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["strip"]["element_set"] == "independent"
+    assert doc["strip"]["elements_frame"] == "projection centres"
+    assert list(doc["strip"]["elements"]) == list(INDEPENDENT.names)
+    code, out, _ = run(["adjust", strip, "--elements", "independent", "--format", "jsonl"],
+                       capsys)
+    recs = parse_jsonl(out)
+    code, out, _ = run(["adjust", strip, "--summary", "--format", "json"], capsys)
+    dep = json.loads(out)
+    assert dep["strip"]["element_set"] == "dependent"
+    assert len(doc["models"]) == len(recs) == len(dep["models"]) == 5
+    for row, rec, d in zip(doc["models"], recs, dep["models"]):
+        assert row["m0"] == pytest.approx(d["m0"], rel=1e-9)
+        for name in INDEPENDENT.names:
+            assert row[name] == pytest.approx(rec["elements"][name]["value"], rel=1e-12)
+        assert "db_y" not in row
+    med = doc["strip"]["elements"]["dkappa1"]["median"]
+    assert med == pytest.approx(float(np.median([r["dkappa1"] for r in doc["models"]])))
+    code, out, err = run(["adjust", strip, "--elements", "independent", "--summary",
+                          "--format", "csv"], capsys)
+    assert code == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert list(rows[0])[5:10] == list(INDEPENDENT.names)
+    assert float(rows[2]["dphi2"]) == pytest.approx(doc["models"][2]["dphi2"], rel=1e-12)
+    code, out, err = run(["adjust", strip, "--elements", "independent", "--summary",
+                          "--format", "table"], capsys)
+    assert code == 0, err
+    assert "κ′" in out and "ω″" in out and "db_y" not in out
+    assert "about the projection centres" in out
+
+
+def test_csv_of_a_failed_model_names_the_independent_elements(tmp_path, capsys):
+    """A model that fails (4 points) writes the independent columns, empty, under
+    --elements independent (it wrote db_y ... and so misaligned the header)."""
+    import csv
+    import io
+
+    lines = (SAMPLES / "strip.csv").read_text().splitlines()
+    body = [ln for ln in lines if ln.startswith("M01,")]
+    bad = [ln.replace("M01,", "BAD,", 1) for ln in body[:4]]
+    path = tmp_path / "m.csv"
+    path.write_text("\n".join([lines[2], *bad, *body]) + "\n")
+    code, out, err = run(["adjust", str(path), "--elements", "independent", "--format",
+                          "csv"], capsys)
+    assert code == 1, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert [r["model"] for r in rows] == ["BAD", "M01"]
+    head = list(rows[0])
+    assert "dkappa1" in head and "correction_domega2" in head
+    assert not any(h == "db_y" or h.startswith(("db_y", "base_db_y")) for h in head)
+    assert rows[0]["status"] == "failed" and rows[0]["dkappa1"] == ""
+    assert float(rows[1]["dkappa1"]) != 0.0

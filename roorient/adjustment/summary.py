@@ -3,7 +3,9 @@
 Built from adjust records (the dicts of ``to_dict()``), one row per model:
 model, source, status, N, m0, the five base-centred elements (``base_elements``:
 rotation about the right projection centre, which stays put from model to model,
-so the values compare along a strip; in the records' angle unit), the worst
+so the values compare along a strip; in the records' angle unit; with
+``--elements independent`` the five independent elements dkappa1 .. domega2, which
+already turn about the projection centres, ``roorient.elements``), the worst
 test value and the flags.  Then the strip-wide distribution of m0 and of each
 element over the adjusted models: count, median, MAD, the robust sigma
 1.4826 MAD, percentiles 5/25/75/95, min and max.
@@ -32,14 +34,14 @@ from typing import Any
 
 import numpy as np
 
-from roorient.model import ELEMENTS
+from roorient.elements import element_set
 
 SCHEMA = "roorient/strip-summary/1"
 Z_LIMIT = 3.5
 MAD_SIGMA = 1.4826
 PERCENTILES = (5, 25, 75, 95)
-#: the frame of the summary's elements (the records' ``base_elements``)
-FRAME = "base-centred"
+#: the frame of the summary's elements (the records' ``base_elements``), per element set
+FRAME = {"dependent": "base-centred", "independent": "projection centres"}
 
 
 def worst_test(rec: dict[str, Any]) -> tuple[float | None, str | None, str | None]:
@@ -83,7 +85,13 @@ class Summary:
     """Accumulates rows; ``result()`` gives the summary document."""
 
     angle_unit: str = "rad"
+    #: the element set of the records (``--elements``): its names are the row's columns
+    elements: str = "dependent"
     rows: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return element_set(self.elements).names
 
     def add(self, rec: dict[str, Any]) -> None:
         worst, point, test = worst_test(rec)
@@ -93,7 +101,7 @@ class Summary:
             "status": rec.get("status"), "n": rec.get("n"), "m0": rec.get("m0"),
             "length_unit": (rec.get("units") or {}).get("length"),
             "m0_unit": (rec.get("units") or {}).get("m0"),
-            **{name: (els.get(name) or {}).get("value") for name in ELEMENTS},
+            **{name: (els.get(name) or {}).get("value") for name in self.names},
             "worst_test": worst, "worst_point": point, "test": test,
             "robust_z_m0": None, "flags": flags_of(rec),
             "error": rec.get("error"),
@@ -107,7 +115,8 @@ class Summary:
         ok = [r for r in self.rows if r["status"] == "ok"]
         strip: dict[str, Any] = {
             "models": len(self.rows), "adjusted": len(ok), "failed": len(self.rows) - len(ok),
-            "angle_unit": self.angle_unit, "elements_frame": FRAME,
+            "angle_unit": self.angle_unit, "element_set": self.elements,
+            "elements_frame": FRAME[self.elements],
             "outlier_rule": f"|m0 - median| / ({MAD_SIGMA} MAD) > {Z_LIMIT}",
         }
         m0_rows = [r for r in ok if r["m0"] is not None]
@@ -115,7 +124,7 @@ class Summary:
         strip["m0"] = distribution(m0)
         strip["elements"] = {
             name: distribution(np.array([r[name] for r in ok if r[name] is not None], float))
-            for name in ELEMENTS
+            for name in self.names
         }
         outliers: list[dict[str, Any]] = []
         if m0.size >= 5:

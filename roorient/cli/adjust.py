@@ -65,10 +65,6 @@ def adjust(ctx: click.Context, **_: Any) -> int:
 
     s = settings.resolve(ctx)
     settings.check_mode(s, "--summary" if s["summary"] else "the records", MODES, COMMON)
-    if s["summary"] and s["elements"] == "independent":
-        settings.error("--summary tabulates the dependent elements; it cannot be used with "
-                       "--elements independent (write the records instead)")
-        return 2
     if s["effects"] and s["residuals"] is False:
         settings.error("--effects adds to the residuals; it cannot be used with "
                        "--no-residuals")

@@ -76,7 +76,7 @@ def run_batch(
     if summary:
         from roorient.adjustment.summary import Summary
 
-        digest = Summary(angle_unit=angle_unit)
+        digest = Summary(angle_unit=angle_unit, elements=options.elements)
     with out_ctx as out, progress(stdout_used=output in (None, "-")) as bar:
         writer: Any = None
         con: Any = None
@@ -85,7 +85,7 @@ def run_batch(
         elif fmt_name == "json":
             writer = JsonWriter(out, SCHEMA)
         elif fmt_name == "csv":
-            writer = CsvWriter(out, lambda res: flatten(res, angle_unit))
+            writer = CsvWriter(out, lambda res: flatten(res, angle_unit, options.elements))
         else:
             con = console(out)
 

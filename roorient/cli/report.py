@@ -18,21 +18,24 @@ from roorient.cli.report_format import (
     show_id,
     value_of,
 )
-from roorient.model import ELEMENTS
 from roorient.readings import label, reading_numbers
 
 
-def flatten(res: Any, angle_unit: str = "rad") -> dict[str, Any]:
-    """One CSV row per model: a result object (or a failed model), in the record's units."""
+def flatten(res: Any, angle_unit: str = "rad", elements: str = "dependent") -> dict[str, Any]:
+    """One CSV row per model: a result object (or a failed model), in the record's units.
+    ``elements``: the element set of the run (``--elements``), whose names a failed
+    model's empty columns carry (a result carries its own)."""
+    from roorient.elements import element_set
     from roorient.result import FailedModel
 
     row: dict[str, Any] = {"model": res.model, "status": res.status, "n": res.n,
                            "redundancy": max(res.n - 5, 0) if isinstance(res, FailedModel)
                            else res.redundancy}
     if isinstance(res, FailedModel):
+        names = element_set(elements).names
         empty = ["m0", "x_d", "y_d", "z_d"] + [p + n + s for p in ("", "base_")
-                                             for n in ELEMENTS for s in ("", "_std")] \
-            + ["correction_" + n for n in ELEMENTS]
+                                             for n in names for s in ("", "_std")] \
+            + ["correction_" + n for n in names]
         row.update({k: None for k in empty})
         row.update({k: None for k in ("sigma0", "sigma0_source", "global_T", "global_p",
                                       "global_passed", "test", "critical_value",

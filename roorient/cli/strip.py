@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from typing import IO, Any
 
-from roorient.model import ANGLES, ELEMENTS
+from roorient.elements import ElementSet, element_set
 
-PRETTY = {"db_y": "db_y", "db_z": "db_z", "dkappa": "dκ", "dphi": "dφ", "domega": "dω"}
+
+def _set(doc: dict[str, Any]) -> ElementSet:
+    """The summary's element set (``strip.element_set``; dependent when absent)."""
+    return element_set(doc["strip"].get("element_set") or "dependent")
 
 
 def _num(v: Any, digits: int = 5) -> str:
@@ -30,11 +33,14 @@ def write_summary(doc: dict[str, Any], fmt: str, out: IO[str]) -> None:
         from roorient.cli.output import csv_cell
 
         rows = doc["models"]
-        names = ["model", "source", "status", "n", "m0", *ELEMENTS, "worst_test",
+        es = _set(doc)
+        names = ["model", "source", "status", "n", "m0", *es.names, "worst_test",
                  "worst_point", "test", "robust_z_m0", "flags", "error"]
         w = csv.DictWriter(out, fieldnames=names, lineterminator="\n", extrasaction="ignore")
-        # the header says the frame: base_db_y ... (the rows' keys are db_y ...)
-        w.writerow({k: "base_" + k if k in ELEMENTS else k for k in names})
+        # the header says the frame: base_db_y ... (the rows' keys are db_y ...); the
+        # independent elements are already about the projection centres: dkappa1 ...
+        prefix = "base_" if es.centred else ""
+        w.writerow({k: prefix + k if k in es.names else k for k in names})
         for r in rows:
             w.writerow({k: csv_cell(";".join(r[k]) if k == "flags" else r.get(k))
                         for k in names})
@@ -56,6 +62,9 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
     from roorient.verdict import readable_unit
 
     strip = doc["strip"]
+    es = _set(doc)
+    elements, angles, pretty = es.names, es.angles, es.pretty
+    frame = "base-centred elements" if es.centred else "elements about the projection centres"
     unit = strip["angle_unit"]
     ak = 1.0
     if unit == "rad":  # radians as µrad here: 112 µrad, not 0.000112 rad
@@ -73,7 +82,7 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
             f"lengths in {ru}, angles in {unit}" if ru else f"angles in {unit}")
     from roorient.cli.columns import print_table
 
-    heads = ["model", "N", "m0", *(PRETTY[e] for e in ELEMENTS), "worst test"]
+    heads = ["model", "N", "m0", *(pretty[e] for e in elements), "worst test"]
     rows = []
     for r in doc["models"]:
         worst = _num(r["worst_test"], 3)
@@ -81,17 +90,17 @@ def _table(con: Any, doc: dict[str, Any]) -> None:
             worst += f" {show_id(str(r['worst_point']))}"
         rows.append([show_id(str(r["model"])) + (" *" if r["flags"] else ""), str(r["n"]),
                      _num(None if r["m0"] is None else r["m0"] * mk, 3),
-                     *(_num(None if r[e] is None else r[e] * (ak if e in ANGLES else k), 3)
-                       for e in ELEMENTS), worst])
+                     *(_num(None if r[e] is None else r[e] * (ak if e in angles else k), 3)
+                       for e in elements), worst])
     print_table(con, [(c, "left" if c == "model" else "right") for c in heads], rows,
-                title=show_id(f"models: base-centred elements ({what})"))
+                title=show_id(f"models: {frame} ({what})"))
     for r in doc["models"]:  # the flags under the table: the model column stays narrow
         if r["flags"]:
             con.print(f"  * {show_id(str(r['model']))}: {show_id(', '.join(r['flags']))}")
     s = Table(title=f"strip: {strip['adjusted']} adjusted, {strip['failed']} failed "
               "(the units above)", show_edge=False, pad_edge=False)
     quantities = [("m0", strip["m0"], mk)] + [
-        (PRETTY[e], strip["elements"][e], ak if e in ANGLES else k) for e in ELEMENTS]
+        (pretty[e], strip["elements"][e], ak if e in angles else k) for e in elements]
     s.add_column("")
     for head in heads[2:-1]:
         s.add_column(head, justify="right")
