@@ -101,26 +101,94 @@ def test_noise_free_independent_pair_comes_back_to_1e_10(criterion):
     _, ind = independent_totals(res.bx, res.totals)  # the scale is the dependent bx's
     np.testing.assert_allclose(ind, TRUTH, rtol=0, atol=1e-10)
     fit = orient_parallax_independent(check_pair(pair, None, B), np.zeros(5))
-    assert fit.converged and fit.b == B
+    assert fit.converged  # b = |B| at the dependent bx: the model's scale is a choice
+    assert fit.b == pytest.approx(independent_totals(res.bx, res.totals)[0], rel=1e-10)
     np.testing.assert_allclose(fit.totals, TRUTH, rtol=0, atol=1e-10)
 
 
-def test_eq_1i_iteration_converges_to_one_solution_from_any_start():
-    pair = read_image_pair(SAMPLES / "orient_pair.csv")
-    p = check_pair(pair, None, None)
-    dep = orient_pair(pair)
-    a = orient_parallax_independent(p, dep.totals)
-    z = orient_parallax_independent(p, np.zeros(5))
-    assert a.converged and z.converged
-    np.testing.assert_allclose(a.totals, z.totals, atol=1e-12)
-    assert np.max(np.abs(a.adjustment.x)) < 1e-9  # the model is free of parallax in (1i)
-    # the same points, the same estimator as the dependent one up to the frame of p_y:
-    # the m0 of the two parallax criteria agree to 1e-3 here, and each element to a
-    # fraction of its std
-    assert a.adjustment.m0 == pytest.approx(dep.m0, rel=1e-3)
-    _, conv = independent_totals(dep.bx, dep.totals)
-    std = np.sqrt(np.diag(a.cov_cofactor)) * a.adjustment.sigma0
-    assert np.all(np.abs(a.totals - conv) < 0.1 * std)
+@pytest.mark.parametrize("name,bx", [("orient_pair_calgary.csv", 92.0),
+                                     ("orient_pair.csv", None)])
+def test_parallax_criterion_same_m0_and_model_in_both_element_sets(name, bx):
+    """Issue 25: the dependent and independent solutions give the same m0 to 1e-9 and
+    the same model.  The y-parallaxes are measured in one frame for both (the dependent
+    model system); eq. (1i) iterated from zero in the independent elements reaches the
+    dependent solution, converted exactly (docs/conventions.md)."""
+    from roorient.relative.independent import independent_jacobian
+
+    pair = read_image_pair(SAMPLES / name)
+    p = check_pair(pair, None, bx)
+    dep = orient_pair(pair, bx=bx)
+    fit = orient_parallax_independent(p, np.zeros(5))
+    again = orient_parallax_independent(p, dep.totals)
+    assert fit.converged and again.converged and fit.iterations > 2
+    assert fit.adjustment.m0 == pytest.approx(dep.m0, rel=1e-9)
+    assert np.max(np.abs(fit.adjustment.x)) < 1e-9  # free of parallax in (1i)
+    b, conv = independent_totals(dep.bx, dep.totals)
+    assert fit.b == pytest.approx(b, rel=1e-12)
+    np.testing.assert_allclose(fit.totals, conv, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(again.totals, fit.totals, rtol=0, atol=1e-9)
+    # the same model: the dependent points turned into the independent system
+    turned = np.column_stack([dep.X, dep.Y, dep.Z]) @ model_turn(dep.bx, dep.totals).T
+    np.testing.assert_allclose(fit.X, turned, rtol=0, atol=1e-9 * np.abs(turned).max())
+    # the same residuals (the same parallaxes, one frame), and the same precision: the
+    # (1i) cofactor's K against the dependent K taken through the conversion
+    np.testing.assert_allclose(fit.adjustment.v, dep.adjustment.v, rtol=1e-7,
+                               atol=1e-9 * np.abs(dep.adjustment.v).max())
+    jac = independent_jacobian(dep.bx, dep.totals)
+    std_dep = np.sqrt(np.diag(jac @ dep.cov_cofactor @ jac.T))
+    np.testing.assert_allclose(np.sqrt(np.diag(fit.cov_cofactor)), std_dep, rtol=1e-5)
+
+
+def test_the_base_frame_parallaxes_are_another_function():
+    """Why one frame: measured along the independent system's own Y (normal to the
+    base), the y-parallaxes of the common solution are not free of (1i) corrections:
+    that frame's least squares has another minimum (docs/conventions.md)."""
+    from roorient.adjustment.options import AdjustOptions
+    from roorient.adjustment.stream import adjust
+    from roorient.io.parallax import ParsedModel
+
+    pair = read_image_pair(SAMPLES / "orient_pair_calgary.csv")
+    p = check_pair(pair, None, 92.0)
+    fit = orient_parallax_independent(p, np.zeros(5), std=False)
+    t = fit.totals
+    u1 = np.column_stack([p.x1, p.y1, np.full_like(p.x1, -p.c)])
+    u2 = np.column_stack([p.x2, p.y2, np.full_like(p.x2, -p.c)])
+    m1, m2 = rotation_matrix(0.0, t[1], t[0]), rotation_matrix(t[4], t[3], t[2])
+    ui = intersect_rays(u1 @ m1, u2 @ m2, fit.b, 0.0, 0.0)
+    model = ParsedModel(name="base", source=None, points=p.points, x=ui.X, y=-ui.Y, z=-ui.Z,
+                        py=-ui.pY, base=fit.b)
+    base = adjust(model, options=AdjustOptions(elements="independent"))
+    std = np.sqrt(np.diag(base.Q)) * base.sigma0
+    assert np.max(np.abs(base.x)) > 1e-6  # ~1e-2 of a std: far above the tolerance 1e-10
+    assert np.max(np.abs(base.x) / std) < 0.1
+    assert base.m0 != pytest.approx(fit.adjustment.m0, rel=1e-4)
+
+
+def test_monte_carlo_std_of_the_independent_parallax_solution():
+    """Seeded Monte Carlo: the spread of orient's independent elements (parallax criterion)
+    over R noisy pairs is their std (ratio within 3 MC standard errors of 1)."""
+    r_runs, sigma = 300, 0.004
+    clean = _independent_pair(seed=7)
+    from dataclasses import replace
+
+    def checked(pair):
+        return check_pair(replace(pair, sigma=np.full(len(pair.x1), sigma)), None, B)
+
+    pred = orient_parallax_independent(checked(clean), np.zeros(5), sigma0=1.0)
+    std = np.sqrt(np.diag(pred.cov_cofactor))  # sigma0 = 1: the cofactor is the cov
+    rng = np.random.default_rng(2512)
+    est = np.empty((r_runs, 5))
+    for i in range(r_runs):
+        noisy = replace(clean, **{k: getattr(clean, k) + rng.normal(0, sigma, len(clean.x1))
+                                  for k in ("x1", "y1", "x2", "y2")})
+        fit = orient_parallax_independent(checked(noisy), np.zeros(5), tol=1e-9, std=False)
+        assert fit.converged
+        est[i] = fit.totals
+    ratio = est.std(axis=0, ddof=1) / std
+    se = 1 / np.sqrt(2 * (r_runs - 1))
+    assert np.all(np.abs(ratio - 1) < 3 * se), ratio
+    bias = (est.mean(axis=0) - TRUTH) / std
+    assert np.all(np.abs(bias) < 3 / np.sqrt(r_runs)), bias
 
 
 def test_orient_cli_elements_independent(capsys):
@@ -137,10 +205,14 @@ def test_orient_cli_elements_independent(capsys):
         assert ind["b"] == pytest.approx(np.linalg.norm([92.0, rec["elements"]["by"]["value"],
                                                          rec["elements"]["bz"]["value"]]),
                                          rel=1e-12)
-        if criterion != "parallax":
-            assert ind["m0"] == pytest.approx(rec["m0"], rel=1e-9)
-        else:
-            assert "from_dependent" in ind and ind["converged"]
+        assert ind["m0"] == pytest.approx(rec["m0"], rel=1e-9)  # every criterion
+        if criterion == "parallax":
+            assert "from_dependent" in ind and ind["converged"] and ind["start"] == "zero"
+            adj = ind["adjustment"]
+            assert adj["element_set"] == "independent"
+            assert list(adj["elements"]) == ["dkappa1", "dphi1", "dkappa2", "dphi2",
+                                             "domega2"]
+            assert adj["m0"] == pytest.approx(rec["adjustment"]["m0"], rel=1e-9)
         deg = np.pi / 180
         e = rec["elements"]
         dep = np.array([e["by"]["value"], e["bz"]["value"], e["omega"]["value"] * deg,

@@ -26,9 +26,11 @@ converts back to its own digits.  To first order, with the paper's signs
 The criteria's estimates do not depend on the model system where their residuals do
 not: coplanarity (det[B; r_L; r_R] is unchanged by a turn of the model) and
 collinearity (image residuals) give the same m0 and the same model, turned.  The
-parallax criterion measures p_y along the model's Y, which differs between the two
-systems; ``orient_parallax_independent`` iterates eq. (1i) in the independent system
-itself (its own estimator, docs/orient.md).
+parallax criterion's p_y is a distance along the model's Y, which is a different
+direction in the two systems; measured in one frame for both (the dependent model
+system, the left image's axes), both sets minimise the same function, and
+``orient_parallax_independent`` iterates eq. (1i) on the parallaxes of that frame to
+the dependent solution's m0 and model (docs/conventions.md).
 """
 
 from __future__ import annotations
@@ -40,9 +42,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from roorient.adjustment.options import AdjustOptions
-from roorient.errors import GeometryError
 from roorient.result import AdjustmentResult
-from roorient.rotation import angles_from_matrix, m_omega, rotation_matrix, small_rotation
+from roorient.rotation import angles_from_matrix, rotation_matrix
 
 if TYPE_CHECKING:
     from roorient.relative.rays import CheckedPair, Intersection
@@ -126,33 +127,21 @@ def independent_block(res: OrientResult, angle_unit: str = "rad") -> dict[str, A
     }
 
 
-def correct(m1: np.ndarray, m2: np.ndarray, x: np.ndarray
-            ) -> tuple[np.ndarray, np.ndarray]:
-    """Remove the independent departure x = (dkappa1, dphi1, dkappa2, dphi2, domega2), in
-    the paper's signs, from the images' rotations: each bundle turns back about its own
-    projection centre (the rule of ``iterate.apply_correction``: the paper's turn
-    (dkappa, dphi, domega) is the Kraus turn (-domega, -dphi, -dkappa)); then the model
-    is turned about the base line so that the left image has no omega."""
-    dkappa1, dphi1, dkappa2, dphi2, domega2 = (float(v) for v in x)
-    m1 = m1 @ small_rotation(np.array([0.0, -dphi1, -dkappa1]))
-    m2 = m2 @ small_rotation(np.array([-domega2, -dphi2, -dkappa2]))
-    omega1, _, _ = angles_from_matrix(m1)
-    turn = m_omega(omega1)  # M1 M_omega(omega1)^T has omega = 0; the base stays on X
-    return m1 @ turn.T, m2 @ turn.T
-
-
 # ------------------------------------------------- the parallax criterion in (1i)
 
 
 @dataclass(frozen=True)
 class IndependentParallax:
-    """Eq. (1i) iterated in the independent model system (``orient_parallax_independent``):
-    ``totals`` (kappa1, phi1, kappa2, phi2, omega2), their cofactor (unit weight) and the
-    final adjustment of eq. (1i) (its m0, residuals and tests)."""
+    """Eq. (1i) iterated on the y-parallaxes of the common frame
+    (``orient_parallax_independent``): ``totals`` (kappa1, phi1, kappa2, phi2, omega2) at
+    base ``b``, their cofactor (unit weight), the model points turned into the
+    independent system (``X``, (N, 3)) and the final adjustment of eq. (1i) (its
+    dkappa1 .. domega2, m0, residuals and tests)."""
 
     b: float
     totals: np.ndarray
     cov_cofactor: np.ndarray | None
+    X: np.ndarray
     adjustment: AdjustmentResult
     converged: bool
     iterations: int
@@ -169,8 +158,9 @@ class IndependentParallax:
         std = None if cov is None or s0 is None else np.sqrt(np.diag(cov)) * s0
         return {
             "b": self.b,
-            "estimator": "eq. (1i) iterated on the y-parallaxes of the independent model "
-                         "system (roorient.relative.independent)",
+            "estimator": "eq. (1i) iterated on the y-parallaxes of the dependent model "
+                         "system, the criterion's common frame (roorient.relative."
+                         "independent, docs/conventions.md)",
             "elements": {name: {"value": float(self.totals[i]) * f,
                                 "std": None if std is None else float(std[i]) * f}
                          for i, name in enumerate(NAMES)},
@@ -179,110 +169,80 @@ class IndependentParallax:
             "iterations": self.iterations,
             "converged": self.converged,
             "error": self.error,
+            "adjustment": self.adjustment.to_dict(angle_unit=angle_unit, residuals=False),
         }
 
 
-def _matrices(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return rotation_matrix(0.0, t[1], t[0]), rotation_matrix(t[4], t[3], t[2])
+def _step(p: CheckedPair, theta: np.ndarray, options: AdjustOptions,
+          sigma_py: np.ndarray | None = None
+          ) -> tuple[AdjustmentResult, Intersection, np.ndarray, np.ndarray | None]:
+    """Eq. (1i) adjusted on the y-parallaxes of the common frame at the dependent totals
+    ``theta``, and its correction in the base-centred dependent elements: (2i),
+    x_base = J x (exact for the adjustments, A_independent = A_base J); the y-parallaxes'
+    sigmas used (from the image sigma at ``theta`` unless ``sigma_py``)."""
+    from roorient.elements import independent_to_base
+    from roorient.relative.parallax_step import differential
 
-
-def _totals(m1: np.ndarray, m2: np.ndarray) -> np.ndarray:
-    _, phi1, kappa1 = angles_from_matrix(m1)
-    omega2, phi2, kappa2 = angles_from_matrix(m2)
-    return np.array([kappa1, phi1, kappa2, phi2, omega2])
-
-
-def _intersection(p: CheckedPair, b: float, m1: np.ndarray, m2: np.ndarray,
-                  dx: tuple[np.ndarray, ...] | None = None) -> Intersection:
-    from roorient.relative.rays import intersect_rays
-
-    x1, y1, x2, y2 = (p.x1, p.y1, p.x2, p.y2) if dx is None else dx
-    u1 = np.column_stack([x1, y1, np.full_like(x1, -p.c)])
-    u2 = np.column_stack([x2, y2, np.full_like(x2, -p.c)])
-    return intersect_rays(u1 @ m1, u2 @ m2, b, 0.0, 0.0)
-
-
-def _sigma_py(p: CheckedPair, b: float, m1: np.ndarray, m2: np.ndarray) -> np.ndarray:
-    """Std of p_Y from the image sigma: sigma * |d p_Y / d(x1, y1, x2, y2)| (central
-    differences)."""
-    assert p.sigma is not None
-    h = 1e-6 * p.c
-    base = [p.x1, p.y1, p.x2, p.y2]
-    g2 = np.zeros(len(p.x1))
-    for k in range(4):
-        up = [a + h if j == k else a for j, a in enumerate(base)]
-        dn = [a - h if j == k else a for j, a in enumerate(base)]
-        d = (_intersection(p, b, m1, m2, tuple(up)).pY
-             - _intersection(p, b, m1, m2, tuple(dn)).pY) / (2 * h)
-        g2 += d * d
-    out: np.ndarray = p.sigma * np.sqrt(g2)
-    return out
-
-
-def _differential(p: CheckedPair, b: float, m1: np.ndarray, m2: np.ndarray,
-                  options: AdjustOptions, sigma_py: np.ndarray | None
-                  ) -> AdjustmentResult:
-    """Eq. (1i) adjusted on the model y-parallaxes at (m1, m2), in the paper's system."""
-    from roorient.adjustment.stream import adjust
-    from roorient.io.parallax import ParsedModel
-
-    inter = _intersection(p, b, m1, m2)
-    if not (np.all(inter.lam1 > 0) and np.all(inter.lam2 > 0)):
-        raise GeometryError("a point's rays do not meet in front of both cameras in the "
-                            "independent model system", model=p.name, source=p.source)
-    model = ParsedModel(name=p.name, source=p.source, points=p.points, x=inter.X,
-                        y=-inter.Y, z=-inter.Z, py=-inter.pY, sigma=sigma_py, base=b,
-                        unit=p.unit, lines=p.lines)
-    return adjust(model, options=options)
+    res, inter, sig = differential(p, theta, options, sigma_py)
+    return res, inter, independent_to_base(p.bx) @ res.x, sig
 
 
 def orient_parallax_independent(p: CheckedPair, start: Any, *, sigma0: float | None = None,
-                                tol: float = 1e-10, max_iter: int = 50
+                                tol: float = 1e-10, max_iter: int = 50, std: bool = True
                                 ) -> IndependentParallax:
-    """The parallax criterion in the independent elements: from the dependent totals
-    ``start`` (by, bz, omega, phi, kappa at ``p.bx``, e.g. zero or a converged
-    orientation), intersect the rays in the independent system, adjust eq. (1i)
-    (``--elements independent`` of adjust), turn each bundle back about its projection
-    centre (``correct``), until every correction is below ``tol`` (rad)."""
-    options = AdjustOptions(base=None, sigma0=sigma0, elements="independent")
-    b, t = independent_totals(p.bx, start)
-    m1, m2 = _matrices(t)
-    sig = None if p.sigma is None else _sigma_py(p, b, m1, m2)
+    """The parallax criterion in the independent elements (eq. (1i)).
+
+    The y-parallax is measured in one frame for both element sets, the dependent model
+    system of ``roorient.relative.iterate`` (the left image's axes): then both sets
+    minimise the same function of the same relative orientation, and they give the
+    same m0 and the same model (docs/conventions.md, "The parallax criterion in a
+    common frame").  From the dependent totals ``start`` (by, bz, omega, phi, kappa at
+    ``p.bx``, e.g. zero): intersect, adjust eq. (1i) (``adjust --elements
+    independent``), remove the correction (its base-centred form by (2i), the rigid
+    motion of ``parallax_step.apply_correction``), until every element of (1i) is below
+    ``tol`` (rad); then convert the totals exactly (``independent_totals``).  The
+    totals' cofactor is K Q K^T with K = (d x / d totals)^-1 of eq. (1i) (central
+    differences, the weights held fixed) taken through the exact conversion (not
+    computed with ``std=False``).
+    """
+    from roorient.relative.parallax_step import apply_correction
+
+    options = AdjustOptions(base=p.bx, sigma0=sigma0, elements="independent")
+    theta = np.asarray(start, float).copy()
     history: list[dict[str, Any]] = []
-    res = _differential(p, b, m1, m2, options, sig)
+    res, inter, x_base, sig = _step(p, theta, options)
     converged, error = False, None
     for k in range(1, max_iter + 1):
         corr = float(np.max(np.abs(res.x)))
-        m1, m2 = correct(m1, m2, res.x)
+        theta = apply_correction(theta, p.bx, x_base)
         history.append({"iteration": k, "corrections": dict(zip(res.element_set.names,
                                                                  res.x.tolist())),
                         "max_correction": corr, "m0": res.m0,
-                        "totals": dict(zip(NAMES, _totals(m1, m2).tolist()))})
-        if p.sigma is not None:
-            sig = _sigma_py(p, b, m1, m2)
-        res = _differential(p, b, m1, m2, options, sig)
+                        "totals": dict(zip(NAMES, independent_totals(p.bx, theta)[1]
+                                           .tolist()))})
+        res, inter, x_base, sig = _step(p, theta, options)
         if corr < tol:
             converged = True
             break
     if not converged:
         error = (f"eq. (1i) did not converge in {max_iter} iterations (largest correction "
                  f"{history[-1]['max_correction']:.3g} > {tol:g})")
-    totals = _totals(m1, m2)
+    b, totals = independent_totals(p.bx, theta)
     cof = None
-    if converged:
-        # K = (d x / d totals)^-1 at the solution, the weights held fixed
+    if converged and std:
+        steps = np.array([1e-6 * p.bx, 1e-6 * p.bx, 1e-6, 1e-6, 1e-6])
         dxdt = np.empty((5, 5))
         for j in range(5):
-            up, dn = totals.copy(), totals.copy()
-            up[j] += 1e-6
-            dn[j] -= 1e-6
-            xu = _differential(p, b, *_matrices(up), options, sig).x
-            xd = _differential(p, b, *_matrices(dn), options, sig).x
-            dxdt[:, j] = (xu - xd) / 2e-6
-        k_mat = np.linalg.inv(dxdt)
+            up, dn = theta.copy(), theta.copy()
+            up[j] += steps[j]
+            dn[j] -= steps[j]
+            dxdt[:, j] = (_step(p, up, options, sig)[0].x
+                          - _step(p, dn, options, sig)[0].x) / (2 * steps[j])
+        k_mat = independent_jacobian(p.bx, theta) @ np.linalg.inv(dxdt)
         cof = k_mat @ res.Q @ k_mat.T
-    return IndependentParallax(b, totals, cof, res, converged, len(history), tuple(history),
-                               error)
+    points = np.column_stack([inter.X, inter.Y, inter.Z]) @ model_turn(p.bx, theta).T
+    return IndependentParallax(b, totals, cof, points, res, converged, len(history),
+                               tuple(history), error)
 
 
 def independent_record(p: CheckedPair, res: OrientResult, angle_unit: str = "rad", *,
@@ -293,9 +253,10 @@ def independent_record(p: CheckedPair, res: OrientResult, angle_unit: str = "rad
 
     Coplanarity and collinearity: the criterion's estimate converted exactly
     (``independent_block``; the same m0 and model, turned).  Parallax: eq. (1i) iterated
-    in the independent system from the dependent solution (``orient_parallax_independent``,
-    on the accepted points of a robust run), with the exact conversion of the
-    dependent estimate beside it (``from_dependent``).
+    on the parallaxes of the common frame (``orient_parallax_independent``, on the
+    accepted points of a robust run) from zero (``start``: ``zero``), or from the
+    dependent solution where that fails (``dependent``), with the exact conversion of
+    the dependent estimate beside it (``from_dependent``: the same to the tolerance).
     """
     from roorient.record import clean
 
@@ -307,13 +268,21 @@ def independent_record(p: CheckedPair, res: OrientResult, angle_unit: str = "rad
         from roorient.errors import ModelError
 
         sub = p if res.accepted is None else p.subset(res.accepted)
-        try:
-            fit = orient_parallax_independent(sub, res.totals, sigma0=sigma0, tol=tol,
-                                              max_iter=max_iter)
-            out = {**fit.block(angle_unit), "convention": conv["convention"],
-                   "from_dependent": conv["elements"]}
-        except ModelError as exc:  # the dependent solution stands; say why (1i) failed
-            out = {**conv, "m0": None, "converged": False, "error": exc.message,
+        fit, error, start = None, None, "zero"
+        for name, theta in (("zero", np.zeros(5)), ("dependent", res.totals)):
+            start = name
+            try:
+                fit = orient_parallax_independent(sub, theta, sigma0=sigma0, tol=tol,
+                                                  max_iter=max_iter)
+            except ModelError as exc:
+                fit, error = None, exc.message
+            if fit is not None and fit.converged:
+                break
+        if fit is not None:
+            out = {**fit.block(angle_unit), "start": start,
+                   "convention": conv["convention"], "from_dependent": conv["elements"]}
+        else:  # the dependent solution stands; say why (1i) failed
+            out = {**conv, "m0": None, "converged": False, "error": error,
                    "from_dependent": conv["elements"]}
     cleaned: dict[str, Any] = clean(out)
     return cleaned
