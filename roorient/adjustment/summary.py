@@ -115,8 +115,8 @@ class Summary:
         ok = [r for r in self.rows if r["status"] == "ok"]
         strip: dict[str, Any] = {
             "models": len(self.rows), "adjusted": len(ok), "failed": len(self.rows) - len(ok),
-            "angle_unit": self.angle_unit, "element_set": self.elements,
-            "elements_frame": FRAME[self.elements],
+            "angle_unit": self.angle_unit, "elements_frame": FRAME[self.elements],
+            "element_set": self.elements,
             "outlier_rule": f"|m0 - median| / ({MAD_SIGMA} MAD) > {Z_LIMIT}",
         }
         m0_rows = [r for r in ok if r["m0"] is not None]
