@@ -26,13 +26,22 @@ The closed form of that row is eq. (19) (``closed_forms.asymptotic_forms``).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from roorient.design.layouts import CASE_M, CASE_M_LIMIT, PAPER_COUNTS, paper_layout, section2
-from roorient.design.weights import COEFFICIENTS, weight_numbers
+from roorient.design.layouts import (
+    CASE_M,
+    CASE_M_LIMIT,
+    PAPER_COUNTS,
+    Layout,
+    paper_layout,
+    section2,
+)
+from roorient.design.weights import COEFFICIENTS, DesignResult, weight_numbers
+from roorient.elements import DEPENDENT, ElementSet
 from roorient.result import clean
 
 #: The paper's Table 1 as printed: (N, case) -> (a_bz, a_kappa, a_phi, a_omega).
@@ -236,26 +245,35 @@ def asymptotic_block(case: str, b: float, k: float, z: float) -> dict[str, Any]:
     }
 
 
+def paper_rows(b: float, k: float, z: float, elements: ElementSet = DEPENDENT
+               ) -> Iterator[tuple[int, str, Layout, DesignResult]]:
+    """The rows of Table 1 and Table 1i: (N, case, layout, weight numbers of
+    ``elements``) for N = 6 ... 110 and the cases A and M of section 2, at b, k, z."""
+    for n_points in PAPER_COUNTS:
+        for case in ("A", "M"):
+            lay = paper_layout(n_points, case, b, k, z)
+            yield n_points, case, lay, weight_numbers(lay, reliability=False,
+                                                      elements=elements.name)
+
+
 def table1(b: float = 90.0, k: float = 80.0, z: float = 152.0) -> Table1:
     """Reproduce Table 1 (rows N = 6 ... 110, cases A and M, and the limit)."""
     from roorient.design.closed_forms import special
 
     rows = []
-    for n_points in PAPER_COUNTS:
-        for case in ("A", "M"):
-            lay = paper_layout(n_points, case, b, k, z)
-            comp = weight_numbers(lay, reliability=False).coefficients
-            pr = lay.params
-            closed = special(n_points, b, k, pr["d"], pr["e"], z).coefficients(b, k, z)
-            printed = dict(zip(COEFFICIENTS, PRINTED[(n_points, case)]))
-            flags = []
-            for name in COEFFICIENTS:
-                f = _flag(name, printed[name], comp[name], NOTES.get((n_points, case, name)))
-                if f:
-                    flags.append(f)
-            fd, fe = CASE_M[n_points] if case == "M" else (0, 0)
-            params = {"d": f"{fd} k" if fd else 0, "e": f"{fe} b" if fe else 0,
-                      "rows": pr["rows"], "cols": pr["cols"], "n": pr["n"]}
-            rows.append(Table1Row(n_points, case, comp, printed, closed, tuple(flags), params))
+    for n_points, case, lay, res in paper_rows(b, k, z):
+        comp = res.coefficients
+        pr = lay.params
+        closed = special(n_points, b, k, pr["d"], pr["e"], z).coefficients(b, k, z)
+        printed = dict(zip(COEFFICIENTS, PRINTED[(n_points, case)]))
+        flags = []
+        for name in COEFFICIENTS:
+            f = _flag(name, printed[name], comp[name], NOTES.get((n_points, case, name)))
+            if f:
+                flags.append(f)
+        fd, fe = CASE_M[n_points] if case == "M" else (0, 0)
+        params = {"d": f"{fd} k" if fd else 0, "e": f"{fe} b" if fe else 0,
+                  "rows": pr["rows"], "cols": pr["cols"], "n": pr["n"]}
+        rows.append(Table1Row(n_points, case, comp, printed, closed, tuple(flags), params))
     asym = {case: asymptotic_block(case, b, k, z) for case in ("A", "M")}
     return Table1(tuple(rows), asym, (b, k, z))

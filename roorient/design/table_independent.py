@@ -22,15 +22,14 @@ paper's 90, 80, 152 mm).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from roorient.design.layouts import PAPER_COUNTS, paper_layout
-from roorient.design.weights import COEFFICIENT_FORMS, weight_numbers
-from roorient.elements import base_to_independent
+from roorient.design.table1 import paper_rows
+from roorient.design.weights import COEFFICIENT_FORMS, coefficients_of, weight_numbers
+from roorient.elements import INDEPENDENT, base_to_independent
 from roorient.record import clean
 
 SCHEMA = "roorient/table1i/1"
@@ -78,20 +77,15 @@ def from_dependent(q_base: np.ndarray, b: float, k: float, z: float) -> dict[str
     """Eq. (20)'s independent coefficients from a base-centred dependent cofactor matrix,
     through the first-order relation (2i)."""
     ji = base_to_independent(b)
-    q = ji @ q_base @ ji.T
-    forms = COEFFICIENT_FORMS["independent"]
-    return {name: math.sqrt(q[i, i]) * factor(b, k, z)
-            for i, (name, _, factor) in enumerate(forms)}
+    return coefficients_of(ji @ q_base @ ji.T, (b, k, z), INDEPENDENT)
 
 
 def table1_independent(b: float = 90.0, k: float = 80.0, z: float = 152.0) -> Table1i:
-    """Table 1i: rows N = 6 ... 110, cases A and M, at the reference b, k, z."""
+    """Table 1i: the rows of Table 1 (``table1.paper_rows``) in the independent
+    elements, at the reference b, k, z."""
     rows = []
-    for n_points in PAPER_COUNTS:
-        for case in ("A", "M"):
-            lay = paper_layout(n_points, case, b, k, z)
-            ind = weight_numbers(lay, reliability=False, elements="independent")
-            dep = weight_numbers(lay, reliability=False)
-            rows.append(Table1iRow(n_points, case, ind.coefficients,
-                                   from_dependent(np.asarray(dep.base_Q), *ind.reference)))
+    for n_points, case, lay, ind in paper_rows(b, k, z, INDEPENDENT):
+        dep = weight_numbers(lay, reliability=False)
+        rows.append(Table1iRow(n_points, case, ind.coefficients,
+                               from_dependent(np.asarray(dep.base_Q), *ind.reference)))
     return Table1i(tuple(rows), (b, k, z))

@@ -79,6 +79,16 @@ COEFFICIENT_FORMS: dict[str, tuple[tuple[str, str, Any], ...]] = {
 }
 
 
+def coefficients_of(q: np.ndarray, reference: tuple[float, float, float],
+                    elements: ElementSet = DEPENDENT) -> dict[str, float]:
+    """Eq. (20)'s coefficients a = sqrt(Q_ii) s(b, k, z) of a cofactor matrix ``q`` of
+    ``elements`` (``COEFFICIENT_FORMS``), at the reference (b, k, z)."""
+    b, k, z = reference
+    index = {name: i for i, name in enumerate(elements.names)}
+    return {name: math.sqrt(float(q[index[element], index[element]])) * factor(b, k, z)
+            for name, element, factor in COEFFICIENT_FORMS[elements.name]}
+
+
 @dataclass(frozen=True)
 class DesignResult:
     """Weight numbers of one layout (no observations needed)."""
@@ -117,10 +127,7 @@ class DesignResult:
     @property
     def coefficients(self) -> dict[str, float]:
         """Eq. (20)'s coefficients of the element set (``COEFFICIENT_FORMS``)."""
-        b, k, z = self.reference
-        q = self.q
-        return {name: math.sqrt(q[element]) * factor(b, k, z)
-                for name, element, factor in COEFFICIENT_FORMS[self.elements.name]}
+        return coefficients_of(self.Q, self.reference, self.elements)
 
     @property
     def normal_max_correlation(self) -> float:
