@@ -228,3 +228,43 @@ def test_orient_cli_elements_independent(capsys):
     code, out, err = run(["orient", str(SAMPLES / "orient_pair_calgary.csv"),
                           "--format", "json"], capsys)
     assert "independent" not in json.loads(out)
+
+
+def _independent_frame(p, res):
+    """The rays u1, u2, the independent orientation (b; M1, M2) and G of ``res``."""
+    b, ind = independent_totals(res.bx, res.totals)
+    u1 = np.column_stack([p.x1, p.y1, np.full_like(p.x1, -p.c)])
+    u2 = np.column_stack([p.x2, p.y2, np.full_like(p.x2, -p.c)])
+    return (u1, u2, b, rotation_matrix(0.0, ind[1], ind[0]),
+            rotation_matrix(ind[4], ind[3], ind[2]), model_turn(res.bx, res.totals))
+
+
+def test_coplanarity_m0_recomputed_in_the_independent_system():
+    """The coplanarity condition det[B; r1; r2] evaluated in the independent system (B =
+    (b, 0, 0), both images turned) is the dependent one point by point, so its m0 (raw,
+    the Calgary print's estimator) recomputed there is the dependent m0 to 1e-9."""
+    pair, res = _calgary("coplanarity")
+    p = check_pair(pair, None, 92.0)
+    u1, u2, b, m1, m2, _ = _independent_frame(p, res)
+    t = res.totals
+    f_dep = np.cross(u1, u2 @ rotation_matrix(t[2], t[3], t[4])) @ np.array([92.0, t[0], t[1]])
+    f_ind = np.cross(u1 @ m1, u2 @ m2) @ np.array([b, 0.0, 0.0])
+    np.testing.assert_allclose(f_ind, f_dep, rtol=1e-10, atol=0)
+    m0 = np.sqrt(np.sum(f_ind ** 2) / (len(f_ind) - 5))
+    assert m0 == pytest.approx(res.m0, rel=1e-9)
+
+
+def test_collinearity_m0_recomputed_in_the_independent_system():
+    """The image residuals of the collinearity fit, recomputed by projecting the turned
+    model points G P through the independent orientation, give the dependent m0."""
+    pair, res = _calgary("collinearity")
+    p = check_pair(pair, None, 92.0)
+    _, _, b, m1, m2, g = _independent_frame(p, res)
+    pts = np.column_stack([res.X, res.Y, res.Z]) @ g.T
+    v1 = pts @ m1.T
+    v2 = (pts - np.array([b, 0.0, 0.0])) @ m2.T
+    img = np.column_stack([-p.c * v1[:, 0] / v1[:, 2], -p.c * v1[:, 1] / v1[:, 2],
+                           -p.c * v2[:, 0] / v2[:, 2], -p.c * v2[:, 1] / v2[:, 2]])
+    v = img - np.column_stack([p.x1, p.y1, p.x2, p.y2])
+    m0 = np.sqrt(np.sum(v ** 2) / (len(p.x1) - 5))  # 4N observations, 5 + 3N unknowns
+    assert m0 == pytest.approx(res.m0, rel=1e-9)
