@@ -224,7 +224,7 @@ def test_orient_cli_elements_independent(capsys):
         assert all(v["std"] > 0 for v in ind["elements"].values())
     code, out, err = run(["orient", str(SAMPLES / "orient_pair_calgary.csv"), "--bx", "92",
                           "--elements", "independent", "--format", "table"], capsys)
-    assert code == 0 and "independent: base fixed" in out and "ω″" in out
+    assert code == 0 and "independent totals: base fixed" in out and "ω″" in out
     code, out, err = run(["orient", str(SAMPLES / "orient_pair_calgary.csv"),
                           "--format", "json"], capsys)
     assert "independent" not in json.loads(out)

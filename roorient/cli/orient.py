@@ -168,7 +168,7 @@ def _render_independent(con: Any, block: dict[str, Any], units: dict[str, Any]) 
     """The independent elements of ``--elements independent``: base fixed along X."""
     from rich.table import Table
 
-    con.print(f"  independent: base fixed, b = {_num(block['b'], 8)} {units['image']}; "
+    con.print(f"  independent totals: base fixed, b = {_num(block['b'], 8)} {units['image']}; "
               f"m0 = {_num(block.get('m0'), 4)}")
     t = Table(show_edge=False, pad_edge=False)
     for col, justify in (("element", "left"), ("unit", "left"), ("value", "right"),
