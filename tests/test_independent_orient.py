@@ -107,7 +107,8 @@ def test_noise_free_independent_pair_comes_back_to_1e_10(criterion):
 
 
 @pytest.mark.parametrize("name,bx", [("orient_pair_calgary.csv", 92.0),
-                                     ("orient_pair.csv", None)])
+                                     ("orient_pair.csv", None),
+                                     ("orient_pair_mismatch.csv", None)])
 def test_parallax_criterion_same_m0_and_model_in_both_element_sets(name, bx):
     """Issue 25: the dependent and independent solutions give the same m0 to 1e-9 and
     the same model.  The y-parallaxes are measured in one frame for both (the dependent
@@ -268,3 +269,14 @@ def test_collinearity_m0_recomputed_in_the_independent_system():
     v = img - np.column_stack([p.x1, p.y1, p.x2, p.y2])
     m0 = np.sqrt(np.sum(v ** 2) / (len(p.x1) - 5))  # 4N observations, 5 + 3N unknowns
     assert m0 == pytest.approx(res.m0, rel=1e-9)
+
+
+def test_robust_orient_independent_same_m0(capsys):
+    """--robust: eq. (1i) on the accepted points gives the robust solution's m0."""
+    code, out, err = run(["orient", str(SAMPLES / "orient_pair_mismatch.csv"), "--robust",
+                          "huber", "--elements", "independent", "--format", "json"], capsys)
+    assert code == 0, err
+    rec = json.loads(out)
+    assert len(rec["rejected"]) >= 1 and rec["independent"]["converged"]
+    assert rec["independent"]["m0"] == pytest.approx(rec["m0"], rel=1e-9)
+    assert rec["independent"]["adjustment"]["n"] == rec["n_accepted"]
