@@ -157,13 +157,19 @@ MODEL_POINTS = Kind(
 
 #: exterior orientations (``roorient bundle --approx``): one row per photo, the centre in
 #: the object unit and the angles of M = R3(kappa) R2(phi) R1(omega) in radians
+# X, Y, Z of a projection centre (object units), shared by the exterior orientations
+# and the measured camera centres.
+CENTRE_XYZ = (
+    Column("X", ("x", "xc", "x0"), required=True),
+    Column("Y", ("y", "yc", "y0"), required=True),
+    Column("Z", ("z", "zc", "z0"), required=True),
+)
+
 EXTERIOR = Kind(
     name="exterior orientations",
     columns=(
         PHOTO,
-        Column("X", ("x", "xc", "x0"), required=True),
-        Column("Y", ("y", "yc", "y0"), required=True),
-        Column("Z", ("z", "zc", "z0"), required=True),
+        *CENTRE_XYZ,
         Column("omega", ("om", "w"), required=True, length=False),
         Column("phi", ("ph", "p"), required=True, length=False),
         Column("kappa", ("ka", "k"), required=True, length=False),
@@ -179,9 +185,7 @@ CENTRES = Kind(
     name="camera centres",
     columns=(
         PHOTO,
-        Column("X", ("x", "xc", "x0"), required=True),
-        Column("Y", ("y", "yc", "y0"), required=True),
-        Column("Z", ("z", "zc", "z0"), required=True),
+        *CENTRE_XYZ,
         Column("sx", ("sigma_x", "std_x", "sdx"), required=True,
                positive="expected a positive number", convert=True),
         Column("sy", ("sigma_y", "std_y", "sdy"), required=True,
