@@ -118,6 +118,8 @@ def focal_ratio_warning(c: float | None, coords: Sequence[Any], where: str,
                 "them with --camera and --marks, or give c in the same unit)")
     else:
         slip = "are c and the coordinates in the same unit (mm vs m)?"
+    if ratio > MAX_RATIO:
+        slip = f"c and the coordinates are not in the same unit: {slip}"
     return (f"{where}: image coordinates reach {largest:.4g} with a focal length c = {c:g} "
             f"(ratio {ratio:.3g}; a camera has about 0.2 to 1.3): {slip}")
 
