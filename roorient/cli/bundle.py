@@ -80,7 +80,8 @@ def render(con: Any, rec: dict[str, Any]) -> None:
             return max(abs(o["wx"] or 0.0), abs(o["wy"] or 0.0))
         o = Table(title=f"the {min(WORST, len(obs))} largest tests of the image points",
                   show_edge=False, pad_edge=False)
-        for col in ("photo", "point", "vx", "vy", "rx", "ry", "wx", "wy"):
+        sym = "w" if st["test"] == "baarda_w" else "τ"  # Pope's tau without --sigma0
+        for col in ("photo", "point", "vx", "vy", "rx", "ry", sym + "x", sym + "y"):
             o.add_column(col, justify="left" if col in ("photo", "point") else "right")
         for r in sorted(obs, key=worst, reverse=True)[:WORST]:
             o.add_row(show_id(r["photo"]), show_id(r["point"]),

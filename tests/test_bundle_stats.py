@@ -1,0 +1,146 @@
+"""The bundle's statistics and reliability (issue 23): data snooping over many positions
+of a block, the table's test heading (w or τ), and the bad blocks of the issue at the
+command line (one line, the documented exit code, never a wrong "ok")."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from conftest import run
+
+from roorient.bundle.block import build_block
+from roorient.bundle.estimate import adjust_bundle
+from roorient.bundle.simulate import simulate_block
+
+SIG = 0.005  # mm
+
+
+def _write(tmp_path, sb, rows=None):
+    o = sb.obs
+    keep = range(len(o.x)) if rows is None else rows
+    lines = ["# focal: 152", "# unit: mm", "photo,point,x,y"] + [
+        f"{o.photos[i]},{o.points[i]},{float(o.x[i])!r},{float(o.y[i])!r}" for i in keep]
+    f = tmp_path / "obs.csv"
+    f.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    c = tmp_path / "control.csv"
+    c.write_text("point,X,Y,Z,role\n" + "".join(
+        f"{p},{x!r},{y!r},{z!r},{r}\n" for p, (x, y, z), r in
+        zip(sb.control.points, sb.control.xyz.tolist(), sb.control.roles)), encoding="utf-8")
+    return f, c
+
+
+@pytest.fixture(scope="module")
+def snoop_block():
+    sb = simulate_block(2, 4, spacing=250.0, noise=SIG, seed=5)
+    b = build_block(sb.obs, sb.c, sb.control, sigma_image=SIG)
+    idx = {p: i for i, p in enumerate(sb.points)}
+    clean = adjust_bundle(b, sb.angles, sb.centres, sb.xyz[[idx[p] for p in b.points]],
+                          sigma0=1.0)
+    assert clean.converged
+    return b, clean
+
+
+@pytest.mark.parametrize("rays", ["three or more", "two"])
+def test_snooping_finds_a_20_sigma_blunder_wherever_r_is_over_0_3(snoop_block, rays):
+    """20 image coordinates with r > 0.3, drawn at random over the block, each given a
+    20 sigma blunder in turn (the issue: located in at least 95 % of cases).
+
+    On a point seen on three photos or more the blunder is located: the first
+    observation snooping rejects is that image point, and nothing else is rejected.
+    On a point seen on two photos the coordinate across the base is its y-parallax,
+    whose two residuals are perfectly correlated: no test can tell which ray is wrong
+    (docs/bundle.md), the verdict says "not located" and snooping leaves both rays
+    out; what must hold there is that the blunder is among them."""
+    b, clean = snoop_block
+    r = clean.stats.r[0][clean.kinds <= 1].reshape(-1, 2)
+    n_rays = b.n_rays[b.point]
+    want = n_rays >= 3 if rays == "three or more" else n_rays == 2
+    cand = np.argwhere((r > 0.3) & want[:, None])
+    rng = np.random.default_rng(3)
+    picks = cand[rng.choice(len(cand), 20, replace=False)]
+    hits = 0
+    for row, c in picks:
+        xy = b.xy.copy()
+        xy[row, c] += 20 * SIG * rng.choice([-1, 1])
+        bad = replace(b, xy=xy)
+        sol = adjust_bundle(bad, clean.angles, clean.centres, clean.xyz, sigma0=1.0,
+                            snoop=True)
+        snooped = [(i, cc) for kind, i, cc in sol.rejected if kind == "image" and cc >= 0]
+        if rays == "three or more":
+            hits += snooped == [(row, c)]
+        else:
+            hits += (row in [i for i, _ in snooped]) and len(snooped) == 2
+        assert sol.converged
+    assert hits >= 19, hits  # at least 95 % of 20
+
+
+def test_the_table_heads_the_test_w_or_tau(tmp_path, capsys):
+    sb = simulate_block(2, 4, spacing=250.0, noise=SIG, seed=3)
+    f, c = _write(tmp_path, sb)
+    base = ["bundle", str(f), "--control", str(c), "--sigma-image", "0.005",
+            "--format", "table"]
+    code, out, err = run(base, capsys)  # no --sigma0: Pope's tau
+    assert code == 0, err
+    head = next(line for line in out.splitlines() if line.startswith("photo") and "vx" in line)
+    assert "τx" in head and "τy" in head and "wx" not in head
+    code, out, err = run([*base, "--sigma0", "1"], capsys)  # Baarda's w
+    assert code == 0, err
+    head = next(line for line in out.splitlines() if line.startswith("photo") and "vx" in line)
+    assert "wx" in head and "wy" in head and "τ" not in head
+
+
+def _one_error_line(err):
+    lines = [line for line in err.splitlines() if line.startswith("roorient: error:")]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+def test_a_block_split_in_two_is_exit_1_in_one_line(tmp_path, capsys):
+    sb = simulate_block(2, 4, spacing=250.0)
+    o = sb.obs
+    s1 = {p for ph, p in zip(o.photos, o.points) if ph.startswith("1")}
+    keep = [i for i, (ph, p) in enumerate(zip(o.photos, o.points))
+            if not (ph.startswith("2") and p in s1)]
+    f, c = _write(tmp_path, sb, keep)
+    out_file = tmp_path / "out.json"
+    out_file.write_text("old", encoding="utf-8")
+    code, out, err = run(["bundle", str(f), "--control", str(c), "--format", "json",
+                          "-o", str(out_file)], capsys)
+    assert code == 1 and out == ""
+    assert "falls apart into 2 groups" in _one_error_line(err)
+    assert out_file.read_text(encoding="utf-8") == "old"  # -o not damaged
+
+
+def test_too_few_control_for_the_datum_is_exit_1_in_one_line(tmp_path, capsys):
+    sb = simulate_block(2, 4, spacing=250.0)
+    f, c = _write(tmp_path, sb)
+    p, (x, y, z) = sb.control.points[0], sb.control.xyz[0].tolist()
+    q, (x2, y2, z2) = sb.control.points[1], sb.control.xyz[1].tolist()
+    c.write_text(f"point,X,Y,Z,role\n{p},{x!r},{y!r},{z!r},control\n"
+                 f"{q},{x2!r},{y2!r},{z2!r},vertical\n", encoding="utf-8")
+    code, out, err = run(["bundle", str(f), "--control", str(c), "--format", "json"], capsys)
+    assert code == 1 and out == ""
+    assert "expected at least 7" in _one_error_line(err)
+
+
+def test_a_point_seen_once_and_a_photo_without_ties_never_give_a_wrong_ok(tmp_path, capsys):
+    """The photo and the point are named and left out; the rest is adjusted as without
+    them (the same photos, to 1e-6 m)."""
+    sb = simulate_block(2, 4, spacing=250.0, noise=SIG, seed=3)
+    f, c = _write(tmp_path, sb)
+    args = ["bundle", str(f), "--control", str(c), "--sigma-image", "0.005", "--format",
+            "json"]
+    code, plain, err = run(args, capsys)
+    assert code == 0, err
+    with open(f, "a", encoding="utf-8") as fh:
+        fh.write("203,Q9,7.0,8.0\n999,Q1,1.0,2.0\n999,Q2,-3.0,4.0\n999,Q3,5.0,-6.0\n")
+    code, out, err = run(args, capsys)
+    assert code == 0, err
+    assert "photo 999 shares 0 point(s)" in err and "Q9" in err
+    a, b = json.loads(plain), json.loads(out)
+    assert [p["photo"] for p in b["photos"]] == [p["photo"] for p in a["photos"]]
+    for pa, pb in zip(a["photos"], b["photos"]):
+        assert pb["X"] == pytest.approx(pa["X"], abs=1e-6)
