@@ -44,6 +44,9 @@ class Block:
     centres_w: np.ndarray  # (K, 3) their weights (0: none)
     source: str
     unit: str
+    #: (2 n, m) or None: the factor F of the interior orientation's part F F^T of the
+    #: covariance of x, y of every observation (rows 2i, 2i + 1; ``Observations``)
+    cov_factor: np.ndarray | None = None
 
     @property
     def n_rays(self) -> np.ndarray:
@@ -178,8 +181,12 @@ def build_block(obs: Observations, c: float, control: PointTable | None = None,
             if name in pi:
                 cen[pi[name]] = centres.xyz[j]
                 cen_w[pi[name]] = 1.0 / centres.sigma[j] ** 2
+    factor = None
+    if obs.cov_factor is not None:  # the rows kept, x and y of each
+        f = np.asarray(obs.cov_factor, float)
+        factor = f.reshape(len(obs.x), 2, -1)[idx].reshape(2 * len(idx), -1)
     return Block(photos, points, photo, point,
                  np.column_stack([obs.x[idx], obs.y[idx]]), sigma,
                  tuple(obs.lines[i] for i in idx) if obs.lines else (), float(c),
                  tuple(roles), known, known_w, fixed, cen, cen_w, obs.source,
-                 obs.meta.get("unit", "mm"))
+                 obs.meta.get("unit", "mm"), factor)

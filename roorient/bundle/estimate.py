@@ -72,6 +72,9 @@ class Solution:
     rejected: tuple[tuple[str, int, int], ...]  # snooped: (kind, index, coordinate)
     dropped: np.ndarray  # (P,) bool: points left with fewer than two rays by snooping
     ties: tuple[int, ...] = ()  # observations indistinguishable from the largest test
+    #: the interior orientation's part of the photos' (K, 6) and the points' (P, 3)
+    #: variances (``roorient.bundle.interior``), or None without one
+    var_interior: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def s0(self) -> float:
@@ -79,12 +82,15 @@ class Solution:
         return float("nan") if s is None else float(s)
 
     def photo_std(self) -> np.ndarray:
+        """s0 sqrt(diag Q) of every photo's six elements, with the interior part."""
         d = np.diagonal(self.cof.photo_diag, axis1=1, axis2=2)
-        return self.s0 * np.sqrt(np.clip(d, 0.0, None))
+        extra = 0.0 if self.var_interior is None else self.var_interior[0]
+        return np.sqrt(self.s0 ** 2 * np.clip(d, 0.0, None) + extra)
 
     def point_std(self) -> np.ndarray:
         d = np.diagonal(self.cof.points, axis1=1, axis2=2)
-        return self.s0 * np.sqrt(np.clip(d, 0.0, None))
+        extra = 0.0 if self.var_interior is None else self.var_interior[1]
+        return np.sqrt(self.s0 ** 2 * np.clip(d, 0.0, None) + extra)
 
 
 def _extra(b: Block, xyz: np.ndarray, centres: np.ndarray, w_known: np.ndarray,
@@ -277,8 +283,15 @@ def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray
                         sigma0_prior=sigma0, levels=levels, hat=hat[None])
     m0 = float(np.sqrt(vtpv / dof)) if dof > 0 else None
     ties = _ties(st, cof, a_c, a_p, stats, kinds, index)
+    var_int = None
+    if b.cov_factor is not None and converged:
+        from roorient.bundle.interior import interior_variances
+
+        f = b.cov_factor.reshape(len(b.photo), 2, -1)[active].reshape(2 * n_img, -1)
+        var_int = interior_variances(st, pr.d_photo, pr.d_point, p, ex, f)
     return Solution(b, angles, centres, xyz, v, vc, vk, cof, stats, kinds, index, dof, vtpv,
-                    m0, sigma0, free, it, converged, halvings, active, (), dropped, ties)
+                    m0, sigma0, free, it, converged, halvings, active, (), dropped, ties,
+                    var_int)
 
 
 def _ties(st: Structure, cof: Cofactors, a_c: np.ndarray, a_p: np.ndarray,

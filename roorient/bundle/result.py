@@ -3,6 +3,7 @@
 
     {"schema", "source", "status" ("ok" | "failed"), "error", "units", "convention",
      "datum": {"kind" ("control" | "free network"), "text"},
+     "precision": {"interior" (bool: --marks), "std"},
      "approximations": {"source", "tree": [[parent, child], ...]},
      "statistics": {"n_image", "n_control", "n_centres", "unknowns", "dof", "vtpv", "m0",
                     "sigma0": {"value", "source"}, "test", "critical_value", "levels",
@@ -156,6 +157,11 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
         "units": {"length": "model" if sol.free else "m", "image": b.unit,
                   "angle": res.angle_unit},
         "convention": CONVENTION, "datum": datum,
+        "precision": {"interior": sol.var_interior is not None,
+                      "std": ("the image measurements and the interior orientation of every "
+                              "photo (an extra covariance F F^T of the refined coordinates, "
+                              "propagated to first order)" if sol.var_interior is not None
+                              else "the image measurements only")},
         "approximations": {"source": res.approx_source,
                            "tree": [[b.photos[a], b.photos[c]] for a, c in res.tree]},
         "statistics": {

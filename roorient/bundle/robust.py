@@ -18,6 +18,8 @@ then left with one ray is left out as well).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from roorient.adjustment.robust import IRLS_MAXIT, IRLS_TOL, weight_factor
@@ -35,6 +37,7 @@ def robust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                   method: str, *, sigma0: float | None = None,
                   levels: Levels | None = None) -> Solution:
     lv = levels or Levels()
+    final_b, b = b, replace(b, cov_factor=None)  # the interior part: the final one only
     factor = np.ones(len(b.photo))
     u = np.zeros(len(b.photo))
     scale = 1.0
@@ -62,5 +65,5 @@ def robust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
     own = checked(b)[b.point]
     bad = np.where(own, local_check(b, angles, centres, xyz, scale, lv.critical_w), bad)
     rejected = tuple(("image", int(i), -1) for i in np.flatnonzero(bad))
-    return adjust_bundle(b, angles, centres, xyz, sigma0=sigma0, levels=lv, active=~bad,
-                         rejected=rejected)
+    return adjust_bundle(final_b, angles, centres, xyz, sigma0=sigma0, levels=lv,
+                         active=~bad, rejected=rejected)
