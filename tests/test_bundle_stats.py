@@ -197,3 +197,23 @@ def test_robust_comes_within_1_1_of_the_solution_without_the_mismatches():
     ratio = np.sqrt(sums[0] / sums[1])
     assert ratio[2] < 1.1 and np.all(ratio[:2] < 1.15), ratio
     assert np.all(np.sqrt(sums[2] / sums[1]) > 2.0), np.sqrt(sums[2] / sums[1])
+
+
+def test_the_local_check_of_a_point_finds_the_mismatched_ray_and_nothing_in_a_clean_block():
+    """``roorient.bundle.local`` with the true photos: nothing over the critical value in
+    a clean block (alpha0 = 0.001 over its 138 checked image points), a 20 sigma
+    mismatch on a point seen four times is that ray alone."""
+    from roorient.bundle.local import checked, local_check
+
+    sb = simulate_block(2, 4, spacing=250.0, noise=SIG, seed=5)
+    b = build_block(sb.obs, sb.c, sb.control, sigma_image=SIG)
+    idx = {p: i for i, p in enumerate(sb.points)}
+    truth = sb.xyz[[idx[p] for p in b.points]]
+    assert not local_check(b, sb.angles, sb.centres, truth, 1.0, 3.29).any()
+    mine = checked(b)[b.point]
+    assert mine.sum() > 100 and not checked(b)[b.n_rays < 3].any()
+    for row in np.flatnonzero(mine & (b.n_rays[b.point] >= 4))[:3]:
+        xy = b.xy.copy()
+        xy[row] += [12 * SIG, 16 * SIG]
+        out = local_check(replace(b, xy=xy), sb.angles, sb.centres, truth, 1.0, 3.29)
+        assert np.flatnonzero(out).tolist() == [row]

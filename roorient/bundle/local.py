@@ -55,7 +55,6 @@ def local_check(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarr
     m, dm = rotations(angles)
     x = np.array(xyz, float)
     p = 1.0 / b.sigma ** 2
-    idx = np.arange(3)
     for _ in range(int(np.bincount(b.point, minlength=n_pts).max()) + 1):
         rays = np.bincount(b.point[live], minlength=n_pts)
         todo = rays >= 2
@@ -69,16 +68,16 @@ def local_check(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarr
             v = pr.xy - b.xy[sel]
             pa = p[sel][:, None, None] * a
             nn = group_sum(pt, np.swapaxes(a, 1, 2) @ pa, n_pts)
-            nn[~todo] = np.eye(3)
-            nn[:, idx, idx] += 1e-300
             rhs = group_sum(pt, -np.einsum("nij,ni->nj", pa, v), n_pts)
-            x[todo] += np.linalg.solve(nn[todo], rhs[todo][:, :, None])[:, :, 0]
+            # pinv: two rays that happen to be parallel give no LinAlgError
+            x[todo] += (np.linalg.pinv(nn[todo], hermitian=True) @ rhs[todo][:, :, None]
+                        )[:, :, 0]
         pr = project(m[ph], dm[ph], centres[ph], x[pt], b.c)
         a = pr.d_point
         v = pr.xy - b.xy[sel]
         nn = group_sum(pt, np.swapaxes(a, 1, 2) @ (p[sel][:, None, None] * a), n_pts)
         nn[~todo] = np.eye(3)
-        q = np.linalg.inv(nn)
+        q = np.linalg.pinv(nn, hermitian=True)
         r = 1.0 - p[sel][:, None] * np.einsum("nij,njk,nik->ni", a, q[pt], a)
         with np.errstate(divide="ignore", invalid="ignore"):
             wc = np.where(r > UNCONTROLLED_R, np.abs(v) * np.sqrt(p[sel])[:, None]
