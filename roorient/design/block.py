@@ -1,0 +1,194 @@
+"""Planning a block before it is flown: the precision and the reliability the bundle
+will have, from the geometry alone (``roorient design --block``).
+
+The block (``BlockPlan``) is the one ``roorient simulate --block`` writes with the same
+options (``roorient.bundle.simulate.simulate_block``: its ids, its conventions): photos
+flown vertically at the nominal height, the points of the layout per model, the control
+pattern.  The prediction is the bundle's own: the block built from the noise-free image
+coordinates (``roorient.bundle.block.build_block``), adjusted with no iteration from the
+truth (``adjust_bundle(..., max_iter=0)``: the normal equations at v0 = 0, their
+cofactors and the statistics of ``roorient bundle``) with sigma0 = 1 a priori, so
+that the std are sigma_image's (image coordinates) and the control's and centres'
+sigmas.  Nothing of it depends on measurements.
+
+Lengths in metres (object), the image std in mm; angles in radians.  "Image scale"
+units: sigma / (m_b sigma_image), sigma_image in metres at the image (the form of the
+classic tables).  Where a point lies: strip = the nearest strip axis (1..S), model =
+the model whose base its X falls on (1..P-1; a point at a photo's nadir goes to the
+model that starts there, the last one to the last model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from roorient.bundle.block import Block, build_block
+from roorient.bundle.estimate import Solution, adjust_bundle
+from roorient.bundle.simulate import SimBlock, simulate_block
+from roorient.io.ground import PointTable
+
+SCHEMA = "roorient/design-block/1"
+
+
+@dataclass(frozen=True)
+class BlockPlan:
+    """The options of ``design --block`` and ``simulate --block``: one block."""
+
+    strips: int
+    photos: int
+    c: float = 152.0  # principal distance, mm
+    size: float = 230.0  # image format, mm (square)
+    scale: float = 10000.0  # m_b of 1 : m_b
+    forward: float = 0.6
+    side: float = 0.3
+    layout: int = 6  # points per model
+    relief: float = 0.0  # m
+    cross_strips: bool = False
+    control: str | PointTable = "perimeter:4"
+    sigma_control: float | None = 0.01  # m; None: held fixed
+    sigma_centres: float | None = None  # m; None: no GNSS centres
+    sigma_image: float = 0.005  # mm
+
+    @property
+    def height(self) -> float:
+        """The flying height above the datum Z = 0, m."""
+        return self.c * self.scale / 1000.0
+
+    def simulate(self, noise: float = 0.0, seed: int = 1) -> SimBlock:
+        return simulate_block(self.strips, self.photos, c=self.c, scale=self.scale,
+                              size=self.size, forward=self.forward, side=self.side,
+                              relief=self.relief, noise=noise, seed=seed, attitude=0.0,
+                              layout=self.layout, control=self.control,
+                              sigma_control=self.sigma_control,
+                              sigma_centres=self.sigma_centres,
+                              cross_strips=self.cross_strips, height_jitter=0.0)
+
+    def build(self, sim: SimBlock) -> Block:
+        return build_block(sim.obs, sim.c, sim.control if len(sim.control.points) else None,
+                           sim.centres_obs, self.sigma_image)
+
+    def describe(self) -> dict[str, Any]:
+        ctrl = self.control if isinstance(self.control, str) else self.control.source
+        return {"strips": self.strips, "photos_per_strip": self.photos, "focal": self.c,
+                "format_size": self.size, "scale": self.scale, "height": self.height,
+                "overlap": self.forward, "sidelap": self.side,
+                "points_per_model": self.layout, "relief": self.relief,
+                "cross_strips": self.cross_strips, "control": ctrl,
+                "sigma_control": self.sigma_control, "sigma_centres": self.sigma_centres,
+                "sigma_image": self.sigma_image}
+
+
+@dataclass(frozen=True)
+class Prediction:
+    plan: BlockPlan
+    sim: SimBlock
+    block: Block
+    sol: Solution
+    point_std: np.ndarray  # (P, 3) m, in the block's point order
+    photo_std: np.ndarray  # (K, 6) X, Y, Z (m), omega, phi, kappa (rad)
+    strip: np.ndarray  # (P,) 1..S
+    model: np.ndarray  # (P,) 1..P-1
+    reliability: dict[str, Any]
+
+    def summary(self) -> dict[str, Any]:
+        """rms and max of sX, sY, sZ of the points (and where the max is), the same in
+        image-scale units, and the photos' rms and max std."""
+        unit = self.plan.scale * self.plan.sigma_image / 1000.0
+        out: dict[str, Any] = {"image_scale_unit": unit}
+        for j, a in enumerate("XYZ"):
+            s = self.point_std[:, j]
+            k = int(np.argmax(s))
+            out["s" + a] = {"rms": _rms(s), "max": float(s[k]),
+                            "rms_image_scale": _rms(s) / unit,
+                            "max_image_scale": float(s[k]) / unit,
+                            "at": {"point": self.block.points[k], "strip": int(self.strip[k]),
+                                   "model": int(self.model[k])}}
+        names = ("sX", "sY", "sZ", "somega", "sphi", "skappa")
+        out["photos"] = {n: {"rms": _rms(self.photo_std[:, j]),
+                             "max": float(self.photo_std[:, j].max())}
+                         for j, n in enumerate(names)}
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        from roorient.record import clean
+
+        b, sim = self.block, self.sim
+        where = {p: i for i, p in enumerate(sim.points)}
+        pts = []
+        for k, name in enumerate(b.points):
+            x, y, z = sim.xyz[where[name]]
+            pts.append({"point": name, "role": b.roles[k], "n_rays": int(b.n_rays[k]),
+                        "strip": int(self.strip[k]), "model": int(self.model[k]),
+                        "X": x, "Y": y, "Z": z, "sX": self.point_std[k, 0],
+                        "sY": self.point_std[k, 1], "sZ": self.point_std[k, 2]})
+        pw = {p: i for i, p in enumerate(sim.photos)}
+        photos = []
+        for j, name in enumerate(b.photos):
+            cx, cy, cz = sim.centres[pw[name]]
+            photos.append({"photo": name, "X": cx, "Y": cy, "Z": cz,
+                           **{n: self.photo_std[j, i] for i, n in enumerate(
+                               ("sX", "sY", "sZ", "somega", "sphi", "skappa"))}})
+        return clean({"schema": SCHEMA, "block": self.plan.describe(),
+                      "units": {"length": "m", "image": "mm", "angle": "rad"},
+                      "base": sim.base, "strip_spacing": sim.gap,
+                      "points": pts, "photos": photos, "summary": self.summary(),
+                      "reliability": self.reliability})
+
+
+def _rms(a: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(a)))) if len(a) else float("nan")
+
+
+def predict(plan: BlockPlan) -> Prediction:
+    """The precision and reliability of the block (see the module docstring)."""
+    sim = plan.simulate()
+    b = plan.build(sim)
+    pw = {p: i for i, p in enumerate(sim.photos)}
+    kw = {p: i for i, p in enumerate(sim.points)}
+    rows = np.array([pw[p] for p in b.photos], int)
+    xyz = sim.xyz[[kw[p] for p in b.points]]
+    sol = adjust_bundle(b, sim.angles[rows], sim.centres[rows], xyz, sigma0=1.0, max_iter=0)
+    strip = np.clip(np.rint(xyz[:, 1] / sim.gap).astype(int) + 1, 1, plan.strips)
+    model = np.clip(np.floor(xyz[:, 0] / sim.base + 1e-9).astype(int) + 1, 1, plan.photos - 1)
+    from roorient.design.block_reliability import reliability
+
+    return Prediction(plan, sim, b, sol, sol.point_std(), sol.photo_std(), strip, model,
+                      reliability(sol, plan.scale))
+
+
+def _with_perimeter(control: str, spacing: float) -> str:
+    """The pattern with its perimeter spacing replaced (a height-chains part is kept)."""
+    parts = [p for p in control.split(",") if not p.strip().startswith("perimeter")]
+    return ",".join([f"perimeter:{spacing:g}", *parts])
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    spacing: float
+    prediction: Prediction
+
+
+def sweep(plan: BlockPlan, spacings: list[float]) -> list[SweepRow]:
+    """The prediction for each perimeter spacing (bases), the rest of the plan kept."""
+    base = plan.control if isinstance(plan.control, str) else "perimeter:1"
+    if not base.strip().startswith("perimeter"):
+        base = "perimeter:1"
+    return [SweepRow(s, predict(replace(plan, control=_with_perimeter(base, s))))
+            for s in spacings]
+
+
+def widest(rows: list[SweepRow], target_z: float | None, target_xy: float | None
+           ) -> SweepRow | None:
+    """The widest spacing whose max sZ (and max of sX, sY) meets the targets."""
+    ok = []
+    for r in rows:
+        s = r.prediction.point_std
+        if target_z is not None and not s[:, 2].max() <= target_z:
+            continue
+        if target_xy is not None and not s[:, :2].max() <= target_xy:
+            continue
+        ok.append(r)
+    return max(ok, key=lambda r: r.spacing) if ok else None
