@@ -167,7 +167,7 @@ def _planned(strips: int, photos: int, c: float, scale: float, size: float, forw
     centres[:, 2] += rng.normal(0.0, height_jitter * h, k)
     angles = angles + rng.normal(0.0, attitude, (k, 3))
     pnames, xy, rc = lattice(strips, photos, base, gap, layout)
-    z = relief * np.sin(xy[:, 0] / 700.0) * np.cos(xy[:, 1] / 900.0)
+    z = relief * np.sin(xy[:, 0] / 700.0) * np.cos(xy[:, 1] / 900.0) + 0.0  # no -0.0
     xyz = np.column_stack([xy, z])
     ph, pt, oxy = _observe(names, angles, centres, xyz, c, size)
     oxy = oxy + rng.normal(0.0, noise, oxy.shape)

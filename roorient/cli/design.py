@@ -6,7 +6,7 @@ from typing import Any
 
 import click
 
-from roorient.cli import layout_args, options
+from roorient.cli import design_block, layout_args, options
 
 #: the modes of design and the options each uses (besides COMMON)
 _MEASURED = ("sigma0", "angle_unit")
@@ -21,7 +21,10 @@ MODES: dict[str, tuple[str, ...]] = {
     "--strip": ("strip_k", "target", *{n for names in layout_args.MODES.values()
                                        for n in names if n not in ("base", "height")},
                 *_MEASURED),
+    "--block": (*design_block.PARAMS, "do_sweep", "target_z", "target_xy"),
 }
+#: the value of a bare --sweep (Figure 2)
+FIGURE2 = "figure2"
 COMMON = ("fmt", "output", "config_path")
 
 
@@ -32,8 +35,10 @@ COMMON = ("fmt", "output", "config_path")
 @options.elements_opt
 @click.option("--table1", is_flag=True, help="Reproduce the paper's Table 1 (with "
               "--elements independent: Table 1i, the independent elements' weight numbers).")
-@click.option("--sweep", "do_sweep", is_flag=True,
-              help="Figure 2: N = 20 as the areas grow from case A to case M.")
+@click.option("--sweep", "do_sweep", is_flag=False, flag_value=FIGURE2, default=None,
+              metavar="[perimeter:I,J,...]",
+              help="Figure 2: N = 20 as the areas grow from case A to case M; with --block "
+              "perimeter:I,J,...: one line per perimeter control spacing.")
 @click.option("--steps", type=click.IntRange(2, 10001), default=11, show_default=True,
               help="Number of t values of --sweep.")
 @click.option("--optimize", "optimize_n", type=click.IntRange(5, 100_000), default=None,
@@ -46,6 +51,13 @@ COMMON = ("fmt", "output", "config_path")
 @click.option("--target", type=float, default=None,
               help="With --strip: the smallest paper layout (--case, --b, --k, --z) whose "
               "end-of-strip std (last projection centre) is at most TARGET.")
+@options.block_options
+@options.block_relief_opt
+@click.option("--target-z", type=float, default=None,
+              help="With --block --sweep: the widest spacing whose max sZ is at most T (m).")
+@click.option("--target-xy", type=float, default=None,
+              help="With --block --sweep: the widest spacing whose max sX, sY are at most T "
+              "(m).")
 @options.format_opt
 @options.output_opt
 @options.angle_unit_opt
@@ -60,7 +72,9 @@ def design(ctx: click.Context, **_: Any) -> int:
     the std of each element.  The layout is the paper's (--layout N, default
     20), explicit (--d --e), a --grid or a FILE.  --table1 reproduces the
     paper's Table 1, --sweep the data of Figure 2, --optimize N chooses N
-    points from a --grid or a FILE of candidates.
+    points from a --grid or a FILE of candidates.  --block SxP predicts the
+    precision and reliability of a planned block of S strips of P photos
+    (docs/design.md#planning-a-block).
     """
     from roorient.cli import design_report as render
     from roorient.cli import settings
@@ -70,6 +84,12 @@ def design(ctx: click.Context, **_: Any) -> int:
     check_output(ctx.params.get("output"), (ctx.params.get("file"),
                                             ctx.params.get("config_path")))  # before any read
     s = settings.resolve(ctx)
+    if s["block"] is not None:
+        settings.check_mode(s, "--block", MODES, COMMON)
+        return design_block.run(s, settings.text_format(s))
+    if s["do_sweep"] not in (None, FIGURE2):
+        raise click.UsageError(f"--sweep {s['do_sweep']}: a control spacing sweeps a --block; "
+                               "expected a bare --sweep (Figure 2)")
     modes = [m for m, on in (("--table1", s["table1"]), ("--sweep", s["do_sweep"]),
                              ("--optimize", s["optimize_n"] is not None),
                              ("--strip", s["strip_k"] is not None)) if on]

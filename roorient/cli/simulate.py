@@ -33,10 +33,15 @@ COMMON = ("truth_text", "truth_frame", "truth_angle_unit", "sigma", "relief", "s
 @click.option("--sigma", type=float, default=0.003, show_default=True,
               help="Std of the normal reading noise (layout unit; 0.003 mm = 3 um).")
 @click.option("--relief", type=float, default=0.0, show_default=True,
-              help="Terrain relief amplitude (layout unit): z varies by up to +-RELIEF.")
+              help="Terrain relief amplitude (layout unit): z varies by up to +-RELIEF (with "
+              "--block: metres, Z = RELIEF sin(X/700) cos(Y/900)).")
 @click.option("--seed", type=int, default=None, help="Seed of the random numbers.")
 @click.option("--models", type=click.IntRange(1, 1_000_000), default=1, show_default=True,
               help="Number of models (a strip; adds a 'model' column).")
+@options.block_options
+@click.option("--out-dir", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="With --block: the folder of observations.csv, control.csv, "
+              "truth-points.csv, truth-photos.csv (and centres.csv with --centres).")
 @options.output_opt
 @options.config_opt
 @click.pass_context
@@ -46,6 +51,8 @@ def simulate(ctx: click.Context, **_: Any) -> int:
     The layout is the paper's (--layout, --case), explicit (--b --k --d --e
     --d-prime --e-prime --z), a --grid, or a layout FILE (point,x,y,z).  The
     truth (in both frames) and the settings go into '# key: value' metadata.
+    With --block SxP it writes a block of photos instead, with its control and truth,
+    for roorient bundle (docs/design.md#planning-a-block).
     """
     from roorient.cli import settings
     from roorient.cli.output import Output
@@ -57,6 +64,12 @@ def simulate(ctx: click.Context, **_: Any) -> int:
     check_output(ctx.params.get("output"), (ctx.params.get("file"),
                                             ctx.params.get("config_path")))  # before any read
     s = settings.resolve(ctx)
+    if s["block"] is not None:
+        from roorient.cli import design_block
+
+        settings.check_mode(s, "--block", {**layout_args.MODES, "--block": (
+            *design_block.PARAMS, "seed", "out_dir")}, ("config_path",))
+        return design_block.simulate_files(s)
     try:
         factor = angle_factor(s["truth_angle_unit"])
     except ValueError as exc:

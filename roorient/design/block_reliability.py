@@ -3,7 +3,9 @@ the redundancy numbers r and the MDBs of ``roorient.stats`` at sigma0 = 1 a prio
 
 * the smallest r of a tie point's image coordinate and of a control coordinate (and
   where: photo and point, or point and axis);
-* the largest MDB of an image coordinate (mm), mapped to object space at the image
+* the number of image coordinates whose blunders cannot be detected (r below
+  ``UNCONTROLLED_R``: e.g. x on the two photos of a point seen twice);
+* the largest MDB of a detectable image coordinate (mm), mapped to object space at the image
   scale (MDB * m_b / 1000, m: the ground displacement of a blunder that size), and the
   largest MDB of a control coordinate (m) and of a camera centre coordinate (m);
 * whether a blunder in a control coordinate could be located: it is detectable when
@@ -81,7 +83,9 @@ def reliability(sol: Solution, scale: float) -> dict[str, Any]:
     else:
         out["tie_min_r"] = None
     allimg = np.flatnonzero(kinds <= 1)
-    k = allimg[np.nanargmax(mdb[allimg])]
+    out["image_uncontrolled"] = int(s.uncontrolled[0, allimg].sum())
+    fin = allimg[~s.uncontrolled[0, allimg] & np.isfinite(mdb[allimg])]
+    k = fin[np.argmax(mdb[fin])] if len(fin) else allimg[0]
     out["image_max_mdb"] = {"mdb": float(mdb[k]), "object": float(mdb[k]) * scale / 1000.0,
                             "photo": b.photos[st_photo[index[k, 0]]],
                             "point": b.points[st_point[index[k, 0]]]}

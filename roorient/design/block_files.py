@@ -1,0 +1,60 @@
+"""The files of a simulated block (``roorient simulate --block --out-dir DIR``), which
+``roorient bundle DIR/observations.csv --control DIR/control.csv [--centres
+DIR/centres.csv]`` reads directly:
+
+* ``observations.csv``: the long form (``roorient.io.observations``) photo, point, x, y,
+  sigma (mm, reduced to the principal point), with ``# focal:`` and ``# unit: mm``;
+* ``control.csv``: point, X, Y, Z, sx, sy, sz, role (m; no sigmas when held fixed);
+* ``centres.csv`` (with GNSS centres): photo, X, Y, Z, sx, sy, sz (m);
+* ``truth-points.csv``: point, X, Y, Z; ``truth-photos.csv``: photo, X, Y, Z, omega, phi,
+  kappa (radians, M = R3(kappa) R2(phi) R1(omega), object to image).
+
+Each file is written to a temporary beside it and renamed, so that a failure never
+leaves half a file.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from roorient.bundle.simulate import SimBlock
+
+
+def _write(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_block(sim: SimBlock, plan: Any, out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    o = sim.obs
+    lines = [f"# focal: {sim.c:g}", "# unit: mm", "photo,point,x,y,sigma"]
+    lines += [f"{ph},{pt},{x:.7f},{y:.7f},{plan.sigma_image:g}"
+              for ph, pt, x, y in zip(o.photos, o.points, o.x, o.y)]
+    _write(out / "observations.csv", "\n".join(lines) + "\n")
+    c = sim.control
+    if c.sigma is None:
+        rows = ["point,X,Y,Z,role"] + [f"{p},{x:.5f},{y:.5f},{z:.5f},{r}" for p, (x, y, z), r
+                                       in zip(c.points, c.xyz, c.roles)]
+    else:
+        rows = ["point,X,Y,Z,sx,sy,sz,role"] + [
+            f"{p},{x:.5f},{y:.5f},{z:.5f},{s[0]:g},{s[1]:g},{s[2]:g},{r}"
+            for p, (x, y, z), s, r in zip(c.points, c.xyz, c.sigma, c.roles)]
+    _write(out / "control.csv", "\n".join(rows) + "\n")
+    if sim.centres_obs is not None:
+        g = sim.centres_obs
+        assert g.sigma is not None
+        rows = ["photo,X,Y,Z,sx,sy,sz"] + [
+            f"{p},{x:.5f},{y:.5f},{z:.5f},{s[0]:g},{s[1]:g},{s[2]:g}"
+            for p, (x, y, z), s in zip(g.points, g.xyz, g.sigma)]
+        _write(out / "centres.csv", "\n".join(rows) + "\n")
+    _write(out / "truth-points.csv", "\n".join(
+        ["point,X,Y,Z"] + [f"{p},{x:.5f},{y:.5f},{z:.5f}"
+                           for p, (x, y, z) in zip(sim.points, sim.xyz)]) + "\n")
+    _write(out / "truth-photos.csv", "\n".join(
+        ["photo,X,Y,Z,omega,phi,kappa"] + [
+            f"{p},{x:.5f},{y:.5f},{z:.5f},{a[0]:.10f},{a[1]:.10f},{a[2]:.10f}"
+            for p, (x, y, z), a in zip(sim.photos, sim.centres, sim.angles)]) + "\n")
