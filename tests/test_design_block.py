@@ -1,0 +1,177 @@
+"""design --block and simulate --block (issue 26): the prediction is the bundle's own
+and true (Monte Carlo through the library), behaves as the theory says, and the CLI
+writes what it documents."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import jsonschema
+import numpy as np
+import pytest
+from roorient.bundle.estimate import adjust_bundle
+from roorient.cli.design_block import record_schema
+from roorient.design.block import BlockPlan, predict, sweep, widest
+
+ISU = 0.05  # one image-scale unit of the default plan: 10000 * 5 um, m
+
+
+@pytest.fixture
+def run(capsys):  # noqa: ANN001, ANN201
+    from conftest import run as run_cli
+
+    return lambda *args: run_cli(list(args), capsys)
+
+
+def monte_carlo(plan: BlockPlan, runs: int, seed0: int = 100) -> tuple[np.ndarray, np.ndarray]:
+    """Per axis: the ratio spread / predicted std (rms over the points) and its MC
+    standard error (from the runs' mean squared errors over the predicted variance)."""
+    pred = predict(plan)
+    var = pred.point_std ** 2
+    tie = np.array([r == "tie" for r in pred.block.roles])
+    per_run = []
+    for n in range(runs):
+        sim = plan.simulate(noise=plan.sigma_image, seed=seed0 + n)
+        b = plan.build(sim)
+        assert b.points == pred.block.points and b.photos == pred.block.photos
+        rows = [sim.photos.index(p) for p in b.photos]
+        kw = {p: i for i, p in enumerate(sim.points)}
+        truth = sim.xyz[[kw[p] for p in b.points]]
+        sol = adjust_bundle(b, sim.angles[rows], sim.centres[rows], truth, sigma0=1.0)
+        assert sol.converged
+        err = sol.xyz - truth
+        per_run.append((err[tie] ** 2).mean(axis=0) / var[tie].mean(axis=0))
+    q = np.array(per_run)  # (runs, 3): E = 1 when the prediction is true
+    ratio = np.sqrt(q.mean(axis=0))
+    se = q.std(axis=0, ddof=1) / np.sqrt(runs) / (2 * ratio)
+    return ratio, se
+
+
+@pytest.mark.parametrize("plan", [
+    BlockPlan(4, 10, control="perimeter:4"),
+    BlockPlan(4, 10, control="perimeter:6,height-chains:3", relief=40.0),
+    BlockPlan(4, 10, control="corners", sigma_centres=0.1),
+], ids=["perimeter4", "height-chains", "gnss"])
+def test_prediction_is_true_monte_carlo(plan: BlockPlan) -> None:
+    """30 runs of simulate | bundle: spread / predicted within 3 MC standard errors of 1
+    (benchmarks/design_block_montecarlo.py runs 100, docs/design.md quotes them)."""
+    ratio, se = monte_carlo(plan, 30)
+    assert np.all(np.abs(ratio - 1.0) < 3 * se + 0.02), (ratio, se)
+    assert np.all(se < 0.1)  # the test can fail: a 20 % wrong std would show
+
+
+def test_same_block_design_and_simulate(tmp_path, run) -> None:  # noqa: ANN001
+    code, out, err = run("design", "--block", "3x6", "--format", "json")
+    assert code == 0, err
+    rec = json.loads(out)
+    jsonschema.validate(rec, record_schema())
+    code, _, err = run("simulate", "--block", "3x6", "--out-dir", str(tmp_path), "--seed", "4")
+    assert code == 0, err
+    with open(tmp_path / "truth-points.csv") as f:
+        truth = {r["point"]: r for r in csv.DictReader(f)}
+    with open(tmp_path / "truth-photos.csv") as f:
+        photos = [r["photo"] for r in csv.DictReader(f)]
+    assert [p["photo"] for p in rec["photos"]] == photos
+    assert {p["point"] for p in rec["points"]} == set(truth)
+    for p in rec["points"]:
+        assert float(truth[p["point"]]["X"]) == pytest.approx(p["X"], abs=1e-5)
+        assert float(truth[p["point"]]["Y"]) == pytest.approx(p["Y"], abs=1e-5)
+    with open(tmp_path / "control.csv") as f:
+        ctrl = list(csv.DictReader(f))
+    assert {r["point"] for r in ctrl} == {p["point"] for p in rec["points"]
+                                          if p["role"] != "tie"}
+    # the files feed roorient bundle (the truth as approximations)
+    code, out, err = run("bundle", str(tmp_path / "observations.csv"), "--control",
+                         str(tmp_path / "control.csv"), "--approx",
+                         str(tmp_path / "truth-photos.csv"), "--format", "json")
+    assert code == 0, err
+    bun = json.loads(out)
+    assert len(bun["points"]) == len(rec["points"])
+    st = bun["statistics"]
+    assert st["m0"] == pytest.approx(1.0, abs=4 / np.sqrt(2 * st["dof"]))  # the sigma column
+
+
+def test_gnss_centres_file(tmp_path, run) -> None:  # noqa: ANN001
+    code, _, err = run("simulate", "--block", "2x5", "--centres", "0.05", "--out-dir",
+                       str(tmp_path))
+    assert code == 0, err
+    with open(tmp_path / "centres.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 10 and rows[0]["sx"] == "0.05"
+
+
+def _interior_xy(p) -> float:  # noqa: ANN001
+    xyz, b, a = p.sol.xyz, p.sim.base, p.sim.gap
+    lo, hi = xyz.min(axis=0), xyz.max(axis=0)
+    m = ((xyz[:, 0] > lo[0] + 2 * b) & (xyz[:, 0] < hi[0] - 2 * b)
+         & (xyz[:, 1] > lo[1] + a) & (xyz[:, 1] < hi[1] - a))
+    return float(np.sqrt(np.mean(p.point_std[m, :2] ** 2)))
+
+
+def test_planimetry_inside_dense_perimeter_does_not_depend_on_size() -> None:
+    """docs/design.md: 0.79 and 0.84 image-scale units for 4 x 10 and 8 x 20."""
+    small = _interior_xy(predict(BlockPlan(4, 10, control="perimeter:2")))
+    large = _interior_xy(predict(BlockPlan(8, 20, control="perimeter:2")))
+    assert 0.7 * ISU < small < 1.0 * ISU
+    assert large / small == pytest.approx(1.0, abs=0.1)
+
+
+def test_heights_degrade_with_spacing_and_are_recovered() -> None:
+    plan = BlockPlan(4, 10)
+    rows = sweep(plan, [2, 4, 6, 8])
+    rms_z = [float(np.sqrt(np.mean(r.prediction.point_std[:, 2] ** 2))) for r in rows]
+    assert all(b > a for a, b in zip(rms_z, rms_z[1:])), rms_z
+    assert rms_z[-1] > 1.5 * rms_z[0]
+    gnss = predict(BlockPlan(4, 10, control="perimeter:8", sigma_centres=0.1))
+    assert np.sqrt(np.mean(gnss.point_std[:, 2] ** 2)) < rms_z[0]
+    # corners only: the strips, hinged at their one row of side-overlap points over flat
+    # terrain, are not held; two cross strips hold them
+    corners = predict(BlockPlan(4, 10, control="corners"))
+    crossed = predict(BlockPlan(4, 10, control="corners", cross_strips=True))
+    assert corners.point_std[:, 2].max() > 1e3 * ISU
+    assert crossed.point_std[:, 2].max() < 20 * ISU
+    max_z = [float(r.prediction.point_std[:, 2].max()) for r in rows]
+    assert widest(rows, (max_z[1] + max_z[2]) / 2, None).spacing == 4
+    assert widest(rows, 0.01, None) is None
+
+
+def test_sweep_cli_and_target(run) -> None:  # noqa: ANN001
+    code, out, err = run("design", "--block", "3x8", "--sweep", "perimeter:2,4,8",
+                         "--target-z", "1", "--format", "json")
+    assert code == 0, err
+    rec = json.loads(out)
+    jsonschema.validate(rec, record_schema())
+    assert [r["spacing"] for r in rec["sweep"]] == [2, 4, 8]
+    assert rec["target"]["spacing"] == 8
+    code, out, err = run("design", "--block", "3x8", "--sweep", "perimeter:2,4",
+                         "--target-z", "0.001", "--format", "json")
+    assert code == 1 and json.loads(out)["target"]["spacing"] is None
+
+
+def test_control_patterns_and_file(tmp_path, run) -> None:  # noqa: ANN001
+    p = BlockPlan(4, 10, control="perimeter:4,height-chains:3").simulate()
+    roles = dict(zip(p.control.points, p.control.roles))
+    assert "vertical" in roles.values() and roles["P01001"] == "control"
+    f = tmp_path / "ctrl.csv"
+    f.write_text("point,X,Y,Z,sx,sy,sz,role\nP01001,0,0,0,0.02,0.02,0.02,control\n"
+                 "P01010,0,0,0,0.02,0.02,0.02,control\nP05001,0,0,0,0.02,0.02,0.02,control\n"
+                 "P05010,0,0,0,0.02,0.02,0.02,control\nP03005,0,0,0,0.005,0.005,0.005,vertical\n")
+    code, out, err = run("design", "--block", "2x10", "--control", str(f), "--format", "json")
+    assert code == 0, err
+    rec = json.loads(out)
+    pts = {q["point"]: q for q in rec["points"]}
+    assert pts["P03005"]["role"] == "vertical" and pts["P01001"]["sX"] < 0.02
+    assert pts["P03005"]["sZ"] <= 0.005 * (1 + 1e-9) < pts["P03005"]["sX"]
+
+
+@pytest.mark.parametrize("args", [
+    ("--block", "0x4"), ("--block", "3x8", "--sweep", "corners:2"),
+    ("--block", "3x8", "--control", "ring:3"), ("--block", "3x8", "--scale", "5000",
+                                                 "--height", "800"),
+    ("--block", "3x8", "--target-z", "1"), ("--sweep", "perimeter:2"),
+])
+def test_bad_options_exit_2(args: tuple[str, ...], run) -> None:  # noqa: ANN001
+    code, _, err = run("design", *args)
+    assert code == 2, err
+    assert "Traceback" not in err
