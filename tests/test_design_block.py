@@ -10,6 +10,7 @@ import json
 import jsonschema
 import numpy as np
 import pytest
+
 from roorient.bundle.estimate import adjust_bundle
 from roorient.cli.design_block import record_schema
 from roorient.design.block import BlockPlan, predict, sweep, widest

@@ -342,69 +342,58 @@ bx_opt = _option(
 
 
 # ------------------------------------------------------------- planning a block
-
-def _fraction(value: Any) -> float:
-    f = float(value)
-    if not 0.0 <= f < 1.0:
-        raise ValueError("not in [0, 1)")
-    return f
-
-
-def _non_negative(value: Any) -> float:
-    f = float(value)
-    if not (f >= 0 and f < float("inf")):
-        raise ValueError("negative")
-    return f
+def _in(lo: float, hi: float) -> Callable[[Any], float]:
+    def coerce(value: Any) -> float:
+        if not lo <= float(value) < hi:
+            raise ValueError("out of range")
+        return float(value)
+    return coerce
 
 
 def parse_block(text: str) -> tuple[int, int]:
     """STRIPSxPHOTOS: 1..99 strips of 2..99 photos (the photo ids have two digits each)."""
     a, sep, b = text.lower().partition("x")
-    s, p = int(a), int(b)
-    if not sep or not (1 <= s <= 99 and 2 <= p <= 99):
+    if not sep or not (1 <= int(a) <= 99 and 2 <= int(b) <= 99):
         raise ValueError("out of range")
-    return s, p
+    return int(a), int(b)
 
 
 POSITIVE = Checked(_positive_float, "a positive number")
+FRACTION = Checked(_in(0.0, 1.0), "a fraction in [0, 1)")
 block_opt = _option("--block", type=Checked(parse_block, "STRIPSxPHOTOS, e.g. 4x10 (1..99 "
                                             "strips of 2..99 photos)", "text"),
                     default=None, metavar="SxP",
                     help="Plan a block of S strips of P photos (docs/design.md#planning-a-block).")
 format_size_opt = _option("--format-size", type=POSITIVE, default=230.0, show_default=True,
-                          help="With --block: the (square) image format, mm.")
+                          help="With --block: the square image format, mm.")
 scale_opt = _option("--scale", type=POSITIVE, default=None,
                     help="With --block: the photo scale 1:M (default 10000; or --height).")
-overlap_opt = _option("--overlap", type=Checked(_fraction, "a fraction in [0, 1)"), default=0.6,
-                      show_default=True, help="With --block: the forward overlap.")
-sidelap_opt = _option("--sidelap", type=Checked(_fraction, "a fraction in [0, 1)"), default=0.3,
-                      show_default=True, help="With --block: the side overlap.")
+overlap_opt = _option("--overlap", type=FRACTION, default=0.6, show_default=True, help="With "
+                      "--block: the forward overlap.")
+sidelap_opt = _option("--sidelap", type=FRACTION, default=0.3, show_default=True, help="With "
+                      "--block: the side overlap.")
 points_per_model_opt = _option(
     "--points-per-model", type=click.Choice(["6", "9", "12", "20"]), default="6",
-    show_default=True, help="With --block: the layout of every model (6: von Gruber; 9, 12, "
-    "20: the paper's, docs/design.md).")
-cross_strips_opt = _option("--cross-strips", is_flag=True, default=False,
-                           help="With --block: two more strips flown across its ends.")
+    show_default=True, help="With --block: the layout of every model (6: von Gruber).")
+cross_strips_opt = _option("--cross-strips", is_flag=True, help="With --block: two more "
+                           "strips flown across its ends.")
 block_control_opt = _option(
     "--control", "block_control", default="perimeter:4", show_default=True,
-    help="With --block: perimeter:I, perimeter:I,height-chains:J, corners, none, or a control "
-    "CSV (point ids of the block, roles and sigmas as for absolute).")
+    help="With --block: perimeter:I[,height-chains:J], corners, none, or a control CSV.")
 sigma_control_opt = _option("--sigma-control", type=POSITIVE, default=0.01, show_default=True,
                             help="With --block: the std of each control coordinate, m.")
 centres_sigma_opt = _option("--centres", "centres_sigma", type=POSITIVE, default=None,
                             help="With --block: GNSS camera centres with this std, m.")
-block_relief_opt = _option("--relief", type=Checked(_non_negative, "a length >= 0"),
-                           default=0.0, show_default=True,
-                           help="With --block: the relief amplitude, m (Z = relief sin(X/700) "
-                           "cos(Y/900)).")
+block_relief_opt = _option("--relief", type=Checked(_in(0.0, 1e5), "a length >= 0 (m)"),
+                           default=0.0, show_default=True, help="With --block: the relief "
+                           "amplitude, m (Z = relief sin(X/700) cos(Y/900)).")
 
 
 def block_options(command: Any) -> Any:
-    """The geometry, control and precision of a planned block (design and simulate
-    --block); --height (the flying height, m) and --relief are the commands' own."""
+    """A planned block (design and simulate --block); --height (the flying height, m) and
+    --relief are the commands' own."""
     for opt in reversed((block_opt, focal_opt, format_size_opt, scale_opt, overlap_opt,
-                         sidelap_opt, points_per_model_opt, cross_strips_opt,
-                         block_control_opt, sigma_control_opt, centres_sigma_opt,
-                         sigma_image_opt)):
+                         sidelap_opt, points_per_model_opt, cross_strips_opt, block_control_opt,
+                         sigma_control_opt, centres_sigma_opt, sigma_image_opt)):
         command = opt(command)
     return command

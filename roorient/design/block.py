@@ -150,7 +150,9 @@ def predict(plan: BlockPlan) -> Prediction:
     kw = {p: i for i, p in enumerate(sim.points)}
     rows = np.array([pw[p] for p in b.photos], int)
     xyz = sim.xyz[[kw[p] for p in b.points]]
-    sol = adjust_bundle(b, sim.angles[rows], sim.centres[rows], xyz, sigma0=1.0, max_iter=0)
+    with np.errstate(divide="ignore", invalid="ignore"):  # untestable observations: r = 0
+        sol = adjust_bundle(b, sim.angles[rows], sim.centres[rows], xyz, sigma0=1.0,
+                            max_iter=0)
     strip = np.clip(np.rint(xyz[:, 1] / sim.gap).astype(int) + 1, 1, plan.strips)
     model = np.clip(np.floor(xyz[:, 0] / sim.base + 1e-9).astype(int) + 1, 1, plan.photos - 1)
     from roorient.design.block_reliability import reliability
