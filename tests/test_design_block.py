@@ -176,3 +176,36 @@ def test_bad_options_exit_2(args: tuple[str, ...], run) -> None:  # noqa: ANN001
     code, _, err = run("design", *args)
     assert code == 2, err
     assert "Traceback" not in err
+
+
+def test_plot_of_a_design_block_record(tmp_path, run) -> None:  # noqa: ANN001
+    pytest.importorskip("matplotlib")
+    from roorient.plot.block_map import block_figure
+
+    code, out, err = run("design", "--block", "3x6", "--control",
+                         "perimeter:2,height-chains:2", "--format", "json")
+    assert code == 0, err
+    rec = json.loads(out)
+    fig = block_figure(rec)
+    drawn = {a.get_gid(): a for ax in fig.axes for a in (*ax.collections, *ax.lines,
+                                                          *ax.texts)}
+    pts = [p for p in rec["points"] if p["role"] == "tie"]
+    sz = drawn["block:points:sZ"]
+    assert np.allclose(sz.get_offsets(), [[p["X"], p["Y"]] for p in pts])
+    assert np.allclose(sz.get_array(), [p["sZ"] * 100 for p in pts])  # cm
+    sxy = drawn["block:points:sXY"].get_array()
+    assert np.allclose(sxy, [np.hypot(p["sX"], p["sY"]) / np.sqrt(2) * 100 for p in pts])
+    assert len(drawn["block:photos"].get_xdata()) == len(rec["photos"])
+    n_full = sum(p["role"] == "control" for p in rec["points"])
+    assert len(drawn["block:control"].get_xdata()) == n_full
+    assert len(drawn["block:height"].get_xdata()) == sum(p["role"] == "vertical"
+                                                         for p in rec["points"])
+    worst = max(pts, key=lambda p: p["sZ"])
+    assert drawn["block:worst:sZ"].get_text().startswith(worst["point"] + ":")
+    src = tmp_path / "rec.json"
+    src.write_text(out)
+    code, _, err = run("plot", str(src), "-o", str(tmp_path / "map.svg"))
+    assert code == 0, err
+    svg = (tmp_path / "map.svg").read_text()
+    for gid in ("block:points:sZ", "block:points:sXY", "block:photos", "block:control"):
+        assert f'id="{gid}' in svg

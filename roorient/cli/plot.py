@@ -11,6 +11,8 @@ The input decides the picture (``--kind auto``):
 * a layout CSV without py (point, x, y, z and a base) is drawn as a layout
   with the redundancy number or the MDB of each point;
 * a ``roorient design --sweep`` JSON (schema roorient/sweep/1) is Figure 2;
+* a ``roorient design --block`` record (schema roorient/design-block/1) is the map of
+  the planned block (``roorient.plot.block_map``);
 * ``roorient design --strip K`` records (schema roorient/design-strip/1; JSON, or
   JSON Lines for several layouts in one picture) draw the growth of the std along
   the strip.
@@ -92,6 +94,7 @@ RECORDS = "adjust records"
 RECORDS_LAYOUT = "adjust records drawn as a layout"
 SWEEP = "a design --sweep document"
 GROWTH = "design --strip records"
+BLOCK = "a design --block record"
 _ADJUST = ("base", "height", "centre", "sigma0", "method", "alpha", "alpha0", "beta", "snoop",
            "robust")
 MODES: dict[str, tuple[str, ...]] = {
@@ -103,6 +106,7 @@ MODES: dict[str, tuple[str, ...]] = {
     RECORDS_LAYOUT: ("file", "coords_path", "height", "alpha0", "beta", "show", "model_id"),
     SWEEP: ("file",),
     GROWTH: ("file",),
+    BLOCK: ("file",),
 }
 COMMON = ("output", "per_model", "picture_format", "kind", "dpi", "config_path")
 
@@ -223,6 +227,16 @@ def plot(ctx: click.Context, **_: Any) -> int:
         settings.check_mode(s, PAPER, MODES, COMMON, label=f"--layout {paper}")
     require_matplotlib()  # a missing matplotlib is one line before any work is done
 
+    if file is not None and kind == "auto":  # the map of a planned block
+        from roorient.plot.block_map import block_figure, read_block_record
+
+        rec = read_block_record(file)
+        if rec is not None:
+            settings.check_mode(s, BLOCK, MODES, COMMON)
+            if output is None:
+                raise click.UsageError("a design --block record is one picture; give -o FILE")
+            save_figure(block_figure(rec, dpi=dpi or DPI), Path(output), out_fmt, inputs)
+            return 0
     opts = settings.adjust_options(s)
     # the MDB levels of a layout: given ones, else those of the record (adjust's)
     a0, b0 = s["alpha0"], s["beta"]
