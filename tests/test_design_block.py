@@ -11,9 +11,8 @@ import jsonschema
 import numpy as np
 import pytest
 
-from roorient.bundle.estimate import adjust_bundle
 from roorient.cli.design_block import record_schema
-from roorient.design.block import BlockPlan, predict, sweep, widest
+from roorient.design.block import BlockPlan, monte_carlo, predict, sweep, widest
 
 ISU = 0.05  # one image-scale unit of the default plan: 10000 * 5 um, m
 
@@ -25,30 +24,6 @@ def run(capsys):  # noqa: ANN001, ANN201
     return lambda *args: run_cli(list(args), capsys)
 
 
-def monte_carlo(plan: BlockPlan, runs: int, seed0: int = 100) -> tuple[np.ndarray, np.ndarray]:
-    """Per axis: the ratio spread / predicted std (rms over the points) and its MC
-    standard error (from the runs' mean squared errors over the predicted variance)."""
-    pred = predict(plan)
-    var = pred.point_std ** 2
-    tie = np.array([r == "tie" for r in pred.block.roles])
-    per_run = []
-    for n in range(runs):
-        sim = plan.simulate(noise=plan.sigma_image, seed=seed0 + n)
-        b = plan.build(sim)
-        assert b.points == pred.block.points and b.photos == pred.block.photos
-        rows = [sim.photos.index(p) for p in b.photos]
-        kw = {p: i for i, p in enumerate(sim.points)}
-        truth = sim.xyz[[kw[p] for p in b.points]]
-        sol = adjust_bundle(b, sim.angles[rows], sim.centres[rows], truth, sigma0=1.0)
-        assert sol.converged
-        err = sol.xyz - truth
-        per_run.append((err[tie] ** 2).mean(axis=0) / var[tie].mean(axis=0))
-    q = np.array(per_run)  # (runs, 3): E = 1 when the prediction is true
-    ratio = np.sqrt(q.mean(axis=0))
-    se = q.std(axis=0, ddof=1) / np.sqrt(runs) / (2 * ratio)
-    return ratio, se
-
-
 @pytest.mark.parametrize("plan", [
     BlockPlan(4, 10, control="perimeter:4"),
     BlockPlan(4, 10, control="perimeter:6,height-chains:3", relief=40.0),
@@ -57,7 +32,7 @@ def monte_carlo(plan: BlockPlan, runs: int, seed0: int = 100) -> tuple[np.ndarra
 def test_prediction_is_true_monte_carlo(plan: BlockPlan) -> None:
     """30 runs of simulate | bundle: spread / predicted within 3 MC standard errors of 1
     (benchmarks/design_block_montecarlo.py runs 100, docs/design.md quotes them)."""
-    ratio, se = monte_carlo(plan, 30)
+    ratio, se = monte_carlo(plan, 30, seed0=100)
     assert np.all(np.abs(ratio - 1.0) < 3 * se + 0.02), (ratio, se)
     assert np.all(se < 0.1)  # the test can fail: a 20 % wrong std would show
 
@@ -209,3 +184,14 @@ def test_plot_of_a_design_block_record(tmp_path, run) -> None:  # noqa: ANN001
     svg = (tmp_path / "map.svg").read_text()
     for gid in ("block:points:sZ", "block:points:sXY", "block:photos", "block:control"):
         assert f'id="{gid}' in svg
+
+
+def test_a_block_that_is_not_held_exits_1(run) -> None:  # noqa: ANN001
+    code, out, err = run("design", "--block", "4x10", "--control", "corners", "--format",
+                         "json")
+    assert code == 1 and "not held" in err
+    rec = json.loads(out)
+    assert rec["summary"]["held"] is False
+    code, out, _ = run("design", "--block", "4x10", "--control", "corners", "--cross-strips",
+                       "--format", "json")
+    assert code == 0 and json.loads(out)["summary"]["held"] is True

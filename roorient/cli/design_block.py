@@ -93,6 +93,15 @@ def run(s: Any, fmt_name: str) -> int:
 
     doc = clean(doc)
     missed = doc.get("target", {}).get("spacing", 0) is None
+    held = doc["summary"]["held"]
+    if not held:
+        from roorient.cli import settings
+
+        settings.warn(f"the block is not held: max sZ = {_g(doc['summary']['sZ']['max'])} m "
+                      "(flat terrain: the strips turn about their rows of side-overlap "
+                      "points); expected control at the ends of every strip, cross strips "
+                      "or GNSS centres")
+        missed = True
     if missed:
         from roorient.cli import settings
 
@@ -124,7 +133,8 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
     con.print(f"[bold]block of {bk['strips']} x {bk['photos_per_strip']} photos[/] "
               f"(c = {bk['focal']:g} mm, 1:{bk['scale']:g}, H = {bk['height']:.0f} m, "
               f"{bk['points_per_model']} points per model)", highlight=False)
-    con.print(f"  control {bk['control']}, sigma image {bk['sigma_image'] * 1000:g} um; "
+    ctrl = "perimeter:I (swept)" if doc.get("sweep") else bk["control"]
+    con.print(f"  control {ctrl}, sigma image {bk['sigma_image'] * 1000:g} um; "
               f"1 image-scale unit = {sm['image_scale_unit']:.3g} m", highlight=False)
     sw = doc.get("sweep")
     if sw:
@@ -160,6 +170,8 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
               + ", sphi " + "/".join(_g(ph['sphi'][w] * 1e3) for w in ("rms", "max"))
               + ", skappa " + "/".join(_g(ph['skappa'][w] * 1e3) for w in ("rms", "max"))
               + " mrad", highlight=False)
+    if not sm["held"]:
+        con.print("  [bold red]not held[/]: some std exceed 1000 image-scale units")
     t = rel["tie_min_r"]
     if t is not None:
         con.print(f"  reliability: smallest r of a tie point {_g(t['r'])} ({t['point']} on "
@@ -171,8 +183,8 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
     if cm is not None:
         cx = rel["control_max_mdb"]
         con.print(f"    control: smallest r {_g(cm['r'])} ({cm['point']} {cm['coordinate']}),"
-                  f" largest MDB {_g(cx['mdb'])} m; a blunder "
-                  + ("can be located" if rel["control_blunder_located"] else
+                  f" largest MDB {_g(cx['mdb'])} m; a blunder that size "
+                  + ("would be located" if rel["control_blunder_located"] else
                      f"cannot be located ({rel['control_not_located']})"), highlight=False)
 
 

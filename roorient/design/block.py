@@ -31,6 +31,9 @@ from roorient.bundle.simulate import SimBlock, simulate_block
 from roorient.io.ground import PointTable
 
 SCHEMA = "roorient/design-block/1"
+#: a block whose points' std exceed this many image-scale units is "not held": a mode
+#: the control does not fix (e.g. strips turning about their side-overlap rows)
+HELD = 1000.0
 
 
 @dataclass(frozen=True)
@@ -97,7 +100,9 @@ class Prediction:
         """rms and max of sX, sY, sZ of the points (and where the max is), the same in
         image-scale units, and the photos' rms and max std."""
         unit = self.plan.scale * self.plan.sigma_image / 1000.0
-        out: dict[str, Any] = {"image_scale_unit": unit}
+        out: dict[str, Any] = {"image_scale_unit": unit,
+                               "held": bool(np.all(np.isfinite(self.point_std))
+                                            and self.point_std.max() <= HELD * unit)}
         for j, a in enumerate("XYZ"):
             s = self.point_std[:, j]
             k = int(np.argmax(s))
@@ -194,3 +199,32 @@ def widest(rows: list[SweepRow], target_z: float | None, target_xy: float | None
             continue
         ok.append(r)
     return max(ok, key=lambda r: r.spacing) if ok else None
+
+
+def monte_carlo(plan: BlockPlan, runs: int, seed0: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """``runs`` noisy blocks (``plan.simulate`` with seeds seed0, seed0 + 1, ...)
+    adjusted by the bundle from the truth: per axis X, Y, Z the ratio spread / predicted
+    std over the tie points (sqrt of the mean squared error over the mean predicted
+    variance) and its Monte Carlo standard error (from the runs' ratios)."""
+    pred = predict(plan)
+    var = pred.point_std ** 2
+    tie = np.array([r == "tie" for r in pred.block.roles])
+    per_run = []
+    for n in range(runs):
+        sim = plan.simulate(noise=plan.sigma_image, seed=seed0 + n)
+        b = plan.build(sim)
+        if b.points != pred.block.points or b.photos != pred.block.photos:
+            raise AssertionError("the simulated block is not the predicted one")
+        rows = [sim.photos.index(p) for p in b.photos]
+        kw = {p: i for i, p in enumerate(sim.points)}
+        truth = sim.xyz[[kw[p] for p in b.points]]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sol = adjust_bundle(b, sim.angles[rows], sim.centres[rows], truth, sigma0=1.0)
+        if not sol.converged:
+            raise AssertionError(f"run {n} did not converge")
+        err = sol.xyz - truth
+        per_run.append((err[tie] ** 2).mean(axis=0) / var[tie].mean(axis=0))
+    q = np.array(per_run)  # (runs, 3): mean 1 when the prediction is true
+    ratio = np.sqrt(q.mean(axis=0))
+    se = q.std(axis=0, ddof=1) / np.sqrt(runs) / (2 * ratio)
+    return ratio, se
