@@ -69,7 +69,7 @@ def test_same_block_design_and_simulate(tmp_path, run) -> None:  # noqa: ANN001
 
 
 def test_gnss_centres_file(tmp_path, run) -> None:  # noqa: ANN001
-    code, _, err = run("simulate", "--block", "2x5", "--centres", "0.05", "--out-dir",
+    code, _, err = run("simulate", "--block", "2x5", "--sigma-centres", "0.05", "--out-dir",
                        str(tmp_path))
     assert code == 0, err
     with open(tmp_path / "centres.csv") as f:
@@ -143,7 +143,7 @@ def test_control_patterns_and_file(tmp_path, run) -> None:  # noqa: ANN001
 
 @pytest.mark.parametrize("args", [
     ("--block", "0x4"), ("--block", "3x8", "--sweep", "corners:2"),
-    ("--block", "3x8", "--control", "ring:3"), ("--block", "3x8", "--scale", "5000",
+    ("--block", "3x8", "--control", "ring:3"), ("--block", "3x8", "--photo-scale", "5000",
                                                  "--height", "800"),
     ("--block", "3x8", "--target-z", "1"), ("--sweep", "perimeter:2"),
 ])

@@ -52,7 +52,7 @@ COMMON = ("fmt", "output", "config_path")
               help="With --strip: the smallest paper layout (--case, --b, --k, --z) whose "
               "end-of-strip std (last projection centre) is at most TARGET.")
 @options.block_options
-@options.block_relief_opt
+@options.relief_opt
 @click.option("--target-z", type=float, default=None,
               help="With --block --sweep: the widest spacing whose max sZ is at most T (m).")
 @click.option("--target-xy", type=float, default=None,

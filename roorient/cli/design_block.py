@@ -4,6 +4,7 @@ block's files, with noise): ``roorient.design.block``."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -11,7 +12,7 @@ import click
 
 #: the parameters of --block (design and simulate)
 PARAMS = ("block", "focal", "format_size", "scale", "height", "overlap", "sidelap",
-          "points_per_model", "cross_strips", "block_control", "sigma_control",
+          "points_per_model", "cross_strips", "control", "sigma_control",
           "centres_sigma", "sigma_image", "relief")
 
 
@@ -33,16 +34,20 @@ def plan(s: Any) -> Any:
     strips, photos = s["block"]
     c = s["focal"] if s["focal"] is not None else 152.0
     if s["scale"] is not None and s["height"] is not None:
-        raise click.UsageError("--scale and --height both give the photo scale; expected one")
+        raise click.UsageError("--photo-scale and --height both give the photo scale; "
+                               "expected one")
     scale = s["scale"] if s["scale"] is not None else 10000.0
     if s["height"] is not None:
         scale = s["height"] * 1000.0 / c
-    control: Any = s["block_control"]
+    control: Any = s["control"] if s["control"] is not None else "perimeter:4"
     text = str(control).strip().lower()
     if not (text in ("none", "corners") or text.startswith("perimeter")):
         from roorient.cli.absolute import read_control
 
         control = read_control(str(control))
+    if not (math.isfinite(s["relief"]) and s["relief"] >= 0):
+        raise click.BadParameter(f"{s['relief']!r}; expected a finite number >= 0 (m)",
+                                 param_hint="--relief")
     sigma_image = s["sigma_image"] if s["sigma_image"] is not None else 0.005
     return BlockPlan(strips, photos, c=c, size=s["format_size"], scale=scale,
                      forward=s["overlap"], side=s["sidelap"],

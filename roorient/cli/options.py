@@ -316,7 +316,8 @@ def _positive_float(value: Any) -> float:
 control_opt = _option(
     "--control", "control", type=click.Path(dir_okay=False), default=None,
     help="CSV of ground control: point, X, Y, Z and optionally sx, sy, sz (std) and role "
-    "(control, check, horizontal, vertical); '-' reads stdin.")
+    "(control, check, horizontal, vertical); '-' reads stdin.  With --block also a pattern: "
+    "perimeter:I[,height-chains:J], corners or none (default perimeter:4).")
 control_axes_opt = _option(
     "--control-axes", "control_axes", type=click.Choice(("ENU", "NEU"), case_sensitive=False),
     default=None, help="Axes of the control file: ENU (X east, Y north, Z up; the default) "
@@ -366,7 +367,7 @@ block_opt = _option("--block", type=Checked(parse_block, "STRIPSxPHOTOS, e.g. 4x
                     help="Plan a block of S strips of P photos (docs/design.md#planning-a-block).")
 format_size_opt = _option("--format-size", type=POSITIVE, default=230.0, show_default=True,
                           help="With --block: the square image format, mm.")
-scale_opt = _option("--scale", type=POSITIVE, default=None,
+scale_opt = _option("--photo-scale", "scale", type=POSITIVE, default=None,
                     help="With --block: the photo scale 1:M (default 10000; or --height).")
 overlap_opt = _option("--overlap", type=FRACTION, default=0.6, show_default=True, help="With "
                       "--block: the forward overlap.")
@@ -377,23 +378,20 @@ points_per_model_opt = _option(
     show_default=True, help="With --block: the layout of every model (6: von Gruber).")
 cross_strips_opt = _option("--cross-strips", is_flag=True, help="With --block: two more "
                            "strips flown across its ends.")
-block_control_opt = _option(
-    "--control", "block_control", default="perimeter:4", show_default=True,
-    help="With --block: perimeter:I[,height-chains:J], corners, none, or a control CSV.")
 sigma_control_opt = _option("--sigma-control", type=POSITIVE, default=0.01, show_default=True,
                             help="With --block: the std of each control coordinate, m.")
-centres_sigma_opt = _option("--centres", "centres_sigma", type=POSITIVE, default=None,
+centres_sigma_opt = _option("--sigma-centres", "centres_sigma", type=POSITIVE, default=None,
                             help="With --block: GNSS camera centres with this std, m.")
-block_relief_opt = _option("--relief", type=Checked(_in(0.0, 1e5), "a length >= 0 (m)"),
-                           default=0.0, show_default=True, help="With --block: the relief "
-                           "amplitude, m (Z = relief sin(X/700) cos(Y/900)).")
+relief_opt = _option("--relief", type=float, default=0.0, show_default=True,
+                     help="Terrain relief: z varies by up to +-RELIEF (layout unit; with "
+                     "--block: m, Z = RELIEF sin(X/700) cos(Y/900)).")
 
 
 def block_options(command: Any) -> Any:
-    """A planned block (design and simulate --block); --height (the flying height, m) and
-    --relief are the commands' own."""
+    """A planned block (design and simulate --block); --height is the flying height (m),
+    --control a pattern or a control CSV, --relief (relief_opt) in m."""
     for opt in reversed((block_opt, focal_opt, format_size_opt, scale_opt, overlap_opt,
-                         sidelap_opt, points_per_model_opt, cross_strips_opt, block_control_opt,
+                         sidelap_opt, points_per_model_opt, cross_strips_opt, control_opt,
                          sigma_control_opt, centres_sigma_opt, sigma_image_opt)):
         command = opt(command)
     return command

@@ -32,9 +32,7 @@ COMMON = ("truth_text", "truth_frame", "truth_angle_unit", "sigma", "relief", "s
               help="Unit of the angles in --truth (rad, mrad, gon, mgon, cc, ...).")
 @click.option("--sigma", type=float, default=0.003, show_default=True,
               help="Std of the normal reading noise (layout unit; 0.003 mm = 3 um).")
-@click.option("--relief", type=float, default=0.0, show_default=True,
-              help="Terrain relief amplitude (layout unit): z varies by up to +-RELIEF (with "
-              "--block: metres, Z = RELIEF sin(X/700) cos(Y/900)).")
+@options.relief_opt
 @click.option("--seed", type=int, default=None, help="Seed of the random numbers.")
 @click.option("--models", type=click.IntRange(1, 1_000_000), default=1, show_default=True,
               help="Number of models (a strip; adds a 'model' column).")
