@@ -195,3 +195,13 @@ def test_a_block_that_is_not_held_exits_1(run) -> None:  # noqa: ANN001
     code, out, _ = run("design", "--block", "4x10", "--control", "corners", "--cross-strips",
                        "--format", "json")
     assert code == 0 and json.loads(out)["summary"]["held"] is True
+
+
+def test_the_table_fits_80_columns(run) -> None:  # noqa: ANN001
+    code, out, err = run("design", "--block", "10x12", "--control",
+                         "perimeter:4,height-chains:4", "--sigma-centres", "0.1",
+                         "--cross-strips", "--format", "table")
+    assert code == 0, err
+    lines = out.splitlines()
+    assert len(lines) > 10 and max(len(x) for x in lines) <= 80
+    assert "GNSS centres (sigma 0.1 m), 2 cross strips" in " ".join(out.split())

@@ -124,6 +124,13 @@ def _sweep_row(r: Any) -> dict[str, Any]:
             "control_min_r": None if rel["control_min_r"] is None else rel["control_min_r"]["r"]}
 
 
+def _say(con: Any, text: str) -> None:
+    """A line wrapped at 80 columns (the console of a pipe is wider)."""
+    import textwrap
+
+    con.print(textwrap.fill(text, width=80, subsequent_indent="    "), highlight=False)
+
+
 def _g(v: Any, digits: int = 3) -> str:
     return "—" if v is None else f"{v:.{digits}g}"
 
@@ -139,8 +146,15 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
               f"(c = {bk['focal']:g} mm, 1:{bk['scale']:g}, H = {bk['height']:.0f} m, "
               f"{bk['points_per_model']} points per model)", highlight=False)
     ctrl = "perimeter:I (swept)" if doc.get("sweep") else bk["control"]
-    con.print(f"  control {ctrl}, sigma image {bk['sigma_image'] * 1000:g} um; "
-              f"1 image-scale unit = {sm['image_scale_unit']:.3g} m", highlight=False)
+    extra = [f"control {ctrl}" + (f" (sigma {bk['sigma_control']:g} m)"
+                                   if bk["sigma_control"] is not None else " (fixed)")]
+    if bk["sigma_centres"] is not None:
+        extra.append(f"GNSS centres (sigma {bk['sigma_centres']:g} m)")
+    if bk["cross_strips"]:
+        extra.append("2 cross strips")
+    _say(con, "  " + ", ".join(extra))
+    con.print(f"  sigma image {bk['sigma_image'] * 1000:g} um; 1 image-scale unit (isu) = "
+              f"{sm['image_scale_unit']:.3g} m", highlight=False)
     sw = doc.get("sweep")
     if sw:
         con.print("  spacing  ctrl  rms sX  rms sY  rms sZ  max sX  max sY  max sZ  (m)",
@@ -167,14 +181,14 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
                   f" {_g(q['max_image_scale']):>10}  {at['point']} (strip {at['strip']}, "
                   f"model {at['model']})", highlight=False)
     ph = sm["photos"]
-    con.print("  photos: rms/max sX " + f"{_g(ph['sX']['rms'])}/{_g(ph['sX']['max'])}, sY "
-              f"{_g(ph['sY']['rms'])}/{_g(ph['sY']['max'])}, sZ {_g(ph['sZ']['rms'])}/"
-              f"{_g(ph['sZ']['max'])} m", highlight=False)
-    con.print("          rms/max somega " + "/".join(_g(ph['somega'][w] * 1e3) for w in
-                                                     ("rms", "max"))
-              + ", sphi " + "/".join(_g(ph['sphi'][w] * 1e3) for w in ("rms", "max"))
-              + ", skappa " + "/".join(_g(ph['skappa'][w] * 1e3) for w in ("rms", "max"))
-              + " mrad", highlight=False)
+
+    def rm(k: str, f: float = 1.0) -> str:
+        return f"{_g(ph[k]['rms'] * f)}/{_g(ph[k]['max'] * f)}"
+
+    con.print(f"  photos rms/max: sX {rm('sX')}, sY {rm('sY')}, sZ {rm('sZ')} m",
+              highlight=False)
+    con.print(f"    somega {rm('somega', 1e3)}, sphi {rm('sphi', 1e3)}, skappa "
+              f"{rm('skappa', 1e3)} mrad", highlight=False)
     if not sm["held"]:
         con.print("  [bold red]not held[/]: some std exceed 1000 image-scale units")
     t = rel["tie_min_r"]
@@ -188,9 +202,10 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
     if cm is not None:
         cx = rel["control_max_mdb"]
         con.print(f"    control: smallest r {_g(cm['r'])} ({cm['point']} {cm['coordinate']}),"
-                  f" largest MDB {_g(cx['mdb'])} m; a blunder that size "
-                  + ("would be located" if rel["control_blunder_located"] else
-                     f"cannot be located ({rel['control_not_located']})"), highlight=False)
+                  f" largest MDB {_g(cx['mdb'])} m", highlight=False)
+        _say(con, "    a blunder that size in a control point "
+             + ("would be located" if rel["control_blunder_located"] else
+                f"could not be located ({rel['control_not_located']})"))
 
 
 def simulate_files(s: Any) -> int:
