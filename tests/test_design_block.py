@@ -146,6 +146,7 @@ def test_control_patterns_and_file(tmp_path, run) -> None:  # noqa: ANN001
     ("--block", "3x8", "--control", "ring:3"), ("--block", "3x8", "--photo-scale", "5000",
                                                  "--height", "800"),
     ("--block", "3x8", "--target-z", "1"), ("--sweep", "perimeter:2"),
+    ("--block", "3x5", "--overlap", "0.5"), ("--block", "3x5", "--sidelap", "0.05"),
 ])
 def test_bad_options_exit_2(args: tuple[str, ...], run) -> None:  # noqa: ANN001
     code, _, err = run("design", *args)
@@ -192,6 +193,8 @@ def test_a_block_that_is_not_held_exits_1(run) -> None:  # noqa: ANN001
     assert code == 1 and "not held" in err
     rec = json.loads(out)
     assert rec["summary"]["held"] is False
+    code, out, err = run("design", "--block", "2x4", "--control", "none", "--format", "json")
+    assert code == 1 and "not held" in err  # free, flat: the two strips hinged (Q < 0)
     code, out, _ = run("design", "--block", "4x10", "--control", "corners", "--cross-strips",
                        "--format", "json")
     assert code == 0 and json.loads(out)["summary"]["held"] is True

@@ -48,6 +48,11 @@ def plan(s: Any) -> Any:
     if not (math.isfinite(s["relief"]) and s["relief"] >= 0):
         raise click.BadParameter(f"{s['relief']!r}; expected a finite number >= 0 (m)",
                                  param_hint="--relief")
+    for name, value, lo in (("--overlap", s["overlap"], 0.55), ("--sidelap", s["sidelap"], 0.1)):
+        if not value > lo:
+            raise click.BadParameter(f"{value:g}; expected more than {lo:g}: every point of a "
+                                     "model is on both of its photos, and the strips share a "
+                                     "row (a margin of 5 % of the format)", param_hint=name)
     sigma_image = s["sigma_image"] if s["sigma_image"] is not None else 0.005
     return BlockPlan(strips, photos, c=c, size=s["format_size"], scale=scale,
                      forward=s["overlap"], side=s["sidelap"],

@@ -31,8 +31,9 @@ from roorient.bundle.simulate import SimBlock, simulate_block
 from roorient.io.ground import PointTable
 
 SCHEMA = "roorient/design-block/1"
-#: a block whose points' std exceed this many image-scale units is "not held": a mode
-#: the control does not fix (e.g. strips turning about their side-overlap rows)
+#: a block whose points' std exceed this many image-scale units (or whose cofactors are
+#: negative: a singular system) is "not held": a mode the control does not fix (e.g.
+#: strips turning about their side-overlap rows)
 HELD = 1000.0
 
 
@@ -100,9 +101,10 @@ class Prediction:
         """rms and max of sX, sY, sZ of the points (and where the max is), the same in
         image-scale units, and the photos' rms and max std."""
         unit = self.plan.scale * self.plan.sigma_image / 1000.0
-        out: dict[str, Any] = {"image_scale_unit": unit,
-                               "held": bool(np.all(np.isfinite(self.point_std))
-                                            and self.point_std.max() <= HELD * unit)}
+        d = np.diagonal(self.sol.cof.points, axis1=1, axis2=2)  # negative: singular
+        held = bool(np.all(np.isfinite(d)) and d.min() >= -(1e-6 * unit) ** 2
+                    and self.point_std.max() <= HELD * unit)
+        out: dict[str, Any] = {"image_scale_unit": unit, "held": held}
         for j, a in enumerate("XYZ"):
             s = self.point_std[:, j]
             k = int(np.argmax(s))
