@@ -208,3 +208,10 @@ def test_the_table_fits_80_columns(run) -> None:  # noqa: ANN001
     lines = out.splitlines()
     assert len(lines) > 10 and max(len(x) for x in lines) <= 80
     assert "GNSS centres (sigma 0.1 m), 2 cross strips" in " ".join(out.split())
+
+
+def test_simulate_into_an_unwritable_folder_is_one_line(tmp_path, run) -> None:  # noqa: ANN001
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    code, _, err = run("simulate", "--block", "2x4", "--out-dir", str(blocker / "sub"))
+    assert code == 2 and "cannot write the block's files" in err and "internal" not in err

@@ -225,5 +225,11 @@ def simulate_files(s: Any) -> int:
         sim = p.simulate(noise=p.sigma_image, seed=seed)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--control") from None
-    write_block(sim, p, Path(s["out_dir"]))
+    try:
+        write_block(sim, p, Path(s["out_dir"]))
+    except OSError as exc:
+        from roorient.errors import RoorientError
+
+        raise RoorientError(f"cannot write the block's files: {exc.strerror}",
+                            source=s["out_dir"]) from None
     return 0
