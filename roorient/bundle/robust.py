@@ -8,18 +8,24 @@ number in the reweighted adjustment, s the a priori sigma0 when given, else the 
 scale 1.4826 median |v sqrt(p) / sqrt(r')|.  Iterations stop when no factor changes by
 more than ``IRLS_TOL`` (or after ``IRLS_MAXIT``); a factor is never below ``FLOOR``.
 An image point is rejected when its final |u| exceeds the critical value of the w-test
-at alpha0 or its factor is ``FLOOR``; the final statistics are those of an ordinary
-adjustment without the rejected points (a point then left with one ray is left out as
-well).
+at alpha0 or its factor is ``FLOOR``; then every tie and check point's rays are checked
+on their own with the photos of this solution (``roorient.bundle.local``), whose
+decision replaces that of the weight function for those points: it undoes the good rays
+IRLS pushed out while a blunder it kept still distorted their point.  The final
+statistics are those of an ordinary adjustment without the rejected points (a point
+then left with one ray is left out as well).
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
 from roorient.adjustment.robust import IRLS_MAXIT, IRLS_TOL, weight_factor
 from roorient.bundle.block import Block
 from roorient.bundle.estimate import Solution, adjust_bundle
+from roorient.bundle.local import checked, local_check
 from roorient.stats import UNCONTROLLED_R, Levels
 
 #: the least weight factor during the iterations: a point whose rays all weigh 0 would
@@ -31,8 +37,10 @@ def robust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                   method: str, *, sigma0: float | None = None,
                   levels: Levels | None = None) -> Solution:
     lv = levels or Levels()
+    final_b, b = b, replace(b, cov_factor=None)  # the interior part: the final one only
     factor = np.ones(len(b.photo))
     u = np.zeros(len(b.photo))
+    scale = 1.0
     for _ in range(IRLS_MAXIT):
         sol = adjust_bundle(b, angles, centres, xyz, sigma0=sigma0, levels=lv,
                             factor=factor)
@@ -54,6 +62,8 @@ def robust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
         if change < IRLS_TOL:
             break
     bad = (u > lv.critical_w) | (factor <= FLOOR)
+    own = checked(b)[b.point]
+    bad = np.where(own, local_check(b, angles, centres, xyz, scale, lv.critical_w), bad)
     rejected = tuple(("image", int(i), -1) for i in np.flatnonzero(bad))
-    return adjust_bundle(b, angles, centres, xyz, sigma0=sigma0, levels=lv, active=~bad,
-                         rejected=rejected)
+    return adjust_bundle(final_b, angles, centres, xyz, sigma0=sigma0, levels=lv,
+                         active=~bad, rejected=rejected)
