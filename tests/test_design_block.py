@@ -215,3 +215,13 @@ def test_simulate_into_an_unwritable_folder_is_one_line(tmp_path, run) -> None: 
     blocker.write_text("x")
     code, _, err = run("simulate", "--block", "2x4", "--out-dir", str(blocker / "sub"))
     assert code == 2 and "cannot write the block's files" in err and "internal" not in err
+
+
+def test_extreme_names_the_first_of_values_equal_but_for_rounding():
+    from roorient.design.block_reliability import extreme
+
+    # the later value is larger only in its last bits: a processor-dependent argmax
+    assert extreme(np.array([1.0, 3.0, 3.0 * (1 + 1e-13), 2.0])) == 1
+    assert extreme(np.array([1.0, 3.0, 3.0 * (1 + 1e-6), 2.0])) == 2
+    assert extreme(np.array([0.5, 1e-17, 0.0, 0.2]), largest=False, atol=1e-12) == 1
+    assert extreme(np.array([1.0, np.inf, 2.0, np.inf])) == 1

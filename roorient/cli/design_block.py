@@ -136,6 +136,12 @@ def _say(con: Any, text: str) -> None:
     con.print(textwrap.fill(text, width=80, subsequent_indent="    "), highlight=False)
 
 
+def _r(r: float, rel: dict[str, Any]) -> str:
+    """A redundancy number below the uncontrolled bound is 0 but for rounding (its
+    printed digits would be the processor's): printed as 0."""
+    return "0" if r < rel["uncontrolled_r"] else _g(r)
+
+
 def _g(v: Any, digits: int = 3) -> str:
     return "—" if v is None else f"{v:.{digits}g}"
 
@@ -198,7 +204,7 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
         con.print("  [bold red]not held[/]: some std exceed 1000 image-scale units")
     t = rel["tie_min_r"]
     if t is not None:
-        con.print(f"  reliability: smallest r of a tie point {_g(t['r'])} ({t['point']} on "
+        con.print(f"  reliability: smallest r of a tie point {_r(t['r'], rel)} ({t['point']} on "
                   f"{t['photo']}, {t['coordinate']})", highlight=False)
     m = rel["image_max_mdb"]
     con.print(f"    largest MDB of an image coordinate {_g(m['mdb'] * 1000)} um "
@@ -206,7 +212,7 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
     cm = rel["control_min_r"]
     if cm is not None:
         cx = rel["control_max_mdb"]
-        con.print(f"    control: smallest r {_g(cm['r'])} ({cm['point']} {cm['coordinate']}),"
+        con.print(f"    control: smallest r {_r(cm['r'], rel)} ({cm['point']} {cm['coordinate']}),"
                   f" largest MDB {_g(cx['mdb'])} m", highlight=False)
         _say(con, "    a blunder that size in a control point "
              + ("would be located" if rel["control_blunder_located"] else

@@ -28,6 +28,7 @@ import numpy as np
 from roorient.bundle.block import Block, build_block
 from roorient.bundle.estimate import Solution, adjust_bundle
 from roorient.bundle.simulate import SimBlock, simulate_block
+from roorient.design.block_reliability import extreme
 from roorient.io.ground import PointTable
 
 SCHEMA = "roorient/design-block/1"
@@ -107,7 +108,7 @@ class Prediction:
         out: dict[str, Any] = {"image_scale_unit": unit, "held": held}
         for j, a in enumerate("XYZ"):
             s = self.point_std[:, j]
-            k = int(np.argmax(s))
+            k = extreme(s)
             out["s" + a] = {"rms": _rms(s), "max": float(s[k]),
                             "rms_image_scale": _rms(s) / unit,
                             "max_image_scale": float(s[k]) / unit,

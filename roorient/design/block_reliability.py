@@ -29,6 +29,21 @@ from roorient.stats import TIE_RHO, UNCONTROLLED_R
 AXES = "XYZ"
 
 
+def extreme(values: np.ndarray, largest: bool = True, rtol: float = 1e-9,
+            atol: float = 0.0) -> int:
+    """The index of the largest (smallest) value, ties going to the first: values
+    within ``rtol`` of the extreme's magnitude (+ ``atol``) count as equal.  A
+    symmetric block has points whose std differ only by rounding, and which of them
+    np.argmax picks depends on the processor's last bits; this picks the same one
+    on every machine."""
+    v = np.asarray(values, float)
+    e = float(np.nanmax(v) if largest else np.nanmin(v))
+    if not np.isfinite(e):  # an unheld block: the first infinite one
+        return int(np.flatnonzero(v == e)[0])
+    near = np.flatnonzero(np.abs(v - e) <= rtol * abs(e) + atol)
+    return int(near[0])
+
+
 def _located(sol: Solution) -> tuple[bool, str | None]:
     """Whether every control coordinate's blunder could be located, and the first that
     could not (point and axis)."""
@@ -76,7 +91,7 @@ def reliability(sol: Solution, scale: float) -> dict[str, Any]:
     img = np.flatnonzero((kinds <= 1) & (np.array(b.roles)[st_point[index[:, 0] * (
         kinds <= 1)]] == "tie"))
     if len(img):
-        k = img[np.argmin(r[img])]
+        k = img[extreme(r[img], largest=False, atol=1e-12)]
         j = int(index[k, 0])
         out["tie_min_r"] = {"r": float(r[k]), "photo": b.photos[st_photo[j]],
                             "point": b.points[st_point[j]], "coordinate": "xy"[index[k, 1]]}
@@ -85,16 +100,16 @@ def reliability(sol: Solution, scale: float) -> dict[str, Any]:
     allimg = np.flatnonzero(kinds <= 1)
     out["image_uncontrolled"] = int(s.uncontrolled[0, allimg].sum())
     fin = allimg[~s.uncontrolled[0, allimg] & np.isfinite(mdb[allimg])]
-    k = fin[np.argmax(mdb[fin])] if len(fin) else allimg[0]
+    k = fin[extreme(mdb[fin])] if len(fin) else allimg[0]
     out["image_max_mdb"] = {"mdb": float(mdb[k]), "object": float(mdb[k]) * scale / 1000.0,
                             "photo": b.photos[st_photo[index[k, 0]]],
                             "point": b.points[st_point[index[k, 0]]]}
     ctrl = np.flatnonzero(kinds == 2)
     if len(ctrl):
-        k = ctrl[np.argmin(r[ctrl])]
+        k = ctrl[extreme(r[ctrl], largest=False, atol=1e-12)]
         out["control_min_r"] = {"r": float(r[k]), "point": b.points[index[k, 0]],
                                 "coordinate": AXES[index[k, 1]]}
-        k = ctrl[np.nanargmax(mdb[ctrl])]
+        k = ctrl[extreme(mdb[ctrl])]
         out["control_max_mdb"] = {"mdb": float(mdb[k]), "point": b.points[index[k, 0]],
                                   "coordinate": AXES[index[k, 1]]}
         ok, which = _located(sol)
@@ -106,7 +121,7 @@ def reliability(sol: Solution, scale: float) -> dict[str, Any]:
         out["control_not_located"] = None
     cen = np.flatnonzero(kinds == 3)
     if len(cen):
-        k = cen[np.nanargmax(mdb[cen])]
+        k = cen[extreme(mdb[cen])]
         out["centres_max_mdb"] = {"mdb": float(mdb[k]), "photo": b.photos[index[k, 0]],
                                   "coordinate": AXES[index[k, 1]]}
         out["centres_min_r"] = float(r[cen].min())
