@@ -130,3 +130,23 @@ def test_a_model_csv_is_taken_as_error_free_and_says_so(tmp_path, capsys):
     assert "taken as error-free" in rec["model_precision"]
     assert "with_model" not in rec and all(p["sX_model"] == 0 for p in rec["points"])
     assert read_model(str(m)).precision is None
+
+
+def test_the_rebuild_takes_the_pairs_one_point_jacobians(monkeypatch):
+    """The rebuilt covariance's J_theta and J_u are relative.precision.point_jacobians,
+    the derivatives the pair's own point std come from (one function, not a copy)."""
+    import roorient.absolute.model_cov as mc
+    from roorient.relative import precision
+
+    calls = []
+
+    def spy(*args, **kwargs):
+        calls.append(args)
+        return precision.point_jacobians(*args, **kwargs)
+
+    monkeypatch.setattr(mc, "point_jacobians", spy)
+    u0, _ = _pair()
+    model = model_of_record(_record(u0), "<r>")
+    assert model.precision is not None
+    assert mc.orient_model_cov(model.precision, model.xyz) is not None
+    assert len(calls) == 1 and len(calls[0][0][0]) == len(model.xyz)

@@ -15,8 +15,8 @@ from the record:
 * the image coordinates u of each point are its projection into the two cameras (left at
   the origin with M = I, right at (bx, by, bz) with M2(omega, phi, kappa); image plane at
   z = -c), the model point being the intersection of those rays;
-* J_theta and J_u are central differences of the intersection (steps 1e-6 bx, 1e-6 rad,
-  1e-6 c), as in ``roorient.relative.precision``;
+* J_theta and J_u are ``roorient.relative.precision.point_jacobians`` (central
+  differences of the intersection, the one function the pair's point std use);
 * sigma_u^2 of each point is the least-squares fit of sX^2, sY^2, sZ^2 minus the theta
   part to the diagonal of J_u J_u^T (clipped at 0);
 * Sigma_z = J C_theta J^T + blockdiag(sigma_u^2 J_u J_u^T), z = the cameras' X, Y, Z,
@@ -33,18 +33,13 @@ from __future__ import annotations
 import numpy as np
 
 from roorient.io.model_input import OrientPrecision
-from roorient.relative.rays import intersect
+from roorient.relative.precision import point_jacobians
 from roorient.rotation import rotation_matrix
 
 HOW = ("rebuilt from the orient record: the elements' covariance (std and correlation) "
        "carried to the cameras and every point (shared, so the points are correlated), "
        "plus each point's own part from its image coordinates, fitted to its sX, sY, sZ "
        "(roorient.absolute.model_cov)")
-
-
-def _points(u: list[np.ndarray], c: float, bx: float, theta: np.ndarray) -> np.ndarray:
-    i = intersect(u[0], u[1], u[2], u[3], c, bx, theta)
-    return np.column_stack([i.X, i.Y, i.Z])
 
 
 def image_coordinates(prec: OrientPrecision, xyz: np.ndarray) -> list[np.ndarray]:
@@ -65,22 +60,8 @@ def orient_model_cov(prec: OrientPrecision, xyz: np.ndarray) -> np.ndarray | Non
     u = image_coordinates(prec, xyz)
     if not all(np.isfinite(a).all() for a in u):
         return None
-    c, bx, th = prec.focal, prec.bx, prec.theta
-    steps = np.array([1e-6 * bx, 1e-6 * bx, 1e-6, 1e-6, 1e-6])
-    j_t = np.empty((n, 3, 5))
-    for j in range(5):
-        up, dn = th.copy(), th.copy()
-        up[j] += steps[j]
-        dn[j] -= steps[j]
-        j_t[:, :, j] = (_points(u, c, bx, up) - _points(u, c, bx, dn)) / (2 * steps[j])
-    h = 1e-6 * c
-    j_u = np.empty((n, 3, 4))
-    for k in range(4):
-        uu = [a.copy() for a in u]
-        ud = [a.copy() for a in u]
-        uu[k] += h
-        ud[k] -= h
-        j_u[:, :, k] = (_points(uu, c, bx, th) - _points(ud, c, bx, th)) / (2 * h)
+    j_t, j_u = point_jacobians(u, prec.focal, prec.bx, prec.theta)
+    assert j_t is not None
     if not (np.isfinite(j_t).all() and np.isfinite(j_u).all()):
         return None
     shared = np.einsum("nij,jk,nik->ni", j_t, prec.theta_cov, j_t)  # diag of the theta part

@@ -29,34 +29,48 @@ from roorient.relative.rays import CheckedPair, intersect
 from roorient.relative.result import OrientResult
 
 
-def _point(p: CheckedPair, theta: np.ndarray, u: list[np.ndarray]) -> np.ndarray:
-    i = intersect(u[0], u[1], u[2], u[3], p.c, p.bx, theta)
-    return np.column_stack([i.X, i.Y, i.Z])
+def point_jacobians(u: list[np.ndarray], c: float, bx: float, theta: np.ndarray,
+                    with_theta: bool = True) -> tuple[np.ndarray | None, np.ndarray]:
+    """J_theta (N, 3, 5) and J_u (N, 3, 4) of the intersection P(theta, u) of every
+    point's rays (``roorient.relative.rays.intersect``; u = [x1, y1, x2, y2], each (N,)):
+    central differences, steps 1e-6 bx for by, bz, 1e-6 rad for the angles, 1e-6 c for
+    the image coordinates.  J_theta is None unless ``with_theta``.  The one place these
+    derivatives are taken (``roorient.absolute.model_cov`` rebuilds a model's covariance
+    with them)."""
+    def at(th: np.ndarray, uu: list[np.ndarray]) -> np.ndarray:
+        i = intersect(uu[0], uu[1], uu[2], uu[3], c, bx, th)
+        return np.column_stack([i.X, i.Y, i.Z])
 
-
-def point_covariance(p: CheckedPair, theta: np.ndarray, cov_theta: np.ndarray | None,
-                     sigma_u: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) covariance of every model point (see the module docstring)."""
-    u = [p.x1, p.y1, p.x2, p.y2]
-    n = len(p.x1)
-    cov = np.zeros((n, 3, 3))
-    if cov_theta is not None:
-        steps = np.array([1e-6 * p.bx, 1e-6 * p.bx, 1e-6, 1e-6, 1e-6])
+    n = len(u[0])
+    jt = None
+    if with_theta:
+        steps = np.array([1e-6 * bx, 1e-6 * bx, 1e-6, 1e-6, 1e-6])
         jt = np.empty((n, 3, 5))
         for j in range(5):
             up, dn = theta.copy(), theta.copy()
             up[j] += steps[j]
             dn[j] -= steps[j]
-            jt[:, :, j] = (_point(p, up, u) - _point(p, dn, u)) / (2 * steps[j])
-        cov += jt @ cov_theta @ np.swapaxes(jt, 1, 2)
-    h = 1e-6 * p.c
+            jt[:, :, j] = (at(up, u) - at(dn, u)) / (2 * steps[j])
+    h = 1e-6 * c
     ju = np.empty((n, 3, 4))
     for k in range(4):
         uu = [a.copy() for a in u]
         ud = [a.copy() for a in u]
         uu[k] += h
         ud[k] -= h
-        ju[:, :, k] = (_point(p, theta, uu) - _point(p, theta, ud)) / (2 * h)
+        ju[:, :, k] = (at(theta, uu) - at(theta, ud)) / (2 * h)
+    return jt, ju
+
+
+def point_covariance(p: CheckedPair, theta: np.ndarray, cov_theta: np.ndarray | None,
+                     sigma_u: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) covariance of every model point (see the module docstring)."""
+    n = len(p.x1)
+    cov = np.zeros((n, 3, 3))
+    jt, ju = point_jacobians([p.x1, p.y1, p.x2, p.y2], p.c, p.bx, theta,
+                             with_theta=cov_theta is not None)
+    if jt is not None:
+        cov += jt @ cov_theta @ np.swapaxes(jt, 1, 2)
     cov += (sigma_u ** 2)[:, None, None] * (ju @ np.swapaxes(ju, 1, 2))
     return cov
 
