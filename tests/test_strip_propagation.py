@@ -105,3 +105,66 @@ def test_extra_image_covariance_per_photo_enters_like_the_dense_reference():
     ref, _ = dense_reference(obs, res, 1.0, extra=extra)
     _agree(res, ref)
     assert np.all(res.std >= plain.std) and res.std.sum() > 1.01 * plain.std.sum()
+
+
+@pytest.mark.parametrize("snoop", [False, True])
+def test_tracked_points_columns_equal_the_dense_reference(snoop):
+    """``track`` (what strip --control asks for instead of the whole matrix): the
+    covariance of every output with the tracked points' coordinates equals the dense
+    reference's columns, in a strip long enough that the folds happen, points tracked
+    from its start, middle and end (and with --snoop's rejected points, strip6-blunder)."""
+    from roorient.strip.chain import point_index
+
+    if snoop:
+        obs = read_observations("samples/strips/strip6-blunder.csv").observations()
+        kw = {"snoop": True, "sigma0": 1.0}
+    else:
+        obs, _ = simulate_strip(8, seed=5, noise=0.005)
+        kw = {"sigma0": 1.0}
+    first = orient_strip(obs, bx=90.0, **kw)
+    pts = point_index(first.geometry)[0]
+    ids = (pts[0], pts[4], pts[len(pts) // 2], pts[-1], "no such point")
+    res = orient_strip(obs, bx=90.0, track=ids, **kw)
+    assert res.cov is None  # no whole matrix
+    ref, _ = dense_reference(obs, res, res.sigma0)
+    k = len(res.models)
+    want = [pts.index(p) for p in ids[:-1]]
+    assert res.covariance.tracked == tuple(want)
+    cols = np.concatenate([k + 6 * (k + 1) + 3 * i + np.arange(3) for i in want])
+    scale = np.abs(ref).max()
+    assert np.abs(res.covariance.cross - ref[:, cols]).max() <= RTOL * scale
+    _agree(res, ref)
+
+
+def test_control_with_tracked_points_equals_the_whole_matrix():
+    """orient_absolute on the strip's blocks and tracked columns (strip --control) gives
+    the object-space std of the whole matrix's, to 1e-9."""
+    from roorient.absolute.result import orient_absolute
+    from roorient.io.ground import PointTable
+    from roorient.io.model_input import Camera, ModelInput
+
+    obs, truth = simulate_strip(7, seed=2, noise=0.005)
+    idx = [0, 3, 6, 20, 40, len(truth.points) - 1]
+    rng = np.random.default_rng(3)
+    ctrl = PointTable("<ctrl>", tuple(truth.points[i] for i in idx),
+                      truth.xyz[idx] + rng.normal(0, 0.02, (len(idx), 3)),
+                      np.full((len(idx), 3), 0.02),
+                      ("control",) * 4 + ("check",) * 2, (), {"unit": "m"})
+    full = orient_strip(obs, bx=90.0, sigma0=1.0, full_cov=True)
+    tracked = orient_strip(obs, bx=90.0, sigma0=1.0, track=ctrl.points)
+    out = []
+    for res, cov in ((full, full.cov[len(full.models):, len(full.models):]),
+                     (tracked, tracked.model_covariance())):
+        ch = res.chained
+        cams = tuple(Camera(p, ch.centres[j], ch.rotations[j])
+                     for j, p in enumerate(res.photos))
+        model = ModelInput("<sim>", "strip", ch.points, ch.xyz, cams)
+        out.append(orient_absolute(model, ctrl, sigma0=1.0, model_cov=cov))
+    a, b = out
+    for x, y in ((a.precision.point_std, b.precision.point_std),
+                 (a.precision.camera_std, b.precision.camera_std),
+                 (a.precision.point_parts, b.precision.point_parts),
+                 (a.precision.params_cov, b.precision.params_cov), (a.sim.std, b.sim.std),
+                 (a.model_sd, b.model_sd)):
+        assert np.allclose(x, y, rtol=1e-9, atol=0)
+    assert b.precision.with_model and b.model_sd.max() > 0.02

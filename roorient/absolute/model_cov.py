@@ -30,6 +30,9 @@ from its bundle, the same rebuild is a first-order approximation.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
 from roorient.io.model_input import OrientPrecision
@@ -78,3 +81,48 @@ def orient_model_cov(prec: OrientPrecision, xyz: np.ndarray) -> np.ndarray | Non
     for i in range(n):
         cov[12 + 3 * i:15 + 3 * i, 12 + 3 * i:15 + 3 * i] += blocks[i]
     return cov
+
+
+@dataclass(frozen=True)
+class ModelCovariance:
+    """Sigma_z of a model in the blocks the absolute orientation reads
+    (``roorient.absolute.precision``): z = the cameras' X, Y, Z, omega, phi, kappa, then
+    the points' X, Y, Z.  Each camera's 6 x 6 and each point's 3 x 3 block, and the
+    covariance of every z with the coordinates of the ``tracked`` points (the control:
+    model point rows).  A strip gives these in linear time
+    (``roorient.strip.propagate``'s ``track``); a whole matrix is cut into them
+    (``of_matrix``)."""
+
+    camera: np.ndarray  # (C, 6, 6)
+    point: np.ndarray  # (P, 3, 3)
+    tracked: tuple[int, ...]  # model point rows
+    cross: np.ndarray  # (6 C + 3 P, 3 T): Cov(z, X, Y, Z of each tracked point)
+
+    @classmethod
+    def of_matrix(cls, cov: np.ndarray, n_cam: int, rows: Any) -> ModelCovariance:
+        """The blocks of a whole (6 C + 3 P)^2 matrix, tracking the point ``rows``."""
+        cov = np.asarray(cov, float)
+        n_pts = (len(cov) - 6 * n_cam) // 3
+        cam = np.array([cov[6 * j:6 * j + 6, 6 * j:6 * j + 6] for j in range(n_cam)])
+        o = 6 * n_cam
+        pts = np.array([cov[o + 3 * i:o + 3 * i + 3, o + 3 * i:o + 3 * i + 3]
+                        for i in range(n_pts)]).reshape(n_pts, 3, 3)
+        tracked = tuple(dict.fromkeys(int(r) for r in rows))
+        cols = (o + 3 * np.array(tracked, int)[:, None] + np.arange(3)).ravel()
+        return cls(cam.reshape(n_cam, 6, 6), pts, tracked, cov[:, cols])
+
+    def columns(self, rows: Any) -> np.ndarray:
+        """The columns of ``cross`` that hold the points ``rows`` (each tracked)."""
+        at = {r: i for i, r in enumerate(self.tracked)}
+        missing = [int(r) for r in rows if int(r) not in at]
+        if missing:
+            raise ValueError(f"model point rows {missing} are not tracked by this "
+                             "covariance; expected the control points among its tracked")
+        return (3 * np.array([at[int(r)] for r in rows], int)[:, None]
+                + np.arange(3)).ravel()
+
+    def control_block(self, rows: Any) -> np.ndarray:
+        """(3N, 3N): the covariance of the points ``rows``' coordinates."""
+        o = 6 * len(self.camera)
+        z = (o + 3 * np.asarray(rows, int)[:, None] + np.arange(3)).ravel()
+        return np.asarray(self.cross[np.ix_(z, self.columns(rows))])

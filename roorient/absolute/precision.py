@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from roorient.absolute.model_cov import ModelCovariance
 from roorient.absolute.similarity import Similarity, rotation_of
 from roorient.rotation import angles_from_matrix, rotation_matrix
 
@@ -74,57 +75,56 @@ def _angle_jacobians(ang_m: np.ndarray, ang_p: np.ndarray, angles: str
     return out[0], out[1]
 
 
-def model_cov_in_object(sim: Similarity, model_cov: np.ndarray, offset: int,
+def model_cov_in_object(sim: Similarity, model_cov: ModelCovariance,
                         control_rows: np.ndarray) -> np.ndarray:
     """(3N, 3N): the covariance of the control points' model coordinates at object scale
-    and orientation, B Sigma_m B^T (B = lambda R per point), at the similarity ``sim``;
-    ``offset`` is where the points start in ``model_cov``."""
+    and orientation, B Sigma_m B^T (B = lambda R per point), at the similarity ``sim``."""
     lr = float(sim.params[0]) * sim.rotation
-    idx = np.concatenate([offset + 3 * int(r) + np.arange(3) for r in control_rows])
     big = np.kron(np.eye(len(control_rows)), lr)
-    out: np.ndarray = big @ model_cov[np.ix_(idx, idx)] @ big.T
+    out: np.ndarray = big @ model_cov.control_block(control_rows) @ big.T
     return out
 
 
 def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndarray,
                      rotations: np.ndarray, xyz: np.ndarray,
-                     model_cov: np.ndarray | None = None,
+                     model_cov: ModelCovariance | None = None,
                      control_sd: np.ndarray | None = None) -> ObjectPrecision:
     """The std in object space (see the module docstring).
 
     ``control_rows``: the model point index of each of ``sim.points``; z is laid out as
     the cameras' X, Y, Z, omega, phi, kappa (angles of their M_m), then the points'
-    X, Y, Z (``model_cov`` in that order).  ``control_sd`` (N, 3): the control's own std
-    (times sigma0) when the fit's weights are not theirs alone (they hold the model's
-    precision too): the control part is then K Sigma_l K^T instead of sigma0^2 Q."""
+    X, Y, Z (``model_cov``: its blocks, the control points tracked).  ``control_sd``
+    (N, 3): the control's own std (times sigma0) when the fit's weights are not theirs
+    alone (they hold the model's precision too): the control part is then
+    K Sigma_l K^T instead of sigma0^2 Q.
+
+    G_z is block-diagonal (each camera's and each point's own), and K B S is nonzero on
+    the control points' coordinates only, so diag(J Sigma_z J^T), J = G_z - G_p K B S,
+    needs Sigma_z's diagonal blocks and its columns of the control points: linear in
+    the size of the model."""
     p = sim.params
     lam, r = float(p[0]), sim.rotation
     n_cam, n_pts = len(centres), len(xyz)
-    n_z = 6 * n_cam + 3 * n_pts
     used = sim.used.ravel()
     m_ctrl = xyz[control_rows]
     a = sim.design(m_ctrl).reshape(-1, 7)[used]
     k_mat = sim.cofactor @ a.T @ sim.p_used  # (7, n_used)
-    b = np.zeros((len(used), n_z))  # d (transformed control) / d z, every coordinate
-    for i, row in enumerate(control_rows):
-        c0 = 6 * n_cam + 3 * int(row)
-        b[3 * i:3 * i + 3, c0:c0 + 3] = lam * r
-    k_m = -k_mat @ b[used]  # (7, n_z): dp / dz
-    n_y = n_z
+    # d (transformed control) / d (control points' model coordinates): lambda R each
+    b_c = np.kron(np.eye(len(control_rows)), lam * r)[used]
+    k_c = -k_mat @ b_c  # (7, 3N): dp / d (control points' model coordinates)
+    o = 6 * n_cam
+    n_y = o + 3 * n_pts
     g_p = np.zeros((n_y, 7))
-    g_z = np.zeros((n_y, n_z))
+    g_cam = np.zeros((n_cam, 6, 6))  # G_z's camera blocks; each point's is lambda R
     ang_p = np.asarray(p[1:4], float)
     for j in range(n_cam):
         g_p[6 * j:6 * j + 3] = sim.design(centres[j][None])[0]
-        g_z[6 * j:6 * j + 3, 6 * j:6 * j + 3] = lam * r
+        g_cam[j, :3, :3] = lam * r
         ang_m = np.array(angles_from_matrix(rotations[j]))
         d_m, d_p = _angle_jacobians(ang_m, ang_p, sim.angles)
-        g_z[6 * j + 3:6 * j + 6, 6 * j + 3:6 * j + 6] = d_m
+        g_cam[j, 3:, 3:] = d_m
         g_p[6 * j + 3:6 * j + 6, 1:4] = d_p
-    o = 6 * n_cam
     g_p[o:] = sim.design(xyz).reshape(-1, 7)
-    for i in range(n_pts):
-        g_z[o + 3 * i:o + 3 * i + 3, o + 3 * i:o + 3 * i + 3] = lam * r
     c_l = sim.covariance
     if control_sd is not None:
         s0 = sim.sigma0 if sim.sigma0 is not None else (sim.m0 or float("nan"))
@@ -134,9 +134,19 @@ def object_precision(sim: Similarity, control_rows: np.ndarray, centres: np.ndar
     var_m = np.zeros_like(var_l)
     p_cov = c_l.copy()
     if model_cov is not None:
-        jac = g_z + g_p @ k_m
-        var_m = ((jac @ model_cov) * jac).sum(axis=1)
-        p_cov = p_cov + k_m @ model_cov @ k_m.T
+        c_cc = model_cov.control_block(control_rows)
+        cross = model_cov.cross[:, model_cov.columns(control_rows)]  # (n_y, 3N)
+        lr = lam * r
+        own = np.concatenate([  # diag(G_z Sigma_z G_z^T), block by block
+            np.einsum("jab,jbc,jac->ja", g_cam, model_cov.camera, g_cam).ravel(),
+            np.einsum("ab,ibc,ac->ia", lr, model_cov.point, lr).ravel()])
+        gz_cross = np.concatenate([
+            np.einsum("jab,jbn->jan", g_cam, cross[:o].reshape(n_cam, 6, -1)).reshape(o, -1),
+            np.einsum("ab,ibn->ian", lr, cross[o:].reshape(n_pts, 3, -1)).reshape(n_y - o,
+                                                                                 -1)])
+        gk = g_p @ k_c  # (n_y, 3N)
+        var_m = own + 2.0 * (gz_cross * gk).sum(axis=1) + ((gk @ c_cc) * gk).sum(axis=1)
+        p_cov = p_cov + k_c @ c_cc @ k_c.T
     sd = np.sqrt(np.clip(var_l + var_m, 0.0, None))
     parts = np.sqrt(np.clip(np.stack([var_l, var_m]), 0.0, None))  # (2, n_y)
     return ObjectPrecision(sd[:o].reshape(-1, 6), sd[o:].reshape(-1, 3), p_cov,

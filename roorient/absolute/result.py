@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from roorient.absolute.model_cov import HOW, orient_model_cov
+from roorient.absolute.model_cov import HOW, ModelCovariance, orient_model_cov
 from roorient.absolute.precision import (
     ObjectPrecision,
     model_cov_in_object,
@@ -149,37 +149,43 @@ def _match(model: ModelInput, control: PointTable
 
 
 def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | None = None,
-                    levels: Levels | None = None, model_cov: np.ndarray | None = None,
+                    levels: Levels | None = None,
+                    model_cov: np.ndarray | ModelCovariance | None = None,
                     angles: str = DEFAULT_ANGLES) -> AbsoluteResult:
     """Match the control to the model points by id and solve the similarity.
 
     ``model_cov``: the covariance of the model's cameras (X, Y, Z, omega, phi, kappa of
     each) and points (X, Y, Z), e.g. a strip's; without it, that of an orient record's
-    precision (``roorient.absolute.model_cov``).  It weights the fit together with the
+    precision (``roorient.absolute.model_cov``): the whole matrix or its blocks
+    (``ModelCovariance``, the control points tracked, as ``strip --control`` gives it in
+    linear time).  It weights the fit together with the
     control's sigmas and is carried into the object-space std
     (``roorient.absolute.precision``).  Without either the model is taken as
     error-free.  ``angles``: the convention of the angles
     (``roorient.absolute.similarity.ANGLES``)."""
     rows, chk, unmatched, index = _match(model, control)
+    ctrl_rows = np.array([index[control.points[j]] for j in rows], int)
     how = "given (the strip's propagated covariance)" if model_cov is not None else None
+    matrix = model_cov
     if model_cov is None and model.precision is not None:
-        model_cov = orient_model_cov(model.precision, model.xyz)
-        how = None if model_cov is None else HOW
+        matrix = orient_model_cov(model.precision, model.xyz)
+        how = None if matrix is None else HOW
+    blocks = matrix if isinstance(matrix, ModelCovariance) or matrix is None else \
+        ModelCovariance.of_matrix(matrix, len(model.cameras), ctrl_rows)
     roles = tuple(control.roles[j] if control.roles else "control" for j in rows)
     m_xyz = model.xyz[[index[control.points[j]] for j in rows]]
     known = control.xyz[rows]
     sig = None if control.sigma is None else control.sigma[rows]
-    ctrl_rows = np.array([index[control.points[j]] for j in rows], int)
     names = tuple(control.points[j] for j in rows)
     used = used_of_roles(roles)
 
     def fit(known_xyz: np.ndarray) -> tuple[Similarity, np.ndarray | None]:
         first = solve_similarity(names, m_xyz, known_xyz, used, sig, sigma0=sigma0,
                                  levels=levels, angles=angles)
-        if model_cov is None:
+        if blocks is None:
             return first, None
         # weights from the control's and the model's precision
-        cm = model_cov_in_object(first, model_cov, 6 * len(model.cameras), ctrl_rows)
+        cm = model_cov_in_object(first, blocks, ctrl_rows)
         own = np.ones(3 * len(rows)) if sig is None else np.asarray(sig, float).ravel()
         u = used.ravel()
         cof = (np.diag(own**2) + cm / (sigma0 or 1.0) ** 2)[np.ix_(u, u)]
@@ -203,8 +209,8 @@ def orient_absolute(model: ModelInput, control: PointTable, *, sigma0: float | N
     own_sd = np.ones((len(rows), 3)) if sig is None else np.asarray(sig, float)
     prec = object_precision(
         sim, ctrl_rows, np.array([c.centre for c in cams], float).reshape(-1, 3),
-        np.array([c.rotation for c in cams], float).reshape(-1, 3, 3), model.xyz, model_cov,
-        control_sd=own_sd if model_cov is not None else None)
+        np.array([c.rotation for c in cams], float).reshape(-1, 3, 3), model.xyz, blocks,
+        control_sd=own_sd if blocks is not None else None)
     return AbsoluteResult(model, control, sim, roles, known, chk_pts, e, tuple(unmatched),
                           prec, s_model, tuple(warnings), how)
 

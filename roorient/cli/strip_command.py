@@ -135,7 +135,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
     res = orient_strip(obs, photos, focal=focal, bx=s["bx"], sigma0=s["sigma0"],
                        sigma_image=s["sigma_image"],
                        criterion=s["criterion"], snoop=bool(s["snoop"]), robust=robust,
-                       full_cov=control is not None,
+                       track=control.points if control is not None else (),
                        interior=obs.cov_factor)
     from roorient.cli.orient import rejected_lines
 
@@ -154,8 +154,7 @@ def strip(ctx: click.Context, **_: Any) -> int:
         ch = res.chained
         cams = tuple(Camera(p, ch.centres[j], ch.rotations[j]) for j, p in enumerate(res.photos))
         model = ModelInput(obs.source, "strip", ch.points, ch.xyz, cams)
-        k = len(res.models)  # the strip's covariance without its k scales
-        model_cov = None if res.cov is None else res.cov[k:, k:]
+        model_cov = res.model_covariance()  # the control points' columns, in blocks
         try:
             absolute = orient_absolute(model, control, sigma0=s["sigma0"],
                                        model_cov=model_cov, angles=s["angles"])

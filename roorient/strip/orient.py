@@ -32,7 +32,7 @@ from roorient.io.images import ImagePair
 from roorient.io.observations import Observations
 from roorient.relative.iterate import orient_pair
 from roorient.relative.result import OrientResult
-from roorient.strip.chain import Chained, ModelGeometry, chain, transfer_points
+from roorient.strip.chain import Chained, ModelGeometry, chain, point_index, transfer_points
 from roorient.strip.propagate import ModelSensitivity, StripCovariance, image_roots, propagate
 from roorient.strip.sensitivity import (
     collinearity_jacobian,
@@ -70,6 +70,17 @@ class StripResult:
         """The std of every output of ``propagate.outputs`` (None: no propagation)."""
         return None if self.covariance is None else self.covariance.std()
 
+    def model_covariance(self) -> Any:
+        """The covariance of the chained strip as ``roorient.absolute`` reads it (a
+        ``ModelCovariance``: cameras, then points, the scales left out), with the points
+        of ``orient_strip(track=...)``; None without a propagation or tracked points."""
+        from roorient.absolute.model_cov import ModelCovariance
+
+        cov = self.covariance
+        if cov is None or cov.cross is None:
+            return None
+        return ModelCovariance(cov.photo, cov.point, cov.tracked, cov.cross[len(self.models):])
+
     @property
     def cov(self) -> np.ndarray | None:
         """The whole covariance matrix of the outputs, when it was asked for
@@ -94,7 +105,8 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
                  snoop: bool = False, robust: str | None = None, full_cov: bool = False,
                  image_cov: Mapping[str, np.ndarray] | None = None,
                  interior: np.ndarray | None = None,
-                 sigma_image: float | None = None) -> StripResult:
+                 sigma_image: float | None = None,
+                 track: tuple[str, ...] = ()) -> StripResult:
     """Orient every consecutive pair (``orient_pair`` with ``criterion``, ``snoop``,
     ``robust``), join the models and propagate their covariance.  ``interior`` (2 N, m):
     the factor of the interior orientation's part of the covariance of the observations
@@ -110,7 +122,9 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     order of the file, x and y of each row in turn, in the image unit squared), added to
     sigma0^2 diag(sigma_i^2): e.g. the propagated precision of its interior orientation.
     ``sigma_image``: the std of every image coordinate (``roorient.relative.weighting``);
-    sigma0 then defaults to 1."""
+    sigma0 then defaults to 1.  ``track``: point ids (a ground control's; ids not in the
+    strip are passed over) whose covariance with every output is kept, in linear time
+    (``StripCovariance.cross``: what ``strip --control`` needs, without ``full_cov``)."""
     from roorient.relative.weighting import sigma0_for, with_sigma_image
 
     obs = with_sigma_image(obs, sigma_image)
@@ -176,7 +190,7 @@ def orient_strip(obs: Observations, photos: tuple[str, ...] | None = None, *,
     if std and s0 is not None:
         cov, model_std, part = strip_covariance(obs, models, gt, q, s0, criterion, pairs,
                                                 full=full_cov, image_cov=image_cov,
-                                                interior=interior)
+                                                interior=interior, track=track)
     return StripResult(tuple(order[:len(models) + 1]), tuple(models), gt, q, ch, cov, s0,
                        source, model_std, stopped, tuple(order), unit, criterion,
                        tuple(m.rejected for m in models), part[0], part[1])
@@ -204,7 +218,7 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
                      geoms: tuple[ModelGeometry, ...], q: np.ndarray, s0: float,
                      criterion: str = "parallax", pairs: list[ImagePair] | None = None,
                      full: bool = False, image_cov: Mapping[str, np.ndarray] | None = None,
-                     interior: np.ndarray | None = None
+                     interior: np.ndarray | None = None, track: tuple[str, ...] = ()
                      ) -> tuple[StripCovariance, tuple[np.ndarray, ...],
                                 tuple[StripCovariance | None, tuple[np.ndarray, ...]]]:
     """Every model's d q_k / d obs, and the propagation along the strip (``propagate``):
@@ -222,8 +236,11 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
     (``roorient.strip.sensitivity``: ``model_jacobian`` for the parallax criterion,
     ``coplanarity_jacobian``, ``collinearity_jacobian``).  The sources of photo j are the
     x, y of its observation rows that a model uses, in the order the models first use
-    them."""
+    them.  ``track``: point ids whose covariance with every output is kept
+    (``propagate``'s ``track``)."""
     index = obs_index(obs)
+    at = {p: i for i, p in enumerate(point_index(geoms)[0])}
+    tracked = tuple(at[p] for p in dict.fromkeys(track) if p in at)
     photos = [geoms[0].left] + [g.right for g in geoms]
     local: list[dict[int, int]] = [{} for _ in photos]  # obs row -> place in photo j
     sens = []
@@ -254,21 +271,24 @@ def strip_covariance(obs: Observations, models: list[OrientResult],
                  for j in range(len(photos)) if photos[j] in image_cov}
     if interior is None:
         cov = propagate(geoms, q, tuple(sens), image_roots(sigma, extra or None, len(photos)),
-                        full)
+                        full, tracked)
         return cov, _theta_std(cov), (None, ())
     without = propagate(geoms, q, tuple(sens),
-                        image_roots(sigma, extra or None, len(photos)), full)
+                        image_roots(sigma, extra or None, len(photos)), full, tracked)
     for j, ph in enumerate(photos):
         rows = [i for i, p in enumerate(obs.photos) if p == ph]
         f_j = interior[(2 * np.array(rows, int)[:, None] + np.arange(2)).ravel()]
         block = _extra_block(obs, ph, local[j], f_j @ f_j.T)
         extra[j] = extra[j] + block if j in extra else block
-    cov = propagate(geoms, q, tuple(sens), image_roots(sigma, extra, len(photos)), full)
+    cov = propagate(geoms, q, tuple(sens), image_roots(sigma, extra, len(photos)), full,
+                    tracked)
     part = StripCovariance(
         cov.scale_var - without.scale_var, cov.photo - without.photo,
         cov.photo_next - without.photo_next, cov.point - without.point,
         cov.theta - without.theta,
-        None if cov.full is None or without.full is None else cov.full - without.full)
+        None if cov.full is None or without.full is None else cov.full - without.full,
+        tracked, None if cov.cross is None or without.cross is None
+        else cov.cross - without.cross)
     return cov, _theta_std(cov), (part, _theta_std(part))
 
 

@@ -21,7 +21,13 @@ How (docs/strips.md, "How the std are propagated"):
    with the number of models; the covariance is kept in its block structure (each
    photo's 6 x 6 block and its cross block with the next photo, each point's 3 x 3,
    each scale's variance).  ``full=True`` keeps every coefficient instead and gives the
-   whole matrix (what ``strip --control`` needs).
+   whole matrix (on request only: memory grows with the square of the strip).
+4. ``track`` (the points of a ground control, ``strip --control``): the covariance of
+   every output with those points' coordinates, ``StripCovariance.cross``, still in
+   linear time.  A tracked point's row stays in the live state once it is final, so the
+   folds carry it; each fold's orthonormal factor Q (old columns = R^T Q^T) is kept, and
+   a backward sweep takes the tracked rows from the last model's columns to each
+   model's (x_before = [x_folded Q^T, x_rest]), where the rows that model gave out are.
 
 Sigma_obs = sigma0^2 diag(sigma_i^2), plus an optional extra covariance of each photo's
 image coordinates (``image_cov``: e.g. that of its interior orientation); photos are
@@ -50,6 +56,10 @@ class StripCovariance:
     point: np.ndarray  # (P, 3, 3)
     theta: np.ndarray  # (K, 5, 5) each model's own by, bz, omega, phi, kappa
     full: np.ndarray | None = None  # the whole matrix, on request
+    #: the tracked points (``propagate(track=...)``: indices of ``point_index``'s points)
+    tracked: tuple[int, ...] = ()
+    #: (n_outputs, 3 T): Cov(every output, X, Y, Z of each tracked point), outputs' order
+    cross: np.ndarray | None = None
 
     def variances(self) -> np.ndarray:
         return np.concatenate([self.scale_var,
@@ -86,22 +96,25 @@ def _angle_map(m_new: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float
     return np.linalg.pinv(basis), a
 
 
-def _fold(rows: np.ndarray, keep: int, full: bool) -> np.ndarray:
+def _fold(rows: np.ndarray, keep: int, full: bool) -> tuple[np.ndarray, np.ndarray | None]:
     """Fold the first ``keep`` columns (retired sources) into a square root of their
-    covariance (QR), unless ``full``."""
+    covariance (QR: rows[:, :keep] = R^T Q^T), unless ``full``; and Q (None: not
+    folded)."""
     if full or keep <= rows.shape[0]:
-        return rows
-    r: np.ndarray = np.linalg.qr(rows[:, :keep].T, mode="r")  # type: ignore[assignment]
-    return np.hstack([r.T, rows[:, keep:]])
+        return rows, None
+    qf, r = np.linalg.qr(rows[:, :keep].T)
+    return np.hstack([r.T, rows[:, keep:]]), qf
 
 
 def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
               sens: tuple[ModelSensitivity, ...], roots: tuple[np.ndarray, ...],
-              full: bool = False) -> StripCovariance:
+              full: bool = False, track: tuple[int, ...] = ()) -> StripCovariance:
     """The covariance of ``outputs`` (see the module docstring).
 
     ``roots[j]``: a square root L_j (n_j, n_j) of the covariance of photo j's sources
-    (L L^T = Sigma_j); ``sens[k]`` indexes photo k's (left) and k+1's (right)."""
+    (L L^T = Sigma_j); ``sens[k]`` indexes photo k's (left) and k+1's (right).
+    ``track``: points (``point_index``'s indices) whose covariance with every output is
+    wanted (``StripCovariance.cross``)."""
     ch = chain(models, q)
     k_models = len(models)
     pts, index, counts = point_index(models)
@@ -116,6 +129,10 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
     point = np.zeros((len(pts), 3, 3))
     theta_cov = np.zeros((k_models, 5, 5))
     rows_f: dict[int, np.ndarray] = {}  # full: output row -> coefficients on all sources
+    tracked = {int(g): i for i, g in enumerate(track)}
+    z_trk: dict[int, np.ndarray] = {}  # final tracked points, kept in the live state
+    given: list[list[tuple[int, np.ndarray]]] = []  # per model: (output row, its rows)
+    folds: list[tuple[np.ndarray | None, int]] = []  # per model: Q, columns before
     # live state, columns [older (folded) | photo k's sources]
     cols = n_src[0]
     z_c, z_a = np.zeros((3, cols)), np.zeros((3, cols))
@@ -167,6 +184,9 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         prev6, new6 = np.vstack([z_c, z_a]), np.vstack([z_c_new, z_a_new])
         photo[k + 1] = new6 @ new6.T
         photo_next[k] = prev6 @ new6.T
+        out_k: list[tuple[int, np.ndarray]] = []
+        if tracked and k == 0:
+            out_k.append((k_models, prev6))
         if full and k == 0:
             rows_f[k_models] = prev6
         z_t = {}
@@ -179,6 +199,10 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
             if last[gi] == k:
                 mean = acc / counts[gi]
                 point[gi] = mean @ mean.T
+                if tracked:
+                    out_k.append((k_models + 6 * (k_models + 1) + 3 * gi, mean))
+                    if gi in tracked:
+                        z_trk[gi] = mean
                 if full:
                     rows_f[k_models + 6 * (k_models + 1) + 3 * gi] = mean
             else:
@@ -186,18 +210,50 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         if full:
             rows_f[k] = ds[None]
             rows_f[k_models + 6 * (k + 1)] = new6
+        if tracked:
+            out_k += [(k, ds[None]), (k_models + 6 * (k + 1), new6)]
+            given.append(out_k)
+            z_trk = {g: np.pad(v, ((0, 0), (0, width - v.shape[1]))) for g, v in z_trk.items()}
         # fold photo k's sources (no later model sees them) into the older ones
-        names_t, names_acc = list(z_t), list(z_acc)
+        names_t, names_acc, names_trk = list(z_t), list(z_acc), list(z_trk)
         live = np.vstack([z_c_new, z_a_new] + [z_t[p] for p in names_t]
-                         + [z_acc[g] for g in names_acc])
-        live = _fold(live, cols, full)
+                         + [z_acc[g] for g in names_acc] + [z_trk[g] for g in names_trk])
+        live, qf = _fold(live, cols, full)
+        folds.append((qf, cols))
         cols = live.shape[1]
         z_c, z_a = live[0:3], live[3:6]
         z_t = {p: live[6 + 3 * i:9 + 3 * i] for i, p in enumerate(names_t)}
         o = 6 + 3 * len(names_t)
         z_acc = {g: live[o + 3 * i:o + 3 * i + 3] for i, g in enumerate(names_acc)}
+        o += 3 * len(names_acc)
+        z_trk = {g: live[o + 3 * i:o + 3 * i + 3] for i, g in enumerate(names_trk)}
+    cross = None
+    if tracked:
+        n_out = k_models + 6 * (k_models + 1) + 3 * len(pts)
+        final = np.vstack([z_trk[int(g)] for g in track])
+        cross = _cross(given, folds, final, n_out)
     return StripCovariance(scale_var, photo, photo_next, point, theta_cov,
-                           _full_matrix(rows_f, int(offsets[-1])) if full else None)
+                           _full_matrix(rows_f, int(offsets[-1])) if full else None,
+                           tuple(int(g) for g in track), cross)
+
+
+def _cross(given: list[list[tuple[int, np.ndarray]]],
+           folds: list[tuple[np.ndarray | None, int]], final: np.ndarray,
+           n_out: int) -> np.ndarray:
+    """Cov(every output, the tracked rows ``final``) (module docstring, 4): the tracked
+    rows are taken back model by model to the columns each model's outputs are in."""
+    cross = np.zeros((n_out, final.shape[0]))
+    t = final  # in the columns after model k's fold
+    for k in range(len(given) - 1, -1, -1):
+        qf, keep = folds[k]
+        if qf is not None:  # before the fold: the folded columns times Q^T
+            lp = qf.shape[1]
+            t = np.hstack([t[:, :lp] @ qf.T, t[:, lp:]])
+        for row, a in given[k]:
+            cross[row:row + a.shape[0]] = a @ t.T
+        # model k's columns: model k-1's after its fold (``keep``), then photo k+1's
+        t = t[:, :keep]
+    return cross
 
 
 def _side(which: int, n: int) -> np.ndarray:
