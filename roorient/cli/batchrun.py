@@ -33,7 +33,6 @@ def run_batch(
     from roorient.cli import inputs
     from roorient.cli.output import CsvWriter, JsonWriter, Output, console
     from roorient.cli.progress import progress
-    from roorient.cli.report import flatten, render_adjust
     from roorient.cli.settings import error, warn
     from roorient.cli.writer import write_text
     from roorient.errors import RoorientError
@@ -85,8 +84,12 @@ def run_batch(
         elif fmt_name == "json":
             writer = JsonWriter(out, SCHEMA)
         elif fmt_name == "csv":
+            from roorient.cli.report import flatten  # the renderers only when they run
+
             writer = CsvWriter(out, lambda res: flatten(res, angle_unit))
         else:
+            from roorient.cli.report import render_adjust
+
             con = console(out)
 
         def emit(batch: list[tuple[str, Any, bool]]) -> bool:

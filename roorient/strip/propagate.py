@@ -130,12 +130,14 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
     theta_cov = np.zeros((k_models, 5, 5))
     rows_f: dict[int, np.ndarray] = {}  # full: output row -> coefficients on all sources
     tracked = {int(g): i for i, g in enumerate(track)}
-    z_trk: dict[int, np.ndarray] = {}  # final tracked points, kept in the live state
+    trk_ids: list[int] = []  # final tracked points, kept in the live state: their rows
+    trk_new: list[np.ndarray] = []  # those final in this model
     given: list[list[tuple[int, np.ndarray]]] = []  # per model: (output row, its rows)
     folds: list[tuple[np.ndarray | None, int]] = []  # per model: Q, columns before
     # live state, columns [older (folded) | photo k's sources]
     cols = n_src[0]
     z_c, z_a = np.zeros((3, cols)), np.zeros((3, cols))
+    trk = np.zeros((0, cols))
     z_t: dict[str, np.ndarray] = {}  # transfer points of the previous model (strip coords)
     z_acc: dict[int, np.ndarray] = {}  # open points: the sum of their models' coordinates
     start = 0  # model k's slice of q
@@ -202,7 +204,8 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
                 if tracked:
                     out_k.append((k_models + 6 * (k_models + 1) + 3 * gi, mean))
                     if gi in tracked:
-                        z_trk[gi] = mean
+                        trk_ids.append(gi)
+                        trk_new.append(mean)
                 if full:
                     rows_f[k_models + 6 * (k_models + 1) + 3 * gi] = mean
             else:
@@ -213,11 +216,12 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         if tracked:
             out_k += [(k, ds[None]), (k_models + 6 * (k + 1), new6)]
             given.append(out_k)
-            z_trk = {g: np.pad(v, ((0, 0), (0, width - v.shape[1]))) for g, v in z_trk.items()}
+            trk = np.vstack([np.pad(trk, ((0, 0), (0, width - trk.shape[1]))), *trk_new])
+            trk_new = []
         # fold photo k's sources (no later model sees them) into the older ones
-        names_t, names_acc, names_trk = list(z_t), list(z_acc), list(z_trk)
+        names_t, names_acc = list(z_t), list(z_acc)
         live = np.vstack([z_c_new, z_a_new] + [z_t[p] for p in names_t]
-                         + [z_acc[g] for g in names_acc] + [z_trk[g] for g in names_trk])
+                         + [z_acc[g] for g in names_acc] + ([trk] if tracked else []))
         live, qf = _fold(live, cols, full)
         folds.append((qf, cols))
         cols = live.shape[1]
@@ -226,11 +230,13 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         o = 6 + 3 * len(names_t)
         z_acc = {g: live[o + 3 * i:o + 3 * i + 3] for i, g in enumerate(names_acc)}
         o += 3 * len(names_acc)
-        z_trk = {g: live[o + 3 * i:o + 3 * i + 3] for i, g in enumerate(names_trk)}
+        trk = live[o:]
     cross = None
     if tracked:
         n_out = k_models + 6 * (k_models + 1) + 3 * len(pts)
-        final = np.vstack([z_trk[int(g)] for g in track])
+        at = {g: i for i, g in enumerate(trk_ids)}
+        final = trk[(3 * np.array([at[int(g)] for g in track])[:, None]
+                     + np.arange(3)).ravel()]
         cross = _cross(given, folds, final, n_out)
     return StripCovariance(scale_var, photo, photo_next, point, theta_cov,
                            _full_matrix(rows_f, int(offsets[-1])) if full else None,
