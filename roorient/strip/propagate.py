@@ -24,10 +24,12 @@ How (docs/strips.md, "How the std are propagated"):
    whole matrix (on request only: memory grows with the square of the strip).
 4. ``track`` (the points of a ground control, ``strip --control``): the covariance of
    every output with those points' coordinates, ``StripCovariance.cross``, still in
-   linear time.  A tracked point's row stays in the live state once it is final, so the
-   folds carry it; each fold's orthonormal factor Q (old columns = R^T Q^T) is kept, and
-   a backward sweep takes the tracked rows from the last model's columns to each
-   model's (x_before = [x_folded Q^T, x_rest]), where the rows that model gave out are.
+   linear time.  Each fold's orthonormal factor Q (old columns = R^T Q^T) is kept.
+   A tracked point's row, once final, is carried forward beside the live state, its old
+   columns projected by each fold (x Q: what it loses is orthogonal to everything given
+   out later), so the outputs of later models meet it in their own columns; for the
+   outputs of earlier models a backward sweep takes its row, exact where it became
+   final, to each earlier model's columns (x_before = [x_folded Q^T, x_rest]).
 
 Sigma_obs = sigma0^2 diag(sigma_i^2), plus an optional extra covariance of each photo's
 image coordinates (``image_cov``: e.g. that of its interior orientation); photos are
@@ -130,10 +132,13 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
     theta_cov = np.zeros((k_models, 5, 5))
     rows_f: dict[int, np.ndarray] = {}  # full: output row -> coefficients on all sources
     tracked = {int(g): i for i, g in enumerate(track)}
-    trk_ids: list[int] = []  # final tracked points, kept in the live state: their rows
+    trk_ids: list[int] = []  # final tracked points, carried beside the live state
     trk_new: list[np.ndarray] = []  # those final in this model
     given: list[list[tuple[int, np.ndarray]]] = []  # per model: (output row, its rows)
     folds: list[tuple[np.ndarray | None, int]] = []  # per model: Q, columns before
+    final_at: list[tuple[list[int], list[np.ndarray]]] = []  # per model: tracked final
+    n_out = k_models + 6 * (k_models + 1) + 3 * len(pts)
+    cross = np.zeros((n_out, 3 * len(track))) if track else None
     # live state, columns [older (folded) | photo k's sources]
     cols = n_src[0]
     z_c, z_a = np.zeros((3, cols)), np.zeros((3, cols))
@@ -216,12 +221,17 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         if tracked:
             out_k += [(k, ds[None]), (k_models + 6 * (k + 1), new6)]
             given.append(out_k)
+            final_at.append((trk_ids[len(trk_ids) - len(trk_new):], trk_new))
             trk = np.vstack([np.pad(trk, ((0, 0), (0, width - trk.shape[1]))), *trk_new])
             trk_new = []
+            assert cross is not None
+            c_cols = _columns([tracked[g] for g in trk_ids])
+            for row, a in out_k:  # the tracked points final so far, in this model's columns
+                cross[row:row + a.shape[0], c_cols] = a @ trk.T
         # fold photo k's sources (no later model sees them) into the older ones
         names_t, names_acc = list(z_t), list(z_acc)
         live = np.vstack([z_c_new, z_a_new] + [z_t[p] for p in names_t]
-                         + [z_acc[g] for g in names_acc] + ([trk] if tracked else []))
+                         + [z_acc[g] for g in names_acc])
         live, qf = _fold(live, cols, full)
         folds.append((qf, cols))
         cols = live.shape[1]
@@ -229,37 +239,52 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         z_t = {p: live[6 + 3 * i:9 + 3 * i] for i, p in enumerate(names_t)}
         o = 6 + 3 * len(names_t)
         z_acc = {g: live[o + 3 * i:o + 3 * i + 3] for i, g in enumerate(names_acc)}
-        o += 3 * len(names_acc)
-        trk = live[o:]
-    cross = None
-    if tracked:
-        n_out = k_models + 6 * (k_models + 1) + 3 * len(pts)
-        at = {g: i for i, g in enumerate(trk_ids)}
-        final = trk[(3 * np.array([at[int(g)] for g in track])[:, None]
-                     + np.arange(3)).ravel()]
-        cross = _cross(given, folds, final, n_out)
+        if qf is not None and tracked:  # the tracked rows' folded columns: projected (x Q)
+            keep = folds[-1][1]
+            trk = np.hstack([trk[:, :keep] @ qf, trk[:, keep:]])
+    if cross is not None:
+        _backward(given, folds, final_at, [tracked[g] for g in trk_ids], cross)
     return StripCovariance(scale_var, photo, photo_next, point, theta_cov,
                            _full_matrix(rows_f, int(offsets[-1])) if full else None,
                            tuple(int(g) for g in track), cross)
 
 
-def _cross(given: list[list[tuple[int, np.ndarray]]],
-           folds: list[tuple[np.ndarray | None, int]], final: np.ndarray,
-           n_out: int) -> np.ndarray:
-    """Cov(every output, the tracked rows ``final``) (module docstring, 4): the tracked
-    rows are taken back model by model to the columns each model's outputs are in."""
-    cross = np.zeros((n_out, final.shape[0]))
-    t = final  # in the columns after model k's fold
+def _columns(places: list[int]) -> np.ndarray:
+    """The columns of ``StripCovariance.cross`` of the tracked points at ``places``."""
+    return (3 * np.array(places, int)[:, None] + np.arange(3)).ravel()
+
+
+def _backward(given: list[list[tuple[int, np.ndarray]]],
+              folds: list[tuple[np.ndarray | None, int]],
+              final_at: list[tuple[list[int], list[np.ndarray]]], places: list[int],
+              cross: np.ndarray) -> None:
+    """Cov(the outputs of every model, the tracked points that became final in a later
+    one) into ``cross`` (module docstring, 4): their rows, exact where they became final,
+    taken back model by model to the columns each model's outputs are in."""
+    at: dict[int, int] = {}
+    for ids, _ in final_at:
+        for g in ids:
+            at[g] = len(at)
+    t = np.zeros((0, 0))
+    mine: list[int] = []  # the tracked points in t, in order
     for k in range(len(given) - 1, -1, -1):
         qf, keep = folds[k]
-        if qf is not None:  # before the fold: the folded columns times Q^T
+        if qf is not None and len(mine):  # before the fold: the folded columns times Q^T
             lp = qf.shape[1]
             t = np.hstack([t[:, :lp] @ qf.T, t[:, lp:]])
-        for row, a in given[k]:
-            cross[row:row + a.shape[0]] = a @ t.T
+        if mine:
+            c_cols = _columns([places[at[g]] for g in mine])
+            for row, a in given[k]:
+                cross[row:row + a.shape[0], c_cols] = a @ t[:, :a.shape[1]].T
+        ids, rows = final_at[k]
+        if ids:
+            width = rows[0].shape[1]
+            t = np.vstack([np.pad(t, ((0, 0), (0, width - t.shape[1]))) if len(mine)
+                           else np.zeros((0, width)), *rows])
+            mine += ids
         # model k's columns: model k-1's after its fold (``keep``), then photo k+1's
-        t = t[:, :keep]
-    return cross
+        if len(mine):
+            t = t[:, :keep]
 
 
 def _side(which: int, n: int) -> np.ndarray:
