@@ -2,6 +2,7 @@
 
     python benchmarks/strip_scaling.py [--photos 6,20,50,100,200] [--criterion parallax]
                                        [--coplanarity 20,100] [--design 20,200]
+                                       [--control 20,50,100,200]
 
 Writes simulated strips (``roorient.strip.simulate.simulate_strip``: 152 mm, 1:10000,
 60 % overlap, about 15 points per model, image noise 0.005 mm) to a temporary folder,
@@ -14,6 +15,10 @@ of issue 27 (from this one run):
 * strip 100 photos peak memory <= 150 MB
 * strip 200 photos / 20 photos CPU <= 12
 * design --strip 200 peak memory <= 200 MB
+
+``--control`` adds `roorient strip FILE --control CTRL --sigma0 1` at those lengths:
+every 7th point of the strip is a ground point (two control for each check point,
+0.02 m noise), so the control grows with the strip; CPU, peak memory and the slope.
 """
 
 from __future__ import annotations
@@ -30,12 +35,20 @@ import numpy as np
 from roorient.strip.simulate import simulate_strip
 
 
-def write_strip(path: Path, photos: int) -> None:
-    obs, _ = simulate_strip(photos, seed=photos, noise=0.005)
+def write_strip(path: Path, photos: int, control: Path | None = None) -> None:
+    obs, truth = simulate_strip(photos, seed=photos, noise=0.005)
     lines = ["# focal: 152.0", "# unit: mm", "photo,point,x,y,sigma"]
     lines += [f"{ph},{pt},{x:.4f},{y:.4f},0.005"
               for ph, pt, x, y in zip(obs.photos, obs.points, obs.x, obs.y)]
     path.write_text("\n".join(lines) + "\n")
+    if control is not None:
+        rng = np.random.default_rng(photos)
+        rows = ["# unit: m", "point,X,Y,Z,sx,sy,sz,role"]
+        for n, i in enumerate(range(0, len(truth.points), 7)):
+            x, y, z = (truth.xyz[i] + rng.normal(0, 0.02, 3)).tolist()
+            rows.append(f"{truth.points[i]},{x!r},{y!r},{z!r},0.02,0.02,0.02,"
+                        f"{'control' if n % 3 else 'check'}")
+        control.write_text("\n".join(rows) + "\n")
 
 
 def measure(cmd: list[str]) -> tuple[float, float]:
@@ -72,6 +85,7 @@ def main() -> None:
     ap.add_argument("--photos", default="6,20,50,100,200")
     ap.add_argument("--coplanarity", default="20,100")
     ap.add_argument("--design", default="20,200")
+    ap.add_argument("--control", default="")
     args = ap.parse_args()
     photos = [int(v) for v in args.photos.split(",") if v]
     with tempfile.TemporaryDirectory() as tmp:
@@ -86,6 +100,15 @@ def main() -> None:
                                  "--format", "json"])
             print(f"design --strip {k:4d}: CPU {design[k][0]:7.2f} s, "
                   f"peak {design[k][1]:6.1f} MB", flush=True)
+        ctrl = {}
+        for k in [int(v) for v in args.control.split(",") if v]:
+            f, c = folder / f"ctrl-strip{k}.csv", folder / f"ctrl{k}.csv"
+            write_strip(f, k, c)
+            ctrl[k] = measure([sys.executable, "-m", "roorient", "strip", str(f), "--bx", "90",
+                               "--control", str(c), "--sigma0", "1", "--format", "json",
+                               "-o", str(folder / f"ctrl-out{k}.json")])
+            print(f"strip --control {k:4d} photos: CPU {ctrl[k][0]:7.2f} s, "
+                  f"peak {ctrl[k][1]:6.1f} MB", flush=True)
     print()
     print("| photos | CPU s | peak MB |")
     print("|---|---|---|")
@@ -103,6 +126,10 @@ def main() -> None:
     if 20 in cop and 100 in cop:
         print(f"strip 100 / 20 CPU (coplanarity): {cop[100][0] / cop[20][0]:.2f}  "
               "(target <= 6)")
+    if len(ctrl) >= 2:
+        ks = sorted(ctrl)
+        print(f"strip --control: fitted exponent of CPU time, {ks[0]} to {ks[-1]} photos: "
+              f"{slope(ks, [ctrl[k][0] for k in ks]):.2f}")
     if 200 in design:
         print(f"design --strip 200 peak memory: {design[200][1]:.1f} MB  (target <= 200)")
 
