@@ -75,7 +75,7 @@ def run_batch(
     if summary:
         from roorient.adjustment.summary import Summary
 
-        digest = Summary(angle_unit=angle_unit)
+        digest = Summary(angle_unit=angle_unit, elements=options.elements)
     with out_ctx as out, progress(stdout_used=output in (None, "-")) as bar:
         writer: Any = None
         con: Any = None
@@ -86,7 +86,7 @@ def run_batch(
         elif fmt_name == "csv":
             from roorient.cli.report import flatten  # the renderers only when they run
 
-            writer = CsvWriter(out, lambda res: flatten(res, angle_unit))
+            writer = CsvWriter(out, lambda res: flatten(res, angle_unit, options.elements))
         else:
             from roorient.cli.report import render_adjust
 
