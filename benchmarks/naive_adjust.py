@@ -96,6 +96,7 @@ def adjust_one(name, source, rows, base, unit, points):
         "base": base, "centre": {"x_d": float(x_d), "y_d": y_d, "z_d": float(z_d),
                                  "mode": "diagonal"},
         "m0": m0, "sigma0": {"value": m0, "source": "a posteriori"}, "weighting": "unit",
+        "element_set": "dependent",  # the record names its element set (issue 25)
         "elements": els(sol, std), "base_elements": els(bx, bstd),
         # the values to set on the right projector: minus the base-centred elements
         "corrections": {k: -float(bx[i]) + 0.0 for i, k in enumerate(ELEMENTS)},
