@@ -80,7 +80,8 @@ def render(con: Any, rec: dict[str, Any]) -> None:
             return max(abs(o["wx"] or 0.0), abs(o["wy"] or 0.0))
         o = Table(title=f"the {min(WORST, len(obs))} largest tests of the image points",
                   show_edge=False, pad_edge=False)
-        for col in ("photo", "point", "vx", "vy", "rx", "ry", "wx", "wy"):
+        sym = "w" if st["test"] == "baarda_w" else "τ"  # Pope's tau without --sigma0
+        for col in ("photo", "point", "vx", "vy", "rx", "ry", sym + "x", sym + "y"):
             o.add_column(col, justify="left" if col in ("photo", "point") else "right")
         for r in sorted(obs, key=worst, reverse=True)[:WORST]:
             o.add_row(show_id(r["photo"]), show_id(r["point"]),
@@ -158,6 +159,9 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     if focal is None:
         raise click.UsageError("no principal distance; expected --focal C, --camera or a "
                                "'# focal: C' line in FILE")
+    from roorient.plausible import observation_warnings
+
+    warnings += observation_warnings(obs, focal)
     control = read_control(s["control"], s["control_axes"]) if s["control"] else None
     centres = read_centres(s["centres"], warnings=warnings) if s["centres"] else None
     approx = read_exterior(s["approx"], warnings=warnings) if s["approx"] else None
@@ -174,8 +178,12 @@ def bundle(ctx: click.Context, **_: Any) -> int:
                          levels=Levels(**{k: s[k] for k in ("alpha", "alpha0", "beta")
                                           if s[k] is not None}),
                          warnings=warnings)
-    except ModelError as exc:
+    except ModelError as exc:  # exit 1: -o keeps its old target (docs/output.md)
         settings.error(f"{obs.source}: {exc.message}")
+        nothing = Output(s["output"], inputs=(s["file"],))
+        nothing.keep("the block was not adjusted")
+        with nothing:
+            pass
         return 1
     for w in warnings:
         settings.warn(w)
@@ -188,7 +196,10 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     if rec["status"] != "ok":
         settings.error(rec["error"])
     fmt_name = settings.text_format(s)
-    with Output(s["output"], inputs=(s["file"],)) as out:
+    out_ctx = Output(s["output"], inputs=(s["file"],))
+    if rec["status"] != "ok":  # nothing succeeded: -o keeps its old target
+        out_ctx.keep("the block was not adjusted")
+    with out_ctx as out:
         if not write_data(out, rec, fmt_name, lambda: rows(rec, s["csv_what"])):
             render(console(out), rec)
     return 0 if rec["status"] == "ok" else 1

@@ -153,7 +153,8 @@ elements_opt = _option(
     "fixed; docs/conventions.md).")
 height_opt = _option(
     "--height", type=Setting("height"), default=None, config_key="height",
-    help="Model height z for points without a z column (flat terrain).")
+    help="Model height z for points without a z column (flat terrain); with --block: the "
+    "flying height above the ground, m (instead of --scale).")
 centre_opt = _option(
     "--centre", "centre", type=Setting("centre", "text"), default=None, config_key="centre",
     help="Rotation centre: diagonal (default), base, or X,Y,Z.")
@@ -315,7 +316,8 @@ def _positive_float(value: Any) -> float:
 control_opt = _option(
     "--control", "control", type=click.Path(dir_okay=False), default=None,
     help="CSV of ground control: point, X, Y, Z and optionally sx, sy, sz (std) and role "
-    "(control, check, horizontal, vertical); '-' reads stdin.")
+    "(control, check, horizontal, vertical); '-' reads stdin.  With --block also a pattern: "
+    "perimeter:I[,height-chains:J], corners or none (default perimeter:4).")
 control_axes_opt = _option(
     "--control-axes", "control_axes", type=click.Choice(("ENU", "NEU"), case_sensitive=False),
     default=None, help="Axes of the control file: ENU (X east, Y north, Z up; the default) "
@@ -338,3 +340,58 @@ bx_opt = _option(
     "--bx", "bx", type=Length(), default=None,
     help="Base component bx, the model's scale (default: the mean x-parallax "
     "mean(x1 - x2) of the (first) pair; overrides the file's '# bx:').")
+
+
+# ------------------------------------------------------------- planning a block
+def _in(lo: float, hi: float) -> Callable[[Any], float]:
+    def coerce(value: Any) -> float:
+        if not lo <= float(value) < hi:
+            raise ValueError("out of range")
+        return float(value)
+    return coerce
+
+
+def parse_block(text: str) -> tuple[int, int]:
+    """STRIPSxPHOTOS: 1..99 strips of 2..99 photos (the photo ids have two digits each)."""
+    a, sep, b = text.lower().partition("x")
+    if not sep or not (1 <= int(a) <= 99 and 2 <= int(b) <= 99):
+        raise ValueError("out of range")
+    return int(a), int(b)
+
+
+POSITIVE = Checked(_positive_float, "a positive number")
+FRACTION = Checked(_in(0.0, 1.0), "a fraction in [0, 1)")
+block_opt = _option("--block", type=Checked(parse_block, "STRIPSxPHOTOS, e.g. 4x10 (1..99 "
+                                            "strips of 2..99 photos)", "text"),
+                    default=None, metavar="SxP",
+                    help="Plan a block of S strips of P photos (docs/design.md#planning-a-block).")
+format_size_opt = _option("--format-size", type=POSITIVE, default=230.0, show_default=True,
+                          help="With --block: the square image format, mm.")
+scale_opt = _option("--photo-scale", "scale", type=POSITIVE, default=None,
+                    help="With --block: the photo scale 1:M (default 10000; or --height).")
+overlap_opt = _option("--overlap", type=FRACTION, default=0.6, show_default=True, help="With "
+                      "--block: the forward overlap.")
+sidelap_opt = _option("--sidelap", type=FRACTION, default=0.3, show_default=True, help="With "
+                      "--block: the side overlap.")
+points_per_model_opt = _option(
+    "--points-per-model", type=click.Choice(["6", "9", "12", "20"]), default="6",
+    show_default=True, help="With --block: the layout of every model (6: von Gruber).")
+cross_strips_opt = _option("--cross-strips", is_flag=True, help="With --block: two more "
+                           "strips flown across its ends.")
+sigma_control_opt = _option("--sigma-control", type=POSITIVE, default=0.01, show_default=True,
+                            help="With --block: the std of each control coordinate, m.")
+centres_sigma_opt = _option("--sigma-centres", "centres_sigma", type=POSITIVE, default=None,
+                            help="With --block: GNSS camera centres with this std, m.")
+relief_opt = _option("--relief", type=float, default=0.0, show_default=True,
+                     help="Terrain relief: z varies by up to +-RELIEF (layout unit; with "
+                     "--block: m, Z = RELIEF sin(X/700) cos(Y/900)).")
+
+
+def block_options(command: Any) -> Any:
+    """A planned block (design and simulate --block); --height is the flying height (m),
+    --control a pattern or a control CSV, --relief (relief_opt) in m."""
+    for opt in reversed((block_opt, focal_opt, format_size_opt, scale_opt, overlap_opt,
+                         sidelap_opt, points_per_model_opt, cross_strips_opt, control_opt,
+                         sigma_control_opt, centres_sigma_opt, sigma_image_opt)):
+        command = opt(command)
+    return command

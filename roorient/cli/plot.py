@@ -11,9 +11,13 @@ The input decides the picture (``--kind auto``):
 * a layout CSV without py (point, x, y, z and a base) is drawn as a layout
   with the redundancy number or the MDB of each point;
 * a ``roorient design --sweep`` JSON (schema roorient/sweep/1) is Figure 2;
+* a ``roorient design --block`` record (schema roorient/design-block/1) is the map of
+  the planned block (``roorient.plot.block_map``);
 * ``roorient design --strip K`` records (schema roorient/design-strip/1; JSON, or
   JSON Lines for several layouts in one picture) draw the growth of the std along
-  the strip.
+  the strip;
+* orient, interior, absolute and bundle records draw their residual vectors
+  (``roorient.plot.records``, ``roorient.plot.vectors``).
 
 ``--kind layout`` draws a measured model as a layout too.  matplotlib is
 imported only here, through ``roorient.plot.draw``, and only when drawing.
@@ -92,6 +96,8 @@ RECORDS = "adjust records"
 RECORDS_LAYOUT = "adjust records drawn as a layout"
 SWEEP = "a design --sweep document"
 GROWTH = "design --strip records"
+RECORD = "an orient, interior, absolute or bundle record"
+BLOCK = "a design --block record"
 _ADJUST = ("base", "height", "centre", "sigma0", "method", "alpha", "alpha0", "beta", "snoop",
            "robust")
 MODES: dict[str, tuple[str, ...]] = {
@@ -103,6 +109,8 @@ MODES: dict[str, tuple[str, ...]] = {
     RECORDS_LAYOUT: ("file", "coords_path", "height", "alpha0", "beta", "show", "model_id"),
     SWEEP: ("file",),
     GROWTH: ("file",),
+    RECORD: ("file", "model_id"),
+    BLOCK: ("file",),
 }
 COMMON = ("output", "per_model", "picture_format", "kind", "dpi", "config_path")
 
@@ -123,7 +131,7 @@ def _check_before_reading(s: Any, path: str, kind: str) -> None:
     from roorient.cli import settings
 
     is_json = _is_json(path)
-    candidates = ({RECORDS, RECORDS_LAYOUT, SWEEP, GROWTH} if is_json
+    candidates = ({RECORDS, RECORDS_LAYOUT, SWEEP, GROWTH, RECORD} if is_json
                   else {CSV, CSV_LAYOUT, PLANNED})
     candidates &= {"residuals": {RECORDS, CSV}, "layout": {RECORDS_LAYOUT, CSV_LAYOUT, PLANNED},
                    "sweep": {SWEEP}, "growth": {GROWTH}}.get(kind, candidates)
@@ -144,6 +152,8 @@ def _input_mode(path: str, chosen: str, jobs: list[Any]) -> str:
         return SWEEP
     if chosen == "growth":
         return GROWTH
+    if chosen == "record":
+        return RECORD
     if _is_json(path):
         return RECORDS if chosen == "residuals" else RECORDS_LAYOUT
     if chosen == "residuals":
@@ -188,8 +198,9 @@ def plot(ctx: click.Context, **_: Any) -> int:
 
     FILE is a parallax CSV (adjusted as by `roorient adjust`), a JSON/JSONL
     result of `roorient adjust`, a layout CSV (point, x, y, z and a base), or a
-    `roorient design --sweep` JSON, or `roorient design --strip K` records
-    (the growth of the std along the strip); or --layout N draws the paper's layout
+    `roorient design --sweep` JSON, or `roorient design --strip K` or `roorient
+    strip` records (the growth of the std along the strip), or an orient, interior,
+    absolute or bundle record (its residual vectors); or --layout N draws the paper's layout
     (--base and --height set its b and z).
     The model is drawn in plan view from above: x along the base to the
     right, +y (right of the flight) downwards.
@@ -223,6 +234,16 @@ def plot(ctx: click.Context, **_: Any) -> int:
         settings.check_mode(s, PAPER, MODES, COMMON, label=f"--layout {paper}")
     require_matplotlib()  # a missing matplotlib is one line before any work is done
 
+    if file is not None and kind == "auto":  # the map of a planned block
+        from roorient.plot.block_map import block_figure, read_block_record
+
+        rec = read_block_record(file)
+        if rec is not None:
+            settings.check_mode(s, BLOCK, MODES, COMMON)
+            if output is None:
+                raise click.UsageError("a design --block record is one picture; give -o FILE")
+            save_figure(block_figure(rec, dpi=dpi or DPI), Path(output), out_fmt, inputs)
+            return 0
     opts = settings.adjust_options(s)
     # the MDB levels of a layout: given ones, else those of the record (adjust's)
     a0, b0 = s["alpha0"], s["beta"]
@@ -265,6 +286,10 @@ def plot(ctx: click.Context, **_: Any) -> int:
             return plotting.sweep_figure(job.sweep or {}, dpi=resolution)
         if chosen == "growth":
             return plotting.growth_figure(job.growth, dpi=resolution)
+        if chosen == "record":
+            from roorient.plot.vectors import record_figure
+
+            return record_figure(job.record, dpi=resolution)
         if chosen == "layout":
             return plotting.layout_figure(job.view, show, alpha0=a0, beta=b0, dpi=resolution)
         from roorient.plot.canvas import residual_unit

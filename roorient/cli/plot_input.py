@@ -165,15 +165,21 @@ def _with_zero_py(path: str, data: bytes) -> bytes:
     return b"".join(out)
 
 
+#: the records drawn by roorient.plot.records (orient, interior, absolute, bundle)
+RECORD_SCHEMAS = ("roorient/orient/1", "roorient/interior/1", "roorient/absolute/1",
+                  "roorient/bundle/1")
+
+
 class Job:
     """One picture to draw: a model view or a sweep document."""
 
     def __init__(self, name: str, view: Any = None, sweep: dict[str, Any] | None = None,
-                 growth: list[Any] | None = None):
+                 growth: list[Any] | None = None, record: Any = None):
         self.name = name
         self.view = view
         self.sweep = sweep
         self.growth = growth  # design --strip records (roorient.plot.growth.GrowthView)
+        self.record = record  # an orient/interior/absolute/bundle view (plot.records)
 
 
 def _csv_views(path: str, data: bytes, planned: bool, opts: Any, warnings: list[str],
@@ -273,6 +279,8 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
             return "sweep", [Job("figure2", sweep=records[0])]
         if first_schema in ("roorient/design-strip/1", "roorient/strip/1"):
             return "growth", [_growth_job(path, numbered, kind)]
+        if first_schema in RECORD_SCHEMAS:
+            return "record", _record_jobs(path, numbered, kind, failures)
         if kind in ("sweep", "growth"):
             want = ("'roorient/sweep/1' (roorient design --sweep --format json)"
                     if kind == "sweep" else
@@ -316,6 +324,26 @@ def read_jobs(path: str, kind: str, coords_path: str | None, opts: Any, warnings
                          "CSV for residuals (a layout draws with --kind layout)", source=path)
     views = _csv_views(path, data, not measured, opts, warnings, failures, model)
     return chosen, [Job(v.model, view=v) for v in views]
+
+
+def _record_jobs(path: str, numbered: list[tuple[int | None, dict[str, Any]]],
+                 kind: str, failures: list[str]) -> list[Job]:
+    """One picture per orient, absolute or bundle record, one per photo of an interior
+    record (roorient.plot.records); a photo whose interior orientation failed is reported
+    in ``failures`` and skipped (exit 1)."""
+    from roorient.plot.records import INTERIOR, views_of
+
+    if kind != "auto":
+        raise click.UsageError(f"{path} holds {numbered[0][1].get('schema')} records; they "
+                               "draw only with --kind auto (their residual vectors)")
+    for _, rec in numbered:
+        raw = rec.get("photos")
+        photos: list[Any] = raw if isinstance(raw, list) else [rec]
+        if rec.get("schema") == INTERIOR:
+            failures += [f"photo '{p.get('photo')}' failed in interior: {p.get('error')}"
+                         for p in photos if isinstance(p, dict) and p.get("status") != "ok"]
+    return [Job(v.name, record=v) for number, rec in numbered
+            for v in views_of(rec, source=path, line=number)]
 
 
 def _growth_job(path: str, numbered: list[tuple[int | None, dict[str, Any]]],
