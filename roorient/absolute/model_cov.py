@@ -15,8 +15,8 @@ from the record:
 * the image coordinates u of each point are its projection into the two cameras (left at
   the origin with M = I, right at (bx, by, bz) with M2(omega, phi, kappa); image plane at
   z = -c), the model point being the intersection of those rays;
-* J_theta and J_u are central differences of the intersection (steps 1e-6 bx, 1e-6 rad,
-  1e-6 c), as in ``roorient.relative.precision``;
+* J_theta and J_u are ``roorient.relative.precision.point_jacobians`` (central
+  differences of the intersection, the one function the pair's point std use);
 * sigma_u^2 of each point is the least-squares fit of sX^2, sY^2, sZ^2 minus the theta
   part to the diagonal of J_u J_u^T (clipped at 0);
 * Sigma_z = J C_theta J^T + blockdiag(sigma_u^2 J_u J_u^T), z = the cameras' X, Y, Z,
@@ -30,21 +30,19 @@ from its bundle, the same rebuild is a first-order approximation.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
 from roorient.io.model_input import OrientPrecision
-from roorient.relative.rays import intersect
+from roorient.relative.precision import point_jacobians
 from roorient.rotation import rotation_matrix
 
 HOW = ("rebuilt from the orient record: the elements' covariance (std and correlation) "
        "carried to the cameras and every point (shared, so the points are correlated), "
        "plus each point's own part from its image coordinates, fitted to its sX, sY, sZ "
        "(roorient.absolute.model_cov)")
-
-
-def _points(u: list[np.ndarray], c: float, bx: float, theta: np.ndarray) -> np.ndarray:
-    i = intersect(u[0], u[1], u[2], u[3], c, bx, theta)
-    return np.column_stack([i.X, i.Y, i.Z])
 
 
 def image_coordinates(prec: OrientPrecision, xyz: np.ndarray) -> list[np.ndarray]:
@@ -65,22 +63,8 @@ def orient_model_cov(prec: OrientPrecision, xyz: np.ndarray) -> np.ndarray | Non
     u = image_coordinates(prec, xyz)
     if not all(np.isfinite(a).all() for a in u):
         return None
-    c, bx, th = prec.focal, prec.bx, prec.theta
-    steps = np.array([1e-6 * bx, 1e-6 * bx, 1e-6, 1e-6, 1e-6])
-    j_t = np.empty((n, 3, 5))
-    for j in range(5):
-        up, dn = th.copy(), th.copy()
-        up[j] += steps[j]
-        dn[j] -= steps[j]
-        j_t[:, :, j] = (_points(u, c, bx, up) - _points(u, c, bx, dn)) / (2 * steps[j])
-    h = 1e-6 * c
-    j_u = np.empty((n, 3, 4))
-    for k in range(4):
-        uu = [a.copy() for a in u]
-        ud = [a.copy() for a in u]
-        uu[k] += h
-        ud[k] -= h
-        j_u[:, :, k] = (_points(uu, c, bx, th) - _points(ud, c, bx, th)) / (2 * h)
+    j_t, j_u = point_jacobians(u, prec.focal, prec.bx, prec.theta)
+    assert j_t is not None
     if not (np.isfinite(j_t).all() and np.isfinite(j_u).all()):
         return None
     shared = np.einsum("nij,jk,nik->ni", j_t, prec.theta_cov, j_t)  # diag of the theta part
@@ -97,3 +81,48 @@ def orient_model_cov(prec: OrientPrecision, xyz: np.ndarray) -> np.ndarray | Non
     for i in range(n):
         cov[12 + 3 * i:15 + 3 * i, 12 + 3 * i:15 + 3 * i] += blocks[i]
     return cov
+
+
+@dataclass(frozen=True)
+class ModelCovariance:
+    """Sigma_z of a model in the blocks the absolute orientation reads
+    (``roorient.absolute.precision``): z = the cameras' X, Y, Z, omega, phi, kappa, then
+    the points' X, Y, Z.  Each camera's 6 x 6 and each point's 3 x 3 block, and the
+    covariance of every z with the coordinates of the ``tracked`` points (the control:
+    model point rows).  A strip gives these in linear time
+    (``roorient.strip.propagate``'s ``track``); a whole matrix is cut into them
+    (``of_matrix``)."""
+
+    camera: np.ndarray  # (C, 6, 6)
+    point: np.ndarray  # (P, 3, 3)
+    tracked: tuple[int, ...]  # model point rows
+    cross: np.ndarray  # (6 C + 3 P, 3 T): Cov(z, X, Y, Z of each tracked point)
+
+    @classmethod
+    def of_matrix(cls, cov: np.ndarray, n_cam: int, rows: Any) -> ModelCovariance:
+        """The blocks of a whole (6 C + 3 P)^2 matrix, tracking the point ``rows``."""
+        cov = np.asarray(cov, float)
+        n_pts = (len(cov) - 6 * n_cam) // 3
+        cam = np.array([cov[6 * j:6 * j + 6, 6 * j:6 * j + 6] for j in range(n_cam)])
+        o = 6 * n_cam
+        pts = np.array([cov[o + 3 * i:o + 3 * i + 3, o + 3 * i:o + 3 * i + 3]
+                        for i in range(n_pts)]).reshape(n_pts, 3, 3)
+        tracked = tuple(dict.fromkeys(int(r) for r in rows))
+        cols = (o + 3 * np.array(tracked, int)[:, None] + np.arange(3)).ravel()
+        return cls(cam.reshape(n_cam, 6, 6), pts, tracked, cov[:, cols])
+
+    def columns(self, rows: Any) -> np.ndarray:
+        """The columns of ``cross`` that hold the points ``rows`` (each tracked)."""
+        at = {r: i for i, r in enumerate(self.tracked)}
+        missing = [int(r) for r in rows if int(r) not in at]
+        if missing:
+            raise ValueError(f"model point rows {missing} are not tracked by this "
+                             "covariance; expected the control points among its tracked")
+        return (3 * np.array([at[int(r)] for r in rows], int)[:, None]
+                + np.arange(3)).ravel()
+
+    def control_block(self, rows: Any) -> np.ndarray:
+        """(3N, 3N): the covariance of the points ``rows``' coordinates."""
+        o = 6 * len(self.camera)
+        z = (o + 3 * np.asarray(rows, int)[:, None] + np.arange(3)).ravel()
+        return np.asarray(self.cross[np.ix_(z, self.columns(rows))])

@@ -21,7 +21,15 @@ How (docs/strips.md, "How the std are propagated"):
    with the number of models; the covariance is kept in its block structure (each
    photo's 6 x 6 block and its cross block with the next photo, each point's 3 x 3,
    each scale's variance).  ``full=True`` keeps every coefficient instead and gives the
-   whole matrix (what ``strip --control`` needs).
+   whole matrix (on request only: memory grows with the square of the strip).
+4. ``track`` (the points of a ground control, ``strip --control``): the covariance of
+   every output with those points' coordinates, ``StripCovariance.cross``, still in
+   linear time.  Each fold's orthonormal factor Q (old columns = R^T Q^T) is kept.
+   A tracked point's row, once final, is carried forward beside the live state, its old
+   columns projected by each fold (x Q: what it loses is orthogonal to everything given
+   out later), so the outputs of later models meet it in their own columns; for the
+   outputs of earlier models a backward sweep takes its row, exact where it became
+   final, to each earlier model's columns (x_before = [x_folded Q^T, x_rest]).
 
 Sigma_obs = sigma0^2 diag(sigma_i^2), plus an optional extra covariance of each photo's
 image coordinates (``image_cov``: e.g. that of its interior orientation); photos are
@@ -50,6 +58,10 @@ class StripCovariance:
     point: np.ndarray  # (P, 3, 3)
     theta: np.ndarray  # (K, 5, 5) each model's own by, bz, omega, phi, kappa
     full: np.ndarray | None = None  # the whole matrix, on request
+    #: the tracked points (``propagate(track=...)``: indices of ``point_index``'s points)
+    tracked: tuple[int, ...] = ()
+    #: (n_outputs, 3 T): Cov(every output, X, Y, Z of each tracked point), outputs' order
+    cross: np.ndarray | None = None
 
     def variances(self) -> np.ndarray:
         return np.concatenate([self.scale_var,
@@ -86,22 +98,25 @@ def _angle_map(m_new: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float
     return np.linalg.pinv(basis), a
 
 
-def _fold(rows: np.ndarray, keep: int, full: bool) -> np.ndarray:
+def _fold(rows: np.ndarray, keep: int, full: bool) -> tuple[np.ndarray, np.ndarray | None]:
     """Fold the first ``keep`` columns (retired sources) into a square root of their
-    covariance (QR), unless ``full``."""
+    covariance (QR: rows[:, :keep] = R^T Q^T), unless ``full``; and Q (None: not
+    folded)."""
     if full or keep <= rows.shape[0]:
-        return rows
-    r: np.ndarray = np.linalg.qr(rows[:, :keep].T, mode="r")  # type: ignore[assignment]
-    return np.hstack([r.T, rows[:, keep:]])
+        return rows, None
+    qf, r = np.linalg.qr(rows[:, :keep].T)
+    return np.hstack([r.T, rows[:, keep:]]), qf
 
 
 def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
               sens: tuple[ModelSensitivity, ...], roots: tuple[np.ndarray, ...],
-              full: bool = False) -> StripCovariance:
+              full: bool = False, track: tuple[int, ...] = ()) -> StripCovariance:
     """The covariance of ``outputs`` (see the module docstring).
 
     ``roots[j]``: a square root L_j (n_j, n_j) of the covariance of photo j's sources
-    (L L^T = Sigma_j); ``sens[k]`` indexes photo k's (left) and k+1's (right)."""
+    (L L^T = Sigma_j); ``sens[k]`` indexes photo k's (left) and k+1's (right).
+    ``track``: points (``point_index``'s indices) whose covariance with every output is
+    wanted (``StripCovariance.cross``)."""
     ch = chain(models, q)
     k_models = len(models)
     pts, index, counts = point_index(models)
@@ -116,9 +131,18 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
     point = np.zeros((len(pts), 3, 3))
     theta_cov = np.zeros((k_models, 5, 5))
     rows_f: dict[int, np.ndarray] = {}  # full: output row -> coefficients on all sources
+    tracked = {int(g): i for i, g in enumerate(track)}
+    trk_ids: list[int] = []  # final tracked points, carried beside the live state
+    trk_new: list[np.ndarray] = []  # those final in this model
+    given: list[list[tuple[int, np.ndarray]]] = []  # per model: (output row, its rows)
+    folds: list[tuple[np.ndarray | None, int]] = []  # per model: Q, columns before
+    final_at: list[tuple[list[int], list[np.ndarray]]] = []  # per model: tracked final
+    n_out = k_models + 6 * (k_models + 1) + 3 * len(pts)
+    cross = np.zeros((n_out, 3 * len(track))) if track else None
     # live state, columns [older (folded) | photo k's sources]
     cols = n_src[0]
     z_c, z_a = np.zeros((3, cols)), np.zeros((3, cols))
+    trk = np.zeros((0, cols))
     z_t: dict[str, np.ndarray] = {}  # transfer points of the previous model (strip coords)
     z_acc: dict[int, np.ndarray] = {}  # open points: the sum of their models' coordinates
     start = 0  # model k's slice of q
@@ -167,6 +191,9 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         prev6, new6 = np.vstack([z_c, z_a]), np.vstack([z_c_new, z_a_new])
         photo[k + 1] = new6 @ new6.T
         photo_next[k] = prev6 @ new6.T
+        out_k: list[tuple[int, np.ndarray]] = []
+        if tracked and k == 0:
+            out_k.append((k_models, prev6))
         if full and k == 0:
             rows_f[k_models] = prev6
         z_t = {}
@@ -179,6 +206,11 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
             if last[gi] == k:
                 mean = acc / counts[gi]
                 point[gi] = mean @ mean.T
+                if tracked:
+                    out_k.append((k_models + 6 * (k_models + 1) + 3 * gi, mean))
+                    if gi in tracked:
+                        trk_ids.append(gi)
+                        trk_new.append(mean)
                 if full:
                     rows_f[k_models + 6 * (k_models + 1) + 3 * gi] = mean
             else:
@@ -186,18 +218,73 @@ def propagate(models: tuple[ModelGeometry, ...], q: np.ndarray,
         if full:
             rows_f[k] = ds[None]
             rows_f[k_models + 6 * (k + 1)] = new6
+        if tracked:
+            out_k += [(k, ds[None]), (k_models + 6 * (k + 1), new6)]
+            given.append(out_k)
+            final_at.append((trk_ids[len(trk_ids) - len(trk_new):], trk_new))
+            trk = np.vstack([np.pad(trk, ((0, 0), (0, width - trk.shape[1]))), *trk_new])
+            trk_new = []
+            assert cross is not None
+            c_cols = _columns([tracked[g] for g in trk_ids])
+            for row, a in out_k:  # the tracked points final so far, in this model's columns
+                cross[row:row + a.shape[0], c_cols] = a @ trk.T
         # fold photo k's sources (no later model sees them) into the older ones
         names_t, names_acc = list(z_t), list(z_acc)
         live = np.vstack([z_c_new, z_a_new] + [z_t[p] for p in names_t]
                          + [z_acc[g] for g in names_acc])
-        live = _fold(live, cols, full)
+        live, qf = _fold(live, cols, full)
+        folds.append((qf, cols))
         cols = live.shape[1]
         z_c, z_a = live[0:3], live[3:6]
         z_t = {p: live[6 + 3 * i:9 + 3 * i] for i, p in enumerate(names_t)}
         o = 6 + 3 * len(names_t)
         z_acc = {g: live[o + 3 * i:o + 3 * i + 3] for i, g in enumerate(names_acc)}
+        if qf is not None and tracked:  # the tracked rows' folded columns: projected (x Q)
+            keep = folds[-1][1]
+            trk = np.hstack([trk[:, :keep] @ qf, trk[:, keep:]])
+    if cross is not None:
+        _backward(given, folds, final_at, [tracked[g] for g in trk_ids], cross)
     return StripCovariance(scale_var, photo, photo_next, point, theta_cov,
-                           _full_matrix(rows_f, int(offsets[-1])) if full else None)
+                           _full_matrix(rows_f, int(offsets[-1])) if full else None,
+                           tuple(int(g) for g in track), cross)
+
+
+def _columns(places: list[int]) -> np.ndarray:
+    """The columns of ``StripCovariance.cross`` of the tracked points at ``places``."""
+    return (3 * np.array(places, int)[:, None] + np.arange(3)).ravel()
+
+
+def _backward(given: list[list[tuple[int, np.ndarray]]],
+              folds: list[tuple[np.ndarray | None, int]],
+              final_at: list[tuple[list[int], list[np.ndarray]]], places: list[int],
+              cross: np.ndarray) -> None:
+    """Cov(the outputs of every model, the tracked points that became final in a later
+    one) into ``cross`` (module docstring, 4): their rows, exact where they became final,
+    taken back model by model to the columns each model's outputs are in."""
+    at: dict[int, int] = {}
+    for ids, _ in final_at:
+        for g in ids:
+            at[g] = len(at)
+    t = np.zeros((0, 0))
+    mine: list[int] = []  # the tracked points in t, in order
+    for k in range(len(given) - 1, -1, -1):
+        qf, keep = folds[k]
+        if qf is not None and len(mine):  # before the fold: the folded columns times Q^T
+            lp = qf.shape[1]
+            t = np.hstack([t[:, :lp] @ qf.T, t[:, lp:]])
+        if mine:
+            c_cols = _columns([places[at[g]] for g in mine])
+            for row, a in given[k]:
+                cross[row:row + a.shape[0], c_cols] = a @ t[:, :a.shape[1]].T
+        ids, rows = final_at[k]
+        if ids:
+            width = rows[0].shape[1]
+            t = np.vstack([np.pad(t, ((0, 0), (0, width - t.shape[1]))) if len(mine)
+                           else np.zeros((0, width)), *rows])
+            mine += ids
+        # model k's columns: model k-1's after its fold (``keep``), then photo k+1's
+        if len(mine):
+            t = t[:, :keep]
 
 
 def _side(which: int, n: int) -> np.ndarray:
