@@ -101,7 +101,9 @@ def test_reduced_system_and_cofactor_blocks_equal_the_dense_ones(free):
     cof = nm.cofactors(st, red, ex.fixed)
     qs = np.abs(q).max()
     q_cc = q[:6 * k, :6 * k].reshape(k, 6, k, 6).transpose(0, 2, 1, 3)
-    assert np.abs(q_cc - cof.photos).max() < 1e-9 * qs
+    assert np.abs(q_cc[np.arange(k), np.arange(k)] - cof.photo_diag).max() < 1e-9 * qs
+    pa, pb = st.photo[st.pair_i], st.photo[st.pair_j]  # photos that see a common point
+    assert np.abs(q_cc[pa, pb] - cof.photo_pair(pa, pb)).max() < 1e-9 * qs
     free_c = ~ex.fixed
     for kk in range(n_p):
         blk = q[6 * k + 3 * kk:6 * k + 3 * kk + 3, 6 * k + 3 * kk:6 * k + 3 * kk + 3]

@@ -9,7 +9,8 @@ elements of every photo (X, Y, Z of the centre; omega, phi, kappa of
 M = R3(kappa) R2(phi) R1(omega), object to image) and X, Y, Z of every point.
 
 Datum: the control (and the centres) when they determine it; without any, a free
-network with the minimum trace over the points (``normals.inner_constraints``).
+network with the minimum trace over the points (``normals.inner_constraints``) or, with
+``datum="photos"``, over the projection centres (``normals.photo_constraints``).
 
 Gauss-Newton with damping: a step that raises v^T P v is halved (at most 20 times)
 before it is taken.  Converged when no element changes by more than ``tol`` (radians;
@@ -36,6 +37,7 @@ from roorient.bundle.normals import (
     Structure,
     cofactors,
     inner_constraints,
+    photo_constraints,
     reduce,
     solve_step,
     structure,
@@ -72,6 +74,7 @@ class Solution:
     rejected: tuple[tuple[str, int, int], ...]  # snooped: (kind, index, coordinate)
     dropped: np.ndarray  # (P,) bool: points left with fewer than two rays by snooping
     ties: tuple[int, ...] = ()  # observations indistinguishable from the largest test
+    datum: str = "points"  # a free network's inner constraints: over "points" or "photos"
 
     @property
     def s0(self) -> float:
@@ -88,11 +91,12 @@ class Solution:
 
 
 def _extra(b: Block, xyz: np.ndarray, centres: np.ndarray, w_known: np.ndarray,
-           free: bool, fixed: np.ndarray | None = None) -> Extra:
+           free: bool, fixed: np.ndarray | None = None, datum: str = "points") -> Extra:
     pv = np.where(w_known > 0, xyz - np.nan_to_num(b.known), 0.0)
     cv = np.where(b.centres_w > 0, centres - np.nan_to_num(b.centres), 0.0)
     return Extra(w_known, pv, b.centres_w, cv, b.fixed if fixed is None else fixed,
-                 inner_constraints(xyz) if free else None)
+                 inner_constraints(xyz) if free and datum == "points" else None,
+                 photo_constraints(centres) if free and datum == "photos" else None)
 
 
 def _residuals(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray,
@@ -135,10 +139,12 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                   sigma0: float | None = None, levels: Levels | None = None,
                   tol: float = 1e-12, max_iter: int = 50, snoop: bool = False,
                   active: np.ndarray | None = None, factor: np.ndarray | None = None,
-                  rejected: tuple[tuple[str, int, int], ...] = ()) -> Solution:
+                  rejected: tuple[tuple[str, int, int], ...] = (),
+                  datum: str = "points") -> Solution:
     """Adjust the block from the approximations (see the module docstring).  ``active``
     (n,) leaves image points out (a point then left with one ray is left out too),
-    ``factor`` (n,) multiplies the image points' weights (robust IRLS)."""
+    ``factor`` (n,) multiplies the image points' weights (robust IRLS), ``datum``
+    ("points" or "photos") chooses a free network's inner constraints."""
     active = np.ones(len(b.photo), bool) if active is None else np.array(active, bool)
     dropped = np.bincount(b.point[active], minlength=len(b.points)) < 2
     active &= ~dropped[b.point]
@@ -146,7 +152,7 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
     rejected_l = list(rejected)
     while True:
         sol = _adjust_once(b, angles, centres, xyz, active, dropped, w_known, sigma0,
-                           levels, tol, max_iter, factor)
+                           levels, tol, max_iter, factor, datum)
         rejected = tuple(rejected_l)
         if not snoop or not sol.converged:
             return replace(sol, rejected=tuple(rejected))
@@ -183,7 +189,7 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
 def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarray,
                  active: np.ndarray, dropped: np.ndarray, w_known: np.ndarray,
                  sigma0: float | None, levels: Levels | None, tol: float, max_iter: int,
-                 factor: np.ndarray | None = None) -> Solution:
+                 factor: np.ndarray | None = None, datum: str = "points") -> Solution:
     free = _datum_check(b, w_known)
     fixed = b.fixed | dropped[:, None]
     st = structure(b.photo[active], b.point[active], len(b.photos), len(b.points))
@@ -196,7 +202,7 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
     scale = float(np.mean(np.linalg.norm(centres[st.photo] - xyz[st.point], axis=1)))
     converged, halvings, it = False, 0, 0
     pr, v = _residuals(b, st, angles, centres, xyz, active)
-    ex = _extra(b, xyz, centres, w_known, free, fixed)
+    ex = _extra(b, xyz, centres, w_known, free, fixed, datum)
     cost = _cost(v, p, ex)
     for it in range(1, max_iter + 1):  # noqa: B007
         try:
@@ -210,7 +216,7 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
         for _ in range(MAX_HALVINGS):
             a2, c2, x2 = angles + t * dc[:, 3:], centres + t * dc[:, :3], xyz + t * dp
             pr2, v2 = _residuals(b, st, a2, c2, x2, active)
-            ex2 = _extra(b, x2, c2, w_known, free, fixed)
+            ex2 = _extra(b, x2, c2, w_known, free, fixed, datum)
             cost2 = _cost(v2, p, ex2)
             if np.isfinite(cost2) and cost2 <= cost * (1 + 1e-9) + 1e-300:
                 break
@@ -236,8 +242,9 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
     except np.linalg.LinAlgError:
         raise ModelError("the normal equations are singular: the block does not determine "
                          "every photo and point (check the ties and the control)") from None
-    return _statistics(b, st, angles, centres, xyz, v, p, ex, cof, free, sigma0, levels,
-                       it, converged, halvings, active, w_known, dropped)
+    sol = _statistics(b, st, angles, centres, xyz, v, p, ex, cof, free, sigma0, levels,
+                      it, converged, halvings, active, w_known, dropped)
+    return replace(sol, datum=datum)
 
 
 def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray,

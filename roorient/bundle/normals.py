@@ -24,17 +24,28 @@ gives the bordered system and its inverse gives the covariance in that datum.
 Fixed coordinates (control without sigmas, held error-free) have no column: their
 derivatives are zero, their V diagonal is 1 and their covariance 0.
 
-The covariance is formed in blocks, never as one dense matrix of every unknown:
-Q_cc = S^-1 (the photos, dense: 6 x 6 per pair of photos), and for each point and each
-observation the blocks Q_pp,k = V_k^-1 + G_k^T S^-1 G_k and Q_cp,jk = -S^-1_j. G_k with
-G_k = W_k V_k^-1 (only the rows of the photos that see point k).
+Datum over the photos instead (``photo_constraints``): the same 7 constraints over the
+projection centres (E_j^T dc_j summed over the photos, the angles' rows zero: the minimum
+trace of the centres' covariance); the border is then E itself (W = 0, D = 0).
+
+The reduced system is kept in its sparse structure (``roorient.bundle.factor``: the
+6 x 6 blocks of the photo pairs that share a point, ordered into a band, factored by
+blocks), and the covariance is formed in blocks, never as one dense matrix of every
+unknown: Q_cc = S^-1 only on the factor's pattern (the selected inverse: every pair of
+photos that see a common point), and for each point and each observation the blocks
+Q_pp,k = V_k^-1 + G_k^T S^-1 G_k and Q_cp,jk = -S^-1_j. G_k with G_k = W_k V_k^-1 (only
+the rows of the photos that see point k).  The full covariance of chosen photos and
+points (``Cofactors.covariance``) solves the factor for their columns only.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+
+from roorient.bundle.factor import ReducedSystem, SelectedInverse
 
 
 def group_sum(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
@@ -58,6 +69,18 @@ class Structure:
     n_points: int
     pair_i: np.ndarray  # (n_pairs,) two observations of one point (every ordered pair)
     pair_j: np.ndarray
+
+    @cached_property
+    def photo_pairs(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The pairs of photos that share a point (a, b: every ordered pair, a = b for
+        every photo), the pair of each pair of observations and of each photo with
+        itself."""
+        k = self.n_photos
+        key = np.concatenate([self.photo[self.pair_i] * k + self.photo[self.pair_j],
+                              np.arange(k) * (k + 1)])
+        uniq, inv = np.unique(key, return_inverse=True)
+        inv = inv.ravel()
+        return uniq // k, uniq % k, inv[:len(self.pair_i)], inv[len(self.pair_i):]
 
 
 def structure(photo: np.ndarray, point: np.ndarray, n_photos: int, n_points: int
@@ -85,13 +108,14 @@ class Extra:
     photo_v0: np.ndarray  # (K, 3)
     fixed: np.ndarray  # (P, 3) bool: coordinates held fixed (no unknown)
     datum: np.ndarray | None  # (P, 3, 7) inner constraints E_k, or None
+    photo_datum: np.ndarray | None = None  # (K, 6, 7) inner constraints over the centres
 
 
 @dataclass(frozen=True)
 class Reduced:
     """The normal equations reduced to the photos (and the datum's multipliers)."""
 
-    s: np.ndarray  # (6K + d, 6K + d)
+    s: ReducedSystem  # (6K + d)^2 by its blocks
     rhs: np.ndarray  # (6K + d,)
     v_inv: np.ndarray  # (P, 3, 3)
     y: np.ndarray  # (n, 6, 3): W_i V_k^-1 of each observation
@@ -121,30 +145,32 @@ def reduce(st: Structure, a_c: np.ndarray, a_p: np.ndarray, v0: np.ndarray,
     b_p -= ex.point_w * ex.point_v0 * free
     v_inv = np.linalg.inv(vv)
     y = w_obs @ v_inv[st.point]  # (n, 6, 3)
-    s4 = group_sum(st.photo[st.pair_i] * k + st.photo[st.pair_j],
-                   -(y[st.pair_i] @ np.swapaxes(w_obs[st.pair_j], 1, 2)), k * k
-                   ).reshape(k, k, 6, 6)
-    s4[np.arange(k), np.arange(k)] += u
-    s = s4.transpose(0, 2, 1, 3).reshape(6 * k, 6 * k)
+    pa, pb, pair_of, diag_of = st.photo_pairs
+    blocks = group_sum(pair_of, -(y[st.pair_i] @ np.swapaxes(w_obs[st.pair_j], 1, 2)),
+                       len(pa))
+    blocks[diag_of] += u
     rhs_p = np.einsum("nij,nj->ni", y, b_p[st.point])
     r_c = b_c - group_sum(st.photo, rhs_p, k)
     rhs = r_c.ravel()
     e_v = None
+    border, d = np.zeros((k, 6, 0)), np.zeros((0, 0))
     if ex.datum is not None:
         e = ex.datum * free[:, :, None]
         e_v = np.swapaxes(e, 1, 2) @ v_inv  # (P, 7, 3)
-        b = group_sum(st.photo, -(y @ e[st.point]), k)
-        b2 = b.reshape(6 * k, 7)
+        border = group_sum(st.photo, -(y @ e[st.point]), k)
         d = -(e_v @ e).sum(axis=0)
-        s = np.block([[s, b2], [b2.T, d]])
         rhs = np.concatenate([rhs, -np.einsum("kij,kj->i", e_v, b_p)])
+    elif ex.photo_datum is not None:
+        border, d = ex.photo_datum, np.zeros((7, 7))
+        rhs = np.concatenate([rhs, np.zeros(7)])
+    s = ReducedSystem(k, pa, pb, blocks, border, d)
     return Reduced(s, rhs, v_inv, y, b_p, w_obs, e_v)
 
 
 def solve_step(st: Structure, red: Reduced) -> tuple[np.ndarray, np.ndarray]:
     """The increments of the photos (K, 6) and the points (P, 3)."""
     k = st.n_photos
-    x = np.linalg.solve(red.s, red.rhs)
+    x = red.s.factor.solve(red.rhs)
     dc = x[:6 * k].reshape(k, 6)
     t = red.b_p - group_sum(st.point, np.einsum("nji,nj->ni", red.w_obs, dc[st.photo]),
                             st.n_points)
@@ -158,36 +184,64 @@ def solve_step(st: Structure, red: Reduced) -> tuple[np.ndarray, np.ndarray]:
 class Cofactors:
     """The blocks of Q = N^-1 that the precision and the statistics need."""
 
-    photos: np.ndarray  # (K, K, 6, 6) Q_cc, every pair of photos
+    photo_blocks: SelectedInverse  # Q_cc on the pairs of photos that share a point
     points: np.ndarray  # (P, 3, 3) Q_pp,k
     obs_cp: np.ndarray  # (n, 6, 3) Q_cp of each observation's photo and point
+    st: Structure
+    red: Reduced
+    fixed: np.ndarray  # (P, 3)
 
     @property
     def photo_diag(self) -> np.ndarray:
         """(K, 6, 6): the cofactor block of every photo with itself."""
-        k = self.photos.shape[0]
-        return self.photos[np.arange(k), np.arange(k)]
+        return self.photo_blocks.photo_diag
 
     def photo_pair(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
         """(m, 6, 6): the cofactor blocks Q_cc[i, j] of photos that see a common point
         (the only pairs the statistics need)."""
-        return self.photos[i, j]
+        return self.photo_blocks.photo_pair(i, j)
+
+    def covariance(self, photos: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """The full cofactor matrix of the chosen photos (6 each: X, Y, Z, omega, phi,
+        kappa) and points (3 each), in that order, with their cross blocks: the factor
+        solved for their columns only, G = [I_J, Y_k] with Y_k = [W_k; E_k^T] V_k^-1,
+        Q = diag(1, -1) G^T M^-1 G diag(1, -1) + diag(0, V_k^-1).  Fixed coordinates 0."""
+        st, red = self.st, self.red
+        k, d = st.n_photos, red.s.d
+        photos, points = np.asarray(photos, int), np.asarray(points, int)
+        nj, nk = len(photos), len(points)
+        g = np.zeros((6 * k + d, 6 * nj + 3 * nk))
+        for c, j in enumerate(photos):
+            g[6 * j:6 * j + 6, 6 * c:6 * c + 6] = np.eye(6)
+        for c, kp in enumerate(points):
+            cols = slice(6 * nj + 3 * c, 6 * nj + 3 * c + 3)
+            for i in np.flatnonzero(st.point == kp):
+                g[6 * st.photo[i]:6 * st.photo[i] + 6, cols] += red.y[i]
+            if red.e_v is not None:
+                g[6 * k:, cols] = red.e_v[kp]
+        q = g.T @ red.s.factor.solve(g)
+        sign = np.concatenate([np.ones(6 * nj), -np.ones(3 * nk)])
+        q = sign[:, None] * q * sign[None, :]
+        for c, kp in enumerate(points):
+            q[6 * nj + 3 * c:6 * nj + 3 * c + 3, 6 * nj + 3 * c:6 * nj + 3 * c + 3] += \
+                red.v_inv[kp]
+        free = np.concatenate([np.ones(6 * nj, bool), ~self.fixed[points].ravel()])
+        q = 0.5 * (q + q.T)
+        return q * free[:, None] * free[None, :]
 
 
 def cofactors(st: Structure, red: Reduced, fixed: np.ndarray) -> Cofactors:
     """The covariance blocks (see the module docstring); fixed coordinates get 0."""
-    k = st.n_photos
-    s_inv = np.linalg.inv(red.s)
-    q_cc = s_inv[:6 * k, :6 * k].reshape(k, 6, k, 6).transpose(0, 2, 1, 3)
+    z = red.s.factor.selected
     pi, pj = st.pair_i, st.pair_j
-    blocks = q_cc[st.photo[pi], st.photo[pj]]  # (n_pairs, 6, 6)
+    blocks = z.photo_pair(st.photo[pi], st.photo[pj])  # (n_pairs, 6, 6)
     # Q_cp of observation i (its photo, its point): -sum_j S^-1[photo_i, photo_j] Y_j
     qcp = -group_sum(pi, blocks @ red.y[pj], len(st.photo))
     g_qg = group_sum(st.point[pi], np.swapaxes(red.y[pi], 1, 2) @ blocks @ red.y[pj],
                      st.n_points)
     if red.e_v is not None:
-        s_cl = s_inv[:6 * k, 6 * k:].reshape(k, 6, -1)  # (K, 6, 7)
-        s_ll = s_inv[6 * k:, 6 * k:]
+        s_cl = z.photo_border  # (K, 6, 7)
+        s_ll = z.zbb
         ev = red.e_v[st.point]  # (n, 7, 3)
         qcp -= s_cl[st.photo] @ ev
         cross = np.swapaxes(red.y, 1, 2) @ s_cl[st.photo] @ ev  # (n, 3, 3)
@@ -197,7 +251,7 @@ def cofactors(st: Structure, red: Reduced, fixed: np.ndarray) -> Cofactors:
     free = ~fixed
     q_pp = q_pp * free[:, :, None] * free[:, None, :]
     qcp = qcp * free[st.point][:, None, :]
-    return Cofactors(q_cc, q_pp, qcp)
+    return Cofactors(z, q_pp, qcp, st, red, fixed)
 
 
 def inner_constraints(xyz: np.ndarray) -> np.ndarray:
@@ -213,4 +267,12 @@ def inner_constraints(xyz: np.ndarray) -> np.ndarray:
     e[:, :, 4] = np.column_stack([z, zero, -x])
     e[:, :, 5] = np.column_stack([-y, x, zero])
     e[:, :, 6] = c
+    return e
+
+
+def photo_constraints(centres: np.ndarray) -> np.ndarray:
+    """E_j (K, 6, 7) of the minimum-trace datum over the projection centres: the
+    constraints of ``inner_constraints`` on the centres' X, Y, Z, the angles' rows 0."""
+    e = np.zeros((len(centres), 6, 7))
+    e[:, :3] = inner_constraints(centres)
     return e

@@ -1,0 +1,136 @@
+"""The bundle's reduced camera system in its sparse structure (roorient.bundle.factor):
+its solves and selected inverse equal the dense ones on blocks of one and of several
+groups, with and without the free network's border; the covariance of chosen photos and
+points equals the dense inverse's; scipy is imported by the bundle only, never by
+``roorient adjust``."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from roorient.bundle import normals as nm
+from roorient.bundle.block import build_block
+from roorient.bundle.estimate import _extra, _residuals
+from roorient.bundle.simulate import simulate_block
+
+SAMPLES = Path(__file__).resolve().parents[1] / "samples"
+
+
+def _truth(sb, b):
+    idx = {p: i for i, p in enumerate(sb.points)}
+    return sb.xyz[[idx[p] for p in b.points]]
+
+
+def _system(strips, photos, datum):
+    """The reduced system of a perturbed block and the dense N^-1 of every unknown."""
+    sb = simulate_block(strips, photos, spacing=400.0)
+    b = build_block(sb.obs, sb.c, sb.control if datum == "control" else None)
+    rng = np.random.default_rng(0)
+    ang = sb.angles + rng.normal(0, 0.01, sb.angles.shape)
+    cen = sb.centres + rng.normal(0, 5, sb.centres.shape)
+    x = _truth(sb, b) + rng.normal(0, 5, (len(b.points), 3))
+    st = nm.structure(b.photo, b.point, len(b.photos), len(b.points))
+    pr, v = _residuals(b, st, ang, cen, x, np.ones(len(b.photo), bool))
+    p = np.ones_like(v)
+    ex = _extra(b, x, cen, b.known_w, datum != "control",
+                datum=datum if datum != "control" else "points")
+    red = nm.reduce(st, pr.d_photo, pr.d_point, v, p, ex)
+    k, n_p, n = len(b.photos), len(b.points), len(st.photo)
+    a = np.zeros((2 * n, 6 * k + 3 * n_p))
+    for i in range(n):
+        a[2 * i:2 * i + 2, 6 * st.photo[i]:6 * st.photo[i] + 6] = pr.d_photo[i]
+        c0 = 6 * k + 3 * st.point[i]
+        a[2 * i:2 * i + 2, c0:c0 + 3] = pr.d_point[i] * ~ex.fixed[st.point[i]]
+    big = a.T @ a
+    rhs = -a.T @ v.ravel()
+    for j in np.flatnonzero(ex.fixed.ravel()):
+        big[6 * k + j, 6 * k + j] = 1.0
+    u = 6 * k + 3 * n_p
+    if datum != "control":
+        e = np.zeros((u, 7))
+        if datum == "points":
+            e[6 * k:] = ex.datum.reshape(-1, 7)
+        else:
+            e[:6 * k] = ex.photo_datum.reshape(-1, 7)
+        full = np.block([[big, e], [e.T, np.zeros((7, 7))]])
+        x_dense = np.linalg.solve(full, np.concatenate([rhs, np.zeros(7)]))[:u]
+        q = np.linalg.inv(full)[:u, :u]
+    else:
+        x_dense = np.linalg.solve(big, rhs)
+        q = np.linalg.inv(big)
+    return b, st, red, ex, x_dense, q
+
+
+@pytest.mark.parametrize("strips,photos,datum", [
+    (2, 4, "points"), (3, 8, "control"), (3, 8, "points"), (3, 8, "photos")])
+def test_sparse_solve_and_selected_inverse_equal_the_dense_ones(strips, photos, datum):
+    b, st, red, ex, x_dense, q = _system(strips, photos, datum)
+    k = len(b.photos)
+    if strips == 3:
+        assert red.s.factor.m >= 3  # several groups: the recursion itself is tested
+    dc, dp = nm.solve_step(st, red)
+    scale = np.abs(x_dense).max()
+    assert np.abs(x_dense[:6 * k] - dc.ravel()).max() < 1e-9 * scale
+    assert np.abs(x_dense[6 * k:] - dp.ravel()).max() < 1e-9 * scale
+    cof = nm.cofactors(st, red, ex.fixed)
+    qs = np.abs(q).max()
+    q_cc = q[:6 * k, :6 * k].reshape(k, 6, k, 6).transpose(0, 2, 1, 3)
+    assert np.abs(q_cc[np.arange(k), np.arange(k)] - cof.photo_diag).max() < 1e-9 * qs
+    pa, pb = st.photo[st.pair_i], st.photo[st.pair_j]
+    assert np.abs(q_cc[pa, pb] - cof.photo_pair(pa, pb)).max() < 1e-9 * qs
+    assert np.abs(q_cc[pa[0], pb[0]] - cof.photo_pair(pa[0], pb[0])).max() < 1e-9 * qs
+    n_p = len(b.points)
+    qp = q[6 * k:, 6 * k:].reshape(n_p, 3, n_p, 3)[np.arange(n_p), :, np.arange(n_p)]
+    fr = ~ex.fixed  # fixed coordinates: no unknown, cofactor 0
+    assert np.abs(qp * fr[:, :, None] * fr[:, None, :] - cof.points).max() < 1e-9 * qs
+    c0 = 6 * k + 3 * st.point
+    qcp = np.array([q[6 * j:6 * j + 6, c:c + 3] for j, c in zip(st.photo, c0)])
+    assert np.abs(qcp * ~ex.fixed[st.point][:, None, :] - cof.obs_cp).max() < 1e-9 * qs
+
+
+def test_the_covariance_of_chosen_photos_and_points_equals_the_dense_inverse():
+    b, st, red, ex, _, q = _system(3, 8, "points")
+    cof = nm.cofactors(st, red, ex.fixed)
+    k = len(b.photos)
+    photos = np.array([0, k - 1, 5])  # far apart: outside the selected inverse's pattern
+    points = np.array([3, len(b.points) - 1])
+    cols = np.concatenate([np.arange(6 * j, 6 * j + 6) for j in photos]
+                          + [np.arange(6 * k + 3 * p, 6 * k + 3 * p + 3) for p in points])
+    want = q[np.ix_(cols, cols)]
+    got = cof.covariance(photos, points)
+    assert got.shape == (24, 24)
+    assert np.abs(got - want).max() < 1e-9 * np.abs(q).max()
+    with pytest.raises(ValueError):
+        cof.photo_pair(0, k - 1)  # the first and last photos share no point
+
+
+def test_the_bundle_imports_scipy_and_adjust_does_not():
+    code = (
+        "import sys\n"
+        "from roorient.cli.main import main\n"
+        "try:\n"
+        f"    main(['adjust', {str(SAMPLES / 'strip.csv')!r}, '--format', 'jsonl'])\n"
+        "except SystemExit as e:\n"
+        "    assert e.code == 0, e.code\n"
+        "bad = sorted(k for k in sys.modules if k.split('.')[0] == 'scipy')\n"
+        "print(bad[:5], file=sys.stderr)\n"
+        "sys.exit(1 if bad else 0)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    code = (
+        "import sys\n"
+        "from roorient.bundle import run_bundle\n"
+        "from roorient.bundle.simulate import simulate_block\n"
+        "assert 'scipy' not in sys.modules\n"
+        "sb = simulate_block(2, 4)\n"
+        "run_bundle(sb.obs, sb.c, control=sb.control)\n"
+        "sys.exit(0 if 'scipy.sparse.csgraph' in sys.modules else 1)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
