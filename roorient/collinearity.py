@@ -72,5 +72,5 @@ def project(m: np.ndarray, dm: np.ndarray, centre: np.ndarray, xyz: np.ndarray, 
     v = np.einsum("nij,nj->ni", m, rel)
     xy, d = image_coordinates(v, c)
     d_point = d @ m
-    d_angles = np.einsum("nik,nkja,nj->nia", d, dm, rel)
+    d_angles = d @ np.einsum("nkja,nj->nka", dm, rel)  # two steps: a 3-operand einsum is slow
     return Projection(xy, -d_point, d_angles, d_point, v[:, 2])

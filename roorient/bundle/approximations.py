@@ -3,9 +3,14 @@
 1. The photos are connected through the points they share: a spanning tree grown from
    the photo with the most shared points (Prim), always adding the pair (a placed
    photo a, a new photo b) with the most points already placed (the scale transfer),
-   then the most shared points; a pair needs ``MIN_PAIR`` shared points.
-2. Each pair of the tree is oriented by ``roorient.relative.iterate.orient_pair``
-   (coplanarity).  Before that, both images are turned about their z axes: image b
+   then the most shared points (ties: the earliest placed a, then the first b); a pair
+   needs ``MIN_PAIR`` shared points.  The candidates wait in a heap whose keys are
+   raised as points become placed: time O(sum of n_rays^2 log) over the points, not
+   O(K^2) over the photos.
+2. Each pair of the tree is oriented by the coplanarity criterion
+   (``roorient.relative.coplanarity.solve_coplanarity`` on the pair checked by
+   ``roorient.relative.rays.check_pair``; no statistics: they are the bundle's).
+   Before that, both images are turned about their z axes: image b
    onto image a by the 2D similarity of their shared points, and both so that the
    mean x-parallax lies along +x.  A model so made has its left camera at the origin
    with M1 = R_a^T and its right one at B = (bx, by, bz) with M2 = R_b^T M(totals)
@@ -24,6 +29,7 @@
 
 from __future__ import annotations
 
+import heapq
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +39,8 @@ from roorient.bundle.block import Block
 from roorient.bundle.normals import group_sum
 from roorient.errors import ModelError, RoorientError
 from roorient.io.images import ImagePair
-from roorient.relative.iterate import orient_pair
+from roorient.relative.coplanarity import solve_coplanarity
+from roorient.relative.rays import check_pair, intersect
 from roorient.rotation import angles_from_matrix, m_kappa, rotation_matrix
 
 #: a pair of the tree needs at least this many shared points
@@ -76,19 +83,24 @@ def _model(b: Block, rows: dict[int, dict[int, int]], ia: int, ib: int
                      tuple(b.points[k] for k in common), w1.real, w1.imag, w2.real, w2.imag,
                      sigma=sig, focal=b.c, unit=b.unit)
     try:
-        res = orient_pair(pair, focal=b.c, std=False, criterion="coplanarity")
+        cp = check_pair(pair, b.c)
+        sol = solve_coplanarity(cp.x1, cp.y1, cp.x2, cp.y2, focal=cp.c, bx=cp.bx,
+                                sigma=cp.sigma, tol=1e-10, raw=True)
     except RoorientError as exc:
         raise ModelError(f"pair {pair.name} could not be oriented for the approximations: "
                          f"{exc.message}; give --approx") from None
-    if res.status != "ok":
+    t = sol.totals
+    inter = intersect(cp.x1, cp.y1, cp.x2, cp.y2, cp.c, cp.bx, t)
+    if not sol.converged or not np.all((inter.lam1 > 0) & (inter.lam2 > 0)):
+        why = ("the coplanarity criterion did not converge" if not sol.converged else
+               "a point lies behind a camera at the coplanarity solution")
         raise ModelError(f"pair {pair.name} could not be oriented for the approximations: "
-                         f"{res.error}; give --approx")
-    t = res.totals
+                         f"{why}; give --approx")
     r1, r2 = m_kappa(k1), m_kappa(k2)
     m1 = r1.T
     m2 = r2.T @ rotation_matrix(float(t[2]), float(t[3]), float(t[4]))
-    base = np.array([res.bx, t[0], t[1]])
-    pm = np.column_stack([res.X, res.Y, res.Z])
+    base = np.array([cp.bx, t[0], t[1]])
+    pm = np.column_stack([inter.X, inter.Y, inter.Z])
     return m1, m2, base, pm, common
 
 
@@ -110,34 +122,59 @@ def approximate(b: Block) -> Approximations:
     rows: dict[int, dict[int, int]] = {j: {} for j in range(k)}
     for i, (j, pt) in enumerate(zip(b.photo.tolist(), b.point.tolist())):
         rows[j][pt] = i
-    sets = [set(rows[j]) for j in range(k)]
-    shared = np.array([[len(sets[a] & sets[c]) if a != c else 0 for c in range(k)]
-                       for a in range(k)])
-    start = int(np.argmax(shared.sum(axis=1)))
+    seen_by: dict[int, list[int]] = {}
+    for j in range(k):
+        for pt in rows[j]:
+            seen_by.setdefault(pt, []).append(j)
+    shared: dict[tuple[int, int], int] = {}  # (a, c), a != c: points in common
+    for photos in seen_by.values():
+        for a in photos:
+            for c in photos:
+                if a != c:
+                    shared[a, c] = shared.get((a, c), 0) + 1
+    near: dict[int, list[int]] = {j: [] for j in range(k)}
+    total = np.zeros(k, int)
+    for (a, c), n in shared.items():
+        if n >= MIN_PAIR:
+            near[a].append(c)
+        total[a] += n
+    start = int(np.argmax(total))
     rot = np.zeros((k, 3, 3))
     cen = np.zeros((k, 3))
-    placed = {start: True}
+    order = {start: 0}  # placed photos and their order
     rot[start] = np.eye(3)
     known: dict[int, np.ndarray] = {}
+    n_known: dict[tuple[int, int], int] = {}  # (a, c): their points in common placed
     tree: list[tuple[int, int]] = []
     failed: set[tuple[int, int]] = set()
-    while len(placed) < k:
+    heap: list[tuple[int, int, int, int, int]] = []
+
+    def offer(a: int, c: int) -> None:
+        """Candidate (placed a, new c), keyed (most placed, most shared, first a, c)."""
+        if c in order or (a, c) in failed or shared.get((a, c), 0) < MIN_PAIR:
+            return
+        n_t = n_known.get((a, c), 0)
+        if known and n_t < MIN_TRANSFER:
+            return
+        heapq.heappush(heap, (-(n_t if known else 0), -shared[a, c], order[a], c, a))
+
+    for c in near[start]:
+        offer(start, c)
+    while len(order) < k:
         best = None
-        for a in placed:
-            for c in (int(j) for j in np.flatnonzero(shared[a] >= MIN_PAIR)):
-                if c in placed or (a, c) in failed:
-                    continue
-                n_t = sum(1 for p in sets[a] & sets[c] if p in known)
-                key = (n_t if known else 0, int(shared[a, c]))
-                if (known and n_t < MIN_TRANSFER) or (best is not None and key <= best[0]):
-                    continue
-                best = (key, a, c)
+        while heap:
+            nt, _, _, c, a = heapq.heappop(heap)
+            if c in order or (a, c) in failed or -nt != (n_known.get((a, c), 0)
+                                                          if known else 0):
+                continue  # placed since, or a stale key
+            best = (a, c)
+            break
         if best is None:
-            left = [b.photos[j] for j in range(k) if j not in placed]
+            left = [b.photos[j] for j in range(k) if j not in order]
             raise ModelError("no approximations for photo(s) " + ", ".join(left[:8])
                              + f": they share fewer than {MIN_TRANSFER} placed points with "
                              "an oriented photo; give --approx")
-        _, a, c = best
+        a, c = best
         m1, m2, base, pm, common = _model(b, rows, a, c)
         r = rot[a].T @ m1
         bm = pm @ r.T
@@ -151,12 +188,28 @@ def approximate(b: Block) -> Approximations:
         if not (np.isfinite(s) and s > 0):
             failed.add((a, c))
             continue
+        first = not known
+        touched: set[tuple[int, int]] = set()
         for i, p in enumerate(common):
-            known.setdefault(p, s * bm[i] + cen[a])
+            if p not in known:
+                known[p] = s * bm[i] + cen[a]
+                for u in seen_by[p]:
+                    for w in seen_by[p]:
+                        if u != w:
+                            n_known[u, w] = n_known.get((u, w), 0) + 1
+                            touched.add((u, w))
         cen[c] = cen[a] + s * (r @ base)
         rot[c] = m2 @ r.T
-        placed[c] = True
+        order[c] = len(order)
         tree.append((a, c))
+        if first:  # every key changes from (0, shared) to (placed, shared)
+            heap.clear()
+            touched = {(u, w) for u in order for w in near[u]}
+        for w in near[c]:
+            touched.add((c, w))
+        for u, w in touched:
+            if u in order:
+                offer(u, w)
     xyz = intersect_all(b, rot, cen, b.photo, b.point, b.xy)
     xyz, rot, cen = _to_control(b, xyz, rot, cen)
     angles = np.array([angles_from_matrix(m) for m in rot])
