@@ -69,8 +69,9 @@ def project(m: np.ndarray, dm: np.ndarray, centre: np.ndarray, xyz: np.ndarray, 
     (``rotations``, indexed by photo), ``centre`` (N, 3) its projection centre, ``xyz``
     (N, 3) the object point."""
     rel = np.asarray(xyz, float) - np.asarray(centre, float)
-    v = np.einsum("nij,nj->ni", m, rel)
+    v = (m @ rel[:, :, None])[:, :, 0]
     xy, d = image_coordinates(v, c)
     d_point = d @ m
-    d_angles = d @ np.einsum("nkja,nj->nka", dm, rel)  # two steps: a 3-operand einsum is slow
+    # d (dM/da (P - C)): matmul, not einsum (a 3-operand einsum was the bundle's slowest step)
+    d_angles = d @ (np.swapaxes(dm, 2, 3) @ rel[:, None, :, None])[..., 0]
     return Projection(xy, -d_point, d_angles, d_point, v[:, 2])

@@ -26,6 +26,7 @@ Object lengths in the control's unit (m; a free network: the scale of its approx
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -180,23 +181,19 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
                     **{"s" + a: float(sp[j, 3 + i]) * f
                        for i, a in enumerate(("omega", "phi", "kappa"))},
                     "n_points": int(n_pts_photo[j])} for j, ph in enumerate(b.photos)],
-        "points": [{"point": pt, "role": b.roles[k], "n_rays": int(n_rays[k]),
-                    **{a: float(sol.xyz[k, i]) for i, a in enumerate(AXES)},
-                    **{"s" + a: float(spt[k, i]) for i, a in enumerate(AXES)}}
-                   for k, pt in enumerate(b.points) if not sol.dropped[k]],
         "control": [], "centres": [], "rejected": [], "warnings": list(res.warnings),
     }
+    big: dict[str, list[dict[str, Any]]] = {}  # the long lists, made clean by columns
     if residuals:
         t = _obs_table(sol)
         rows = np.flatnonzero(sol.active)
-        rec["observations"] = [
-            {"photo": b.photos[b.photo[row]], "point": b.points[b.point[row]],
-             "line": b.lines[row] if b.lines else None,
-             "vx": float(sol.v[i, 0]), "vy": float(sol.v[i, 1]),
-             "rx": float(t["r"][i, 0]), "ry": float(t["r"][i, 1]),
-             "wx": float(t["w"][i, 0]), "wy": float(t["w"][i, 1]),
-             "mdbx": float(t["mdb"][i, 0]), "mdby": float(t["mdb"][i, 1])}
-            for i, row in enumerate(rows)]
+        big["observations"] = _table(
+            ("photo", "point", "line", "vx", "vy", "rx", "ry", "wx", "wy", "mdbx", "mdby"),
+            [[b.photos[j] for j in b.photo[rows].tolist()],
+             [b.points[j] for j in b.point[rows].tolist()],
+             [b.lines[j] for j in rows.tolist()] if b.lines else [None] * len(rows)],
+            [sol.v[:, 0], sol.v[:, 1], t["r"][:, 0], t["r"][:, 1], t["w"][:, 0],
+             t["w"][:, 1], t["mdb"][:, 0], t["mdb"][:, 1]])
     for k in np.flatnonzero(sol.kinds >= 2):
         i, c = sol.index[k]
         row = {"coordinate": AXES[c], "r": float(s.r[0, k]), "w": float(s.w[0, k]),
@@ -226,5 +223,24 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
         else:
             rec["rejected"].append({"kind": "control", "photo": None, "point": b.points[i],
                                     "coordinate": AXES[c], "line": None})
+    kept = np.flatnonzero(~sol.dropped)
+    big["points"] = _table(
+        ("point", "role", "n_rays", "X", "Y", "Z", "sX", "sY", "sZ"),
+        [[b.points[k] for k in kept.tolist()], [b.roles[k] for k in kept.tolist()],
+         n_rays[kept].tolist()], [*sol.xyz[kept].T, *spt[kept].T])
     out: dict[str, Any] = clean(rec)
-    return out
+    keys = []
+    for k in out:  # the record's order: points after photos, observations after warnings
+        keys += [k, *(["points"] if k == "photos" else []),
+                 *([n for n in ("observations",) if n in big] if k == "warnings" else [])]
+    out.update(big)
+    return {k: out[k] for k in keys}
+
+
+def _table(keys: tuple[str, ...], plain: list[list[Any]], numbers: list[np.ndarray]
+           ) -> list[dict[str, Any]]:
+    """Rows of a long list: ``plain`` columns as they are, ``numbers`` as floats with
+    NaN/inf as None (``roorient.record.clean``'s rule, by columns: fast for big blocks)."""
+    cols = plain + [[v if math.isfinite(v) else None for v in np.asarray(c, float).tolist()]
+                    for c in numbers]
+    return [dict(zip(keys, row)) for row in zip(*cols)]

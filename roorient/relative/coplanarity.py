@@ -63,6 +63,16 @@ class CoplanaritySolution:
         return np.sqrt(np.diag(self.Q)) * self.m0
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of 3-vectors along the last axis: np.cross's formula without its per-call
+    cost (a tenth of a millisecond, which the bundle's approximations pay thousands of
+    times)."""
+    a, b = np.broadcast_arrays(a, b)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def condition_terms(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarray, c: float,
            bx: float, t: np.ndarray, sigma: np.ndarray | None, raw: bool = False
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -72,13 +82,13 @@ def condition_terms(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarr
     r1 = u1
     r2 = u2 @ m2  # rows are (M2^T u2)^T
     b = np.array([bx, t[0], t[1]])
-    cross = np.cross(r1, r2)
+    cross = cross3(r1, r2)
     f = cross @ b
     jac = np.empty((len(f), 5))
     jac[:, 0] = cross[:, 1]
     jac[:, 1] = cross[:, 2]
     for j, dm in enumerate(rotation_derivatives(t[2], t[3], t[4])):
-        jac[:, 2 + j] = np.cross(r1, u2 @ dm) @ b
+        jac[:, 2 + j] = cross3(r1, u2 @ dm) @ b
     if sigma is None:
         norm = np.ones_like(f) if raw else cross[:, 1]
     else:
@@ -90,8 +100,8 @@ def condition_terms(x1: np.ndarray, y1: np.ndarray, x2: np.ndarray, y2: np.ndarr
 def image_gradient(r1: np.ndarray, r2: np.ndarray, m2: np.ndarray, b: np.ndarray
                    ) -> np.ndarray:
     """d f / d (x1, y1, x2, y2), shape (N, 4): d f / d u1 = r2 x B, d f / d u2 = M2 (B x r1)."""
-    g1 = np.cross(r2, b)[:, :2]
-    g2 = (np.cross(b, r1) @ m2.T)[:, :2]
+    g1 = cross3(r2, b)[:, :2]
+    g2 = (cross3(b, r1) @ m2.T)[:, :2]
     return np.column_stack([g1, g2])
 
 
