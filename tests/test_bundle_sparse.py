@@ -134,3 +134,64 @@ def test_the_bundle_imports_scipy_and_adjust_does_not():
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_datum_over_the_photos_is_the_minimum_trace_of_the_centres():
+    """At the same linearisation, the centres' covariance over the photos' datum is the
+    point datum's projected orthogonally off the similarities of the centres (Baarda's
+    S-transformation to the minimum trace): equal, and of a smaller trace."""
+    b, st, red_p, ex_p, _, _ = _system(3, 8, "points")
+    _, _, red_c, ex_c, _, _ = _system(3, 8, "photos")
+    k = len(b.photos)
+    q_p = nm.cofactors(st, red_p, ex_p.fixed).covariance(np.arange(k), np.array([], int))
+    q_c = nm.cofactors(st, red_c, ex_c.fixed).covariance(np.arange(k), np.array([], int))
+    cen = np.concatenate([np.arange(6 * j, 6 * j + 3) for j in range(k)])
+    h = ex_c.photo_datum[:, :3].reshape(3 * k, 7)  # the similarities on the centres
+    proj = np.eye(3 * k) - h @ np.linalg.solve(h.T @ h, h.T)
+    want = proj @ q_p[np.ix_(cen, cen)] @ proj
+    assert np.abs(q_c[np.ix_(cen, cen)] - want).max() < 1e-9 * np.abs(want).max()
+    assert np.trace(q_c[np.ix_(cen, cen)]) < np.trace(q_p[np.ix_(cen, cen)])
+
+
+def test_the_cli_datum_and_covariance_options(tmp_path):
+    import json
+
+    obs = str(SAMPLES / "bundle" / "obs.csv")
+    recs = {}
+    for datum in ("points", "photos"):
+        out = tmp_path / f"{datum}.json"
+        proc = subprocess.run(
+            [sys.executable, "-m", "roorient", "bundle", obs, "--sigma-image", "0.005",
+             "--sigma0", "1", "--datum", datum, "--covariance", "101,P0076,204",
+             "--format", "json", "-o", str(out)], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+        recs[datum] = json.loads(out.read_text(encoding="utf-8"))
+    pts, pho = recs["points"], recs["photos"]
+    assert pts["datum"]["over"] == "points" and pho["datum"]["over"] == "photos"
+    # the same shape: residuals, redundancy numbers and m0 do not depend on the datum
+    for key in ("vx", "vy", "rx", "ry"):
+        a = np.array([o[key] for o in pts["observations"]])
+        c = np.array([o[key] for o in pho["observations"]])
+        assert np.abs(a - c).max() < 1e-9 * np.abs(a).max()
+    assert pho["statistics"]["m0"] == pytest.approx(pts["statistics"]["m0"], rel=1e-9)
+
+    def centre_trace(rec):
+        return sum(p[s] ** 2 for p in rec["photos"] for s in ("sX", "sY", "sZ"))
+
+    assert centre_trace(pho) < centre_trace(pts)
+    cov = pho["covariance"]
+    assert [u.get("photo", u.get("point")) for u in cov["unknowns"]] == (
+        ["101"] * 6 + ["204"] * 6 + ["P0076"] * 3)
+    m = np.array(cov["matrix"])
+    assert np.allclose(m, m.T, rtol=0, atol=1e-12 * np.abs(m).max())
+    ph = {p["photo"]: p for p in pho["photos"]}
+    pt = {p["point"]: p for p in pho["points"]}
+    std = np.sqrt(np.diag(m))
+    want = ([ph["101"][s] for s in ("sX", "sY", "sZ", "somega", "sphi", "skappa")]
+            + [ph["204"][s] for s in ("sX", "sY", "sZ", "somega", "sphi", "skappa")]
+            + [pt["P0076"][s] for s in ("sX", "sY", "sZ")])
+    assert np.allclose(std, want, rtol=1e-9, atol=0)
+    bad = subprocess.run([sys.executable, "-m", "roorient", "bundle", obs, "--covariance",
+                          "nope"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "nope is not a photo or a point" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1

@@ -44,6 +44,7 @@ class Block:
     centres_w: np.ndarray  # (K, 3) their weights (0: none)
     source: str
     unit: str
+    datum: str = "points"  # a free network's inner constraints: over "points" or "photos"
 
     @property
     def n_rays(self) -> np.ndarray:

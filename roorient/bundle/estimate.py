@@ -140,11 +140,13 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                   tol: float = 1e-12, max_iter: int = 50, snoop: bool = False,
                   active: np.ndarray | None = None, factor: np.ndarray | None = None,
                   rejected: tuple[tuple[str, int, int], ...] = (),
-                  datum: str = "points") -> Solution:
+                  datum: str | None = None) -> Solution:
     """Adjust the block from the approximations (see the module docstring).  ``active``
     (n,) leaves image points out (a point then left with one ray is left out too),
     ``factor`` (n,) multiplies the image points' weights (robust IRLS), ``datum``
-    ("points" or "photos") chooses a free network's inner constraints."""
+    ("points" or "photos"; default the block's) chooses a free network's inner
+    constraints."""
+    datum = b.datum if datum is None else datum
     active = np.ones(len(b.photo), bool) if active is None else np.array(active, bool)
     dropped = np.bincount(b.point[active], minlength=len(b.points)) < 2
     active &= ~dropped[b.point]

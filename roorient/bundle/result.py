@@ -49,12 +49,23 @@ AXES = ("X", "Y", "Z")
 
 
 @dataclass(frozen=True)
+class ChosenCovariance:
+    """The full covariance (s0^2 Q) of chosen photos (6 each: X, Y, Z, omega, phi, kappa
+    in radians) and points (3 each), in that order, with every cross block."""
+
+    photos: tuple[str, ...]
+    points: tuple[str, ...]
+    matrix: np.ndarray
+
+
+@dataclass(frozen=True)
 class BundleResult:
     solution: Solution
     approx_source: str  # "automatic" or the --approx file
     tree: tuple[tuple[int, int], ...]
     warnings: tuple[str, ...]
     angle_unit: str = "rad"
+    covariance: ChosenCovariance | None = None
 
     @property
     def status(self) -> str:
@@ -144,9 +155,14 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
     spt = sol.point_std()
     n_pts_photo = np.bincount(b.photo[sol.active], minlength=len(b.photos))
     n_rays = np.bincount(b.point[sol.active], minlength=len(b.points))
-    datum = ({"kind": "free network", "text": "no control: inner constraints, the minimum "
-              "trace of the points' covariance (shifts, rotations and scale about their "
-              "centroid); the std are those of the block's shape"} if sol.free else
+    datum = ({"kind": "free network", "over": "points", "text": "no control: inner "
+              "constraints, the minimum trace of the points' covariance (shifts, rotations "
+              "and scale about their centroid); the std are those of the block's shape"}
+             if sol.free and sol.datum == "points" else
+             {"kind": "free network", "over": "photos", "text": "no control: inner "
+              "constraints, the minimum trace of the projection centres' covariance "
+              "(shifts, rotations and scale about their centroid); the std are those of "
+              "the block's shape"} if sol.free else
              {"kind": "control", "text": "the control (and the measured centres) with their "
               "sigmas; control without sigmas held fixed"})
     rec: dict[str, Any] = {
@@ -215,6 +231,8 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
             "rmse": {a: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, a in enumerate(AXES)},
             "predicted": {a: float(np.sqrt(np.mean(spt[chk, i] ** 2)))
                           for i, a in enumerate(AXES)}}
+    if res.covariance is not None:
+        rec["covariance"] = _covariance(res.covariance, f)
     for kind, i, c in sol.rejected:
         if kind == "image":
             rec["rejected"].append({"kind": "image", "photo": b.photos[b.photo[i]],
@@ -235,6 +253,17 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
                  *([n for n in ("observations",) if n in big] if k == "warnings" else [])]
     out.update(big)
     return {k: out[k] for k in keys}
+
+
+def _covariance(cov: ChosenCovariance, f: float) -> dict[str, Any]:
+    """The record's covariance: its unknowns in order and the matrix, lengths in
+    units.length, angles in units.angle (f: radians to it)."""
+    names = ([{"photo": p, "element": e} for p in cov.photos
+              for e in ("X", "Y", "Z", "omega", "phi", "kappa")]
+             + [{"point": p, "element": e} for p in cov.points for e in AXES])
+    scale = np.array([f if n["element"] in ("omega", "phi", "kappa") else 1.0
+                      for n in names])
+    return {"unknowns": names, "matrix": (cov.matrix * scale[:, None] * scale[None, :])}
 
 
 def _table(keys: tuple[str, ...], plain: list[list[Any]], numbers: list[np.ndarray]

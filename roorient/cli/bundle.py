@@ -49,7 +49,8 @@ def render(con: Any, rec: dict[str, Any]) -> None:
         con.print(f"global test: T = {_num(gt['statistic'], 5)}, interval "
                   f"{_num(gt['chi2_interval'][0], 5)}..{_num(gt['chi2_interval'][1], 5)}: "
                   + ("passed" if gt["passed"] else "failed"))
-    con.print(f"datum: {rec['datum']['kind']}")
+    con.print(f"datum: {rec['datum']['kind']}"
+              + (f" (over the {rec['datum']['over']})" if "over" in rec["datum"] else ""))
     for title, keys, digits in (
             (f"photos: projection centres ({u['length']})", ("X", "Y", "Z"), None),
             (f"photos: rotations ({ang})", ("omega", "phi", "kappa"), 4)):
@@ -107,6 +108,13 @@ def render(con: Any, rec: dict[str, Any]) -> None:
               "radians) instead of the automatic ones.")
 @click.option("--centres", "centres", type=click.Path(dir_okay=False), default=None,
               help="Measured camera centres (CSV photo,X,Y,Z,sx,sy,sz), as observations.")
+@click.option("--datum", "datum", type=click.Choice(["points", "photos"]), default="points",
+              show_default=True, help="Without control (a free network): the inner "
+              "constraints over the points or over the photos' centres (the minimum trace "
+              "of their covariance).")
+@click.option("--covariance", "covariance", default=None, metavar="IDS",
+              help="Photos and points (comma-separated ids) whose full covariance, with "
+              "the cross blocks, the record keeps (\"covariance\").")
 @options.sigma_image_opt
 @options.sigma0_opt
 @options.alpha_opt
@@ -128,7 +136,8 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     FILE is the long form photo, point, x, y (and optionally sigma), image
     coordinates reduced to the principal point; the principal distance from
     --focal, the camera file or a '# focal: C' line.  Without --control the
-    block is a free network (inner constraints over the points).  Exit 1 when
+    block is a free network (inner constraints over the points, or the photos'
+    centres with --datum photos).  Exit 1 when
     the adjustment does not converge or the block cannot be adjusted.
     """
     from roorient.bundle import run_bundle
@@ -173,7 +182,9 @@ def bundle(ctx: click.Context, **_: Any) -> int:
                          snoop=bool(s["snoop"]), robust=robust, angle_unit=settings.angle_unit(s),
                          levels=Levels(**{k: s[k] for k in ("alpha", "alpha0", "beta")
                                           if s[k] is not None}),
-                         warnings=warnings)
+                         datum=s["datum"] or "points", warnings=warnings,
+                         covariance=tuple(x.strip() for x in (s["covariance"] or "").split(",")
+                                          if x.strip()))
     except ModelError as exc:
         settings.error(f"{obs.source}: {exc.message}")
         return 1
