@@ -247,12 +247,12 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
         [[b.points[k] for k in kept.tolist()], [b.roles[k] for k in kept.tolist()],
          n_rays[kept].tolist()], [*sol.xyz[kept].T, *spt[kept].T])
     out: dict[str, Any] = clean(rec)
-    keys = []
-    for k in out:  # the record's order: points after photos, observations after warnings
-        keys += [k, *(["points"] if k == "photos" else []),
-                 *([n for n in ("observations",) if n in big] if k == "warnings" else [])]
+    keys: list[str] = []
+    for name in out:  # the record's order: points after photos, observations after warnings
+        keys += [name, *(["points"] if name == "photos" else []),
+                 *([n for n in ("observations",) if n in big] if name == "warnings" else [])]
     out.update(big)
-    return {k: out[k] for k in keys}
+    return {name: out[name] for name in keys}
 
 
 def _covariance(cov: ChosenCovariance, f: float) -> dict[str, Any]:
