@@ -5,7 +5,9 @@ adjustment of the same block in the same run (issue 23).
     OPENBLAS_NUM_THREADS=1 python benchmarks/bundle.py [STRIPS,PHOTOS ...]
 
 Default blocks 2,50 5,40 10,100 (100, 200 and 1000 photos of roorient.bundle.simulate:
-c = 152 mm, 1:10 000, 60 % / 30 %, relief, perimeter control held fixed, 5 µm noise).
+c = 152 mm, 1:10 000, 60 % / 30 %, relief, ground points every SPACING = 300 m (the
+issue's 10 x 100 block: about 16 000 points and 50 000 image points), perimeter control
+held fixed, 5 µm noise).
 For each block the files are written (obs.csv with the image points, control.csv) and
 the command
 
@@ -41,11 +43,12 @@ from roorient.bundle.block import build_block
 from roorient.bundle.simulate import simulate_block
 
 SIGMA = 0.005  # mm
+SPACING = 300.0  # m between the ground points
 
 
 def write_block(folder: Path, strips: int, photos: int):  # noqa: ANN201
     """obs.csv and control.csv of the simulated block (5 µm noise, seed 1)."""
-    sb = simulate_block(strips, photos)
+    sb = simulate_block(strips, photos, spacing=SPACING)
     rng = np.random.default_rng(1)
     obs = replace(sb.obs, x=sb.obs.x + rng.normal(0, SIGMA, len(sb.obs.x)),
                   y=sb.obs.y + rng.normal(0, SIGMA, len(sb.obs.y)))

@@ -67,6 +67,7 @@ def colmap_solve(b, c, angles, centres, xyz):  # noqa: ANN001, ANN201
         cfg.add_constant_point(pid[k])
     opt = pycolmap.BundleAdjustmentOptions()
     opt.refine_focal_length = opt.refine_principal_point = opt.refine_extra_params = False
+    opt.print_summary = False
     so = opt.ceres.solver_options
     so.function_tolerance = so.gradient_tolerance = so.parameter_tolerance = 1e-16
     so.max_num_iterations = 200

@@ -195,3 +195,43 @@ def test_the_cli_datum_and_covariance_options(tmp_path):
                           "nope"], capture_output=True, text=True)
     assert bad.returncode == 2 and "nope is not a photo or a point" in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1
+
+
+def _prim_by_scanning(b):
+    """The spanning tree by the O(K^2) scan the heap replaced: every step looks at every
+    (placed, new) pair for the most placed points in common, then the most shared; ties
+    to the earliest placed photo, then the first new one."""
+    from roorient.bundle.approximations import MIN_PAIR, MIN_TRANSFER
+
+    k = len(b.photos)
+    sets = [set(b.point[b.photo == j].tolist()) for j in range(k)]
+    shared = np.array([[len(sets[a] & sets[c]) if a != c else 0 for c in range(k)]
+                       for a in range(k)])
+    placed = [int(np.argmax(shared.sum(axis=1)))]
+    known: set[int] = set()
+    tree = []
+    while len(placed) < k:
+        best = None
+        for a in placed:
+            for c in np.flatnonzero(shared[a] >= MIN_PAIR).tolist():
+                if c in placed:
+                    continue
+                n_t = len(sets[a] & sets[c] & known)
+                key = (n_t if known else 0, int(shared[a, c]))
+                if (known and n_t < MIN_TRANSFER) or (best is not None and key <= best[0]):
+                    continue
+                best = (key, a, c)
+        _, a, c = best
+        known |= sets[a] & sets[c]
+        placed.append(c)
+        tree.append((a, c))
+    return tuple(tree)
+
+
+@pytest.mark.parametrize("strips,photos", [(3, 8), (4, 6)])
+def test_the_approximations_tree_from_the_heap_is_prims(strips, photos):
+    from roorient.bundle.approximations import approximate
+
+    sb = simulate_block(strips, photos)
+    b = build_block(sb.obs, sb.c, sb.control)
+    assert approximate(b).tree == _prim_by_scanning(b)
