@@ -5,9 +5,10 @@ adjustment of the same block in the same run (issue 23).
     OPENBLAS_NUM_THREADS=1 python benchmarks/bundle.py [STRIPS,PHOTOS ...]
 
 Default blocks 2,50 5,40 10,100 (100, 200 and 1000 photos of roorient.bundle.simulate:
-c = 152 mm, 1:10 000, 60 % / 30 %, relief, ground points every SPACING = 300 m (the
-issue's 10 x 100 block: about 16 000 points and 50 000 image points), perimeter control
-held fixed, 5 µm noise).
+c = 152 mm, 1:10 000, 60 % / 30 %, relief, ground points every SPACING = 250 m: the
+10 x 100 block has about 24 000 points and 67 000 image points, near the issue's 16 000
+and 50 000 (at 300 m the automatic approximations find too few shared points between
+neighbours), perimeter control held fixed, 5 µm noise).
 For each block the files are written (obs.csv with the image points, control.csv) and
 the command
 
@@ -43,7 +44,7 @@ from roorient.bundle.block import build_block
 from roorient.bundle.simulate import simulate_block
 
 SIGMA = 0.005  # mm
-SPACING = 300.0  # m between the ground points
+SPACING = 250.0  # m between the ground points
 
 
 def write_block(folder: Path, strips: int, photos: int):  # noqa: ANN201

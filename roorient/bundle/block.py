@@ -44,11 +44,14 @@ class Block:
     centres_w: np.ndarray  # (K, 3) their weights (0: none)
     source: str
     unit: str
-    datum: str = "points"  # a free network's inner constraints: over "points" or "photos"
 
     @property
     def n_rays(self) -> np.ndarray:
         return np.bincount(self.point, minlength=len(self.points))
+
+    #: a free network's inner constraints: the minimum trace over "points" or "photos"
+    #: (a field with a default, so after the others)
+    datum: str = "points"
 
 
 def _prune(photos: list[str], points: list[str], warnings: list[str]

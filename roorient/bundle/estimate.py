@@ -10,7 +10,7 @@ M = R3(kappa) R2(phi) R1(omega), object to image) and X, Y, Z of every point.
 
 Datum: the control (and the centres) when they determine it; without any, a free
 network with the minimum trace over the points (``normals.inner_constraints``) or, with
-``datum="photos"``, over the projection centres (``normals.photo_constraints``).
+``Block.datum`` "photos", over the projection centres (``normals.photo_constraints``).
 
 Gauss-Newton with damping: a step that raises v^T P v is halved (at most 20 times)
 before it is taken.  Converged when no element changes by more than ``tol`` (radians;
@@ -74,7 +74,6 @@ class Solution:
     rejected: tuple[tuple[str, int, int], ...]  # snooped: (kind, index, coordinate)
     dropped: np.ndarray  # (P,) bool: points left with fewer than two rays by snooping
     ties: tuple[int, ...] = ()  # observations indistinguishable from the largest test
-    datum: str = "points"  # a free network's inner constraints: over "points" or "photos"
 
     @property
     def s0(self) -> float:
@@ -139,14 +138,11 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                   sigma0: float | None = None, levels: Levels | None = None,
                   tol: float = 1e-12, max_iter: int = 50, snoop: bool = False,
                   active: np.ndarray | None = None, factor: np.ndarray | None = None,
-                  rejected: tuple[tuple[str, int, int], ...] = (),
-                  datum: str | None = None) -> Solution:
+                  rejected: tuple[tuple[str, int, int], ...] = ()) -> Solution:
     """Adjust the block from the approximations (see the module docstring).  ``active``
     (n,) leaves image points out (a point then left with one ray is left out too),
-    ``factor`` (n,) multiplies the image points' weights (robust IRLS), ``datum``
-    ("points" or "photos"; default the block's) chooses a free network's inner
-    constraints."""
-    datum = b.datum if datum is None else datum
+    ``factor`` (n,) multiplies the image points' weights (robust IRLS); a free
+    network's inner constraints are those of ``b.datum``."""
     active = np.ones(len(b.photo), bool) if active is None else np.array(active, bool)
     dropped = np.bincount(b.point[active], minlength=len(b.points)) < 2
     active &= ~dropped[b.point]
@@ -154,7 +150,7 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
     rejected_l = list(rejected)
     while True:
         sol = _adjust_once(b, angles, centres, xyz, active, dropped, w_known, sigma0,
-                           levels, tol, max_iter, factor, datum)
+                           levels, tol, max_iter, factor)
         rejected = tuple(rejected_l)
         if not snoop or not sol.converged:
             return replace(sol, rejected=tuple(rejected))
@@ -191,8 +187,9 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
 def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarray,
                  active: np.ndarray, dropped: np.ndarray, w_known: np.ndarray,
                  sigma0: float | None, levels: Levels | None, tol: float, max_iter: int,
-                 factor: np.ndarray | None = None, datum: str = "points") -> Solution:
+                 factor: np.ndarray | None = None) -> Solution:
     free = _datum_check(b, w_known)
+    datum = b.datum
     fixed = b.fixed | dropped[:, None]
     st = structure(b.photo[active], b.point[active], len(b.photos), len(b.points))
     p_own = 1.0 / b.sigma[active] ** 2
@@ -244,9 +241,8 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
     except np.linalg.LinAlgError:
         raise ModelError("the normal equations are singular: the block does not determine "
                          "every photo and point (check the ties and the control)") from None
-    sol = _statistics(b, st, angles, centres, xyz, v, p, ex, cof, free, sigma0, levels,
-                      it, converged, halvings, active, w_known, dropped)
-    return replace(sol, datum=datum)
+    return _statistics(b, st, angles, centres, xyz, v, p, ex, cof, free, sigma0, levels,
+                       it, converged, halvings, active, w_known, dropped)
 
 
 def _statistics(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray,

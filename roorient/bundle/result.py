@@ -158,7 +158,7 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
     datum = ({"kind": "free network", "over": "points", "text": "no control: inner "
               "constraints, the minimum trace of the points' covariance (shifts, rotations "
               "and scale about their centroid); the std are those of the block's shape"}
-             if sol.free and sol.datum == "points" else
+             if sol.free and b.datum == "points" else
              {"kind": "free network", "over": "photos", "text": "no control: inner "
               "constraints, the minimum trace of the projection centres' covariance "
               "(shifts, rotations and scale about their centroid); the std are those of "
