@@ -3,7 +3,8 @@
 ``run_bundle`` is the pipeline: index the block (``block``), find the approximations
 (``approximations``, or an --approx table of exterior orientations), adjust
 (``estimate``) and keep the result (``result``).  The normal equations are reduced to the
-photos in ``normals``; ``simulate`` makes test blocks.
+photos in ``normals`` and factored in their sparse structure in ``factor``; ``simulate``
+makes test blocks.
 """
 
 from __future__ import annotations
