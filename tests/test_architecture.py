@@ -24,8 +24,6 @@ LIBRARY_THIRD_PARTY: dict[str, set[str] | None] = {
     "yaml": {"roorient.io.manifest", "roorient.io.camera", "roorient.io.yaml_guard"},  # readers
     # an optional accelerator with a fallback giving the same text (tests/test_record_spelling)
     "orjson": {"roorient.template"},
-    # sparse ordering of the bundle's reduced system (inside functions: adjust needs none)
-    "scipy": {"roorient.bundle.factor"},
 }
 
 

@@ -1,8 +1,8 @@
 """The bundle's reduced camera system in its sparse structure (roorient.bundle.factor):
 its solves and selected inverse equal the dense ones on blocks of one and of several
 groups, with and without the free network's border; the covariance of chosen photos and
-points equals the dense inverse's; scipy is imported by the bundle only, never by
-``roorient adjust``."""
+points equals the dense inverse's; the photos' ordering is as narrow as scipy's reverse
+Cuthill-McKee, and nothing imports scipy."""
 
 from __future__ import annotations
 
@@ -109,10 +109,15 @@ def test_the_covariance_of_chosen_photos_and_points_equals_the_dense_inverse():
         cof.photo_pair(0, k - 1)  # the first and last photos share no point
 
 
-def test_the_bundle_imports_scipy_and_adjust_does_not():
+def test_neither_adjust_nor_the_bundle_imports_scipy():
+    """The library is numpy only: the bundle orders its photos itself."""
     code = (
         "import sys\n"
         "from roorient.cli.main import main\n"
+        "from roorient.bundle import run_bundle\n"
+        "from roorient.bundle.simulate import simulate_block\n"
+        "sb = simulate_block(2, 4)\n"
+        "run_bundle(sb.obs, sb.c, control=sb.control)\n"
         "try:\n"
         f"    main(['adjust', {str(SAMPLES / 'strip.csv')!r}, '--format', 'jsonl'])\n"
         "except SystemExit as e:\n"
@@ -123,17 +128,29 @@ def test_the_bundle_imports_scipy_and_adjust_does_not():
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    code = (
-        "import sys\n"
-        "from roorient.bundle import run_bundle\n"
-        "from roorient.bundle.simulate import simulate_block\n"
-        "assert 'scipy' not in sys.modules\n"
-        "sb = simulate_block(2, 4)\n"
-        "run_bundle(sb.obs, sb.c, control=sb.control)\n"
-        "sys.exit(0 if 'scipy.sparse.csgraph' in sys.modules else 1)\n"
-    )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr
+
+
+@pytest.mark.parametrize("strips,photos", [(3, 8), (5, 12), (4, 40)])
+def test_the_ordering_is_as_narrow_as_scipys_reverse_cuthill_mckee(strips, photos):
+    sparse = pytest.importorskip("scipy.sparse")
+    csgraph = pytest.importorskip("scipy.sparse.csgraph")
+    from roorient.bundle.factor import order
+
+    sb = simulate_block(strips, photos, spacing=400.0)
+    b = build_block(sb.obs, sb.c, sb.control)
+    st = nm.structure(b.photo, b.point, len(b.photos), len(b.points))
+    pa, pb, _, _ = st.photo_pairs
+    k = len(b.photos)
+    pos = order(k, pa, pb)
+    assert sorted(pos.tolist()) == list(range(k))
+    g = sparse.csr_matrix((np.ones(len(pa)), (pa, pb)), shape=(k, k))
+    perm = csgraph.reverse_cuthill_mckee(g, symmetric_mode=True)
+    ref = np.empty(k, int)
+    ref[perm] = np.arange(k)
+    width = int(np.abs(pos[pa] - pos[pb]).max())
+    assert width <= int(np.abs(ref[pa] - ref[pb]).max())
+    if strips == 4:  # long strips: across them, far narrower than strip by strip
+        assert width < int(np.abs(pa - pb).max()) / 2
 
 
 def test_datum_over_the_photos_is_the_minimum_trace_of_the_centres():

@@ -6,10 +6,11 @@ point (a = b included) and, for a free network, the d = 7 bordering rows of the 
 constraints (B: 6K x 7, D: 7 x 7); d = 0 otherwise.
 
 1. **Ordering.** The photos are renumbered by reverse Cuthill-McKee on the graph of
-   photos that share a point (``scipy.sparse.csgraph.reverse_cuthill_mckee``): strips
-   of a block come out in a narrow band.  With the band's width w (in photos), groups
-   of ``bs = max(w, 2)`` consecutive photos make S block tridiagonal (a pair of photos
-   sharing a point lies in one group or in two neighbouring ones).  Empty photos
+   photos that share a point (``order``; the photos' own order if its band is
+   narrower): strips of a block come out in a narrow band.  With the band's width w
+   (in photos), groups of ``bs = max(w, 2)`` consecutive photos make S block
+   tridiagonal (a pair of photos sharing a point lies in one group or in two
+   neighbouring ones).  Empty photos
    (identity blocks, coupled to nothing) are put in front so that every group has bs
    photos and the last one is full (a free network's datum needs two photos there:
    every leading principal block is then the system with at least two photos held,
@@ -197,14 +198,39 @@ class SelectedInverse:
 
 
 def order(k: int, pair_a: np.ndarray, pair_b: np.ndarray) -> np.ndarray:
-    """The photos' positions (K,) by reverse Cuthill-McKee on the sharing graph."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import reverse_cuthill_mckee
-
-    g = csr_matrix((np.ones(len(pair_a)), (pair_a, pair_b)), shape=(k, k))
-    perm = np.asarray(reverse_cuthill_mckee(g, symmetric_mode=True))
+    """The photos' positions (K,) by reverse Cuthill-McKee on the sharing graph: each
+    component from a photo of least degree, breadth first, the neighbours in order of
+    degree (then index), the whole order reversed (Cuthill & McKee 1969; George 1971).
+    Plain Python over K photos: importing scipy.sparse.csgraph for it costs about a
+    second, more than the ordering of 1000 photos."""
+    off = pair_a != pair_b
+    a, b = pair_a[off], pair_b[off]
+    deg = np.bincount(a, minlength=k)
+    srt = np.lexsort((deg[b], a))  # by photo, its neighbours by degree (then index)
+    a, b = a[srt], b[srt]
+    start = np.searchsorted(a, np.arange(k + 1))
+    nbrs = b.tolist()
+    seen = np.zeros(k, bool)
+    out: list[int] = []
+    for s0 in np.lexsort((np.arange(k), deg)).tolist():  # least degree first
+        if seen[s0]:
+            continue
+        seen[s0] = True
+        queue = [s0]
+        head = 0
+        while head < len(queue):
+            u = queue[head]
+            head += 1
+            for w in nbrs[start[u]:start[u + 1]]:
+                if not seen[w]:
+                    seen[w] = True
+                    queue.append(w)
+        out.extend(queue)
     pos = np.empty(k, int)
-    pos[perm] = np.arange(k)
+    pos[np.array(out[::-1], int)] = np.arange(k)
+    own = np.arange(k)  # the photos' own order (strip by strip) when its band is narrower
+    if np.abs(own[a] - own[b]).max(initial=0) < np.abs(pos[a] - pos[b]).max(initial=0):
+        return own
     return pos
 
 
