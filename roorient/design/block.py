@@ -107,7 +107,9 @@ class Prediction:
         out: dict[str, Any] = {"image_scale_unit": unit, "held": held}
         for j, a in enumerate("XYZ"):
             s = self.point_std[:, j]
-            k = int(np.argmax(s))
+            # ties of a symmetric block to the first point: not chosen by roundoff
+            top = np.flatnonzero(s >= np.nanmax(s) * (1.0 - 1e-9))
+            k = int(top[0]) if len(top) else int(np.argmax(s))
             out["s" + a] = {"rms": _rms(s), "max": float(s[k]),
                             "rms_image_scale": _rms(s) / unit,
                             "max_image_scale": float(s[k]) / unit,

@@ -67,6 +67,18 @@ def _located(sol: Solution) -> tuple[bool, str | None]:
     return True, None
 
 
+def _first_min(r: np.ndarray) -> int:
+    """The first of the smallest redundancy numbers (within 1e-9: r of a symmetric block
+    ties, often at 0, and rounding must not choose)."""
+    return int(np.flatnonzero(r <= np.nanmin(r) + 1e-9)[0])
+
+
+def _first_max(v: np.ndarray) -> int:
+    """The first of the largest values (within 1e-9 relative; NaN never)."""
+    top = np.flatnonzero(v >= np.nanmax(v) * (1.0 - 1e-9))
+    return int(top[0]) if len(top) else int(np.nanargmax(v))
+
+
 def reliability(sol: Solution, scale: float) -> dict[str, Any]:
     b, s = sol.block, sol.stats
     r, mdb = s.r[0], s.mdb[0]
@@ -76,7 +88,7 @@ def reliability(sol: Solution, scale: float) -> dict[str, Any]:
     img = np.flatnonzero((kinds <= 1) & (np.array(b.roles)[st_point[index[:, 0] * (
         kinds <= 1)]] == "tie"))
     if len(img):
-        k = img[np.argmin(r[img])]
+        k = img[_first_min(r[img])]
         j = int(index[k, 0])
         out["tie_min_r"] = {"r": float(r[k]), "photo": b.photos[st_photo[j]],
                             "point": b.points[st_point[j]], "coordinate": "xy"[index[k, 1]]}
@@ -85,16 +97,16 @@ def reliability(sol: Solution, scale: float) -> dict[str, Any]:
     allimg = np.flatnonzero(kinds <= 1)
     out["image_uncontrolled"] = int(s.uncontrolled[0, allimg].sum())
     fin = allimg[~s.uncontrolled[0, allimg] & np.isfinite(mdb[allimg])]
-    k = fin[np.argmax(mdb[fin])] if len(fin) else allimg[0]
+    k = fin[_first_max(mdb[fin])] if len(fin) else allimg[0]
     out["image_max_mdb"] = {"mdb": float(mdb[k]), "object": float(mdb[k]) * scale / 1000.0,
                             "photo": b.photos[st_photo[index[k, 0]]],
                             "point": b.points[st_point[index[k, 0]]]}
     ctrl = np.flatnonzero(kinds == 2)
     if len(ctrl):
-        k = ctrl[np.argmin(r[ctrl])]
+        k = ctrl[_first_min(r[ctrl])]
         out["control_min_r"] = {"r": float(r[k]), "point": b.points[index[k, 0]],
                                 "coordinate": AXES[index[k, 1]]}
-        k = ctrl[np.nanargmax(mdb[ctrl])]
+        k = ctrl[_first_max(mdb[ctrl])]
         out["control_max_mdb"] = {"mdb": float(mdb[k]), "point": b.points[index[k, 0]],
                                   "coordinate": AXES[index[k, 1]]}
         ok, which = _located(sol)
@@ -106,7 +118,7 @@ def reliability(sol: Solution, scale: float) -> dict[str, Any]:
         out["control_not_located"] = None
     cen = np.flatnonzero(kinds == 3)
     if len(cen):
-        k = cen[np.nanargmax(mdb[cen])]
+        k = cen[_first_max(mdb[cen])]
         out["centres_max_mdb"] = {"mdb": float(mdb[k]), "photo": b.photos[index[k, 0]],
                                   "coordinate": AXES[index[k, 1]]}
         out["centres_min_r"] = float(r[cen].min())
