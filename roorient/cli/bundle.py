@@ -168,6 +168,9 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     if focal is None:
         raise click.UsageError("no principal distance; expected --focal C, --camera or a "
                                "'# focal: C' line in FILE")
+    from roorient.plausible import observation_warnings
+
+    warnings += observation_warnings(obs, focal)
     control = read_control(s["control"], s["control_axes"]) if s["control"] else None
     centres = read_centres(s["centres"], warnings=warnings) if s["centres"] else None
     approx = read_exterior(s["approx"], warnings=warnings) if s["approx"] else None
@@ -186,8 +189,12 @@ def bundle(ctx: click.Context, **_: Any) -> int:
                          datum=s["datum"] or "points", warnings=warnings,
                          covariance=tuple(x.strip() for x in (s["covariance"] or "").split(",")
                                           if x.strip()))
-    except ModelError as exc:
+    except ModelError as exc:  # exit 1: -o keeps its old target (docs/output.md)
         settings.error(f"{obs.source}: {exc.message}")
+        nothing = Output(s["output"], inputs=(s["file"],))
+        nothing.keep("the block was not adjusted")
+        with nothing:
+            pass
         return 1
     for w in warnings:
         settings.warn(w)
@@ -200,7 +207,10 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     if rec["status"] != "ok":
         settings.error(rec["error"])
     fmt_name = settings.text_format(s)
-    with Output(s["output"], inputs=(s["file"],)) as out:
+    out_ctx = Output(s["output"], inputs=(s["file"],))
+    if rec["status"] != "ok":  # nothing succeeded: -o keeps its old target
+        out_ctx.keep("the block was not adjusted")
+    with out_ctx as out:
         if not write_data(out, rec, fmt_name, lambda: rows(rec, s["csv_what"])):
             render(console(out), rec)
     return 0 if rec["status"] == "ok" else 1
