@@ -52,6 +52,10 @@ class Block:
     def n_rays(self) -> np.ndarray:
         return np.bincount(self.point, minlength=len(self.points))
 
+    #: a free network's inner constraints: the minimum trace over "points" or "photos"
+    #: (a field with a default, so after the others)
+    datum: str = "points"
+
 
 def _prune(photos: list[str], points: list[str], warnings: list[str]
            ) -> np.ndarray:

@@ -9,7 +9,8 @@ elements of every photo (X, Y, Z of the centre; omega, phi, kappa of
 M = R3(kappa) R2(phi) R1(omega), object to image) and X, Y, Z of every point.
 
 Datum: the control (and the centres) when they determine it; without any, a free
-network with the minimum trace over the points (``normals.inner_constraints``).
+network with the minimum trace over the points (``normals.inner_constraints``) or, with
+``Block.datum`` "photos", over the projection centres (``normals.photo_constraints``).
 
 Gauss-Newton with damping: a step that raises v^T P v is halved (at most 20 times)
 before it is taken.  Converged when no element changes by more than ``tol`` (radians;
@@ -36,6 +37,7 @@ from roorient.bundle.normals import (
     Structure,
     cofactors,
     inner_constraints,
+    photo_constraints,
     reduce,
     solve_step,
     structure,
@@ -94,11 +96,12 @@ class Solution:
 
 
 def _extra(b: Block, xyz: np.ndarray, centres: np.ndarray, w_known: np.ndarray,
-           free: bool, fixed: np.ndarray | None = None) -> Extra:
+           free: bool, fixed: np.ndarray | None = None, datum: str = "points") -> Extra:
     pv = np.where(w_known > 0, xyz - np.nan_to_num(b.known), 0.0)
     cv = np.where(b.centres_w > 0, centres - np.nan_to_num(b.centres), 0.0)
     return Extra(w_known, pv, b.centres_w, cv, b.fixed if fixed is None else fixed,
-                 inner_constraints(xyz) if free else None)
+                 inner_constraints(xyz) if free and datum == "points" else None,
+                 photo_constraints(centres) if free and datum == "photos" else None)
 
 
 def _residuals(b: Block, st: Structure, angles: np.ndarray, centres: np.ndarray,
@@ -144,7 +147,8 @@ def adjust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
                   rejected: tuple[tuple[str, int, int], ...] = ()) -> Solution:
     """Adjust the block from the approximations (see the module docstring).  ``active``
     (n,) leaves image points out (a point then left with one ray is left out too),
-    ``factor`` (n,) multiplies the image points' weights (robust IRLS)."""
+    ``factor`` (n,) multiplies the image points' weights (robust IRLS); a free
+    network's inner constraints are those of ``b.datum``."""
     active = np.ones(len(b.photo), bool) if active is None else np.array(active, bool)
     dropped = np.bincount(b.point[active], minlength=len(b.points)) < 2
     active &= ~dropped[b.point]
@@ -191,6 +195,7 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
                  sigma0: float | None, levels: Levels | None, tol: float, max_iter: int,
                  factor: np.ndarray | None = None) -> Solution:
     free = _datum_check(b, w_known)
+    datum = b.datum
     fixed = b.fixed | dropped[:, None]
     st = structure(b.photo[active], b.point[active], len(b.photos), len(b.points))
     p_own = 1.0 / b.sigma[active] ** 2
@@ -202,7 +207,7 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
     scale = float(np.mean(np.linalg.norm(centres[st.photo] - xyz[st.point], axis=1)))
     converged, halvings, it = False, 0, 0
     pr, v = _residuals(b, st, angles, centres, xyz, active)
-    ex = _extra(b, xyz, centres, w_known, free, fixed)
+    ex = _extra(b, xyz, centres, w_known, free, fixed, datum)
     cost = _cost(v, p, ex)
     for it in range(1, max_iter + 1):  # noqa: B007
         try:
@@ -216,7 +221,7 @@ def _adjust_once(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndar
         for _ in range(MAX_HALVINGS):
             a2, c2, x2 = angles + t * dc[:, 3:], centres + t * dc[:, :3], xyz + t * dp
             pr2, v2 = _residuals(b, st, a2, c2, x2, active)
-            ex2 = _extra(b, x2, c2, w_known, free, fixed)
+            ex2 = _extra(b, x2, c2, w_known, free, fixed, datum)
             cost2 = _cost(v2, p, ex2)
             if np.isfinite(cost2) and cost2 <= cost * (1 + 1e-9) + 1e-300:
                 break

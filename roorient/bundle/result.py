@@ -27,6 +27,7 @@ Object lengths in the control's unit (m; a free network: the scale of its approx
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -49,12 +50,23 @@ AXES = ("X", "Y", "Z")
 
 
 @dataclass(frozen=True)
+class ChosenCovariance:
+    """The full covariance (s0^2 Q) of chosen photos (6 each: X, Y, Z, omega, phi, kappa
+    in radians) and points (3 each), in that order, with every cross block."""
+
+    photos: tuple[str, ...]
+    points: tuple[str, ...]
+    matrix: np.ndarray
+
+
+@dataclass(frozen=True)
 class BundleResult:
     solution: Solution
     approx_source: str  # "automatic" or the --approx file
     tree: tuple[tuple[int, int], ...]
     warnings: tuple[str, ...]
     angle_unit: str = "rad"
+    covariance: ChosenCovariance | None = None
 
     @property
     def status(self) -> str:
@@ -144,9 +156,14 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
     spt = sol.point_std()
     n_pts_photo = np.bincount(b.photo[sol.active], minlength=len(b.photos))
     n_rays = np.bincount(b.point[sol.active], minlength=len(b.points))
-    datum = ({"kind": "free network", "text": "no control: inner constraints, the minimum "
-              "trace of the points' covariance (shifts, rotations and scale about their "
-              "centroid); the std are those of the block's shape"} if sol.free else
+    datum = ({"kind": "free network", "over": "points", "text": "no control: inner "
+              "constraints, the minimum trace of the points' covariance (shifts, rotations "
+              "and scale about their centroid); the std are those of the block's shape"}
+             if sol.free and b.datum == "points" else
+             {"kind": "free network", "over": "photos", "text": "no control: inner "
+              "constraints, the minimum trace of the projection centres' covariance "
+              "(shifts, rotations and scale about their centroid); the std are those of "
+              "the block's shape"} if sol.free else
              {"kind": "control", "text": "the control (and the measured centres) with their "
               "sigmas; control without sigmas held fixed"})
     rec: dict[str, Any] = {
@@ -186,23 +203,19 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
                     **{"s" + a: float(sp[j, 3 + i]) * f
                        for i, a in enumerate(("omega", "phi", "kappa"))},
                     "n_points": int(n_pts_photo[j])} for j, ph in enumerate(b.photos)],
-        "points": [{"point": pt, "role": b.roles[k], "n_rays": int(n_rays[k]),
-                    **{a: float(sol.xyz[k, i]) for i, a in enumerate(AXES)},
-                    **{"s" + a: float(spt[k, i]) for i, a in enumerate(AXES)}}
-                   for k, pt in enumerate(b.points) if not sol.dropped[k]],
         "control": [], "centres": [], "rejected": [], "warnings": list(res.warnings),
     }
+    big: dict[str, list[dict[str, Any]]] = {}  # the long lists, made clean by columns
     if residuals:
         t = _obs_table(sol)
         rows = np.flatnonzero(sol.active)
-        rec["observations"] = [
-            {"photo": b.photos[b.photo[row]], "point": b.points[b.point[row]],
-             "line": b.lines[row] if b.lines else None,
-             "vx": float(sol.v[i, 0]), "vy": float(sol.v[i, 1]),
-             "rx": float(t["r"][i, 0]), "ry": float(t["r"][i, 1]),
-             "wx": float(t["w"][i, 0]), "wy": float(t["w"][i, 1]),
-             "mdbx": float(t["mdb"][i, 0]), "mdby": float(t["mdb"][i, 1])}
-            for i, row in enumerate(rows)]
+        big["observations"] = _table(
+            ("photo", "point", "line", "vx", "vy", "rx", "ry", "wx", "wy", "mdbx", "mdby"),
+            [[b.photos[j] for j in b.photo[rows].tolist()],
+             [b.points[j] for j in b.point[rows].tolist()],
+             [b.lines[j] for j in rows.tolist()] if b.lines else [None] * len(rows)],
+            [sol.v[:, 0], sol.v[:, 1], t["r"][:, 0], t["r"][:, 1], t["w"][:, 0],
+             t["w"][:, 1], t["mdb"][:, 0], t["mdb"][:, 1]])
     for k in np.flatnonzero(sol.kinds >= 2):
         i, c = sol.index[k]
         row = {"coordinate": AXES[c], "r": float(s.r[0, k]), "w": float(s.w[0, k]),
@@ -224,6 +237,8 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
             "rmse": {a: float(np.sqrt(np.mean(e[:, i] ** 2))) for i, a in enumerate(AXES)},
             "predicted": {a: float(np.sqrt(np.mean(spt[chk, i] ** 2)))
                           for i, a in enumerate(AXES)}}
+    if res.covariance is not None:
+        rec["covariance"] = _covariance(res.covariance, f)
     for kind, i, c in sol.rejected:
         if kind == "image":
             rec["rejected"].append({"kind": "image", "photo": b.photos[b.photo[i]],
@@ -232,5 +247,35 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
         else:
             rec["rejected"].append({"kind": "control", "photo": None, "point": b.points[i],
                                     "coordinate": AXES[c], "line": None})
+    kept = np.flatnonzero(~sol.dropped)
+    big["points"] = _table(
+        ("point", "role", "n_rays", "X", "Y", "Z", "sX", "sY", "sZ"),
+        [[b.points[k] for k in kept.tolist()], [b.roles[k] for k in kept.tolist()],
+         n_rays[kept].tolist()], [*sol.xyz[kept].T, *spt[kept].T])
     out: dict[str, Any] = clean(rec)
-    return out
+    keys: list[str] = []
+    for name in out:  # the record's order: points after photos, observations after warnings
+        keys += [name, *(["points"] if name == "photos" else []),
+                 *([n for n in ("observations",) if n in big] if name == "warnings" else [])]
+    out.update(big)
+    return {name: out[name] for name in keys}
+
+
+def _covariance(cov: ChosenCovariance, f: float) -> dict[str, Any]:
+    """The record's covariance: its unknowns in order and the matrix, lengths in
+    units.length, angles in units.angle (f: radians to it)."""
+    names = ([{"photo": p, "element": e} for p in cov.photos
+              for e in ("X", "Y", "Z", "omega", "phi", "kappa")]
+             + [{"point": p, "element": e} for p in cov.points for e in AXES])
+    scale = np.array([f if n["element"] in ("omega", "phi", "kappa") else 1.0
+                      for n in names])
+    return {"unknowns": names, "matrix": (cov.matrix * scale[:, None] * scale[None, :])}
+
+
+def _table(keys: tuple[str, ...], plain: list[list[Any]], numbers: list[np.ndarray]
+           ) -> list[dict[str, Any]]:
+    """Rows of a long list: ``plain`` columns as they are, ``numbers`` as floats with
+    NaN/inf as None (``roorient.record.clean``'s rule, by columns: fast for big blocks)."""
+    cols = plain + [[v if math.isfinite(v) else None for v in np.asarray(c, float).tolist()]
+                    for c in numbers]
+    return [dict(zip(keys, row)) for row in zip(*cols)]
