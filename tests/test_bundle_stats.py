@@ -94,9 +94,15 @@ def test_the_table_heads_the_test_w_or_tau(tmp_path, capsys):
     assert "wx" in head and "wy" in head and "τ" not in head
 
 
-def _one_error_line(err):
+def _one_error_line(err, output=None):
+    """The one line of the cause; with -o FILE, the line of docs/output.md's rule after
+    it ("...; FILE left unchanged")."""
     lines = [line for line in err.splitlines() if line.startswith("roorient: error:")]
-    assert len(lines) == 1 and "Traceback" not in err, err
+    assert "Traceback" not in err, err
+    if output is not None:
+        assert len(lines) == 2 and lines[1].endswith(f"{output} left unchanged"), err
+        lines = lines[:1]
+    assert len(lines) == 1, err
     return lines[0]
 
 
@@ -112,7 +118,7 @@ def test_a_block_split_in_two_is_exit_1_in_one_line(tmp_path, capsys):
     code, out, err = run(["bundle", str(f), "--control", str(c), "--format", "json",
                           "-o", str(out_file)], capsys)
     assert code == 1 and out == ""
-    assert "falls apart into 2 groups" in _one_error_line(err)
+    assert "falls apart into 2 groups" in _one_error_line(err, out_file)
     assert out_file.read_text(encoding="utf-8") == "old"  # -o not damaged
 
 
