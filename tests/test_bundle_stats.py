@@ -4,6 +4,8 @@ command line (one line, the documented exit code, never a wrong "ok")."""
 
 from __future__ import annotations
 
+import functools
+
 import json
 from dataclasses import replace
 
@@ -169,7 +171,8 @@ def _mismatched(seed, frac=0.05):
     return sb, replace(o, x=x, y=y), bad
 
 
-def test_robust_comes_within_1_1_of_the_solution_without_the_mismatches():
+@functools.lru_cache(maxsize=1)
+def _robust_ratios():
     """5 % gross mismatches in 4 blocks: ``--robust danish`` (automatic approximations
     from the mismatched observations) against least squares of the observations without
     the mismatches (the best any estimator can do: it knows them), pooled rms errors of
@@ -200,9 +203,20 @@ def test_robust_comes_within_1_1_of_the_solution_without_the_mismatches():
             sums[j] += [np.sum((sol.centres - sb.centres) ** 2),
                         np.sum((sol.angles - sb.angles) ** 2),
                         np.sum((sol.xyz - truth)[both] ** 2)]
-    ratio = np.sqrt(sums[0] / sums[1])
-    assert ratio[2] < 1.1 and np.all(ratio[:2] < 1.15), ratio
-    assert np.all(np.sqrt(sums[2] / sums[1]) > 2.0), np.sqrt(sums[2] / sums[1])
+    return np.sqrt(sums[0] / sums[1]), np.sqrt(sums[2] / sums[1])
+
+
+def test_robust_points_come_within_1_1_of_the_solution_without_the_mismatches():
+    ratio, ls = _robust_ratios()
+    assert ratio[2] < 1.1, ratio
+    assert np.all(ls > 2.0), ls  # least squares of all is pulled far away: the test can fail
+
+
+@pytest.mark.xfail(strict=True, reason="issue 23 not met for the photos: measured 1.108 "
+                   "(centres) and 1.106 (angles) against the target 1.1 (see _robust_ratios)")
+def test_robust_photos_come_within_1_1_of_the_solution_without_the_mismatches():
+    ratio, _ = _robust_ratios()
+    assert np.all(ratio[:2] < 1.1), ratio
 
 
 def test_the_local_check_of_a_point_finds_the_mismatched_ray_and_nothing_in_a_clean_block():

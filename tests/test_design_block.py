@@ -66,6 +66,18 @@ def test_same_block_design_and_simulate(tmp_path, run) -> None:  # noqa: ANN001
     assert len(bun["points"]) == len(rec["points"])
     st = bun["statistics"]
     assert st["m0"] == pytest.approx(1.0, abs=4 / np.sqrt(2 * st["dof"]))  # the sigma column
+    # and without --approx: the strips share one row of points (no pair across them), so
+    # the automatic approximations place each strip by its own control; same solution
+    code, out, err = run("bundle", str(tmp_path / "observations.csv"), "--control",
+                         str(tmp_path / "control.csv"), "--format", "json")
+    assert code == 0, err
+    auto = json.loads(out)
+    assert auto["approximations"]["source"] == "automatic"
+    assert len(auto["approximations"]["tree"]) < len(photos) - 1  # groups, not one tree
+    for p, q in zip(auto["points"], bun["points"]):
+        assert p["point"] == q["point"]
+        for a in "XYZ":
+            assert p[a] == pytest.approx(q[a], abs=1e-6)
 
 
 def test_gnss_centres_file(tmp_path, run) -> None:  # noqa: ANN001
@@ -225,3 +237,18 @@ def test_extreme_names_the_first_of_values_equal_but_for_rounding():
     assert extreme(np.array([1.0, 3.0, 3.0 * (1 + 1e-6), 2.0])) == 2
     assert extreme(np.array([0.5, 1e-17, 0.0, 0.2]), largest=False, atol=1e-12) == 1
     assert extreme(np.array([1.0, np.inf, 2.0, np.inf])) == 1
+
+
+def test_a_strip_its_control_cannot_place_is_named_in_one_line(tmp_path, run) -> None:  # noqa: ANN001
+    # corners only: the middle strip shares one row of points with each neighbour and
+    # sees no control, so the automatic approximations cannot place it
+    code, _, err = run("simulate", "--block", "3x6", "--control", "corners", "--out-dir",
+                       str(tmp_path), "--seed", "2")
+    assert code == 0, err
+    code, out, err = run("bundle", str(tmp_path / "observations.csv"), "--control",
+                         str(tmp_path / "control.csv"), "--format", "json")
+    assert code == 1 and out == "" and "Traceback" not in err
+    lines = [x for x in err.splitlines() if x.startswith("roorient: error:")]
+    assert len(lines) == 1, err
+    assert "no approximations for photo(s) 203, 202, 204, 201, 205, 206" in lines[0]
+    assert "give --approx" in lines[0]

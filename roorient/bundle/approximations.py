@@ -25,6 +25,13 @@
 5. With control (or measured centres) the block is brought to it by the similarity of
    ``roorient.absolute.similarity.solve_similarity``; a free network stays in the
    system of the first model (its scale: bx = the first pair's mean x-parallax).
+6. Where the tree does not reach every photo (strips whose side overlap holds one row of
+   points: no pair across them has MIN_PAIR points, and a strip could turn about that
+   row), the rest grow as further groups, each from its photo with the most shared
+   points, in a frame of its own; each group is brought to the control and centres it
+   sees by a similarity of its own (step 5, from its points intersected by its own
+   rays), and then every point is intersected from all its rays.  A photo alone, or a
+   block with neither control nor centres, has no approximations (exit 1).
 """
 
 from __future__ import annotations
@@ -105,14 +112,17 @@ def _model(b: Block, rows: dict[int, dict[int, int]], ia: int, ib: int
 
 
 def intersect_all(b: Block, rot: np.ndarray, cen: np.ndarray, photo: np.ndarray,
-                  point: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """Least-squares intersection of every point's rays (P, 3)."""
+                  point: np.ndarray, xy: np.ndarray, n_points: int | None = None
+                  ) -> np.ndarray:
+    """Least-squares intersection of every point's rays (P, 3); ``point`` indexes
+    ``n_points`` points (default: the block's)."""
     u = np.column_stack([xy, np.full(len(xy), -b.c)])
     d = np.einsum("nji,nj->ni", rot[photo], u)  # M^T u
     d /= np.linalg.norm(d, axis=1)[:, None]
     proj = np.eye(3)[None] - d[:, :, None] * d[:, None, :]
-    a = group_sum(point, proj, len(b.points))
-    r = group_sum(point, np.einsum("nij,nj->ni", proj, cen[photo]), len(b.points))
+    n = len(b.points) if n_points is None else n_points
+    a = group_sum(point, proj, n)
+    r = group_sum(point, np.einsum("nij,nj->ni", proj, cen[photo]), n)
     return np.linalg.solve(a, r[:, :, None])[:, :, 0]
 
 
@@ -138,92 +148,162 @@ def approximate(b: Block) -> Approximations:
         if n >= MIN_PAIR:
             near[a].append(c)
         total[a] += n
-    start = int(np.argmax(total))
-    rot = np.zeros((k, 3, 3))
-    cen = np.zeros((k, 3))
-    order = {start: 0}  # placed photos and their order
-    rot[start] = np.eye(3)
-    known: dict[int, np.ndarray] = {}
-    n_known: dict[tuple[int, int], int] = {}  # (a, c): their points in common placed
-    tree: list[tuple[int, int]] = []
-    failed: set[tuple[int, int]] = set()
-    heap: list[tuple[int, int, int, int, int]] = []
-
-    def offer(a: int, c: int) -> None:
-        """Candidate (placed a, new c), keyed (most placed, most shared, first a, c)."""
-        if c in order or (a, c) in failed or shared.get((a, c), 0) < MIN_PAIR:
-            return
-        n_t = n_known.get((a, c), 0)
-        if known and n_t < MIN_TRANSFER:
-            return
-        heapq.heappush(heap, (-(n_t if known else 0), -shared[a, c], order[a], c, a))
-
-    for c in near[start]:
-        offer(start, c)
-    while len(order) < k:
-        best = None
-        while heap:
-            nt, _, _, c, a = heapq.heappop(heap)
-            if c in order or (a, c) in failed or -nt != (n_known.get((a, c), 0)
-                                                          if known else 0):
-                continue  # placed since, or a stale key
-            best = (a, c)
-            break
-        if best is None:
-            left = [b.photos[j] for j in range(k) if j not in order]
-            raise ModelError("no approximations for photo(s) " + ", ".join(left[:8])
-                             + f": they share fewer than {MIN_TRANSFER} placed points with "
-                             "an oriented photo; give --approx")
-        a, c = best
-        m1, m2, base, pm, common = _model(b, rows, a, c)
-        r = rot[a].T @ m1
-        bm = pm @ r.T
-        tp = [i for i, p in enumerate(common) if p in known]
-        if known:
-            av = np.array([known[common[i]] for i in tp]) - cen[a]
-            bv = bm[tp]
-            s = float(np.sum(av * bv) / np.sum(bv * bv))
-        else:
-            s = 1.0
-        if not (np.isfinite(s) and s > 0):
-            failed.add((a, c))
-            continue
-        first = not known
-        touched: set[tuple[int, int]] = set()
-        for i, p in enumerate(common):
-            if p not in known:
-                known[p] = s * bm[i] + cen[a]
-                for u in seen_by[p]:
-                    for w in seen_by[p]:
-                        if u != w:
-                            n_known[u, w] = n_known.get((u, w), 0) + 1
-                            touched.add((u, w))
-        cen[c] = cen[a] + s * (r @ base)
-        rot[c] = m2 @ r.T
-        order[c] = len(order)
-        tree.append((a, c))
-        if first:  # every key changes from (0, shared) to (placed, shared)
-            heap.clear()
-            touched = {(u, w) for u in order for w in near[u]}
-        for w in near[c]:
-            touched.add((c, w))
-        for u, w in touched:
-            if u in order:
-                offer(u, w)
-    xyz = intersect_all(b, rot, cen, b.photo, b.point, b.xy)
-    xyz, rot, cen = _to_control(b, xyz, rot, cen)
+    g = _Growth(b, rows, seen_by, shared, near)
+    groups = []
+    while len(g.placed) < k:
+        free = np.array([j not in g.placed for j in range(k)])
+        groups.append(g.grow(int(np.argmax(np.where(free, total, -1)))))
+    if len(groups) == 1:
+        xyz = intersect_all(b, g.rot, g.cen, b.photo, b.point, b.xy)
+        xyz, rot, cen = _to_control(b, xyz, g.rot, g.cen)
+    else:
+        rot, cen = _join(b, groups, g.rot, g.cen)
+        xyz = intersect_all(b, rot, cen, b.photo, b.point, b.xy)
     angles = np.array([angles_from_matrix(m) for m in rot])
-    return Approximations(angles, cen, xyz, tuple(tree))
+    return Approximations(angles, cen, xyz, tuple(g.tree))
 
 
-def _to_control(b: Block, xyz: np.ndarray, rot: np.ndarray, cen: np.ndarray
+class _Growth:
+    """The spanning tree grown photo by photo (step 1 of the module docstring) and the
+    models joined along it (step 3), one group of connected photos at a time."""
+
+    def __init__(self, b: Block, rows: dict[int, dict[int, int]],
+                 seen_by: dict[int, list[int]], shared: dict[tuple[int, int], int],
+                 near: dict[int, list[int]]) -> None:
+        self.b, self.rows, self.seen_by, self.shared, self.near = b, rows, seen_by, shared, near
+        k = len(b.photos)
+        self.rot = np.zeros((k, 3, 3))
+        self.cen = np.zeros((k, 3))
+        self.placed: set[int] = set()
+        self.tree: list[tuple[int, int]] = []
+
+    def grow(self, start: int) -> list[int]:
+        """The group grown from ``start`` in a frame of its own (its first model's), as
+        far as pairs of MIN_PAIR shared and MIN_TRANSFER placed points reach."""
+        b, rows, seen_by, shared, near = self.b, self.rows, self.seen_by, self.shared, self.near
+        rot, cen = self.rot, self.cen
+        order = {start: 0}  # this group's photos and their order
+        self.placed.add(start)
+        rot[start] = np.eye(3)
+        known: dict[int, np.ndarray] = {}
+        n_known: dict[tuple[int, int], int] = {}  # (a, c): their points in common placed
+        failed: set[tuple[int, int]] = set()
+        heap: list[tuple[int, int, int, int, int]] = []
+
+        def offer(a: int, c: int) -> None:
+            """Candidate (placed a, new c), keyed (most placed, most shared, first a, c)."""
+            if c in self.placed or (a, c) in failed or shared.get((a, c), 0) < MIN_PAIR:
+                return
+            n_t = n_known.get((a, c), 0)
+            if known and n_t < MIN_TRANSFER:
+                return
+            heapq.heappush(heap, (-(n_t if known else 0), -shared[a, c], order[a], c, a))
+
+        for c in near[start]:
+            offer(start, c)
+        while True:
+            best = None
+            while heap:
+                nt, _, _, c, a = heapq.heappop(heap)
+                if c in self.placed or (a, c) in failed or -nt != (
+                        n_known.get((a, c), 0) if known else 0):
+                    continue  # placed since, or a stale key
+                best = (a, c)
+                break
+            if best is None:
+                return list(order)
+            a, c = best
+            m1, m2, base, pm, common = _model(b, rows, a, c)
+            r = rot[a].T @ m1
+            bm = pm @ r.T
+            tp = [i for i, p in enumerate(common) if p in known]
+            if known:
+                av = np.array([known[common[i]] for i in tp]) - cen[a]
+                bv = bm[tp]
+                s = float(np.sum(av * bv) / np.sum(bv * bv))
+            else:
+                s = 1.0
+            if not (np.isfinite(s) and s > 0):
+                failed.add((a, c))
+                continue
+            first = not known
+            touched: set[tuple[int, int]] = set()
+            for i, p in enumerate(common):
+                if p not in known:
+                    known[p] = s * bm[i] + cen[a]
+                    for u in seen_by[p]:
+                        for w in seen_by[p]:
+                            if u != w:
+                                n_known[u, w] = n_known.get((u, w), 0) + 1
+                                touched.add((u, w))
+            cen[c] = cen[a] + s * (r @ base)
+            rot[c] = m2 @ r.T
+            order[c] = len(order)
+            self.placed.add(c)
+            self.tree.append((a, c))
+            if first:  # every key changes from (0, shared) to (placed, shared)
+                heap.clear()
+                touched = {(u, w) for u in order for w in near[u]}
+            for w in near[c]:
+                touched.add((c, w))
+            for u, w in touched:
+                if u in order:
+                    offer(u, w)
+
+
+def _join(b: Block, groups: list[list[int]], rot: np.ndarray, cen: np.ndarray
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """Groups of photos that no pair of the tree connects (strips whose side overlap
+    holds one row of points, on which a strip could turn): each is brought to the
+    control and measured centres it sees by a similarity of its own, from its points
+    intersected by its own rays."""
+    def why(members: list[int]) -> str:
+        names = ", ".join(b.photos[j] for j in members[:8]) + (" ..." if len(members) > 8
+                                                                else "")
+        return (f"photo(s) {names}: they share fewer than {MIN_PAIR} points with any "
+                f"other photo, or fewer than {MIN_TRANSFER} placed points with an oriented "
+                "one")
+
+    alone = [g[0] for g in groups if len(g) < 2]
+    anchored = ((b.known_w > 0) | b.fixed).any() or (b.centres_w > 0).any()
+    if alone or not anchored:
+        left = alone or [j for g in groups[1:] for j in g]
+        raise ModelError(f"no approximations for {why(left)}; give --approx")
+    rot, cen = rot.copy(), cen.copy()
+    for members in groups:
+        mine = np.isin(b.photo, members)
+        rays = np.bincount(b.point[mine], minlength=len(b.points))
+        sel = mine & (rays[b.point] >= 2)
+        pts = np.flatnonzero(rays >= 2)
+        remap = np.full(len(b.points), -1)
+        remap[pts] = np.arange(len(pts))
+        xyz = np.full((len(b.points), 3), np.nan)
+        xyz[pts] = intersect_all(b, rot, cen, b.photo[sel], remap[b.point[sel]], b.xy[sel],
+                                 n_points=len(pts))
+        try:
+            _, rot_g, cen_g = _to_control(b, xyz, rot, cen, photos=np.array(members))
+        except ModelError as exc:
+            raise ModelError(f"no approximations for {why(members)}; and the control they "
+                             f"see does not place them ({exc.message}); give --approx"
+                             ) from None
+        rot[members], cen[members] = rot_g[members], cen_g[members]
+    return rot, cen
+
+
+def _to_control(b: Block, xyz: np.ndarray, rot: np.ndarray, cen: np.ndarray,
+                photos: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The block brought to its control points and measured centres by a similarity."""
-    used_p = (b.known_w > 0) | b.fixed
+    """The block (or its ``photos`` and the points they intersect, xyz not NaN) brought
+    to its control points and measured centres by a similarity."""
+    used_p = ((b.known_w > 0) | b.fixed) & np.isfinite(xyz)
     used_c = b.centres_w > 0
+    if photos is not None:
+        used_c = used_c & np.isin(np.arange(len(cen)), photos)[:, None]
     pts = np.flatnonzero(used_p.any(axis=1))
     cps = np.flatnonzero(used_c.any(axis=1))
     if len(pts) + len(cps) == 0:
+        if photos is not None:
+            raise ModelError("no control point or measured centre among them")
         return xyz, rot, cen
     model = np.concatenate([xyz[pts], cen[cps]])
     known = np.concatenate([b.known[pts], b.centres[cps]])
