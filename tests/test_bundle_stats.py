@@ -237,3 +237,48 @@ def test_the_local_check_of_a_point_finds_the_mismatched_ray_and_nothing_in_a_cl
         xy[row] += [12 * SIG, 16 * SIG]
         out = local_check(replace(b, xy=xy), sb.angles, sb.centres, truth, 1.0, 3.29)
         assert np.flatnonzero(out).tolist() == [row]
+
+
+def test_robust_scale_of_a_clean_block_is_sigma(monkeypatch):
+    """Without --sigma0 the robust scale is 1.4826 median |w| of the least-squares
+    solution over the coordinates with a residual (r > 0), held through IRLS: about 1 on
+    a clean block of sigma = sigma_image.  It was 0.76 (the x of points seen twice,
+    r = 0, counted as zeros, and the scale re-estimated from the reweighted solutions)."""
+    import roorient.bundle.robust as rb
+    from roorient.design.block import BlockPlan
+
+    seen = []
+    orig = rb.local_check
+
+    def spy(b, angles, centres, xyz, scale, critical):
+        seen.append(scale)
+        return orig(b, angles, centres, xyz, scale, critical)
+
+    monkeypatch.setattr(rb, "local_check", spy)
+    plan = BlockPlan(4, 10)
+    sim = plan.simulate(noise=plan.sigma_image, seed=1)
+    b = plan.build(sim)
+    rows = [sim.photos.index(p) for p in b.photos]
+    kw = {p: i for i, p in enumerate(sim.points)}
+    truth = sim.xyz[[kw[p] for p in b.points]]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rb.robust_bundle(b, sim.angles[rows], sim.centres[rows], truth, "danish")
+    # 656 coordinates: the median's standard error is about 5 %
+    assert seen and abs(seen[0] - 1.0) < 0.15, seen
+
+
+@pytest.mark.xfail(strict=True, reason="issue 23: --robust danish rejects 7 of 336 good "
+                   "image points of a clean 4 x 10 block (roorient.bundle.local's check)")
+def test_robust_rejects_next_to_nothing_in_a_clean_block():
+    from roorient.bundle.robust import robust_bundle
+    from roorient.design.block import BlockPlan
+
+    plan = BlockPlan(4, 10)
+    sim = plan.simulate(noise=plan.sigma_image, seed=1)
+    b = plan.build(sim)
+    rows = [sim.photos.index(p) for p in b.photos]
+    kw = {p: i for i, p in enumerate(sim.points)}
+    truth = sim.xyz[[kw[p] for p in b.points]]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sol = robust_bundle(b, sim.angles[rows], sim.centres[rows], truth, "danish")
+    assert len(sol.rejected) <= 2, len(sol.rejected)  # alpha0 = 0.001 over 672 tests

@@ -252,3 +252,20 @@ def test_a_strip_its_control_cannot_place_is_named_in_one_line(tmp_path, run) ->
     assert len(lines) == 1, err
     assert "no approximations for photo(s) 203, 202, 204, 201, 205, 206" in lines[0]
     assert "give --approx" in lines[0]
+
+
+def test_exit_1_leaves_o_unchanged(tmp_path, run) -> None:  # noqa: ANN001
+    # docs/output.md's one rule: a block not held writes nothing; a sweep whose target
+    # no spacing meets goes whole to FILE.partial
+    out = tmp_path / "k.json"
+    out.write_text("OLD", encoding="utf-8")
+    code, _, err = run("design", "--block", "4x10", "--control", "corners", "-o", str(out))
+    assert code == 1 and "left unchanged" in err
+    assert out.read_text(encoding="utf-8") == "OLD"
+    assert not (tmp_path / "k.json.partial").exists()
+    code, _, err = run("design", "--block", "3x6", "--sweep", "perimeter:2,4", "--target-z",
+                       "0.01", "--format", "json", "-o", str(out))
+    assert code == 1 and "k.json.partial" in err
+    assert out.read_text(encoding="utf-8") == "OLD"
+    doc = json.loads((tmp_path / "k.json.partial").read_text(encoding="utf-8"))
+    assert doc["target"]["spacing"] is None and len(doc["sweep"]) == 2

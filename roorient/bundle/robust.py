@@ -5,7 +5,8 @@ adjustment of the accepted image points.
 Each image point (x and y together) gets the weight factor omega(u) of its larger
 standardized residual u = v sqrt(p) / (s sqrt(r')), p its own weight, r' the redundancy
 number in the reweighted adjustment, s the a priori sigma0 when given, else the robust
-scale 1.4826 median |v sqrt(p) / sqrt(r')|.  Iterations stop when no factor changes by
+scale 1.4826 median |v sqrt(p) / sqrt(r)| of the first (least-squares) solution, over the
+coordinates with r > UNCONTROLLED_R, held through the iterations.  Iterations stop when no factor changes by
 more than ``IRLS_TOL`` (or after ``IRLS_MAXIT``); a factor is never below ``FLOOR``.
 An image point is rejected when its final |u| exceeds the critical value of the w-test
 at alpha0 or its factor is ``FLOOR``; then every tie and check point's rays are checked
@@ -41,6 +42,7 @@ def robust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
     factor = np.ones(len(b.photo))
     u = np.zeros(len(b.photo))
     scale = 1.0
+    first = True
     for _ in range(IRLS_MAXIT):
         sol = adjust_bundle(b, angles, centres, xyz, sigma0=sigma0, levels=lv,
                             factor=factor)
@@ -53,7 +55,18 @@ def robust_bundle(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.nda
         p = (1.0 / b.sigma[rows] ** 2)[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
             z = np.where(r > UNCONTROLLED_R, sol.v * np.sqrt(p) / np.sqrt(r), 0.0)
-        scale = sigma0 if sigma0 is not None else 1.4826 * float(np.median(np.abs(z)))
+        # the robust scale over the coordinates that have a residual to speak of: the x
+        # of a point seen twice has r = 0 and z = 0, and with them the median shrank
+        # (a block of 6 points a model: m0 0.77 on clean data, 16 good rays rejected)
+        # Held from the first (least-squares) solution on: re-estimated from the
+        # reweighted ones it shrank iteration by iteration (danish on a clean block:
+        # 0.97, then 0.76, and 14 good rays rejected).
+        live = (r > UNCONTROLLED_R) & sol.active[rows][:, None]
+        if sigma0 is not None:
+            scale = sigma0
+        elif first:
+            scale = 1.4826 * float(np.median(np.abs(z[live])) if live.any() else 0.0)
+            first = False
         u = np.zeros(len(b.photo))
         u[rows] = np.abs(z).max(axis=1) / max(scale, 1e-300)
         new = np.where(sol.active, np.maximum(weight_factor(method, u), FLOOR), factor)

@@ -116,7 +116,12 @@ def run(s: Any, fmt_name: str) -> int:
         from roorient.cli import settings
 
         settings.failed()
-    with Output(s["output"]) as out:
+    out_ctx = Output(s["output"])
+    if not held:  # nothing succeeded: -o keeps its old target (docs/output.md)
+        out_ctx.keep("the block is not held")
+    elif missed:  # the sweep is whole but no spacing meets the target: FILE.partial
+        out_ctx.partial("no spacing meets the target")
+    with out_ctx as out:
         emit(out, doc, fmt_name)
     return 1 if missed else 0
 
