@@ -157,7 +157,7 @@ def approximate(b: Block) -> Approximations:
         xyz = intersect_all(b, g.rot, g.cen, b.photo, b.point, b.xy)
         xyz, rot, cen = _to_control(b, xyz, g.rot, g.cen)
     else:
-        rot, cen = _join(b, groups, g.rot, g.cen)
+        rot, cen = _join(b, groups, g.rot, g.cen, g.pair_errors)
         xyz = intersect_all(b, rot, cen, b.photo, b.point, b.xy)
     angles = np.array([angles_from_matrix(m) for m in rot])
     return Approximations(angles, cen, xyz, tuple(g.tree))
@@ -176,6 +176,7 @@ class _Growth:
         self.cen = np.zeros((k, 3))
         self.placed: set[int] = set()
         self.tree: list[tuple[int, int]] = []
+        self.pair_errors: list[str] = []  # pairs that could not be oriented
 
     def grow(self, start: int) -> list[int]:
         """The group grown from ``start`` in a frame of its own (its first model's), as
@@ -213,7 +214,12 @@ class _Growth:
             if best is None:
                 return list(order)
             a, c = best
-            m1, m2, base, pm, common = _model(b, rows, a, c)
+            try:
+                m1, m2, base, pm, common = _model(b, rows, a, c)
+            except ModelError as exc:  # another pair may reach c, or c's group its control
+                failed.add((a, c))
+                self.pair_errors.append(exc.message)
+                continue
             r = rot[a].T @ m1
             bm = pm @ r.T
             tp = [i for i, p in enumerate(common) if p in known]
@@ -251,8 +257,8 @@ class _Growth:
                     offer(u, w)
 
 
-def _join(b: Block, groups: list[list[int]], rot: np.ndarray, cen: np.ndarray
-          ) -> tuple[np.ndarray, np.ndarray]:
+def _join(b: Block, groups: list[list[int]], rot: np.ndarray, cen: np.ndarray,
+          pair_errors: list[str]) -> tuple[np.ndarray, np.ndarray]:
     """Groups of photos that no pair of the tree connects (strips whose side overlap
     holds one row of points, on which a strip could turn): each is brought to the
     control and measured centres it sees by a similarity of its own, from its points
@@ -262,7 +268,7 @@ def _join(b: Block, groups: list[list[int]], rot: np.ndarray, cen: np.ndarray
                                                                 else "")
         return (f"photo(s) {names}: they share fewer than {MIN_PAIR} points with any "
                 f"other photo, or fewer than {MIN_TRANSFER} placed points with an oriented "
-                "one")
+                "one" + (f" (and {pair_errors[0]})" if pair_errors else ""))
 
     alone = [g[0] for g in groups if len(g) < 2]
     anchored = ((b.known_w > 0) | b.fixed).any() or (b.centres_w > 0).any()
