@@ -107,7 +107,9 @@ def run(s: Any, fmt_name: str) -> int:
     if not held:
         from roorient.cli import settings
 
-        settings.warn(f"the block is not held: max sZ = {_g(doc['summary']['sZ']['max'])} m "
+        mz = doc["summary"]["sZ"]["max"]
+        settings.warn("the block is not held: max sZ "
+                      + ("undetermined" if mz is None else f"= {_g(mz)} m") + " "
                       "(flat terrain: the strips turn about their rows of side-overlap "
                       "points); expected control at the ends of every strip, cross strips "
                       "or GNSS centres")
@@ -199,7 +201,9 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
     ph = sm["photos"]
 
     def rm(k: str, f: float = 1.0) -> str:
-        return f"{_g(ph[k]['rms'] * f)}/{_g(ph[k]['max'] * f)}"
+        def one(v: float | None) -> str:  # None: undetermined (a block not held)
+            return _g(None if v is None else v * f)
+        return f"{one(ph[k]['rms'])}/{one(ph[k]['max'])}"
 
     con.print(f"  photos rms/max: sX {rm('sX')}, sY {rm('sY')}, sZ {rm('sZ')} m",
               highlight=False)

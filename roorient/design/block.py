@@ -165,7 +165,13 @@ def predict(plan: BlockPlan) -> Prediction:
     model = np.clip(np.floor(xyz[:, 0] / sim.base + 1e-9).astype(int) + 1, 1, plan.photos - 1)
     from roorient.design.block_reliability import reliability
 
-    return Prediction(plan, sim, b, sol, sol.point_std(), sol.photo_std(), strip, model,
+    # a negative cofactor is a singular system's rounding (a block not held): its std is
+    # undetermined (inf, null in JSON), never the 0 that sqrt(clip(d)) would print
+    pd = np.diagonal(sol.cof.points, axis1=1, axis2=2)
+    cd = np.diagonal(sol.cof.photo_diag, axis1=1, axis2=2)
+    point_std = np.where(pd < 0, np.inf, sol.point_std())
+    photo_std = np.where(cd < 0, np.inf, sol.photo_std())
+    return Prediction(plan, sim, b, sol, point_std, photo_std, strip, model,
                       reliability(sol, plan.scale))
 
 
