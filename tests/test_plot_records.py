@@ -121,6 +121,10 @@ def test_bundle_view_draws_centres_control_and_check(capsys):
     assert np.allclose(vec["vectors:check"].v, [d[i]["dY"] for i in vec["vectors:check"].ids])
     tie = sets["points:tie"]
     assert len(tie.ids) + len(roles) == len(rec["points"])
+    m0 = float(view.subtitle.split("m0 = ")[1].split(";")[0])
+    assert m0 == pytest.approx(rec["statistics"]["m0"], rel=1e-3)  # printed to 4 digits
+    no_m0 = bundle_view({**rec, "statistics": {**rec["statistics"], "m0": None}})
+    assert "m0 = —;" in no_m0.subtitle
 
 
 def test_a_failed_record_is_one_line():

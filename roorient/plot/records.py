@@ -356,11 +356,8 @@ def bundle_view(doc: Mapping[str, Any], *, source: str | None = None,
         vecs.append(VectorSet("check differences (dX, dY) = adjusted − known", kx, ky,
                               _arr(chk, "dX"), _arr(chk, "dY"), kid, u, u,
                               gid="vectors:check"))
-    st = _dict(doc, "statistics")
-    m0 = st.get("m0")
-    m0t = "—" if not isinstance(m0, (int, float)) else f"{m0:.4g}"
     name = str(doc.get("source") or "block").replace("\\", "/").rsplit("/", 1)[-1]
-    sub = (f"{len(photos)} photos, {len(pts)} points, m0 = {m0t}; "
+    sub = (f"{len(photos)} photos, {len(pts)} points, {_m0_text(_dict(doc, 'statistics'))}; "
            f"datum: {_dict(doc, 'datum').get('kind', '?')}")
     panel = Panel("plan of the block", xl, yl, tuple(sets), tuple(vecs))
     return RecordView("block", f"bundle: {name}", sub, (panel,))
