@@ -188,8 +188,12 @@ def test_plot_of_a_design_block_record(tmp_path, run) -> None:  # noqa: ANN001
     assert len(drawn["block:control"].get_xdata()) == n_full
     assert len(drawn["block:height"].get_xdata()) == sum(p["role"] == "vertical"
                                                          for p in rec["points"])
-    worst = max(pts, key=lambda p: p["sZ"])
-    assert drawn["block:worst:sZ"].get_text().startswith(worst["point"] + ":")
+    # the symmetric block has two largest sZ equal but for rounding: the label is the
+    # record's pick (the table's "max at"), whose sZ is the largest to rel 1e-9
+    named = rec["summary"]["sZ"]["at"]["point"]
+    assert drawn["block:worst:sZ"].get_text().startswith(named + ":")
+    sz_named = next(p["sZ"] for p in rec["points"] if p["point"] == named)
+    assert sz_named == pytest.approx(max(p["sZ"] for p in pts), rel=1e-9)
     src = tmp_path / "rec.json"
     src.write_text(out)
     code, _, err = run("plot", str(src), "-o", str(tmp_path / "map.svg"))
@@ -252,3 +256,22 @@ def test_a_strip_its_control_cannot_place_is_named_in_one_line(tmp_path, run) ->
     assert len(lines) == 1, err
     assert "no approximations for photo(s) 203, 202, 204, 201, 205, 206" in lines[0]
     assert "give --approx" in lines[0]
+
+
+def test_the_map_labels_the_point_the_summary_names(run) -> None:  # noqa: ANN001
+    """Points whose sZ differ only by rounding: the map's label is the record's pick
+    (``extreme``, the same on every machine), not the processor's last bits."""
+    pytest.importorskip("matplotlib")
+    from roorient.plot.block_map import block_figure
+
+    code, out, err = run("design", "--block", "3x6", "--format", "json")
+    assert code == 0, err
+    rec = json.loads(out)
+    ties = [i for i, p in enumerate(rec["points"]) if p["role"] == "tie"][:2]
+    first, second = (rec["points"][i] for i in ties)
+    first["sZ"] = 1.0
+    second["sZ"] = 1.0 * (1 + 1e-12)  # larger by rounding only
+    rec["summary"]["sZ"]["at"]["point"] = first["point"]
+    fig = block_figure(rec)
+    label = next(t for ax in fig.axes for t in ax.texts if t.get_gid() == "block:worst:sZ")
+    assert label.get_text().startswith(first["point"] + ":")

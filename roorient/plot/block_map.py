@@ -6,7 +6,7 @@ predicted sZ (left) and sXY = sqrt((sX^2 + sY^2) / 2) (right), the photos' centr
 Plan view: X along the strips to the right, Y up (a map, Z towards the viewer), metres.
 Artists carry gids for tests: ``block:points:sZ``, ``block:points:sXY``,
 ``block:photos``, ``block:control``, ``block:height``, ``block:worst:sZ`` (the label of
-the point with the largest sZ).
+the point with the largest sZ: the one the record's summary names).
 """
 
 from __future__ import annotations
@@ -39,6 +39,17 @@ def read_block_record(path: str) -> dict[str, Any] | None:
         raise InputError("a design --block record without points or photos; expected the "
                          "JSON of roorient design --block", source=path)
     return rec
+
+
+def _worst(rec: dict[str, Any], sz: np.ndarray) -> int:
+    """The point with the largest sZ: the record's own pick (``summary.sZ.at``, made by
+    ``roorient.design.block_reliability.extreme``, the same on every machine where
+    points' std differ only by rounding), else the first largest."""
+    at = ((rec.get("summary") or {}).get("sZ") or {}).get("at") or {}
+    names = [p["point"] for p in rec["points"]]
+    if at.get("point") in names:
+        return names.index(at["point"])
+    return int(np.nanargmax(sz))
 
 
 def block_figure(rec: dict[str, Any], *, figsize: tuple[float, float] = (12.0, 4.6),
@@ -80,7 +91,7 @@ def block_figure(rec: dict[str, Any], *, figsize: tuple[float, float] = (12.0, 4
         ax.set_xlabel("X along the strips [m]")
         ax.grid(True, color="0.92", lw=0.5)
         ax.set_title(f"predicted {name}")
-    k = int(np.nanargmax(sz))
+    k = _worst(rec, sz)
     axes[0].annotate(f"{pts[k]['point']}: {sz[k] * 100:.1f} cm", (x[k], y[k]),
                      xytext=(6, 6), textcoords="offset points", fontsize=8,
                      gid="block:worst:sZ")
