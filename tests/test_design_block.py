@@ -275,3 +275,24 @@ def test_the_map_labels_the_point_the_summary_names(run) -> None:  # noqa: ANN00
     fig = block_figure(rec)
     label = next(t for ax in fig.axes for t in ax.texts if t.get_gid() == "block:worst:sZ")
     assert label.get_text().startswith(first["point"] + ":")
+
+
+def test_the_reliability_is_a_frozen_object_the_record_is_made_from() -> None:
+    """``Prediction.reliability`` is data (STYLE: results are frozen dataclasses); the
+    record's ``reliability`` is made from it, field for field and in its order."""
+    import dataclasses
+
+    from roorient.design.block_reliability import ControlR, Reliability
+
+    pred = predict(BlockPlan(2, 5, control="corners", sigma_centres=0.05))
+    rel = pred.reliability
+    assert isinstance(rel, Reliability) and isinstance(rel.control_min_r, ControlR)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        rel.image_uncontrolled = 0  # type: ignore[misc]
+    doc = pred.to_dict()["reliability"]
+    assert list(doc) == [f.name for f in dataclasses.fields(Reliability)]
+    assert doc["control_min_r"]["r"] == pytest.approx(rel.control_min_r.r, rel=1e-9)
+    assert doc["centres_max_mdb"]["photo"] == rel.centres_max_mdb.photo
+    assert doc["image_uncontrolled"] == rel.image_uncontrolled
+    free = predict(BlockPlan(2, 5, control="none")).reliability
+    assert free.control_min_r is None and free.centres_max_mdb is None

@@ -126,7 +126,7 @@ def _sweep_row(r: Any) -> dict[str, Any]:
     rel = r.prediction.reliability
     return {"spacing": r.spacing, "control_points": len(r.prediction.sim.control.points),
             **{f"{k}_{w}": sm[k][w] for k in ("sX", "sY", "sZ") for w in ("rms", "max")},
-            "control_min_r": None if rel["control_min_r"] is None else rel["control_min_r"]["r"]}
+            "control_min_r": None if rel.control_min_r is None else rel.control_min_r.r}
 
 
 def _say(con: Any, text: str) -> None:

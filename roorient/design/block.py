@@ -28,7 +28,7 @@ import numpy as np
 from roorient.bundle.block import Block, build_block
 from roorient.bundle.estimate import Solution, adjust_bundle
 from roorient.bundle.simulate import SimBlock, simulate_block
-from roorient.design.block_reliability import extreme
+from roorient.design.block_reliability import Reliability, extreme
 from roorient.io.ground import PointTable
 
 SCHEMA = "roorient/design-block/1"
@@ -96,7 +96,7 @@ class Prediction:
     photo_std: np.ndarray  # (K, 6) X, Y, Z (m), omega, phi, kappa (rad)
     strip: np.ndarray  # (P,) 1..S
     model: np.ndarray  # (P,) 1..P-1
-    reliability: dict[str, Any]
+    reliability: Reliability
 
     def summary(self) -> dict[str, Any]:
         """rms and max of sX, sY, sZ of the points (and where the max is), the same in
@@ -143,7 +143,7 @@ class Prediction:
                       "units": {"length": "m", "image": "mm", "angle": "rad"},
                       "base": sim.base, "strip_spacing": sim.gap,
                       "points": pts, "photos": photos, "summary": self.summary(),
-                      "reliability": self.reliability})
+                      "reliability": self.reliability.to_dict()})
 
 
 def _rms(a: np.ndarray) -> float:

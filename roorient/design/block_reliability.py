@@ -18,6 +18,7 @@ the redundancy numbers r and the MDBs of ``roorient.stats`` at sigma0 = 1 a prio
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -27,6 +28,75 @@ from roorient.collinearity import project, rotations
 from roorient.stats import TIE_RHO, UNCONTROLLED_R
 
 AXES = "XYZ"
+
+
+@dataclass(frozen=True)
+class TieR:
+    """The smallest redundancy number of a tie point's image coordinate ("x" or "y")."""
+
+    r: float
+    photo: str
+    point: str
+    coordinate: str
+
+
+@dataclass(frozen=True)
+class ImageMdb:
+    """The largest MDB of a detectable image coordinate (mm) and its ground size (m)."""
+
+    mdb: float
+    object: float
+    photo: str
+    point: str
+
+
+@dataclass(frozen=True)
+class ControlR:
+    """The smallest redundancy number of a control coordinate ("X", "Y" or "Z")."""
+
+    r: float
+    point: str
+    coordinate: str
+
+
+@dataclass(frozen=True)
+class ControlMdb:
+    """The largest MDB of a control coordinate (m)."""
+
+    mdb: float
+    point: str
+    coordinate: str
+
+
+@dataclass(frozen=True)
+class CentreMdb:
+    """The largest MDB of a measured camera centre's coordinate (m)."""
+
+    mdb: float
+    photo: str
+    coordinate: str
+
+
+@dataclass(frozen=True)
+class Reliability:
+    """The reliability of a planned block (the module docstring); None where the block
+    has none of that kind (no tie points, no control, no measured centres).  The fields
+    in the order of the record's ``reliability``."""
+
+    uncontrolled_r: float
+    tie_min_r: TieR | None
+    image_uncontrolled: int
+    image_max_mdb: ImageMdb
+    control_min_r: ControlR | None
+    control_max_mdb: ControlMdb | None
+    control_blunder_located: bool | None
+    control_not_located: str | None
+    centres_max_mdb: CentreMdb | None
+    centres_min_r: float | None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The record's ``reliability`` (docs/design.md)."""
+        return asdict(self)
 
 
 def extreme(values: np.ndarray, largest: bool = True, rtol: float = 1e-9,
@@ -82,50 +152,38 @@ def _located(sol: Solution) -> tuple[bool, str | None]:
     return True, None
 
 
-def reliability(sol: Solution, scale: float) -> dict[str, Any]:
+def reliability(sol: Solution, scale: float) -> Reliability:
+    """The reliability of the planned block ``sol`` at photo scale 1 : ``scale``."""
     b, s = sol.block, sol.stats
     r, mdb = s.r[0], s.mdb[0]
     kinds, index = sol.kinds, sol.index
     st_photo, st_point = b.photo[sol.active], b.point[sol.active]
-    out: dict[str, Any] = {"uncontrolled_r": UNCONTROLLED_R}
     img = np.flatnonzero((kinds <= 1) & (np.array(b.roles)[st_point[index[:, 0] * (
         kinds <= 1)]] == "tie"))
+    tie = None
     if len(img):
         k = img[extreme(r[img], largest=False, atol=1e-12)]
         j = int(index[k, 0])
-        out["tie_min_r"] = {"r": float(r[k]), "photo": b.photos[st_photo[j]],
-                            "point": b.points[st_point[j]], "coordinate": "xy"[index[k, 1]]}
-    else:
-        out["tie_min_r"] = None
+        tie = TieR(float(r[k]), b.photos[st_photo[j]], b.points[st_point[j]],
+                   "xy"[index[k, 1]])
     allimg = np.flatnonzero(kinds <= 1)
-    out["image_uncontrolled"] = int(s.uncontrolled[0, allimg].sum())
     fin = allimg[~s.uncontrolled[0, allimg] & np.isfinite(mdb[allimg])]
     k = fin[extreme(mdb[fin])] if len(fin) else allimg[0]
-    out["image_max_mdb"] = {"mdb": float(mdb[k]), "object": float(mdb[k]) * scale / 1000.0,
-                            "photo": b.photos[st_photo[index[k, 0]]],
-                            "point": b.points[st_point[index[k, 0]]]}
+    image_mdb = ImageMdb(float(mdb[k]), float(mdb[k]) * scale / 1000.0,
+                         b.photos[st_photo[index[k, 0]]], b.points[st_point[index[k, 0]]])
     ctrl = np.flatnonzero(kinds == 2)
+    c_r = c_mdb = located = not_located = None
     if len(ctrl):
         k = ctrl[extreme(r[ctrl], largest=False, atol=1e-12)]
-        out["control_min_r"] = {"r": float(r[k]), "point": b.points[index[k, 0]],
-                                "coordinate": AXES[index[k, 1]]}
+        c_r = ControlR(float(r[k]), b.points[index[k, 0]], AXES[index[k, 1]])
         k = ctrl[extreme(mdb[ctrl])]
-        out["control_max_mdb"] = {"mdb": float(mdb[k]), "point": b.points[index[k, 0]],
-                                  "coordinate": AXES[index[k, 1]]}
-        ok, which = _located(sol)
-        out["control_blunder_located"] = ok
-        out["control_not_located"] = which
-    else:
-        out["control_min_r"] = out["control_max_mdb"] = None
-        out["control_blunder_located"] = None
-        out["control_not_located"] = None
+        c_mdb = ControlMdb(float(mdb[k]), b.points[index[k, 0]], AXES[index[k, 1]])
+        located, not_located = _located(sol)
     cen = np.flatnonzero(kinds == 3)
+    g_mdb, g_r = None, None
     if len(cen):
         k = cen[extreme(mdb[cen])]
-        out["centres_max_mdb"] = {"mdb": float(mdb[k]), "photo": b.photos[index[k, 0]],
-                                  "coordinate": AXES[index[k, 1]]}
-        out["centres_min_r"] = float(r[cen].min())
-    else:
-        out["centres_max_mdb"] = None
-        out["centres_min_r"] = None
-    return out
+        g_mdb = CentreMdb(float(mdb[k]), b.photos[index[k, 0]], AXES[index[k, 1]])
+        g_r = float(r[cen].min())
+    return Reliability(UNCONTROLLED_R, tie, int(s.uncontrolled[0, allimg].sum()), image_mdb,
+                       c_r, c_mdb, located, not_located, g_mdb, g_r)
