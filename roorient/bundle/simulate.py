@@ -81,12 +81,11 @@ def simulate_block(strips: int = 3, photos: int = 8, *, c: float = 152.0,
     h = c * scale / 1000.0
     g = size * scale / 1000.0  # ground cover of one photo, m
     base, gap = g * (1.0 - forward), g * (1.0 - side)
-    k = strips * photos
-    centres = np.array([[j * base, i * gap, h] for i in range(strips) for j in range(photos)],
-                       float)
+    name_list, centres, level = _photos(strips, photos, base, gap, h, False)
+    names = tuple(name_list)
+    k = len(names)
     centres[:, 2] += rng.normal(0.0, 0.01 * h, k)
-    angles = rng.normal(0.0, attitude, (k, 3))
-    names = tuple(f"{i + 1}{j + 1:02d}" for i in range(strips) for j in range(photos))
+    angles = level + rng.normal(0.0, attitude, (k, 3))
     x0, x1 = -0.45 * g, (photos - 1) * base + 0.45 * g
     y0, y1 = -0.45 * g, (strips - 1) * gap + 0.45 * g
     gx = np.arange(x0, x1 + 1e-9, spacing)
@@ -95,18 +94,8 @@ def simulate_block(strips: int = 3, photos: int = 8, *, c: float = 152.0,
     xy = np.column_stack([xx.ravel(), yy.ravel()]) + rng.uniform(-0.2, 0.2, (xx.size, 2)) * spacing
     z = relief * np.sin(xy[:, 0] / 700.0) * np.cos(xy[:, 1] / 900.0)
     xyz = np.column_stack([xy, z])
-    m, dm = rotations(angles)
-    ph, pt, xs = [], [], []
-    half = 0.45 * size
-    for j in range(k):
-        n = len(xyz)
-        pr = project(np.repeat(m[j:j + 1], n, 0), np.repeat(dm[j:j + 1], n, 0),
-                     np.broadcast_to(centres[j], (n, 3)), xyz, c)
-        inside = np.flatnonzero((np.abs(pr.xy) < half).all(axis=1))
-        ph += [j] * len(inside)
-        pt += inside.tolist()
-        xs.append(pr.xy[inside])
-    obs_xy = np.concatenate(xs) + rng.normal(0.0, noise, (len(pt), 2))
+    ph, pt, xs = _observe(list(names), angles, centres, xyz, c, size)
+    obs_xy = xs + rng.normal(0.0, noise, (len(pt), 2))
     seen = np.bincount(pt, minlength=len(xyz))
     use = np.flatnonzero(seen >= 2)
     renum = {int(p): i for i, p in enumerate(use)}
