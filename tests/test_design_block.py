@@ -296,3 +296,19 @@ def test_the_reliability_is_a_frozen_object_the_record_is_made_from() -> None:
     assert doc["image_uncontrolled"] == rel.image_uncontrolled
     free = predict(BlockPlan(2, 5, control="none")).reliability
     assert free.control_min_r is None and free.centres_max_mdb is None
+
+
+def test_simulate_block_writes_by_the_one_writer(tmp_path, run) -> None:  # noqa: ANN001
+    """The block's files go through ``roorient.cli.writer.Output``: an existing file
+    keeps its permissions, and no temporary is left beside the files."""
+    import stat
+
+    target = tmp_path / "observations.csv"
+    target.write_text("old\n")
+    target.chmod(0o640)
+    code, _, err = run("simulate", "--block", "2x4", "--out-dir", str(tmp_path))
+    assert code == 0, err
+    assert stat.S_IMODE(target.stat().st_mode) == 0o640
+    assert target.read_text().startswith("# focal: 152")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "control.csv", "observations.csv", "truth-photos.csv", "truth-points.csv"]

@@ -221,7 +221,10 @@ def emit(out: Any, doc: dict[str, Any], fmt_name: str) -> None:
 
 def simulate_files(s: Any) -> int:
     """simulate --block ... --out-dir DIR --seed N."""
-    from roorient.design.block_files import write_block
+    from roorient.cli.output import Output
+    from roorient.cli.writer import write_text
+    from roorient.design.block_files import block_files
+    from roorient.errors import RoorientError
 
     p = plan(s)
     if s["out_dir"] is None:
@@ -231,11 +234,13 @@ def simulate_files(s: Any) -> int:
         sim = p.simulate(noise=p.sigma_image, seed=seed)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--control") from None
+    out = Path(s["out_dir"])
     try:
-        write_block(sim, p, Path(s["out_dir"]))
+        out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        from roorient.errors import RoorientError
-
         raise RoorientError(f"cannot write the block's files: {exc.strerror}",
                             source=s["out_dir"]) from None
+    for name, text in block_files(sim, p.sigma_image).items():  # the one writer, each
+        with Output(out / name, what="a file of --out-dir") as fh:
+            write_text(fh, text)
     return 0

@@ -9,32 +9,25 @@ DIR/centres.csv]`` reads directly:
 * ``truth-points.csv``: point, X, Y, Z; ``truth-photos.csv``: photo, X, Y, Z, omega, phi,
   kappa (radians, M = R3(kappa) R2(phi) R1(omega), object to image).
 
-Each file is written to a temporary beside it and renamed, so that a failure never
-leaves half a file.
+This module makes the files' texts; the command writes each with the one writer of
+every file roorient writes (``roorient.cli.writer.Output``: a temporary beside it,
+renamed on success and removed on failure, an existing file's permissions kept).
 """
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-from typing import Any
-
 from roorient.bundle.simulate import SimBlock
 
 
-def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-
-
-def write_block(sim: SimBlock, plan: Any, out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
+def block_files(sim: SimBlock, sigma_image: float) -> dict[str, str]:
+    """The files of the block (see the module docstring): name -> text; ``sigma_image``
+    (mm) is every observation's sigma."""
+    files: dict[str, str] = {}
     o = sim.obs
     lines = [f"# focal: {sim.c:g}", "# unit: mm", "photo,point,x,y,sigma"]
-    lines += [f"{ph},{pt},{x:.7f},{y:.7f},{plan.sigma_image:g}"
+    lines += [f"{ph},{pt},{x:.7f},{y:.7f},{sigma_image:g}"
               for ph, pt, x, y in zip(o.photos, o.points, o.x, o.y)]
-    _write(out / "observations.csv", "\n".join(lines) + "\n")
+    files["observations.csv"] = "\n".join(lines) + "\n"
     c = sim.control
     if c.sigma is None:
         rows = ["point,X,Y,Z,role"] + [f"{p},{x:.5f},{y:.5f},{z:.5f},{r}" for p, (x, y, z), r
@@ -43,18 +36,19 @@ def write_block(sim: SimBlock, plan: Any, out: Path) -> None:
         rows = ["point,X,Y,Z,sx,sy,sz,role"] + [
             f"{p},{x:.5f},{y:.5f},{z:.5f},{s[0]:g},{s[1]:g},{s[2]:g},{r}"
             for p, (x, y, z), s, r in zip(c.points, c.xyz, c.sigma, c.roles)]
-    _write(out / "control.csv", "\n".join(rows) + "\n")
+    files["control.csv"] = "\n".join(rows) + "\n"
     if sim.centres_obs is not None:
         g = sim.centres_obs
         assert g.sigma is not None
         rows = ["photo,X,Y,Z,sx,sy,sz"] + [
             f"{p},{x:.5f},{y:.5f},{z:.5f},{s[0]:g},{s[1]:g},{s[2]:g}"
             for p, (x, y, z), s in zip(g.points, g.xyz, g.sigma)]
-        _write(out / "centres.csv", "\n".join(rows) + "\n")
-    _write(out / "truth-points.csv", "\n".join(
+        files["centres.csv"] = "\n".join(rows) + "\n"
+    files["truth-points.csv"] = "\n".join(
         ["point,X,Y,Z"] + [f"{p},{x:.5f},{y:.5f},{z:.5f}"
-                           for p, (x, y, z) in zip(sim.points, sim.xyz)]) + "\n")
-    _write(out / "truth-photos.csv", "\n".join(
+                           for p, (x, y, z) in zip(sim.points, sim.xyz)]) + "\n"
+    files["truth-photos.csv"] = "\n".join(
         ["photo,X,Y,Z,omega,phi,kappa"] + [
             f"{p},{x:.5f},{y:.5f},{z:.5f},{a[0]:.10f},{a[1]:.10f},{a[2]:.10f}"
-            for p, (x, y, z), a in zip(sim.photos, sim.centres, sim.angles)]) + "\n")
+            for p, (x, y, z), a in zip(sim.photos, sim.centres, sim.angles)]) + "\n"
+    return files
