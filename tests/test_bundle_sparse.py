@@ -185,6 +185,8 @@ def test_the_cli_datum_and_covariance_options(tmp_path):
         recs[datum] = json.loads(out.read_text(encoding="utf-8"))
     pts, pho = recs["points"], recs["photos"]
     assert pts["datum"]["over"] == "points" and pho["datum"]["over"] == "photos"
+    assert "minimum trace of the points' covariance" in pts["datum"]["text"]
+    assert "minimum trace of the projection centres' covariance" in pho["datum"]["text"]
     # the same shape: residuals, redundancy numbers and m0 do not depend on the datum
     for key in ("vx", "vy", "rx", "ry"):
         a = np.array([o[key] for o in pts["observations"]])

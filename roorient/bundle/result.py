@@ -156,14 +156,11 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
     spt = sol.point_std()
     n_pts_photo = np.bincount(b.photo[sol.active], minlength=len(b.photos))
     n_rays = np.bincount(b.point[sol.active], minlength=len(b.points))
-    datum = ({"kind": "free network", "over": "points", "text": "no control: inner "
-              "constraints, the minimum trace of the points' covariance (shifts, rotations "
-              "and scale about their centroid); the std are those of the block's shape"}
-             if sol.free and b.datum == "points" else
-             {"kind": "free network", "over": "photos", "text": "no control: inner "
-              "constraints, the minimum trace of the projection centres' covariance "
-              "(shifts, rotations and scale about their centroid); the std are those of "
-              "the block's shape"} if sol.free else
+    over, whose = (("points", "the points'") if b.datum == "points" else
+                   ("photos", "the projection centres'"))
+    datum = ({"kind": "free network", "over": over, "text": "no control: inner constraints, "
+              f"the minimum trace of {whose} covariance (shifts, rotations and scale about "
+              "their centroid); the std are those of the block's shape"} if sol.free else
              {"kind": "control", "text": "the control (and the measured centres) with their "
               "sigmas; control without sigmas held fixed"})
     rec: dict[str, Any] = {
