@@ -61,21 +61,14 @@ def local_check(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarr
         sel = live & todo[b.point]
         if not sel.any():
             break
-        ph, pt = b.photo[sel], b.point[sel]
+        pt = b.point[sel]
         for _ in range(STEPS):
-            pr = project(m[ph], dm[ph], centres[ph], x[pt], b.c)
-            a = pr.d_point
-            v = pr.xy - b.xy[sel]
-            pa = p[sel][:, None, None] * a
-            nn = group_sum(pt, np.swapaxes(a, 1, 2) @ pa, n_pts)
+            a, v, pa, nn = _intersection(b, m, dm, centres, x, sel, p[sel], n_pts)
             rhs = group_sum(pt, -np.einsum("nij,ni->nj", pa, v), n_pts)
             # pinv: two rays that happen to be parallel give no LinAlgError
             x[todo] += (np.linalg.pinv(nn[todo], hermitian=True) @ rhs[todo][:, :, None]
                         )[:, :, 0]
-        pr = project(m[ph], dm[ph], centres[ph], x[pt], b.c)
-        a = pr.d_point
-        v = pr.xy - b.xy[sel]
-        nn = group_sum(pt, np.swapaxes(a, 1, 2) @ (p[sel][:, None, None] * a), n_pts)
+        a, v, _, nn = _intersection(b, m, dm, centres, x, sel, p[sel], n_pts)
         nn[~todo] = np.eye(3)
         q = np.linalg.pinv(nn, hermitian=True)
         r = 1.0 - p[sel][:, None] * np.einsum("nij,njk,nik->ni", a, q[pt], a)
@@ -96,6 +89,20 @@ def local_check(b: Block, angles: np.ndarray, centres: np.ndarray, xyz: np.ndarr
         live &= ~drop
         out |= drop
     return out
+
+
+def _intersection(b: Block, m: np.ndarray, dm: np.ndarray, centres: np.ndarray,
+                  x: np.ndarray, sel: np.ndarray, p: np.ndarray, n_pts: int
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rays ``sel`` at the points ``x`` (photos fixed): their design A_p (n, 2, 3),
+    residuals v = computed - observed (n, 2), P A_p with the weights ``p`` (n,), and each
+    point's normal matrix sum A_p^T P A_p (P, 3, 3)."""
+    ph, pt = b.photo[sel], b.point[sel]
+    pr = project(m[ph], dm[ph], centres[ph], x[pt], b.c)
+    a = pr.d_point
+    v = pr.xy - b.xy[sel]
+    pa = p[:, None, None] * a
+    return a, v, pa, group_sum(pt, np.swapaxes(a, 1, 2) @ pa, n_pts)
 
 
 def checked(b: Block) -> np.ndarray:
