@@ -28,7 +28,7 @@ import numpy as np
 from roorient.bundle.block import Block, build_block
 from roorient.bundle.estimate import Solution, adjust_bundle
 from roorient.bundle.simulate import SimBlock, simulate_block
-from roorient.design.block_reliability import Reliability, extreme
+from roorient.design.block_reliability import Reliability, extreme, reliability
 from roorient.io.ground import PointTable
 
 SCHEMA = "roorient/design-block/1"
@@ -154,19 +154,21 @@ def predict(plan: BlockPlan) -> Prediction:
     """The precision and reliability of the block (see the module docstring)."""
     sim = plan.simulate()
     b = plan.build(sim)
-    pw = {p: i for i, p in enumerate(sim.photos)}
-    kw = {p: i for i, p in enumerate(sim.points)}
-    rows = np.array([pw[p] for p in b.photos], int)
-    xyz = sim.xyz[[kw[p] for p in b.points]]
+    rows, xyz = _truth(sim, b)
     with np.errstate(divide="ignore", invalid="ignore"):  # untestable observations: r = 0
         sol = adjust_bundle(b, sim.angles[rows], sim.centres[rows], xyz, sigma0=1.0,
                             max_iter=0)
     strip = np.clip(np.rint(xyz[:, 1] / sim.gap).astype(int) + 1, 1, plan.strips)
     model = np.clip(np.floor(xyz[:, 0] / sim.base + 1e-9).astype(int) + 1, 1, plan.photos - 1)
-    from roorient.design.block_reliability import reliability
-
     return Prediction(plan, sim, b, sol, sol.point_std(), sol.photo_std(), strip, model,
                       reliability(sol, plan.scale))
+
+
+def _truth(sim: SimBlock, b: Block) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of the block's photos in the simulation and its points' true (P, 3)."""
+    pw = {p: i for i, p in enumerate(sim.photos)}
+    kw = {p: i for i, p in enumerate(sim.points)}
+    return np.array([pw[p] for p in b.photos], int), sim.xyz[[kw[p] for p in b.points]]
 
 
 def _with_perimeter(control: str, spacing: float) -> str:
@@ -218,9 +220,7 @@ def monte_carlo(plan: BlockPlan, runs: int, seed0: int = 1) -> tuple[np.ndarray,
         b = plan.build(sim)
         if b.points != pred.block.points or b.photos != pred.block.photos:
             raise AssertionError("the simulated block is not the predicted one")
-        rows = [sim.photos.index(p) for p in b.photos]
-        kw = {p: i for i, p in enumerate(sim.points)}
-        truth = sim.xyz[[kw[p] for p in b.points]]
+        rows, truth = _truth(sim, b)
         with np.errstate(divide="ignore", invalid="ignore"):
             sol = adjust_bundle(b, sim.angles[rows], sim.centres[rows], truth, sigma0=1.0)
         if not sol.converged:
