@@ -47,14 +47,13 @@ class Block:
     #: (2 n, m) or None: the factor F of the interior orientation's part F F^T of the
     #: covariance of x, y of every observation (rows 2i, 2i + 1; ``Observations``)
     cov_factor: np.ndarray | None = None
+    #: a free network's inner constraints: the minimum trace over "points" or "photos"
+    #: (``roorient.bundle.DATUMS``)
+    datum: str = "points"
 
     @property
     def n_rays(self) -> np.ndarray:
         return np.bincount(self.point, minlength=len(self.points))
-
-    #: a free network's inner constraints: the minimum trace over "points" or "photos"
-    #: (a field with a default, so after the others)
-    datum: str = "points"
 
 
 def _prune(photos: list[str], points: list[str], warnings: list[str]
