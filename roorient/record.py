@@ -57,6 +57,16 @@ def clean(value: Any) -> Any:
     return value
 
 
+def clean_rows(keys: tuple[str, ...], plain: list[list[Any]], numbers: list[np.ndarray]
+               ) -> list[dict[str, Any]]:
+    """Rows of a long list made clean by columns (``clean``'s rule, fast for big tables):
+    ``plain`` columns (str, int, None) as they are, then ``numbers`` as floats with
+    NaN/inf as None; ``keys`` name the columns in that order."""
+    cols = plain + [[v if math.isfinite(v) else None for v in np.asarray(c, float).tolist()]
+                    for c in numbers]
+    return [dict(zip(keys, row)) for row in zip(*cols)]
+
+
 def dumps(value: Any) -> str:
     """Compact, strict JSON (no NaN: ``clean`` first), UTF-8 kept as it is."""
     return json.dumps(value, allow_nan=False, ensure_ascii=False, separators=(",", ":"))

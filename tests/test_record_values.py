@@ -78,3 +78,21 @@ def test_every_number_of_the_records_is_the_solution_s_float(source, tmp_path):
                 check(json.loads(text), res)
                 checked += 1
     assert checked == (8 if source == "samples" else 300)
+
+
+def test_clean_rows_is_clean_by_columns():
+    """``record.clean_rows`` (the bundle's long lists) follows ``clean``'s rule: floats
+    plain, NaN and inf as None, the other columns as they are."""
+    import numpy as np
+
+    from roorient.record import clean, clean_rows
+
+    keys = ("point", "n", "X", "sX")
+    x = np.array([1.5, np.nan, -np.inf, 2.0])
+    s = np.array([np.float32(0.25), 1e300, np.inf, 0.0])
+    rows = clean_rows(keys, [["a", "b", "c", "d"], [1, 2, 3, 4]], [x, s])
+    expected = clean([{"point": p, "n": n, "X": xv, "sX": sv}
+                      for p, n, xv, sv in zip("abcd", [1, 2, 3, 4], x, s)])
+    assert rows == expected
+    assert rows[1]["X"] is None and rows[2]["X"] is None and rows[2]["sX"] is None
+    assert all(type(r["X"]) is float for r in (rows[0], rows[3]))

@@ -27,14 +27,13 @@ Object lengths in the control's unit (m; a free network: the scale of its approx
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from roorient.bundle.estimate import Solution
-from roorient.record import clean
+from roorient.record import clean, clean_rows
 from roorient.units import angle_factor
 from roorient.verdict import size_text
 
@@ -206,7 +205,7 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
     if residuals:
         t = _obs_table(sol)
         rows = np.flatnonzero(sol.active)
-        big["observations"] = _table(
+        big["observations"] = clean_rows(
             ("photo", "point", "line", "vx", "vy", "rx", "ry", "wx", "wy", "mdbx", "mdby"),
             [[b.photos[j] for j in b.photo[rows].tolist()],
              [b.points[j] for j in b.point[rows].tolist()],
@@ -245,7 +244,7 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
             rec["rejected"].append({"kind": "control", "photo": None, "point": b.points[i],
                                     "coordinate": AXES[c], "line": None})
     kept = np.flatnonzero(~sol.dropped)
-    big["points"] = _table(
+    big["points"] = clean_rows(
         ("point", "role", "n_rays", "X", "Y", "Z", "sX", "sY", "sZ"),
         [[b.points[k] for k in kept.tolist()], [b.roles[k] for k in kept.tolist()],
          n_rays[kept].tolist()], [*sol.xyz[kept].T, *spt[kept].T])
@@ -268,11 +267,3 @@ def _covariance(cov: ChosenCovariance, f: float) -> dict[str, Any]:
                       for n in names])
     return {"unknowns": names, "matrix": (cov.matrix * scale[:, None] * scale[None, :])}
 
-
-def _table(keys: tuple[str, ...], plain: list[list[Any]], numbers: list[np.ndarray]
-           ) -> list[dict[str, Any]]:
-    """Rows of a long list: ``plain`` columns as they are, ``numbers`` as floats with
-    NaN/inf as None (``roorient.record.clean``'s rule, by columns: fast for big blocks)."""
-    cols = plain + [[v if math.isfinite(v) else None for v in np.asarray(c, float).tolist()]
-                    for c in numbers]
-    return [dict(zip(keys, row)) for row in zip(*cols)]
