@@ -10,24 +10,20 @@ import json
 import jsonschema
 import numpy as np
 import pytest
+from _bundle_dense import dense_system, true_points
 from conftest import run
 
 from roorient.absolute.similarity import solve_similarity
 from roorient.bundle import normals as nm
 from roorient.bundle import run_bundle
 from roorient.bundle.block import build_block
-from roorient.bundle.estimate import _extra, _residuals, adjust_bundle
+from roorient.bundle.estimate import adjust_bundle
 from roorient.bundle.result import encode, record_schema
 from roorient.bundle.simulate import simulate_block
 from roorient.errors import ModelError
 from roorient.io.ground import PointTable
 
 SIG = 0.005  # mm
-
-
-def _truth(sb, b):
-    idx = {p: i for i, p in enumerate(sb.points)}
-    return sb.xyz[[idx[p] for p in b.points]]
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +39,7 @@ def test_noise_free_block_from_automatic_approximations(block3x8):
     assert len(res.tree) == 23  # a spanning tree of the 24 photos
     assert np.abs(sol.centres - sb.centres).max() < 1e-6
     assert np.abs(sol.angles - sb.angles).max() < 1e-9
-    assert np.abs(sol.xyz - _truth(sb, sol.block)).max() < 1e-6
+    assert np.abs(sol.xyz - true_points(sb, sol.block)).max() < 1e-6
     # the redundancy numbers sum to f: the diagonal of A Q A^T from the blocks is right
     assert sol.stats.r.sum() == pytest.approx(sol.dof, rel=1e-9)
 
@@ -54,7 +50,7 @@ def test_free_network_recovers_the_shape(block3x8):
     sol = res.solution
     assert sol.free and encode(res)["datum"]["kind"] == "free network"
     assert encode(res)["units"]["length"] == "model"  # not metres: no control scales it
-    truth = _truth(sb, sol.block)
+    truth = true_points(sb, sol.block)
     sim = solve_similarity(sol.block.points, sol.xyz, truth, np.ones((len(truth), 3), bool))
     assert np.abs(sim.apply(sol.xyz) - truth).max() < 1e-6
     # minimum trace over the points: the points' mean shift and rotation are zero
@@ -64,37 +60,9 @@ def test_free_network_recovers_the_shape(block3x8):
 
 @pytest.mark.parametrize("free", [False, True])
 def test_reduced_system_and_cofactor_blocks_equal_the_dense_ones(free):
-    sb = simulate_block(2, 4, spacing=400.0)
-    b = build_block(sb.obs, sb.c, None if free else sb.control)
-    rng = np.random.default_rng(0)
-    ang = sb.angles + rng.normal(0, 0.01, sb.angles.shape)
-    cen = sb.centres + rng.normal(0, 5, sb.centres.shape)
-    x = _truth(sb, b) + rng.normal(0, 5, (len(b.points), 3))
-    st = nm.structure(b.photo, b.point, len(b.photos), len(b.points))
-    pr, v = _residuals(b, st, ang, cen, x, np.ones(len(b.photo), bool))
-    p = np.ones_like(v)
-    ex = _extra(b, x, cen, b.known_w, free)
-    red = nm.reduce(st, pr.d_photo, pr.d_point, v, p, ex)
+    b, st, red, ex, x_dense, q = dense_system(2, 4, "points" if free else "control")
     dc, dp = nm.solve_step(st, red)
     k, n_p, n = len(b.photos), len(b.points), len(st.photo)
-    a = np.zeros((2 * n, 6 * k + 3 * n_p))
-    for i in range(n):
-        a[2 * i:2 * i + 2, 6 * st.photo[i]:6 * st.photo[i] + 6] = pr.d_photo[i]
-        c0 = 6 * k + 3 * st.point[i]
-        a[2 * i:2 * i + 2, c0:c0 + 3] = pr.d_point[i] * ~ex.fixed[st.point[i]]
-    big = a.T @ a
-    rhs = -a.T @ v.ravel()
-    for j in np.flatnonzero(ex.fixed.ravel()):
-        big[6 * k + j, 6 * k + j] = 1.0
-    if free:
-        e = np.zeros((6 * k + 3 * n_p, 7))
-        e[6 * k:] = ex.datum.reshape(-1, 7)
-        full = np.block([[big, e], [e.T, np.zeros((7, 7))]])
-        x_dense = np.linalg.solve(full, np.concatenate([rhs, np.zeros(7)]))[:6 * k + 3 * n_p]
-        q = np.linalg.inv(full)[:6 * k + 3 * n_p, :6 * k + 3 * n_p]
-    else:
-        x_dense = np.linalg.solve(big, rhs)
-        q = np.linalg.inv(big)
     scale = np.abs(x_dense).max()
     assert np.abs(x_dense[:6 * k] - dc.ravel()).max() < 1e-9 * scale
     assert np.abs(x_dense[6 * k:] - dp.ravel()).max() < 1e-9 * scale
@@ -122,7 +90,7 @@ def test_monte_carlo_std_are_true():
     = 0.13 for one quantity; the pooled photos' are correlated, so only 0.8 .. 1.2)."""
     base = simulate_block(2, 4, spacing=250.0)
     b0 = build_block(base.obs, base.c, base.control)
-    truth_xyz = _truth(base, b0)
+    truth_xyz = true_points(base, b0)
     rng = np.random.default_rng(11)
     z_ph, z_pt = [], []
     for _ in range(30):
@@ -148,7 +116,7 @@ def test_monte_carlo_std_are_true():
 def test_snooping_locates_a_20_sigma_blunder():
     sb = simulate_block(2, 4, spacing=250.0, noise=SIG, seed=5)
     b = build_block(sb.obs, sb.c, sb.control, sigma_image=SIG)
-    clean = adjust_bundle(b, sb.angles, sb.centres, _truth(sb, b), sigma0=1.0)
+    clean = adjust_bundle(b, sb.angles, sb.centres, true_points(sb, b), sigma0=1.0)
     r = clean.stats.r[0][clean.kinds <= 1].reshape(-1, 2)
     rng = np.random.default_rng(2)
     found = 0

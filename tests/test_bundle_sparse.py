@@ -12,64 +12,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _bundle_dense import dense_system
 
 from roorient.bundle import normals as nm
 from roorient.bundle.block import build_block
-from roorient.bundle.estimate import _extra, _residuals
 from roorient.bundle.simulate import simulate_block
 
 SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 
 
-def _truth(sb, b):
-    idx = {p: i for i, p in enumerate(sb.points)}
-    return sb.xyz[[idx[p] for p in b.points]]
-
-
-def _system(strips, photos, datum):
-    """The reduced system of a perturbed block and the dense N^-1 of every unknown."""
-    sb = simulate_block(strips, photos, spacing=400.0)
-    b = build_block(sb.obs, sb.c, sb.control if datum == "control" else None)
-    rng = np.random.default_rng(0)
-    ang = sb.angles + rng.normal(0, 0.01, sb.angles.shape)
-    cen = sb.centres + rng.normal(0, 5, sb.centres.shape)
-    x = _truth(sb, b) + rng.normal(0, 5, (len(b.points), 3))
-    st = nm.structure(b.photo, b.point, len(b.photos), len(b.points))
-    pr, v = _residuals(b, st, ang, cen, x, np.ones(len(b.photo), bool))
-    p = np.ones_like(v)
-    ex = _extra(b, x, cen, b.known_w, datum != "control",
-                datum=datum if datum != "control" else "points")
-    red = nm.reduce(st, pr.d_photo, pr.d_point, v, p, ex)
-    k, n_p, n = len(b.photos), len(b.points), len(st.photo)
-    a = np.zeros((2 * n, 6 * k + 3 * n_p))
-    for i in range(n):
-        a[2 * i:2 * i + 2, 6 * st.photo[i]:6 * st.photo[i] + 6] = pr.d_photo[i]
-        c0 = 6 * k + 3 * st.point[i]
-        a[2 * i:2 * i + 2, c0:c0 + 3] = pr.d_point[i] * ~ex.fixed[st.point[i]]
-    big = a.T @ a
-    rhs = -a.T @ v.ravel()
-    for j in np.flatnonzero(ex.fixed.ravel()):
-        big[6 * k + j, 6 * k + j] = 1.0
-    u = 6 * k + 3 * n_p
-    if datum != "control":
-        e = np.zeros((u, 7))
-        if datum == "points":
-            e[6 * k:] = ex.datum.reshape(-1, 7)
-        else:
-            e[:6 * k] = ex.photo_datum.reshape(-1, 7)
-        full = np.block([[big, e], [e.T, np.zeros((7, 7))]])
-        x_dense = np.linalg.solve(full, np.concatenate([rhs, np.zeros(7)]))[:u]
-        q = np.linalg.inv(full)[:u, :u]
-    else:
-        x_dense = np.linalg.solve(big, rhs)
-        q = np.linalg.inv(big)
-    return b, st, red, ex, x_dense, q
-
-
 @pytest.mark.parametrize("strips,photos,datum", [
     (2, 4, "points"), (3, 8, "control"), (3, 8, "points"), (3, 8, "photos")])
 def test_sparse_solve_and_selected_inverse_equal_the_dense_ones(strips, photos, datum):
-    b, st, red, ex, x_dense, q = _system(strips, photos, datum)
+    b, st, red, ex, x_dense, q = dense_system(strips, photos, datum)
     k = len(b.photos)
     if strips == 3:
         assert red.s.factor.m >= 3  # several groups: the recursion itself is tested
@@ -94,7 +49,7 @@ def test_sparse_solve_and_selected_inverse_equal_the_dense_ones(strips, photos, 
 
 
 def test_the_covariance_of_chosen_photos_and_points_equals_the_dense_inverse():
-    b, st, red, ex, _, q = _system(3, 8, "points")
+    b, st, red, ex, _, q = dense_system(3, 8, "points")
     cof = nm.cofactors(st, red, ex.fixed)
     k = len(b.photos)
     photos = np.array([0, k - 1, 5])  # far apart: outside the selected inverse's pattern
@@ -157,8 +112,8 @@ def test_datum_over_the_photos_is_the_minimum_trace_of_the_centres():
     """At the same linearisation, the centres' covariance over the photos' datum is the
     point datum's projected orthogonally off the similarities of the centres (Baarda's
     S-transformation to the minimum trace): equal, and of a smaller trace."""
-    b, st, red_p, ex_p, _, _ = _system(3, 8, "points")
-    _, _, red_c, ex_c, _, _ = _system(3, 8, "photos")
+    b, st, red_p, ex_p, _, _ = dense_system(3, 8, "points")
+    _, _, red_c, ex_c, _, _ = dense_system(3, 8, "photos")
     k = len(b.photos)
     q_p = nm.cofactors(st, red_p, ex_p.fixed).covariance(np.arange(k), np.array([], int))
     q_c = nm.cofactors(st, red_c, ex_c.fixed).covariance(np.arange(k), np.array([], int))
