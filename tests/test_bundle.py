@@ -10,11 +10,10 @@ import json
 import jsonschema
 import numpy as np
 import pytest
-from _bundle_dense import dense_system, true_points
+from _bundle_dense import true_points
 from conftest import run
 
 from roorient.absolute.similarity import solve_similarity
-from roorient.bundle import normals as nm
 from roorient.bundle import run_bundle
 from roorient.bundle.block import build_block
 from roorient.bundle.estimate import adjust_bundle
@@ -56,31 +55,6 @@ def test_free_network_recovers_the_shape(block3x8):
     # minimum trace over the points: the points' mean shift and rotation are zero
     # against the approximations' datum is not testable here; the std are of the shape:
     assert np.all(np.isfinite(sol.point_std()))
-
-
-@pytest.mark.parametrize("free", [False, True])
-def test_reduced_system_and_cofactor_blocks_equal_the_dense_ones(free):
-    b, st, red, ex, x_dense, q = dense_system(2, 4, "points" if free else "control")
-    dc, dp = nm.solve_step(st, red)
-    k, n_p, n = len(b.photos), len(b.points), len(st.photo)
-    scale = np.abs(x_dense).max()
-    assert np.abs(x_dense[:6 * k] - dc.ravel()).max() < 1e-9 * scale
-    assert np.abs(x_dense[6 * k:] - dp.ravel()).max() < 1e-9 * scale
-    cof = nm.cofactors(st, red, ex.fixed)
-    qs = np.abs(q).max()
-    q_cc = q[:6 * k, :6 * k].reshape(k, 6, k, 6).transpose(0, 2, 1, 3)
-    assert np.abs(q_cc[np.arange(k), np.arange(k)] - cof.photo_diag).max() < 1e-9 * qs
-    pa, pb = st.photo[st.pair_i], st.photo[st.pair_j]  # photos that see a common point
-    assert np.abs(q_cc[pa, pb] - cof.photo_pair(pa, pb)).max() < 1e-9 * qs
-    free_c = ~ex.fixed
-    for kk in range(n_p):
-        blk = q[6 * k + 3 * kk:6 * k + 3 * kk + 3, 6 * k + 3 * kk:6 * k + 3 * kk + 3]
-        blk = blk * free_c[kk][:, None] * free_c[kk][None, :]
-        assert np.abs(blk - cof.points[kk]).max() < 1e-9 * qs
-    for i in range(n):
-        c0 = 6 * k + 3 * st.point[i]
-        blk = q[6 * st.photo[i]:6 * st.photo[i] + 6, c0:c0 + 3] * free_c[st.point[i]]
-        assert np.abs(blk - cof.obs_cp[i]).max() < 1e-9 * qs
 
 
 def test_monte_carlo_std_are_true():

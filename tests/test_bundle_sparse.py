@@ -22,7 +22,8 @@ SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 
 
 @pytest.mark.parametrize("strips,photos,datum", [
-    (2, 4, "points"), (3, 8, "control"), (3, 8, "points"), (3, 8, "photos")])
+    (2, 4, "control"), (2, 4, "points"), (3, 8, "control"), (3, 8, "points"),
+    (3, 8, "photos")])
 def test_sparse_solve_and_selected_inverse_equal_the_dense_ones(strips, photos, datum):
     b, st, red, ex, x_dense, q = dense_system(strips, photos, datum)
     k = len(b.photos)
