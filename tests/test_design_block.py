@@ -312,3 +312,19 @@ def test_simulate_block_writes_by_the_one_writer(tmp_path, run) -> None:  # noqa
     assert target.read_text().startswith("# focal: 152")
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "control.csv", "observations.csv", "truth-photos.csv", "truth-points.csv"]
+
+
+@pytest.mark.parametrize("args", [("--control", "none"),
+                                  ("--sweep", "perimeter:2,4", "--target-z", "1e-6")])
+def test_exit_1_keeps_the_output_file(tmp_path, run, args) -> None:  # noqa: ANN001
+    """docs/output.md: -o FILE is replaced only when the command exits 0; a block that
+    is not held, or a target no spacing meets, leaves it and writes FILE.partial."""
+    target = tmp_path / "plan.json"
+    target.write_text("old\n")
+    code, _, err = run("design", "--block", "3x6", *args, "--format", "json", "-o",
+                       str(target))
+    assert code == 1, err
+    assert target.read_text() == "old\n"
+    assert "left unchanged; the output is in" in err and "Traceback" not in err
+    rec = json.loads((tmp_path / "plan.json.partial").read_text())
+    assert rec["schema"] == "roorient/design-block/1"

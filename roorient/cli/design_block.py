@@ -112,11 +112,14 @@ def run(s: Any, fmt_name: str) -> int:
                       "points); expected control at the ends of every strip, cross strips "
                       "or GNSS centres")
         missed = True
-    if missed:
+    out_ctx = Output(s["output"])
+    if missed:  # exit 1: -o keeps its old target, the record goes to FILE.partial
         from roorient.cli import settings
 
         settings.failed()
-    with Output(s["output"]) as out:
+        out_ctx.partial("the block is not held" if not held else
+                        "no spacing meets the target")
+    with out_ctx as out:
         emit(out, doc, fmt_name)
     return 1 if missed else 0
 
