@@ -95,3 +95,16 @@ def test_case_a_stacked_readings_count_as_the_mean_of_their_readings():
     # and N = 42 of case A is better still (the end of the strip)
     assert strip_growth(paper_layout(42, "A", 90.0, 80.0, 152.0), 4, 0.005).end_error \
         < twelve.end_error
+
+
+def test_a_target_no_layout_meets_keeps_the_output_file(capsys, tmp_path):
+    """docs/output.md: exit 1 leaves -o FILE as it was; the record goes to FILE.partial."""
+    target = tmp_path / "strip.json"
+    target.write_text("old\n")
+    code, _, err = run(["design", "--strip", "5", "--target", "1e-9", "--format", "json",
+                        "-o", str(target)], capsys)
+    assert code == 1
+    assert target.read_text() == "old\n"
+    assert "no paper layout meets the target" in err and "left unchanged" in err
+    doc = json.loads((tmp_path / "strip.json.partial").read_text())
+    assert doc["target"]["n"] is None

@@ -207,8 +207,10 @@ def _strip_mode(s: Any, fmt_name: str, unit_a: str) -> int:
             doc = design_strip.document(strip_growth(lay, k_models, sigma0), unit_a)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--strip") from None
+    out_ctx = Output(s["output"])
     if s["target"] is not None and doc["target"]["n"] is None:
         settings.failed()  # exit 1, also when stdout closes early
-    with Output(s["output"]) as out:
+        out_ctx.partial("no paper layout meets the target")  # -o keeps its old target
+    with out_ctx as out:
         design_strip.emit(out, doc, fmt_name)
     return 0 if s["target"] is None or doc["target"]["n"] is not None else 1
