@@ -314,17 +314,18 @@ def test_simulate_block_writes_by_the_one_writer(tmp_path, run) -> None:  # noqa
         "control.csv", "observations.csv", "truth-photos.csv", "truth-points.csv"]
 
 
-@pytest.mark.parametrize("args", [("--control", "none"),
-                                  ("--sweep", "perimeter:2,4", "--target-z", "1e-6")])
-def test_exit_1_keeps_the_output_file(tmp_path, run, args) -> None:  # noqa: ANN001
-    """docs/output.md: -o FILE is replaced only when the command exits 0; a block that
-    is not held, or a target no spacing meets, leaves it and writes FILE.partial."""
-    target = tmp_path / "plan.json"
-    target.write_text("old\n")
-    code, _, err = run("design", "--block", "3x6", *args, "--format", "json", "-o",
-                       str(target))
-    assert code == 1, err
-    assert target.read_text() == "old\n"
-    assert "left unchanged; the output is in" in err and "Traceback" not in err
-    rec = json.loads((tmp_path / "plan.json.partial").read_text())
-    assert rec["schema"] == "roorient/design-block/1"
+def test_exit_1_leaves_o_unchanged(tmp_path, run) -> None:  # noqa: ANN001
+    # docs/output.md's one rule: a block not held writes nothing; a sweep whose target
+    # no spacing meets goes whole to FILE.partial
+    out = tmp_path / "k.json"
+    out.write_text("OLD", encoding="utf-8")
+    code, _, err = run("design", "--block", "4x10", "--control", "corners", "-o", str(out))
+    assert code == 1 and "left unchanged" in err
+    assert out.read_text(encoding="utf-8") == "OLD"
+    assert not (tmp_path / "k.json.partial").exists()
+    code, _, err = run("design", "--block", "3x6", "--sweep", "perimeter:2,4", "--target-z",
+                       "0.01", "--format", "json", "-o", str(out))
+    assert code == 1 and "k.json.partial" in err
+    assert out.read_text(encoding="utf-8") == "OLD"
+    doc = json.loads((tmp_path / "k.json.partial").read_text(encoding="utf-8"))
+    assert doc["target"]["spacing"] is None and len(doc["sweep"]) == 2

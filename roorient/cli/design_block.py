@@ -112,13 +112,15 @@ def run(s: Any, fmt_name: str) -> int:
                       "points); expected control at the ends of every strip, cross strips "
                       "or GNSS centres")
         missed = True
-    out_ctx = Output(s["output"])
-    if missed:  # exit 1: -o keeps its old target, the record goes to FILE.partial
+    if missed:
         from roorient.cli import settings
 
         settings.failed()
-        out_ctx.partial("the block is not held" if not held else
-                        "no spacing meets the target")
+    out_ctx = Output(s["output"])
+    if not held:  # nothing succeeded: -o keeps its old target (docs/output.md)
+        out_ctx.keep("the block is not held")
+    elif missed:  # the sweep is whole but no spacing meets the target: FILE.partial
+        out_ctx.partial("no spacing meets the target")
     with out_ctx as out:
         emit(out, doc, fmt_name)
     return 1 if missed else 0
