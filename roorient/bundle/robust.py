@@ -6,8 +6,9 @@ Each image point (x and y together) gets the weight factor omega(u) of its large
 standardized residual u = v sqrt(p) / (s sqrt(r')), p its own weight, r' the redundancy
 number in the reweighted adjustment, s the a priori sigma0 when given, else the robust
 scale 1.4826 median |v sqrt(p) / sqrt(r)| of the first (least-squares) solution, over the
-coordinates with r > UNCONTROLLED_R, held through the iterations.  Iterations stop when no factor changes by
-more than ``IRLS_TOL`` (or after ``IRLS_MAXIT``); a factor is never below ``FLOOR``.
+coordinates with r > UNCONTROLLED_R, held through the iterations.  Iterations stop when
+no factor changes by more than ``IRLS_TOL`` (or after ``IRLS_MAXIT``); a factor is never
+below ``FLOOR``.
 An image point is rejected when its final |u| exceeds the critical value of the w-test
 at alpha0 or its factor is ``FLOOR``; then every tie and check point's rays are checked
 on their own with the photos of this solution (``roorient.bundle.local``), whose
