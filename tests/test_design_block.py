@@ -188,8 +188,12 @@ def test_plot_of_a_design_block_record(tmp_path, run) -> None:  # noqa: ANN001
     assert len(drawn["block:control"].get_xdata()) == n_full
     assert len(drawn["block:height"].get_xdata()) == sum(p["role"] == "vertical"
                                                          for p in rec["points"])
-    worst = max(pts, key=lambda p: p["sZ"])
-    assert drawn["block:worst:sZ"].get_text().startswith(worst["point"] + ":")
+    # the symmetric block has two largest sZ equal but for rounding: the label is the
+    # record's pick (the table's "max at"), whose sZ is the largest to rel 1e-9
+    named = rec["summary"]["sZ"]["at"]["point"]
+    assert drawn["block:worst:sZ"].get_text().startswith(named + ":")
+    sz_named = next(p["sZ"] for p in rec["points"] if p["point"] == named)
+    assert sz_named == pytest.approx(max(p["sZ"] for p in pts), rel=1e-9)
     src = tmp_path / "rec.json"
     src.write_text(out)
     code, _, err = run("plot", str(src), "-o", str(tmp_path / "map.svg"))
@@ -254,6 +258,62 @@ def test_a_strip_its_control_cannot_place_is_named_in_one_line(tmp_path, run) ->
     assert "give --approx" in lines[0]
 
 
+def test_the_map_labels_the_point_the_summary_names(run) -> None:  # noqa: ANN001
+    """Points whose sZ differ only by rounding: the map's label is the record's pick
+    (``extreme``, the same on every machine), not the processor's last bits."""
+    pytest.importorskip("matplotlib")
+    from roorient.plot.block_map import block_figure
+
+    code, out, err = run("design", "--block", "3x6", "--format", "json")
+    assert code == 0, err
+    rec = json.loads(out)
+    ties = [i for i, p in enumerate(rec["points"]) if p["role"] == "tie"][:2]
+    first, second = (rec["points"][i] for i in ties)
+    first["sZ"] = 1.0
+    second["sZ"] = 1.0 * (1 + 1e-12)  # larger by rounding only
+    rec["summary"]["sZ"]["at"]["point"] = first["point"]
+    fig = block_figure(rec)
+    label = next(t for ax in fig.axes for t in ax.texts if t.get_gid() == "block:worst:sZ")
+    assert label.get_text().startswith(first["point"] + ":")
+
+
+def test_the_reliability_is_a_frozen_object_the_record_is_made_from() -> None:
+    """``Prediction.reliability`` is data (STYLE: results are frozen dataclasses); the
+    record's ``reliability`` is made from it, field for field and in its order."""
+    import dataclasses
+
+    from roorient.design.block_reliability import ControlR, Reliability
+
+    pred = predict(BlockPlan(2, 5, control="corners", sigma_centres=0.05))
+    rel = pred.reliability
+    assert isinstance(rel, Reliability) and isinstance(rel.control_min_r, ControlR)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        rel.image_uncontrolled = 0  # type: ignore[misc]
+    doc = pred.to_dict()["reliability"]
+    assert list(doc) == [f.name for f in dataclasses.fields(Reliability)]
+    assert doc["control_min_r"]["r"] == pytest.approx(rel.control_min_r.r, rel=1e-9)
+    assert doc["centres_max_mdb"]["photo"] == rel.centres_max_mdb.photo
+    assert doc["image_uncontrolled"] == rel.image_uncontrolled
+    free = predict(BlockPlan(2, 5, control="none")).reliability
+    assert free.control_min_r is None and free.centres_max_mdb is None
+
+
+def test_simulate_block_writes_by_the_one_writer(tmp_path, run) -> None:  # noqa: ANN001
+    """The block's files go through ``roorient.cli.writer.Output``: an existing file
+    keeps its permissions, and no temporary is left beside the files."""
+    import stat
+
+    target = tmp_path / "observations.csv"
+    target.write_text("old\n")
+    target.chmod(0o640)
+    code, _, err = run("simulate", "--block", "2x4", "--out-dir", str(tmp_path))
+    assert code == 0, err
+    assert stat.S_IMODE(target.stat().st_mode) == 0o640
+    assert target.read_text().startswith("# focal: 152")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "control.csv", "observations.csv", "truth-photos.csv", "truth-points.csv"]
+
+
 def test_exit_1_leaves_o_unchanged(tmp_path, run) -> None:  # noqa: ANN001
     # docs/output.md's one rule: a block not held writes nothing; a sweep whose target
     # no spacing meets goes whole to FILE.partial
@@ -269,3 +329,15 @@ def test_exit_1_leaves_o_unchanged(tmp_path, run) -> None:  # noqa: ANN001
     assert out.read_text(encoding="utf-8") == "OLD"
     doc = json.loads((tmp_path / "k.json.partial").read_text(encoding="utf-8"))
     assert doc["target"]["spacing"] is None and len(doc["sweep"]) == 2
+
+
+def test_a_block_not_held_has_no_std_of_zero(run) -> None:  # noqa: ANN001
+    # no control: the strips turn about their side-overlap rows; the singular system's
+    # negative cofactors were printed as std 0
+    code, out, err = run("design", "--block", "3x6", "--control", "none", "--format", "json")
+    assert code == 1 and "not held" in err
+    rec = json.loads(out)
+    assert not rec["summary"]["held"]
+    s = [p[k] for p in rec["points"] for k in ("sX", "sY", "sZ")]
+    s += [p[k] for p in rec["photos"] for k in ("sX", "sY", "sZ", "somega", "sphi", "skappa")]
+    assert None in s and 0.0 not in s
