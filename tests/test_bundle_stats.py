@@ -282,3 +282,22 @@ def test_robust_rejects_next_to_nothing_in_a_clean_block():
     with np.errstate(divide="ignore", invalid="ignore"):
         sol = robust_bundle(b, sim.angles[rows], sim.centres[rows], truth, "danish")
     assert len(sol.rejected) <= 2, len(sol.rejected)  # alpha0 = 0.001 over 672 tests
+
+
+def test_check_points_of_a_free_network_are_not_compared(tmp_path, capsys):
+    # every role check: no control, a free network in the approximations' frame, so a
+    # comparison with the check points' ground coordinates would mix two frames
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent / "samples" / "bundle"
+    text = (root / "control.csv").read_text(encoding="utf-8").splitlines()
+    rows = [text[0]] + [",".join(line.split(",")[:-1] + ["check"]) for line in text[1:]
+                        if line.strip()]
+    c = tmp_path / "allcheck.csv"
+    c.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    code, out, err = run(["bundle", str(root / "obs.csv"), "--control", str(c),
+                          "--sigma-image", "0.005", "--format", "json"], capsys)
+    assert code == 0, err
+    rec = json.loads(out)
+    assert rec["datum"]["kind"] == "free network" and "check" not in rec
+    assert "check points are not compared" in err

@@ -70,6 +70,10 @@ def run_bundle(obs: Observations, c: float, *, control: PointTable | None = None
         sol = robust_bundle(b, angles, cen, xyz, robust, sigma0=sigma0, levels=levels)
     else:
         sol = adjust_bundle(b, angles, cen, xyz, sigma0=sigma0, levels=levels, snoop=snoop)
+    if sol.free and any(r == "check" for r in b.roles):
+        warn.append("the check points are not compared: without control the block is a "
+                    "free network, in the frame of its approximations, not of the check "
+                    "points; expected control points (role control) to compare them")
     cov = None
     if chosen is not None:
         q = sol.cof.covariance(np.array(chosen[0], int), np.array(chosen[1], int))

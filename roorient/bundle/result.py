@@ -223,7 +223,7 @@ def encode(res: BundleResult, residuals: bool = True) -> dict[str, Any]:
             rec["centres"].append({"photo": b.photos[i], "v": float(sol.v_centres[i, c]),
                                    **row})
     chk = [k for k, r in enumerate(b.roles) if r == "check" and not sol.dropped[k]]
-    if chk:
+    if chk and not sol.free:  # a free network's frame is not the check points' frame
         e = sol.v_control[chk]
         rec["check"] = {
             "points": [{"point": b.points[k], **{"d" + a: float(e[j, i])
