@@ -9,8 +9,9 @@ import pytest
 from conftest import printed
 
 from roorient.errors import ModelError
-from roorient.interior.transform import TRANSFORMS, apply, fit_interior, needed, snoop_interior
 from roorient.interior.record import record_schema, to_dict
+from roorient.interior.snoop import snoop_interior
+from roorient.interior.transform import TRANSFORMS, apply, fit_interior, needed
 
 # /work/shared/reference/README.md section 2 (Noobeed "Interior Orientation Report")
 NOOBEED = np.array([

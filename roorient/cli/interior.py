@@ -125,7 +125,7 @@ def interior(ctx: click.Context, **_: Any) -> int:
     from roorient.cli.output import CsvWriter, JsonLinesWriter, JsonWriter, Output, console
     from roorient.cli.same_file import check_output
     from roorient.errors import ModelError
-    from roorient.interior.raw import interior_of
+    from roorient.interior.raw import interiors_of
     from roorient.interior.record import to_dict
     from roorient.interior.transform import SCHEMA
     from roorient.io.camera import read_camera
@@ -150,11 +150,13 @@ def interior(ctx: click.Context, **_: Any) -> int:
     unit = settings.angle_unit(s)
     lean = s["residuals"] is False
     records = []
-    for ph in photos:
+    fits = interiors_of(camera, photos, transform=s["transform"],
+                        sigma_measured=s["mark_sigma"], sigma0=s["sigma0"],
+                        snoop=bool(s["snoop"]), levels=levels)
+    for ph, res in zip(photos, fits):
         try:
-            res = interior_of(camera, ph, transform=s["transform"],
-                              sigma_measured=s["mark_sigma"], sigma0=s["sigma0"],
-                              snoop=bool(s["snoop"]), levels=levels)
+            if isinstance(res, ModelError):
+                raise res
             rec = to_dict(res, angle_unit=unit, residuals=not lean)
         except ModelError as exc:
             settings.error(str(exc))

@@ -25,12 +25,14 @@ from roorient.errors import InputError, ModelError
 from roorient.interior.geometry import name_points, spread_problem
 from roorient.interior.precision import factor_std, interior_factor
 from roorient.interior.refine import CORRECTIONS, Refined, refine
+from roorient.interior.snoop import snoop_stack
 from roorient.interior.transform import (
     DEFAULT_TRANSFORM,
     InteriorResult,
-    fit_interior,
+    PhotoMarks,
+    fit_stack,
     needed,
-    snoop_interior,
+    photo_marks,
 )
 from roorient.io.camera import Camera
 from roorient.io.marks import PhotoRows
@@ -40,7 +42,41 @@ from roorient.stats import Levels
 def interior_of(camera: Camera, photo: PhotoRows, *, transform: str = DEFAULT_TRANSFORM,
                 sigma_measured: float | None = None, sigma0: float | None = None,
                 snoop: bool = False, levels: Levels | None = None) -> InteriorResult:
-    """The interior orientation of one photo; ``ModelError`` naming file and line."""
+    """The interior orientation of one photo (a stack of one, ``interiors_of``);
+    ``ModelError`` naming file and line."""
+    res = interiors_of(camera, [photo], transform=transform, sigma_measured=sigma_measured,
+                       sigma0=sigma0, snoop=snoop, levels=levels)[0]
+    if isinstance(res, ModelError):
+        raise res
+    return res
+
+
+def interiors_of(camera: Camera, photos: list[PhotoRows], *,
+                 transform: str = DEFAULT_TRANSFORM, sigma_measured: float | None = None,
+                 sigma0: float | None = None, snoop: bool = False,
+                 levels: Levels | None = None) -> list[InteriorResult | ModelError]:
+    """The interior orientation of every photo, fitted as stacks (``fit_stack``): per photo
+    its result or the ``ModelError`` naming file and line; ``InputError`` for a camera
+    without fiducials."""
+    out: list[InteriorResult | ModelError | None] = [None] * len(photos)
+    todo: list[int] = []
+    marks: list[PhotoMarks] = []
+    for i, photo in enumerate(photos):
+        try:
+            marks.append(_marks_of(camera, photo, transform))
+            todo.append(i)
+        except ModelError as exc:
+            out[i] = exc
+    fit = snoop_stack if snoop else fit_stack
+    for i, res in zip(todo, fit(marks, transform=transform,
+                                sigma_fiducial=camera.fiducial_sigma,
+                                sigma_measured=sigma_measured, sigma0=sigma0, levels=levels)):
+        out[i] = res
+    return [r for r in out if r is not None]
+
+
+def _marks_of(camera: Camera, photo: PhotoRows, transform: str) -> PhotoMarks:
+    """A photo's marks with their calibrated fiducials; ``ModelError`` naming file and line."""
     if photo.error is not None:
         raise ModelError(f"photo '{photo.photo}': {photo.error}", model=photo.photo,
                          source=photo.source, line=photo.error_line)
@@ -60,11 +96,8 @@ def interior_of(camera: Camera, photo: PhotoRows, *, transform: str = DEFAULT_TR
         raise ModelError(f"photo '{photo.photo}': the calibrated {fids} of the camera file "
                          f"{camera.source} {why}", model=photo.photo, source=photo.source,
                          line=photo.first_line)
-    fit = snoop_interior if snoop else fit_interior
-    return fit(photo.x, photo.y, xy[:, 0], xy[:, 1], transform=transform,
-               fiducials=photo.points, photo=photo.photo, sigma_fiducial=camera.fiducial_sigma,
-               sigma_measured=sigma_measured, sigma0=sigma0, levels=levels, source=photo.source,
-               lines=photo.lines)
+    return photo_marks(photo.x, photo.y, xy[:, 0], xy[:, 1], fiducials=photo.points,
+                       photo=photo.photo, source=photo.source, lines=photo.lines)
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ axes; ``mirrored`` when det J < 0 (pixel rows counted downwards, for example).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -55,35 +55,42 @@ def needed(transform: str) -> int:
     return (len(TRANSFORMS[transform]) + 1) // 2
 
 
+def _columns(p: np.ndarray) -> Any:
+    """The parameters one by one: k scalars of (k,), or k columns (M, 1) of a stack (M, k)."""
+    return p if p.ndim == 1 else p.T[..., None]
+
+
 def apply(transform: str, params: Any, u: Any, v: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(x, y) of measured (u, v) under the transform with ``params`` (in TRANSFORMS order)."""
+    """(x, y) of measured (u, v) under the transform with ``params`` (in TRANSFORMS order;
+    a stack: params (M, k) with u, v (M, n))."""
     p = np.asarray(params, float)
     u, v = np.asarray(u, float), np.asarray(v, float)
+    c = _columns(p)
     if transform == "similarity":
-        a, b, tx, ty = p
+        a, b, tx, ty = c
         return a * u - b * v + tx, b * u + a * v + ty
-    a, b, c, d, tx, ty = p[:6]
-    den = 1.0 if transform == "affine" else p[6] * u + p[7] * v + 1.0
-    return (a * u + b * v + tx) / den, (c * u + d * v + ty) / den
+    a, b, cc, d, tx, ty = c[:6]
+    den = 1.0 if transform == "affine" else c[6] * u + c[7] * v + 1.0
+    return (a * u + b * v + tx) / den, (cc * u + d * v + ty) / den
 
 
 def _design(transform: str, p: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """∂(x1, y1, x2, y2, ...)/∂params at p: (2n, k)."""
-    n = len(u)
-    one, zero = np.ones(n), np.zeros(n)
+    """∂(x1, y1, x2, y2, ...)/∂params at p: (2n, k), or (M, 2n, k) for a stack."""
+    one, zero = np.ones_like(u), np.zeros_like(u)
     if transform == "similarity":
-        rx = np.column_stack([u, -v, one, zero])
-        ry = np.column_stack([v, u, zero, one])
+        rx = np.stack([u, -v, one, zero], axis=-1)
+        ry = np.stack([v, u, zero, one], axis=-1)
     elif transform == "affine":
-        rx = np.column_stack([u, v, zero, zero, one, zero])
-        ry = np.column_stack([zero, zero, u, v, zero, one])
+        rx = np.stack([u, v, zero, zero, one, zero], axis=-1)
+        ry = np.stack([zero, zero, u, v, zero, one], axis=-1)
     else:
         x, y = apply(transform, p, u, v)
-        den = p[6] * u + p[7] * v + 1.0
-        rx = np.column_stack([u, v, zero, zero, one, zero, -x * u, -x * v]) / den[:, None]
-        ry = np.column_stack([zero, zero, u, v, zero, one, -y * u, -y * v]) / den[:, None]
-    a = np.empty((2 * n, rx.shape[1]))
-    a[0::2], a[1::2] = rx, ry
+        c = _columns(p)
+        den = (c[6] * u + c[7] * v + 1.0)[..., None]
+        rx = np.stack([u, v, zero, zero, one, zero, -x * u, -x * v], axis=-1) / den
+        ry = np.stack([zero, zero, u, v, zero, one, -y * u, -y * v], axis=-1) / den
+    a = np.empty(u.shape[:-1] + (2 * u.shape[-1], rx.shape[-1]))
+    a[..., 0::2, :], a[..., 1::2, :] = rx, ry
     return a
 
 
@@ -93,16 +100,27 @@ def design_matrix(transform: str, p: Any, u: Any, v: Any) -> np.ndarray:
                    np.asarray(v, float).ravel())
 
 
+def _jacobians(transform: str, p: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """J = ∂(x, y)/∂(u, v) at every (u, v): (..., 2, 2) (a stack: p (M, k), u, v (M, n))."""
+    c = _columns(p)
+    out = np.empty(np.broadcast(u, v).shape + (2, 2))
+    if transform == "similarity":
+        out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = c[0], -c[1], c[1], c[0]
+        return out
+    if transform == "affine":
+        out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = c[0], c[1], c[2], c[3]
+        return out
+    x, y = apply(transform, p, u, v)
+    den = c[6] * u + c[7] * v + 1.0
+    out[..., 0, 0], out[..., 0, 1] = (c[0] - x * c[6]) / den, (c[1] - x * c[7]) / den
+    out[..., 1, 0], out[..., 1, 1] = (c[2] - y * c[6]) / den, (c[3] - y * c[7]) / den
+    return out
+
+
 def linear_part(transform: str, p: np.ndarray, u: float, v: float) -> np.ndarray:
     """J = ∂(x, y)/∂(u, v) at (u, v)."""
-    if transform == "similarity":
-        return np.array([[p[0], -p[1]], [p[1], p[0]]])
-    if transform == "affine":
-        return np.array([[p[0], p[1]], [p[2], p[3]]])
-    x, y = apply(transform, p, u, v)
-    den = p[6] * u + p[7] * v + 1.0
-    return np.array([[p[0] - x * p[6], p[1] - x * p[7]],
-                     [p[2] - y * p[6], p[3] - y * p[7]]]) / den
+    return _jacobians(transform, np.asarray(p, float), np.asarray(u, float),
+                      np.asarray(v, float))
 
 
 @dataclass(frozen=True)
@@ -173,147 +191,208 @@ class InteriorResult:
         return [self.fiducials[i] for i in np.flatnonzero(out)]
 
 
+@dataclass(frozen=True)
+class PhotoMarks:
+    """One photo's problem: measured (u, v) and calibrated (x, y) of its fiducials."""
+
+    photo: str
+    fiducials: tuple[str, ...]
+    u: np.ndarray
+    v: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    source: str | None = None
+    lines: tuple[int, ...] = ()
+
+
+def photo_marks(u: Any, v: Any, x: Any, y: Any, *, fiducials: Any = None,
+                photo: str = "photo", source: str | None = None,
+                lines: tuple[int, ...] = ()) -> PhotoMarks:
+    """The ``PhotoMarks`` of arrays (fiducials named 1, 2, ... when not given)."""
+    uu, vv, xx, yy = (np.asarray(t, float).ravel() for t in (u, v, x, y))
+    ids = tuple(str(f) for f in fiducials) if fiducials is not None else tuple(
+        str(i + 1) for i in range(len(uu)))
+    return PhotoMarks(photo, ids, uu, vv, xx, yy, source, tuple(lines))
+
+
 def fit_interior(
     u: Any, v: Any, x: Any, y: Any, *, transform: str = DEFAULT_TRANSFORM,
     fiducials: Any = None, photo: str = "photo", sigma_fiducial: float | None = None,
     sigma_measured: float | None = None, sigma0: float | None = None,
     levels: Levels | None = None, source: str | None = None, lines: tuple[int, ...] = (),
 ) -> InteriorResult:
-    """Fit the transform from measured (u, v) to calibrated (x, y); raises ModelError."""
+    """Fit the transform from measured (u, v) to calibrated (x, y); raises ModelError.
+    A stack of one photo (``fit_stack``)."""
+    res = fit_stack([photo_marks(u, v, x, y, fiducials=fiducials, photo=photo, source=source,
+                                 lines=lines)], transform=transform,
+                    sigma_fiducial=sigma_fiducial, sigma_measured=sigma_measured,
+                    sigma0=sigma0, levels=levels)[0]
+    if isinstance(res, ModelError):
+        raise res
+    return res
+
+
+def _refuse(m: PhotoMarks, text: str) -> ModelError:
+    return ModelError(text, model=m.photo, source=m.source,
+                      line=m.lines[0] if m.lines else None)
+
+
+def fit_stack(marks: list[PhotoMarks], *, transform: str = DEFAULT_TRANSFORM,
+              sigma_fiducial: float | None = None, sigma_measured: float | None = None,
+              sigma0: float | None = None, levels: Levels | None = None,
+              ) -> list[InteriorResult | ModelError]:
+    """Fit the transform of every photo at once: the photos of one number of fiducials are
+    one stack (leading axis M, as ``roorient.solve``), with no Python loop over them in the
+    solution or the statistics.  One result per photo, in order: its ``InteriorResult``, or
+    the ``ModelError`` that says why it cannot be fitted."""
     if transform not in TRANSFORMS:
         raise ValueError(f"unknown transform {transform!r}; expected {', '.join(TRANSFORMS)}")
-    uu, vv, xx, yy = (np.asarray(t, float).ravel() for t in (u, v, x, y))
-    n, k = len(uu), len(TRANSFORMS[transform])
-    ids = tuple(str(f) for f in fiducials) if fiducials is not None else tuple(
-        str(i + 1) for i in range(n))
-    if n < needed(transform):
-        raise ModelError(
-            f"photo '{photo}' has {n} fiducial{'s' if n != 1 else ''}; the {transform} "
-            f"transform ({k} parameters) needs at least {needed(transform)}",
-            model=photo, source=source, line=lines[0] if lines else None)
-    for what, (px, py), ln in (("measured marks of", (uu, vv), lines),
-                               ("calibrated coordinates of", (xx, yy), ())):
-        why = spread_problem(px, py, transform)
-        if why is not None:
-            raise ModelError(f"photo '{photo}': the {what} {name_points(ids, ln)} {why}",
-                             model=photo, source=source, line=lines[0] if lines else None)
+    k = len(TRANSFORMS[transform])
+    out: list[InteriorResult | ModelError | None] = [None] * len(marks)
+    groups: dict[int, list[int]] = {}
+    for i, m in enumerate(marks):
+        n = len(m.u)
+        if n < needed(transform):
+            out[i] = _refuse(m, f"photo '{m.photo}' has {n} fiducial{'s' if n != 1 else ''}; "
+                                f"the {transform} transform ({k} parameters) needs at least "
+                                f"{needed(transform)}")
+            continue
+        for what, (px, py), ln in (("measured marks of", (m.u, m.v), m.lines),
+                                   ("calibrated coordinates of", (m.x, m.y), ())):
+            why = spread_problem(px, py, transform)
+            if why is not None:
+                out[i] = _refuse(m, f"photo '{m.photo}': the {what} "
+                                    f"{name_points(m.fiducials, ln)} {why}")
+                break
+        else:
+            groups.setdefault(n, []).append(i)
     lv = levels or Levels()
-    weighted = sigma_fiducial is not None or sigma_measured is not None
-    obs = np.empty(2 * n)
-    obs[0::2], obs[1::2] = xx, yy
+    for idx in groups.values():
+        for i, res in zip(idx, _fit_group(transform, [marks[i] for i in idx], sigma_fiducial,
+                                          sigma_measured, sigma0, lv)):
+            out[i] = res
+    return [r for r in out if r is not None]
+
+
+def _interleave(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """(M, n) x and y -> (M, 2n): x1, y1, x2, y2, ..."""
+    out = np.empty(x.shape[:-1] + (2 * x.shape[-1],))
+    out[..., 0::2], out[..., 1::2] = x, y
+    return out
+
+
+def _fit_group(transform: str, ms: list[PhotoMarks], s_fid: float | None,
+               s_meas: float | None, sigma0: float | None,
+               lv: Levels) -> list[InteriorResult | ModelError]:
+    """Gauss-Newton on a stack of photos of one number of fiducials; a photo leaves the
+    iteration when it has converged (its count of iterations is its own)."""
+    uu, vv, xx, yy = (np.array([getattr(m, c) for m in ms]) for c in "uvxy")
+    mm, n = uu.shape
+    k = len(TRANSFORMS[transform])
+    weighted = s_fid is not None or s_meas is not None
     p = _start(transform, uu, vv, xx, yy)
-    whiten = np.broadcast_to(np.eye(2), (n, 2, 2))
-    iterations = 0
-    for _ in range(MAX_ITER):
-        iterations += 1
-        if weighted and iterations > 1:  # the first step is unweighted: J needs a solution
-            whiten = _whitening(transform, p, uu, vv, sigma_fiducial, sigma_measured)
-        a = _white(whiten, _design(transform, p, uu, vv))
-        fx, fy = apply(transform, p, uu, vv)
-        mis = np.empty(2 * n)
-        mis[0::2], mis[1::2] = xx - fx, yy - fy
-        scale = np.linalg.norm(a, axis=0)
-        scale[scale == 0] = 1.0
-        dp = np.linalg.lstsq(a / scale, _white(whiten, mis[:, None])[:, 0], rcond=None)[0] / scale
-        p = p + dp
-        if iterations > 1 and np.all(np.abs(dp) <= 1e-13 * np.maximum(np.abs(p), 1e-300)) \
-                or (transform != "projective" and not weighted):
+    whiten = np.tile(np.eye(2), (mm, n, 1, 1))
+    iterations = np.zeros(mm, int)
+    active = np.ones(mm, bool)
+    for it in range(1, MAX_ITER + 1):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
             break
+        iterations[idx] = it
+        pa, ua, va = p[idx], uu[idx], vv[idx]
+        if weighted and it > 1:  # the first step is unweighted: J needs a solution
+            whiten[idx] = _whitening(transform, pa, ua, va, s_fid, s_meas)
+        a = _white(whiten[idx], _design(transform, pa, ua, va))
+        fx, fy = apply(transform, pa, ua, va)
+        mis = _white(whiten[idx], _interleave(xx[idx] - fx, yy[idx] - fy)[..., None])[..., 0]
+        scale = np.linalg.norm(a, axis=1)
+        scale[scale == 0] = 1.0
+        dp = _lstsq(a / scale[:, None, :], mis) / scale
+        p[idx] = pa = pa + dp
+        if transform != "projective" and not weighted:
+            done = np.ones(idx.size, bool)
+        else:
+            done = np.all(np.abs(dp) <= 1e-13 * np.maximum(np.abs(pa), 1e-300), axis=1) & (
+                it > 1)
+        active[idx[done]] = False
     if weighted:
-        whiten = _whitening(transform, p, uu, vv, sigma_fiducial, sigma_measured)
+        whiten = _whitening(transform, p, uu, vv, s_fid, s_meas)
     a = _white(whiten, _design(transform, p, uu, vv))
     fx, fy = apply(transform, p, uu, vv)
     vx, vy = fx - xx, fy - yy
-    res = np.empty(2 * n)
-    res[0::2], res[1::2] = vx, vy
-    vw = _white(whiten, res[:, None])[:, 0]
+    vw = _white(whiten, _interleave(vx, vy)[..., None])[..., 0]
     f = 2 * n - k
-    scale = np.linalg.norm(a, axis=0)
+    scale = np.linalg.norm(a, axis=1)
     scale[scale == 0] = 1.0
-    nm = (a / scale).T @ (a / scale)
-    cond = np.linalg.cond(nm) if np.all(np.isfinite(nm)) else np.inf
-    if not cond < 1e12 or not np.all(np.isfinite(p)):
-        raise ModelError(
-            f"photo '{photo}': the marks of {name_points(ids, lines)} do not determine the "
-            f"{transform} transform (its normal matrix is singular, condition number "
-            f"{cond:.3g}); expected marks in general position (for a projective transform "
-            "four of them with no three on one line)",
-            model=photo, source=source, line=lines[0] if lines else None)
-    qs = np.linalg.inv(nm)
-    q = qs / np.outer(scale, scale)
-    vtpv = float(vw @ vw)
-    s0 = math.sqrt(vtpv / f) if f > 0 else None
-    if sigma0 is not None:  # a priori: the std from it, s0 tested by the global test
-        cov: np.ndarray | None = q * float(sigma0) ** 2
-    else:
-        cov = q * vtpv / f if f > 0 else None
-    st = stack_stats(a[None], np.ones((1, 2 * n)), vw[None], q[None], np.array([vtpv]), f,
+    asc = a / scale[:, None, :]
+    nm = np.array([ai.T @ ai for ai in asc])  # BLAS per photo: the roundoff of one alone
+    cond = np.full(mm, np.inf)
+    finite = np.all(np.isfinite(nm), axis=(1, 2))
+    if finite.any():
+        cond[finite] = np.linalg.cond(nm[finite])
+    ok = np.flatnonzero((cond < 1e12) & np.all(np.isfinite(p), axis=1))
+    q = np.linalg.inv(nm[ok]) / (scale[ok, :, None] * scale[ok, None, :])
+    vtpv = np.array([vw[i] @ vw[i] for i in ok])
+    st = stack_stats(a[ok], np.ones((ok.size, 2 * n)), vw[ok], q, vtpv, f,
                      sigma0_prior=sigma0, levels=lv)
-    ostats, gt = split(st, 0, lv, f)
-    return InteriorResult(
-        photo=photo, transform=transform, fiducials=ids, u=uu, v=vv, x=xx, y=yy, params=p,
-        cov=cov, vx=vx, vy=vy, s0=s0, redundancy=f, weighted=weighted,
-        sigma_fiducial=sigma_fiducial, sigma_measured=sigma_measured, sigma0=sigma0,
-        levels=lv, stats=ostats, global_test=gt, source=source, lines=tuple(lines),
-        iterations=iterations)
+    out: list[InteriorResult | ModelError] = [_refuse(m, (
+        f"photo '{m.photo}': the marks of {name_points(m.fiducials, m.lines)} do not "
+        f"determine the {transform} transform (its normal matrix is singular, condition "
+        f"number {cond[i]:.3g}); expected marks in general position (for a projective "
+        "transform four of them with no three on one line)")) for i, m in enumerate(ms)]
+    for j, i in enumerate(ok):
+        m = ms[i]
+        e = float(vtpv[j])
+        s0 = math.sqrt(e / f) if f > 0 else None
+        if sigma0 is not None:  # a priori: the std from it, s0 tested by the global test
+            cov: np.ndarray | None = q[j] * float(sigma0) ** 2
+        else:
+            cov = q[j] * e / f if f > 0 else None
+        ostats, gt = split(st, j, lv, f)
+        out[i] = InteriorResult(
+            photo=m.photo, transform=transform, fiducials=m.fiducials, u=m.u, v=m.v, x=m.x,
+            y=m.y, params=p[i], cov=cov, vx=vx[i], vy=vy[i], s0=s0, redundancy=f,
+            weighted=weighted, sigma_fiducial=s_fid, sigma_measured=s_meas, sigma0=sigma0,
+            levels=lv, stats=ostats, global_test=gt, source=m.source, lines=m.lines,
+            iterations=int(iterations[i]))
+    return out
 
 
-def snoop_interior(u: Any, v: Any, x: Any, y: Any, *, fiducials: Any = None,
-                   lines: tuple[int, ...] = (), **kw: Any) -> InteriorResult:
-    """Iterative data snooping: remove the fiducial of the largest test value over the
-    critical one (both its coordinates), fit again, until none is; the redundancy is
-    kept >= 2.  The removed fiducials, with their test values, are ``rejected``."""
-    uu, vv, xx, yy = (np.asarray(t, float).ravel() for t in (u, v, x, y))
-    ids = [str(f) for f in fiducials] if fiducials is not None else [
-        str(i + 1) for i in range(len(uu))]
-    keep = np.ones(len(uu), bool)
-    ln = list(lines) if lines else []
-    rejected: list[dict[str, Any]] = []
-    while True:
-        sel = np.flatnonzero(keep)
-        res = fit_interior(uu[sel], vv[sel], xx[sel], yy[sel], fiducials=[ids[i] for i in sel],
-                           lines=tuple(ln[i] for i in sel) if ln else (), **kw)
-        k = res.stats.largest
-        if k < 0 or not res.stats.outlier[k] or res.redundancy - 2 < 2:
-            break
-        i = int(sel[k // 2])
-        rejected.append({"fiducial": ids[i], "line": ln[i] if ln else None,
-                         "axis": "xy"[k % 2], "test": res.stats.test,
-                         "value": float(res.stats.w[k]), "critical": res.stats.critical})
-        keep[i] = False
-    return replace(res, rejected=tuple(rejected))
+def _lstsq(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The least-squares solutions of a stack a (M, N, k) x = b (M, N): LAPACK's gelsd
+    (``np.linalg.lstsq``, rcond=None) matrix by matrix, the one call numpy does not
+    stack; its minimum-norm answer and its roundoff are those of one photo fitted alone."""
+    return np.array([np.linalg.lstsq(ai, bi, rcond=None)[0] for ai, bi in zip(a, b)]
+                    ).reshape(a.shape[0], a.shape[2])
 
 
 def _start(transform: str, u: np.ndarray, v: np.ndarray, x: np.ndarray,
            y: np.ndarray) -> np.ndarray:
-    """Linear start: the affine (or similarity) fit; projective from its DLT linearisation."""
-    n = len(u)
-    if transform == "similarity":
-        return np.zeros(4)  # linear: one step from zero is the solution
-    if transform == "affine":
-        return np.zeros(6)
-    one, zero = np.ones(n), np.zeros(n)
+    """Linear start (M, k): zero for the linear transforms (one step from zero is the
+    solution); projective from its DLT linearisation."""
+    mm = u.shape[0]
+    if transform != "projective":
+        return np.zeros((mm, len(TRANSFORMS[transform])))
+    one, zero = np.ones_like(u), np.zeros_like(u)
     # x (g u + h v + 1) = a u + b v + tx  ->  a u + b v + tx - g x u - h x v = x
-    rx = np.column_stack([u, v, zero, zero, one, zero, -x * u, -x * v])
-    ry = np.column_stack([zero, zero, u, v, zero, one, -y * u, -y * v])
-    a = np.vstack([rx, ry])
-    scale = np.linalg.norm(a, axis=0)
-    return np.asarray(np.linalg.lstsq(a / scale, np.concatenate([x, y]), rcond=None)[0] / scale)
+    rx = np.stack([u, v, zero, zero, one, zero, -x * u, -x * v], axis=-1)
+    ry = np.stack([zero, zero, u, v, zero, one, -y * u, -y * v], axis=-1)
+    a = np.concatenate([rx, ry], axis=1)
+    scale = np.linalg.norm(a, axis=1)
+    return _lstsq(a / scale[:, None, :], np.concatenate([x, y], axis=1)) / scale
 
 
 def _whitening(transform: str, p: np.ndarray, u: np.ndarray, v: np.ndarray,
                s_fid: float | None, s_meas: float | None) -> np.ndarray:
-    """Per fiducial L⁻¹ with L Lᵀ = s_fid² I + s_meas² J Jᵀ: (n, 2, 2)."""
-    out = np.empty((len(u), 2, 2))
-    for i in range(len(u)):
-        j = linear_part(transform, p, float(u[i]), float(v[i]))
-        c = (s_fid or 0.0) ** 2 * np.eye(2) + (s_meas or 0.0) ** 2 * (j @ j.T)
-        out[i] = np.linalg.inv(np.linalg.cholesky(c))
-    return out
+    """Per fiducial L⁻¹ with L Lᵀ = s_fid² I + s_meas² J Jᵀ: (M, n, 2, 2)."""
+    j = _jacobians(transform, p, u, v)
+    c = (s_fid or 0.0) ** 2 * np.eye(2) + (s_meas or 0.0) ** 2 * (j @ np.swapaxes(j, -1, -2))
+    return np.asarray(np.linalg.inv(np.linalg.cholesky(c)))
 
 
 def _white(w: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """Apply each fiducial's 2×2 whitening to its two rows (x, y) of ``rows`` (2n, m)."""
-    n = w.shape[0]
-    r = rows.reshape(n, 2, -1)
-    return np.asarray(np.einsum("nij,njk->nik", w, r).reshape(2 * n, -1))
+    """Apply each fiducial's 2×2 whitening to its two rows (x, y) of ``rows`` (M, 2n, m)."""
+    mm, n = w.shape[:2]  # einsum over one flat axis of fiducials: the sums of one photo
+    r = rows.reshape(mm * n, 2, -1)
+    return np.asarray(np.einsum("nij,njk->nik", w.reshape(mm * n, 2, 2), r).reshape(
+        mm, 2 * n, -1))
