@@ -62,3 +62,23 @@ def name_points(ids: Any, lines: Any = ()) -> str:
         lo, hi = min(ln), max(ln)
         text += f" (line {lo})" if lo == hi else f" (lines {lo}-{hi})"
     return text
+
+
+def surely_spread(x: Any, y: Any, transform: str) -> np.ndarray:
+    """(M,) of a stack of point sets (x, y) (M, n): True where ``spread_problem`` surely
+    finds nothing (every threshold passed with a margin of 2), so that only the others
+    need its words; the singular values of all M at once."""
+    xx, yy = np.asarray(x, float), np.asarray(y, float)
+    ok = np.all(np.isfinite(xx) & np.isfinite(yy), axis=1)
+    xx, yy = np.where(ok[:, None], xx, 0.0), np.where(ok[:, None], yy, 0.0)
+    size = np.maximum(np.max(np.abs(xx), axis=1), np.max(np.abs(yy), axis=1))
+    extent = np.maximum(np.ptp(xx, axis=1), np.ptp(yy, axis=1))
+    ok &= (extent > 2e-12 * size) & (extent > 0.0)
+    if transform != "similarity" and xx.shape[1] > 1 and ok.any():
+        pts = np.stack([xx - xx.mean(axis=1, keepdims=True),
+                        yy - yy.mean(axis=1, keepdims=True)], axis=-1)[ok]
+        s = np.linalg.svd(pts, compute_uv=False)
+        ok[ok] = s[:, -1] >= 2 * THIN * s[:, 0]
+    elif transform != "similarity":
+        ok[:] = False
+    return ok

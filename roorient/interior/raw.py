@@ -61,9 +61,10 @@ def interiors_of(camera: Camera, photos: list[PhotoRows], *,
     out: list[InteriorResult | ModelError | None] = [None] * len(photos)
     todo: list[int] = []
     marks: list[PhotoMarks] = []
+    checked: dict[tuple[str, ...], str | None] = {}  # the camera's sets of fiducials
     for i, photo in enumerate(photos):
         try:
-            marks.append(_marks_of(camera, photo, transform))
+            marks.append(_marks_of(camera, photo, transform, checked))
             todo.append(i)
         except ModelError as exc:
             out[i] = exc
@@ -75,7 +76,8 @@ def interiors_of(camera: Camera, photos: list[PhotoRows], *,
     return [r for r in out if r is not None]
 
 
-def _marks_of(camera: Camera, photo: PhotoRows, transform: str) -> PhotoMarks:
+def _marks_of(camera: Camera, photo: PhotoRows, transform: str,
+              checked: dict[tuple[str, ...], str | None]) -> PhotoMarks:
     """A photo's marks with their calibrated fiducials; ``ModelError`` naming file and line."""
     if photo.error is not None:
         raise ModelError(f"photo '{photo.photo}': {photo.error}", model=photo.photo,
@@ -90,7 +92,10 @@ def _marks_of(camera: Camera, photo: PhotoRows, transform: str) -> PhotoMarks:
                              f"file {camera.source}; expected one of {known}",
                              model=photo.photo, source=photo.source, line=line)
     xy = np.array([camera.fiducials[f] for f in photo.points], float).reshape(-1, 2)
-    why = spread_problem(xy[:, 0], xy[:, 1], transform)
+    key = tuple(photo.points)
+    if key not in checked:
+        checked[key] = spread_problem(xy[:, 0], xy[:, 1], transform)
+    why = checked[key]
     if why is not None and len(photo.points) >= needed(transform):
         fids = name_points(photo.points, [camera.fiducial_lines.get(f) for f in photo.points])
         raise ModelError(f"photo '{photo.photo}': the calibrated {fids} of the camera file "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from importlib import resources
 from typing import Any
 
@@ -67,23 +68,34 @@ def to_dict(res: InteriorResult, angle_unit: str = "rad",
         "convention": CONVENTION,
     }
     if residuals:
-        rows = []
-        for i, fid in enumerate(res.fiducials):
-            row: dict[str, Any] = {
-                "fiducial": fid, "line": res.lines[i] if i < len(res.lines) else None,
-                "u": float(res.u[i]), "v": float(res.v[i]),
-                "x": float(res.x[i]), "y": float(res.y[i]),
-                "vx": float(res.vx[i]), "vy": float(res.vy[i]),
-                "outlier": bool(st.outlier[2 * i] or st.outlier[2 * i + 1]),
-            }
-            for axis, j in (("x", 2 * i), ("y", 2 * i + 1)):
-                row[f"r_{axis}"] = float(st.r[j])
-                row[f"w_{axis}"] = float(st.w[j])
-                row[f"mdb_{axis}"] = float(st.mdb[j])
-                row[f"markers_{axis}"] = st.markers(j)
-            rows.append(row)
-        rec["residuals"] = rows
         rec["covariance"] = {"order": list(names),
                              "matrix": res.cov.tolist() if res.cov is not None else None}
     out: dict[str, Any] = clean(rec)
+    if residuals:  # plain floats and JSON's null from the start: no clean() over the rows
+        out["residuals"] = _rows(res)
+        out["covariance"] = out.pop("covariance")  # the record's order: rows, covariance
     return out
+
+
+def _rows(res: InteriorResult) -> list[dict[str, Any]]:
+    """One row per fiducial, already JSON-clean (NaN/inf -> None)."""
+    st = res.stats
+    cols = {name: [v if math.isfinite(v) else None for v in arr.tolist()] for name, arr in (
+        ("r", st.r), ("w", st.w), ("mdb", st.mdb), ("u", res.u), ("v", res.v), ("x", res.x),
+        ("y", res.y), ("vx", res.vx), ("vy", res.vy))}
+    out = st.outlier.tolist()
+    rows = []
+    for i, fid in enumerate(res.fiducials):
+        row: dict[str, Any] = {
+            "fiducial": fid, "line": res.lines[i] if i < len(res.lines) else None,
+            "u": cols["u"][i], "v": cols["v"][i], "x": cols["x"][i], "y": cols["y"][i],
+            "vx": cols["vx"][i], "vy": cols["vy"][i],
+            "outlier": bool(out[2 * i] or out[2 * i + 1]),
+        }
+        for axis, j in (("x", 2 * i), ("y", 2 * i + 1)):
+            row[f"r_{axis}"] = cols["r"][j]
+            row[f"w_{axis}"] = cols["w"][j]
+            row[f"mdb_{axis}"] = cols["mdb"][j]
+            row[f"markers_{axis}"] = st.markers(j)
+        rows.append(row)
+    return rows

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from roorient.errors import ModelError
-from roorient.interior.geometry import name_points, spread_problem
+from roorient.interior.geometry import name_points, spread_problem, surely_spread
 from roorient.stats import Levels, split, stack_stats
 
 SCHEMA = "roorient/interior/1"
@@ -233,8 +233,7 @@ def fit_interior(
 
 
 def _refuse(m: PhotoMarks, text: str) -> ModelError:
-    return ModelError(text, model=m.photo, source=m.source,
-                      line=m.lines[0] if m.lines else None)
+    return ModelError(text, model=m.photo, source=m.source, line=(m.lines or (None,))[0])
 
 
 def fit_stack(marks: list[PhotoMarks], *, transform: str = DEFAULT_TRANSFORM,
@@ -249,23 +248,31 @@ def fit_stack(marks: list[PhotoMarks], *, transform: str = DEFAULT_TRANSFORM,
         raise ValueError(f"unknown transform {transform!r}; expected {', '.join(TRANSFORMS)}")
     k = len(TRANSFORMS[transform])
     out: list[InteriorResult | ModelError | None] = [None] * len(marks)
-    groups: dict[int, list[int]] = {}
+    sizes: dict[int, list[int]] = {}
     for i, m in enumerate(marks):
         n = len(m.u)
         if n < needed(transform):
             out[i] = _refuse(m, f"photo '{m.photo}' has {n} fiducial{'s' if n != 1 else ''}; "
                                 f"the {transform} transform ({k} parameters) needs at least "
                                 f"{needed(transform)}")
-            continue
-        for what, (px, py), ln in (("measured marks of", (m.u, m.v), m.lines),
-                                   ("calibrated coordinates of", (m.x, m.y), ())):
-            why = spread_problem(px, py, transform)
-            if why is not None:
-                out[i] = _refuse(m, f"photo '{m.photo}': the {what} "
-                                    f"{name_points(m.fiducials, ln)} {why}")
-                break
         else:
-            groups.setdefault(n, []).append(i)
+            sizes.setdefault(n, []).append(i)
+    groups: dict[int, list[int]] = {}
+    for n, idx in sizes.items():
+        ms = [marks[i] for i in idx]
+        sure = surely_spread([m.u for m in ms], [m.v for m in ms], transform) & surely_spread(
+            [m.x for m in ms], [m.y for m in ms], transform)
+        for i, fine in zip(idx, sure):
+            m = marks[i]
+            for what, (px, py), ln in (("measured marks of", (m.u, m.v), m.lines),
+                                       ("calibrated coordinates of", (m.x, m.y), ())):
+                why = None if fine else spread_problem(px, py, transform)
+                if why is not None:
+                    out[i] = _refuse(m, f"photo '{m.photo}': the {what} "
+                                        f"{name_points(m.fiducials, ln)} {why}")
+                    break
+            else:
+                groups.setdefault(n, []).append(i)
     lv = levels or Levels()
     for idx in groups.values():
         for i, res in zip(idx, _fit_group(transform, [marks[i] for i in idx], sigma_fiducial,
@@ -274,8 +281,7 @@ def fit_stack(marks: list[PhotoMarks], *, transform: str = DEFAULT_TRANSFORM,
     return [r for r in out if r is not None]
 
 
-def _interleave(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """(M, n) x and y -> (M, 2n): x1, y1, x2, y2, ..."""
+def _interleave(x: np.ndarray, y: np.ndarray) -> np.ndarray:  # (M, n) -> (M, 2n): x1, y1, ...
     out = np.empty(x.shape[:-1] + (2 * x.shape[-1],))
     out[..., 0::2], out[..., 1::2] = x, y
     return out
@@ -309,11 +315,8 @@ def _fit_group(transform: str, ms: list[PhotoMarks], s_fid: float | None,
         scale[scale == 0] = 1.0
         dp = _lstsq(a / scale[:, None, :], mis) / scale
         p[idx] = pa = pa + dp
-        if transform != "projective" and not weighted:
-            done = np.ones(idx.size, bool)
-        else:
-            done = np.all(np.abs(dp) <= 1e-13 * np.maximum(np.abs(pa), 1e-300), axis=1) & (
-                it > 1)
+        done = np.all(np.abs(dp) <= 1e-13 * np.maximum(np.abs(pa), 1e-300), axis=1) & (
+            it > 1) | (transform != "projective" and not weighted)
         active[idx[done]] = False
     if weighted:
         whiten = _whitening(transform, p, uu, vv, s_fid, s_meas)
@@ -370,9 +373,8 @@ def _start(transform: str, u: np.ndarray, v: np.ndarray, x: np.ndarray,
            y: np.ndarray) -> np.ndarray:
     """Linear start (M, k): zero for the linear transforms (one step from zero is the
     solution); projective from its DLT linearisation."""
-    mm = u.shape[0]
     if transform != "projective":
-        return np.zeros((mm, len(TRANSFORMS[transform])))
+        return np.zeros((u.shape[0], len(TRANSFORMS[transform])))
     one, zero = np.ones_like(u), np.zeros_like(u)
     # x (g u + h v + 1) = a u + b v + tx  ->  a u + b v + tx - g x u - h x v = x
     rx = np.stack([u, v, zero, zero, one, zero, -x * u, -x * v], axis=-1)
