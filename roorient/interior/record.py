@@ -39,55 +39,60 @@ def to_dict(res: InteriorResult, angle_unit: str = "rad",
         der[key] = der[key] * fac
     st = res.stats
     n = len(res.fiducials)
+    cov = None if res.cov is None else [[_f(v) for v in row] for row in res.cov.tolist()]
+    # built JSON-clean (NaN/inf -> None) part by part: clean() only where numpy may hide
     rec: dict[str, Any] = {
         "schema": SCHEMA, "photo": res.photo, "source": res.source, "status": "ok", "error": None,
-        "transform": res.transform, "n": n, "redundancy": res.redundancy,
-        "parameters": {k: {"value": float(res.params[i]), "std": float(std[i])}
+        "transform": res.transform, "n": n, "redundancy": int(res.redundancy),
+        "parameters": {k: {"value": _f(res.params[i]), "std": _f(std[i])}
                        for i, k in enumerate(names)},
-        "derived": der,
-        "s0": res.s0,
-        "rmse": {"x": float(np.sqrt(np.mean(res.vx ** 2))),
-                 "y": float(np.sqrt(np.mean(res.vy ** 2)))},
-        "weighting": ({"sigma_fiducial": res.sigma_fiducial,
-                       "sigma_measured": res.sigma_measured} if res.weighted else None),
-        "sigma0": {"value": res.sigma0, "source": "a priori" if res.sigma0 is not None
+        "derived": clean(der),
+        "s0": _f(res.s0),
+        "rmse": {"x": _f(np.sqrt(np.mean(res.vx ** 2))), "y": _f(np.sqrt(np.mean(res.vy ** 2)))},
+        "weighting": ({"sigma_fiducial": _f(res.sigma_fiducial),
+                       "sigma_measured": _f(res.sigma_measured)} if res.weighted else None),
+        "sigma0": {"value": _f(res.sigma0), "source": "a priori" if res.sigma0 is not None
                    else ("s0" if res.s0 is not None else None)},
         "std_from": res.std_from,
-        "iterations": res.iterations,
-        "statistics": {
+        "iterations": int(res.iterations),
+        "statistics": clean({
             **st.critical_values(),
             "global_test": res.global_test.to_dict() if res.global_test is not None else None,
             "outliers": res.outliers,
             "largest": res.largest,
             "rejected": list(res.rejected),
             "note": st.note(tuple(f"{f}.{a}" for f in res.fiducials for a in "xy")),
-        },
+        }),
         "units": {"measured": "measured (comparator or pixel) units", "fiducial": "mm",
                   "angle": angle_unit,
                   "s0": "ratio to the sigmas" if res.weighted else "mm"},
-        "convention": CONVENTION,
+        "convention": dict(CONVENTION),
     }
     if residuals:
-        rec["covariance"] = {"order": list(names),
-                             "matrix": res.cov.tolist() if res.cov is not None else None}
-    out: dict[str, Any] = clean(rec)
-    if residuals:  # plain floats and JSON's null from the start: no clean() over the rows
-        out["residuals"] = _rows(res)
-        out["covariance"] = out.pop("covariance")  # the record's order: rows, covariance
-    return out
+        rec["residuals"] = _rows(res)
+        rec["covariance"] = {"order": list(names), "matrix": cov}
+    return rec
+
+
+def _f(x: Any) -> float | None:
+    """A plain float, None for None and for NaN/inf (JSON's null)."""
+    if x is None:
+        return None
+    v = float(x)
+    return v if math.isfinite(v) else None
 
 
 def _rows(res: InteriorResult) -> list[dict[str, Any]]:
     """One row per fiducial, already JSON-clean (NaN/inf -> None)."""
     st = res.stats
-    cols = {name: [v if math.isfinite(v) else None for v in arr.tolist()] for name, arr in (
+    cols = {name: [_f(v) for v in arr.tolist()] for name, arr in (
         ("r", st.r), ("w", st.w), ("mdb", st.mdb), ("u", res.u), ("v", res.v), ("x", res.x),
         ("y", res.y), ("vx", res.vx), ("vy", res.vy))}
     out = st.outlier.tolist()
     rows = []
     for i, fid in enumerate(res.fiducials):
         row: dict[str, Any] = {
-            "fiducial": fid, "line": res.lines[i] if i < len(res.lines) else None,
+            "fiducial": fid, "line": int(res.lines[i]) if i < len(res.lines) else None,
             "u": cols["u"][i], "v": cols["v"][i], "x": cols["x"][i], "y": cols["y"][i],
             "vx": cols["vx"][i], "vy": cols["vy"][i],
             "outlier": bool(out[2 * i] or out[2 * i + 1]),
