@@ -8,9 +8,9 @@ import pytest
 from conftest import parse_jsonl, run
 
 from roorient.interior.raw import interior_of, refine_photos, refined_observations
+from roorient.interior.synthetic import FIDUCIALS, raw_pair
 from roorient.io.marks import PhotoRows
 from roorient.relative.iterate import orient_pair
-from roorient.interior.synthetic import FIDUCIALS, raw_pair
 
 
 def _rows(photo, ids, uv):
