@@ -39,7 +39,7 @@ def to_dict(res: InteriorResult, angle_unit: str = "rad",
         der[key] = der[key] * fac
     st = res.stats
     n = len(res.fiducials)
-    cov = None if res.cov is None else [[_f(v) for v in row] for row in res.cov.tolist()]
+    cov = None if res.cov is None else [_floats(row) for row in res.cov]
     # built JSON-clean (NaN/inf -> None) part by part: clean() only where numpy may hide
     rec: dict[str, Any] = {
         "schema": SCHEMA, "photo": res.photo, "source": res.source, "status": "ok", "error": None,
@@ -74,6 +74,11 @@ def to_dict(res: InteriorResult, angle_unit: str = "rad",
     return rec
 
 
+def _floats(arr: np.ndarray) -> list[float | None]:
+    """Plain floats of an array, None for NaN/inf."""
+    return arr.tolist() if np.all(np.isfinite(arr)) else [_f(v) for v in arr.tolist()]
+
+
 def _f(x: Any) -> float | None:
     """A plain float, None for None and for NaN/inf (JSON's null)."""
     if x is None:
@@ -85,7 +90,7 @@ def _f(x: Any) -> float | None:
 def _rows(res: InteriorResult) -> list[dict[str, Any]]:
     """One row per fiducial, already JSON-clean (NaN/inf -> None)."""
     st = res.stats
-    cols = {name: [_f(v) for v in arr.tolist()] for name, arr in (
+    cols = {name: _floats(arr) for name, arr in (
         ("r", st.r), ("w", st.w), ("mdb", st.mdb), ("u", res.u), ("v", res.v), ("x", res.x),
         ("y", res.y), ("vx", res.vx), ("vy", res.vy))}
     out = st.outlier.tolist()
