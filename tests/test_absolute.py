@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from conftest import run
 
+from roorient.absolute.result import record_schema
+from roorient.absolute.similarity import solve_similarity, transform
 from roorient.errors import InputError, ModelError
 from roorient.io.ground import read_control
-from roorient.absolute.similarity import solve_similarity, transform
-from roorient.absolute.result import record_schema
 from roorient.rotation import rotation_matrix
 
 TRUE = np.array([37.5, np.radians(4.0), np.radians(-6.5), np.radians(33.0), 5123.4, -2210.7,
@@ -170,8 +170,8 @@ def test_cli_flags_a_blunder_and_refuses_too_little_control(tmp_path, capsys):
 def test_cameras_of_an_orient_record_reproject_in_object_space(tmp_path, capsys):
     """The object-space photos (M_o = M_m R^T, C_o = scale R C_m + t) see the object
     points where the pair's images have them: the convention holds end to end."""
-    from roorient.io.model_input import read_model
     from roorient.absolute.result import orient_absolute
+    from roorient.io.model_input import read_model
     from roorient.relative.iterate import orient, project_pair
     from roorient.rotation import rotation_matrix as rot
 

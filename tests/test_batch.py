@@ -10,13 +10,12 @@ import pytest
 from conftest import parse_jsonl
 
 from roorient.adjustment import stream as api
-
+from roorient.adjustment.stream import adjust_chunks, adjust_many
+from roorient.cli.main import main
 from roorient.io import fast as fastcsv
 from roorient.io import parallax as rio
-from roorient.adjustment.stream import adjust_chunks, adjust_many
 from roorient.io.careful import read_careful
 from roorient.io.table import stream_lines
-from roorient.cli.main import main
 
 
 def strip_text(n_models=40, seed=3, sizes=(5, 6, 12, 20), sigma=False, base_col=False,

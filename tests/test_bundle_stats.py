@@ -5,7 +5,6 @@ command line (one line, the documented exit code, never a wrong "ok")."""
 from __future__ import annotations
 
 import functools
-
 import json
 from dataclasses import replace
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from roorient.errors import InputError
-from roorient.io.camera import Camera, read_camera
 from roorient.interior.refine import EARTH_RADIUS, bertram_k, radial_distortion, refine
+from roorient.io.camera import Camera, read_camera
 
 GOOD = """\
 focal: 152.058
@@ -61,7 +61,8 @@ def test_earth_curvature_with_its_own_heights_and_false(tmp_path):
     ("focal: 150\nfiducials:\n  a: [1, x]\n", 3, "'fiducial a' is 'x'"),
     ("focal: 150\nradial:\n  k: [1, 2]\n", 3, "expected [k0, k1, k2, k3]"),
     ("focal: 150\nradial:\n  k: [0, 0, 0, 0]\n  table: [[1, 0]]\n", 3, "exactly one of"),
-    ("focal: 150\nradial:\n  table: [[10, 0], [5, 1]]\n", 3, "'table' has radius 5 after radius 10"),
+    ("focal: 150\nradial:\n  table: [[10, 0], [5, 1]]\n", 3,
+     "'table' has radius 5 after radius 10"),
     ("focal: 150\ndecentering: {p1: 1}\n", 2, "needs exactly p1 and p2"),
     ("focal: 150\nrefraction: {flying_height: 100, terrain_height: 500}\n", 2, "not below"),
     ("focal: 150\nearth_curvature: true\n", 2, "which is absent"),

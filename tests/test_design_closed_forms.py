@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from roorient.design import closed_forms as cf
-from roorient.design.weights import weight_numbers
 from roorient.design.layouts import CASE_M, PAPER_COUNTS, paper_layout, section2
+from roorient.design.weights import weight_numbers
 
 REL = 1e-10
 

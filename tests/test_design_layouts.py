@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from roorient.errors import InputError
 from roorient.design.layouts import (
     CASE_M,
     PAPER_COUNTS,
@@ -13,6 +12,7 @@ from roorient.design.layouts import (
     paper_layout,
     section2,
 )
+from roorient.errors import InputError
 from roorient.io.layout import read_layout
 
 

@@ -7,9 +7,9 @@ import itertools
 import numpy as np
 import pytest
 
-from roorient.design.weights import weight_numbers
 from roorient.design.layouts import grid_layout, paper_layout, subset
 from roorient.design.optimize import objective_of, optimize
+from roorient.design.weights import weight_numbers
 
 
 @pytest.mark.parametrize("objective", ["det", "trace"])

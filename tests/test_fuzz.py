@@ -12,8 +12,8 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from roorient.adjustment.stream import adjust_many
-from roorient.cli.main import main
 from roorient.cli.config import Config, load_file
+from roorient.cli.main import main
 from roorient.errors import ConfigError, RoorientError
 from roorient.io.parallax import read_models
 

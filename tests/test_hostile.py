@@ -238,7 +238,6 @@ def test_numpy_warnings_are_one_line(capsys):
 # --- F11 / F15: plot on malformed or awkward JSON records --------------------------------
 
 def _record(capsys, name="M"):
-    from conftest import write_csv
 
     rc, out, _ = run(["adjust", str(OK)], capsys)
     rec = json.loads(out)

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from _orient_data import BX, FOCAL, images, layout, totals
 
-from roorient.relative.coplanarity import solve_coplanarity
 from roorient.errors import InputError, ModelError
 from roorient.io.images import ImagePair
+from roorient.relative.coplanarity import solve_coplanarity
 from roorient.relative.iterate import intersect, orient, orient_pair, project_pair
 from roorient.rotation import (
     angles_from_matrix,

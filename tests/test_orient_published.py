@@ -20,8 +20,8 @@ import io
 
 import numpy as np
 
-from roorient.relative.coplanarity import solve_coplanarity
 from roorient.io.images import read_image_pair
+from roorient.relative.coplanarity import solve_coplanarity
 from roorient.relative.iterate import orient_pair
 
 DEWITT = """\

@@ -112,8 +112,8 @@ def test_robust_with_another_criterion_fits_it_on_the_accepted_points(criterion)
 
 
 def test_the_least_median_start_finds_a_contaminated_pair():
-    from roorient.relative.rays import check_pair
     from roorient.relative.iterate import _ransac  # noqa: PLC2701  (a test of the start)
+    from roorient.relative.rays import check_pair
 
     truth, dirty, clean, _ = simulate(np.random.default_rng(21), 150, 0.4)
     start = _ransac(check_pair(dirty, bx=BX))["totals"]

@@ -376,8 +376,8 @@ def test_the_output_is_refused_before_anything_is_read(tmp_path, capsys, monkeyp
         pytest.fail("an input was read before -o was checked")
 
     import roorient.cli.inputs
-    import roorient.io.layout
     import roorient.io.images
+    import roorient.io.layout
 
     monkeypatch.setattr(roorient.io.images, "read_image_pair", never)
     monkeypatch.setattr(roorient.io.layout, "read_layout", never)

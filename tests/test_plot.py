@@ -14,9 +14,9 @@ from plot_fixtures import png_size, sweep_document, write_sweep
 
 pytest.importorskip("matplotlib")
 
-from roorient.plot import draw as plotting  # noqa: E402
 from roorient.adjustment.stream import AdjustOptions, adjust_many, prepare  # noqa: E402
 from roorient.io.parallax import read_models  # noqa: E402
+from roorient.plot import draw as plotting  # noqa: E402
 
 
 def view_of(sample: str = "model20.csv", index: int = 0, py_shift: dict | None = None):

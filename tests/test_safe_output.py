@@ -9,7 +9,6 @@ from conftest import SAMPLES, run
 from test_corpus import CORPUS
 
 
-
 def test_failure_in_the_middle_of_a_batch_keeps_the_target(tmp_path, capsys):
     target = tmp_path / "out.jsonl"
     target.write_text("precious\n")

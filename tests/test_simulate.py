@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from roorient import adjust_many, read_models
-from roorient.design.weights import weight_numbers
 from roorient.design.layouts import paper_layout
-from roorient.model import ELEMENTS
 from roorient.design.simulate import parse_truth, simulate
+from roorient.design.weights import weight_numbers
+from roorient.model import ELEMENTS
 
 TRUTH = {"db_y": 0.012, "db_z": -0.018, "dkappa": 1.2e-4, "dphi": -2.1e-4, "domega": 1.6e-4}
 

@@ -8,10 +8,10 @@ import pytest
 from conftest import TRUTH, gruber, parse_jsonl, random_model, run, write_csv
 
 from roorient import adjust
+from roorient.adjustment.robust import TUNING, weight_factor
 from roorient.adjustment.stream import AdjustOptions, adjust_many
 from roorient.io.parallax import ParsedModel
 from roorient.model import base_centre, predicted_parallax
-from roorient.adjustment.robust import TUNING, weight_factor
 
 
 def parsed(n=20, seed=3, blunders=(), name="m"):

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from conftest import run
 
-from roorient.io.observations import read_observations
 from roorient.io.images import ImagePair
+from roorient.io.observations import read_observations
 from roorient.relative.iterate import orient_pair
 from roorient.rotation import angles_from_matrix
 from roorient.strip.orient import orient_strip, pair_of
@@ -113,7 +113,8 @@ def test_a_transfer_with_fewer_than_two_points_stops():
 
 
 def _write(path, obs, sigma=True, bx=None):
-    lines = ["# focal: 152.0", "# unit: mm", *([f"# bx: {bx}"] if bx else []), "photo,point,x,y" + (",sigma" if sigma else "")]
+    lines = ["# focal: 152.0", "# unit: mm", *([f"# bx: {bx}"] if bx else []),
+             "photo,point,x,y" + (",sigma" if sigma else "")]
     for ph, pt, x, y in zip(obs.photos, obs.points, obs.x, obs.y):
         lines.append(f"{ph},{pt},{float(x)!r},{float(y)!r}" + (",0.005" if sigma else ""))
     path.write_text("\n".join(lines) + "\n")

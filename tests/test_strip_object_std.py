@@ -8,9 +8,9 @@ from dataclasses import replace
 
 import numpy as np
 
+from roorient.absolute.result import orient_absolute
 from roorient.io.ground import PointTable
 from roorient.io.model_input import Camera, ModelInput
-from roorient.absolute.result import orient_absolute
 from roorient.strip.orient import orient_strip
 from roorient.strip.simulate import simulate_strip
 

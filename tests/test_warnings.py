@@ -223,8 +223,8 @@ def test_reduced_pairs_do_not_warn():
 
     from roorient.io.images import ImagePair
     from roorient.relative.degenerate import image_warnings
-    from roorient.relative.rays import check_pair
     from roorient.relative.iterate import project_pair
+    from roorient.relative.rays import check_pair
 
     rng = np.random.default_rng(12)
     cases = []
