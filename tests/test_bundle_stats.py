@@ -292,3 +292,12 @@ def test_check_points_of_a_free_network_are_not_compared(tmp_path, capsys):
     rec = json.loads(out)
     assert rec["datum"]["kind"] == "free network" and "check" not in rec
     assert "check points are not compared" in err
+
+
+def test_no_focal_length_names_the_file(tmp_path, capsys):
+    f = tmp_path / "nf.csv"
+    f.write_text("photo,point,x,y\n1,a,0,0\n", encoding="utf-8")
+    code, out, err = run(["bundle", str(f)], capsys)
+    assert code == 2 and out == ""
+    assert _one_error_line(err).endswith(f"{f}: no principal distance; expected --focal C, "
+                                         "--camera or a '# focal: C' line in it")

@@ -166,8 +166,8 @@ def bundle(ctx: click.Context, **_: Any) -> int:
     if focal is None:
         focal = obs.focal
     if focal is None:
-        raise click.UsageError("no principal distance; expected --focal C, --camera or a "
-                               "'# focal: C' line in FILE")
+        raise click.UsageError(f"{obs.source}: no principal distance; expected --focal C, "
+                               "--camera or a '# focal: C' line in it")
     from roorient.plausible import observation_warnings
 
     warnings += observation_warnings(obs, focal)
