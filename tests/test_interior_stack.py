@@ -44,6 +44,10 @@ def _close(a, b, path, bad):
     elif isinstance(a, float) and isinstance(b, float):
         if not math.isclose(a, b, rel_tol=1e-9, abs_tol=0.0):
             bad.append(f"{path}: {a!r} != {b!r}")
+    elif path.endswith(".source") and isinstance(a, str) and isinstance(b, str) and (
+            a.startswith("samples/")):  # the fixture names the sample from the checkout
+        if Path(b).resolve() != (SAMPLES.parent / a).resolve():
+            bad.append(f"{path}: {a!r} != {b!r}")
     elif a != b:
         bad.append(f"{path}: {a!r} != {b!r}")
 
