@@ -230,13 +230,24 @@ def test_the_local_check_of_a_point_finds_the_mismatched_ray_and_nothing_in_a_cl
         assert np.flatnonzero(out).tolist() == [row]
 
 
+def _clean_block():
+    """A clean 4 x 10 design block (5 µm noise, seed 1), its true photos and points."""
+    from roorient.design.block import BlockPlan
+
+    plan = BlockPlan(4, 10)
+    sim = plan.simulate(noise=plan.sigma_image, seed=1)
+    b = plan.build(sim)
+    rows = [sim.photos.index(p) for p in b.photos]
+    kw = {p: i for i, p in enumerate(sim.points)}
+    return b, sim.angles[rows], sim.centres[rows], sim.xyz[[kw[p] for p in b.points]]
+
+
 def test_robust_scale_of_a_clean_block_is_sigma(monkeypatch):
     """Without --sigma0 the robust scale is 1.4826 median |w| of the least-squares
     solution over the coordinates with a residual (r > 0), held through IRLS: about 1 on
     a clean block of sigma = sigma_image.  It was 0.76 (the x of points seen twice,
     r = 0, counted as zeros, and the scale re-estimated from the reweighted solutions)."""
     import roorient.bundle.robust as rb
-    from roorient.design.block import BlockPlan
 
     seen = []
     orig = rb.local_check
@@ -246,14 +257,9 @@ def test_robust_scale_of_a_clean_block_is_sigma(monkeypatch):
         return orig(b, angles, centres, xyz, scale, critical)
 
     monkeypatch.setattr(rb, "local_check", spy)
-    plan = BlockPlan(4, 10)
-    sim = plan.simulate(noise=plan.sigma_image, seed=1)
-    b = plan.build(sim)
-    rows = [sim.photos.index(p) for p in b.photos]
-    kw = {p: i for i, p in enumerate(sim.points)}
-    truth = sim.xyz[[kw[p] for p in b.points]]
+    b, angles, centres, truth = _clean_block()
     with np.errstate(divide="ignore", invalid="ignore"):
-        rb.robust_bundle(b, sim.angles[rows], sim.centres[rows], truth, "danish")
+        rb.robust_bundle(b, angles, centres, truth, "danish")
     # 656 coordinates: the median's standard error is about 5 %
     assert seen and abs(seen[0] - 1.0) < 0.15, seen
 
@@ -262,16 +268,10 @@ def test_robust_scale_of_a_clean_block_is_sigma(monkeypatch):
                    "image points of a clean 4 x 10 block (roorient.bundle.local's check)")
 def test_robust_rejects_next_to_nothing_in_a_clean_block():
     from roorient.bundle.robust import robust_bundle
-    from roorient.design.block import BlockPlan
 
-    plan = BlockPlan(4, 10)
-    sim = plan.simulate(noise=plan.sigma_image, seed=1)
-    b = plan.build(sim)
-    rows = [sim.photos.index(p) for p in b.photos]
-    kw = {p: i for i, p in enumerate(sim.points)}
-    truth = sim.xyz[[kw[p] for p in b.points]]
+    b, angles, centres, truth = _clean_block()
     with np.errstate(divide="ignore", invalid="ignore"):
-        sol = robust_bundle(b, sim.angles[rows], sim.centres[rows], truth, "danish")
+        sol = robust_bundle(b, angles, centres, truth, "danish")
     assert len(sol.rejected) <= 2, len(sol.rejected)  # alpha0 = 0.001 over 672 tests
 
 
